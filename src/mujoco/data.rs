@@ -1,0 +1,318 @@
+//! [`Data`]: the simulation state of one [`Model`], owned by one thread at a time.
+use super::{check, ffi, handlers_read, last_warning, Error, Model, Result};
+use mujoco_sys as sys;
+use std::ptr::NonNull;
+
+/// Counters of the instability warnings MuJoCo keeps in `mjData.warning`.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct Warnings {
+    /// `mjWARN_BADQPOS`: NaN/Inf/huge value in qpos.
+    pub bad_qpos: i32,
+    /// `mjWARN_BADQVEL`: NaN/Inf/huge value in qvel.
+    pub bad_qvel: i32,
+    /// `mjWARN_BADQACC`: NaN/Inf/huge value in qacc.
+    pub bad_qacc: i32,
+    /// `mjWARN_CONTACTFULL`: contact buffer full.
+    pub contact_full: i32,
+    /// `mjWARN_CNSTRFULL`: constraint buffer full.
+    pub constraint_full: i32,
+}
+
+impl Warnings {
+    /// True if any counter that means divergence is non-zero.
+    pub fn unstable(&self) -> bool {
+        self.bad_qpos > 0 || self.bad_qvel > 0 || self.bad_qacc > 0
+    }
+}
+
+/// Simulation state tied to its [`Model`]. `Send` (move it to a worker) but not `Sync`:
+/// every method that changes it takes `&mut self`.
+pub struct Data<'m> {
+    raw: NonNull<sys::mjData>,
+    model: &'m Model,
+}
+
+// SAFETY: the mjData is owned exclusively by this value and only reached through it; MuJoCo
+// keeps no thread-affine state in it (the guard's jump buffer is thread-local and set per
+// call), so moving it to another thread is sound. Not Sync: mutation needs &mut self.
+unsafe impl Send for Data<'_> {}
+
+impl Drop for Data<'_> {
+    fn drop(&mut self) {
+        // SAFETY: raw came from mj_makeData, is owned by us and freed exactly once.
+        unsafe { sys::mj_deleteData(self.raw.as_ptr()) };
+    }
+}
+
+impl std::fmt::Debug for Data<'_> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Data")
+            .field("time", &self.time_s())
+            .finish()
+    }
+}
+
+impl<'m> Data<'m> {
+    /// Allocates a Data for `model`. Allocation failure (e.g. a `<size nstack>` too large)
+    /// is [`Error::Fatal`] with MuJoCo's message.
+    pub fn new(model: &'m Model) -> Result<Data<'m>> {
+        let mut raw: *mut sys::mjData = std::ptr::null_mut();
+        let rc = {
+            let _r = handlers_read();
+            // SAFETY: model is a valid compiled model; raw is a valid out-pointer; the guard
+            // traps mju_error from the allocation.
+            unsafe { ffi::crrt_make_data(model.raw(), &mut raw) }
+        };
+        check(rc, "mj_makeData")?;
+        let raw = NonNull::new(raw).ok_or(Error::Fatal {
+            call: "mj_makeData",
+            message: "returned no data".into(),
+        })?;
+        Ok(Data { raw, model })
+    }
+
+    /// The model this Data simulates.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    fn d(&self) -> &sys::mjData {
+        // SAFETY: raw is non-null, owned, valid while self lives.
+        unsafe { self.raw.as_ref() }
+    }
+
+    fn array<T>(&self, ptr: *const T, len: usize) -> &[T] {
+        if len == 0 {
+            return &[];
+        }
+        // SAFETY: MuJoCo allocates each mjData array once in mj_makeData with the length
+        // given in mjdata.h (callers pass exactly that), and never moves it afterwards.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+
+    fn array_mut<T>(&mut self, ptr: *mut T, len: usize) -> &mut [T] {
+        if len == 0 {
+            return &mut [];
+        }
+        // SAFETY: as in `array`; &mut self guarantees the only live reference.
+        unsafe { std::slice::from_raw_parts_mut(ptr, len) }
+    }
+
+    /// Resets to the model's reference state (qpos0, zero velocity, time 0).
+    pub fn reset(&mut self) -> Result<()> {
+        let _r = handlers_read();
+        // SAFETY: valid model and data of that model; guarded.
+        let rc = unsafe { ffi::crrt_reset_data(self.model.raw(), self.raw.as_ptr()) };
+        check(rc, "mj_resetData")
+    }
+
+    /// One `mj_step`, then the instability check.
+    pub fn step(&mut self) -> Result<()> {
+        let rc = {
+            let _r = handlers_read();
+            // SAFETY: valid model and data of that model; guarded.
+            unsafe { ffi::crrt_step(self.model.raw(), self.raw.as_ptr()) }
+        };
+        self.after_guarded(rc, "mj_step")?;
+        self.check_stable()
+    }
+
+    /// `n` steps under one guard (cheaper than `n` calls of [`Data::step`]); stops at the
+    /// first instability warning. Returns the steps done.
+    pub fn step_n(&mut self, n: usize) -> Result<usize> {
+        let mut done = 0;
+        let n = i32::try_from(n).unwrap_or(i32::MAX);
+        let rc = {
+            let _r = handlers_read();
+            // SAFETY: valid model and data of that model, `done` a valid out-pointer; guarded.
+            unsafe { ffi::crrt_step_n(self.model.raw(), self.raw.as_ptr(), n, &mut done) }
+        };
+        self.after_guarded(rc, "mj_step")?;
+        self.check_stable()?;
+        Ok(done as usize)
+    }
+
+    /// `mj_forward`: positions, velocities, contacts and accelerations for the current
+    /// state, without integrating.
+    pub fn forward(&mut self) -> Result<()> {
+        let rc = {
+            let _r = handlers_read();
+            // SAFETY: valid model and data of that model; guarded.
+            unsafe { ffi::crrt_forward(self.model.raw(), self.raw.as_ptr()) }
+        };
+        self.after_guarded(rc, "mj_forward")
+    }
+
+    /// Copies the whole state of `src` (a Data of the same model) into self.
+    pub fn copy_from(&mut self, src: &Data<'_>) -> Result<()> {
+        if !std::ptr::eq(self.model, src.model) {
+            return Err(Error::Mismatch(
+                "copy_from: the two Data belong to different models",
+            ));
+        }
+        self.copy_from_unchecked(src)
+    }
+
+    /// mj_copyData without the same-model check; MuJoCo's own size check (a fatal error,
+    /// trapped) is the only guard. Exposed so tests can show that trap.
+    #[doc(hidden)]
+    pub fn copy_from_unchecked(&mut self, src: &Data<'_>) -> Result<()> {
+        let rc = {
+            let _r = handlers_read();
+            // SAFETY: both pointers valid; mj_copyData checks sizes and raises mju_error
+            // (trapped) on a mismatch before writing anything.
+            unsafe { ffi::crrt_copy_data(self.raw.as_ptr(), self.model.raw(), src.raw.as_ptr()) }
+        };
+        self.after_guarded(rc, "mj_copyData")
+    }
+
+    /// On a trapped error the Data may hold a half-updated state and a marked stack:
+    /// reset it so it can be reused, then return the error.
+    fn after_guarded(&mut self, rc: i32, call: &'static str) -> Result<()> {
+        let result = check(rc, call);
+        if result.is_err() {
+            // SAFETY: valid model and data; mj_resetData itself cannot fail (no allocation).
+            let _ = unsafe { ffi::crrt_reset_data(self.model.raw(), self.raw.as_ptr()) };
+        }
+        result
+    }
+
+    fn check_stable(&self) -> Result<()> {
+        let w = self.warnings();
+        let reason = if w.bad_qacc > 0 {
+            Some("bad qacc (mjWARN_BADQACC)")
+        } else if w.bad_qvel > 0 {
+            Some("bad qvel (mjWARN_BADQVEL)")
+        } else if w.bad_qpos > 0 {
+            Some("bad qpos (mjWARN_BADQPOS)")
+        } else if !self.qpos().iter().chain(self.qvel()).all(|v| v.is_finite()) {
+            Some("non-finite qpos/qvel")
+        } else {
+            None
+        };
+        match reason {
+            None => Ok(()),
+            Some(r) => {
+                let text = last_warning();
+                Err(Error::Unstable {
+                    time_s: self.time_s(),
+                    reason: if text.is_empty() {
+                        r.to_string()
+                    } else {
+                        format!("{r}: {text}")
+                    },
+                })
+            }
+        }
+    }
+
+    /// The instability warning counters.
+    pub fn warnings(&self) -> Warnings {
+        let w = &self.d().warning;
+        let n = |k: u32| w[k as usize].number;
+        Warnings {
+            bad_qpos: n(sys::mjtWarning__mjWARN_BADQPOS),
+            bad_qvel: n(sys::mjtWarning__mjWARN_BADQVEL),
+            bad_qacc: n(sys::mjtWarning__mjWARN_BADQACC),
+            contact_full: n(sys::mjtWarning__mjWARN_CONTACTFULL),
+            constraint_full: n(sys::mjtWarning__mjWARN_CNSTRFULL),
+        }
+    }
+
+    /// Simulated time (s).
+    pub fn time_s(&self) -> f64 {
+        self.d().time
+    }
+    /// Generalized positions (nq).
+    pub fn qpos(&self) -> &[f64] {
+        self.array(self.d().qpos, self.model.nq())
+    }
+    /// Generalized positions, writable.
+    pub fn qpos_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.d().qpos, self.model.nq());
+        self.array_mut(p, n)
+    }
+    /// Generalized velocities (nv).
+    pub fn qvel(&self) -> &[f64] {
+        self.array(self.d().qvel, self.model.nv())
+    }
+    /// Generalized velocities, writable.
+    pub fn qvel_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.d().qvel, self.model.nv());
+        self.array_mut(p, n)
+    }
+    /// Controls (nu).
+    pub fn ctrl(&self) -> &[f64] {
+        self.array(self.d().ctrl, self.model.nu())
+    }
+    /// Controls, writable.
+    pub fn ctrl_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.d().ctrl, self.model.nu());
+        self.array_mut(p, n)
+    }
+    /// World position of a site (after forward or step).
+    pub fn site_xpos(&self, site: usize) -> [f64; 3] {
+        let a = self.array(self.d().site_xpos, 3 * self.model.nsite());
+        [a[3 * site], a[3 * site + 1], a[3 * site + 2]]
+    }
+    /// World position of a geom's frame.
+    pub fn geom_xpos(&self, geom: usize) -> [f64; 3] {
+        let a = self.array(self.d().geom_xpos, 3 * self.model.ngeom());
+        [a[3 * geom], a[3 * geom + 1], a[3 * geom + 2]]
+    }
+    /// World orientation of a geom as a row-major 3x3 matrix.
+    pub fn geom_xmat(&self, geom: usize) -> [f64; 9] {
+        let a = self.array(self.d().geom_xmat, 9 * self.model.ngeom());
+        let mut m = [0.0; 9];
+        m.copy_from_slice(&a[9 * geom..9 * geom + 9]);
+        m
+    }
+    /// World position of a body's frame.
+    pub fn body_xpos(&self, body: usize) -> [f64; 3] {
+        let a = self.array(self.d().xpos, 3 * self.model.nbody());
+        [a[3 * body], a[3 * body + 1], a[3 * body + 2]]
+    }
+    /// Number of active contacts.
+    pub fn ncon(&self) -> usize {
+        self.d().ncon as usize
+    }
+    /// Geom pairs of the active contacts.
+    pub fn contact_geoms(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
+        let c = self.array(self.d().contact, self.ncon());
+        c.iter().map(|c| (c.geom1 as usize, c.geom2 as usize))
+    }
+
+    /// Translational site Jacobian, 3 x nv row-major, into `jacp` (resized).
+    pub fn jac_site(&self, site: usize, jacp: &mut Vec<f64>) -> Result<()> {
+        let nv = self.model.nv();
+        jacp.resize(3 * nv, 0.0);
+        let site = i32::try_from(site).map_err(|_| Error::Mismatch("site id out of range"))?;
+        if site as usize >= self.model.nsite() {
+            return Err(Error::Mismatch("site id out of range"));
+        }
+        let _r = handlers_read();
+        // SAFETY: jacp holds 3*nv doubles as mj_jacSite requires; jacr may be NULL; site is
+        // in range; mj_jacSite reads the data (xpos, cdof) computed by the last forward.
+        let rc = unsafe {
+            ffi::crrt_jac_site(
+                self.model.raw(),
+                self.raw.as_ptr(),
+                jacp.as_mut_ptr(),
+                std::ptr::null_mut(),
+                site,
+            )
+        };
+        check(rc, "mj_jacSite")
+    }
+}
+
+impl Data<'_> {
+    /// A bare `mj_step`: no guard, no handler lock, no instability check. Only for
+    /// measuring what the safe layer costs (`cargo bench`); a MuJoCo error here aborts the
+    /// process (the guard's handler finds no jump target), so never use it to plan.
+    #[doc(hidden)]
+    pub fn step_unguarded(&mut self) {
+        // SAFETY: valid model and a Data of that model; an mju_error inside aborts (see above).
+        unsafe { sys::mj_step(self.model.raw(), self.raw.as_ptr()) };
+    }
+}

@@ -1,0 +1,45 @@
+//! The one error type of the MuJoCo layer.
+use std::path::PathBuf;
+
+/// What went wrong inside MuJoCo or at the boundary to it.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum Error {
+    /// `mj_loadXML` rejected the file; `message` is MuJoCo's own text (with line numbers).
+    #[error("cannot load {}: {message}", path.display())]
+    Load {
+        /// The scene file given.
+        path: PathBuf,
+        /// MuJoCo's parser or compiler message.
+        message: String,
+    },
+    /// MuJoCo raised a fatal error (`mju_error`) inside a guarded call.
+    #[error("MuJoCo error in {call}: {message}")]
+    Fatal {
+        /// The guarded MuJoCo function.
+        call: &'static str,
+        /// MuJoCo's message.
+        message: String,
+    },
+    /// The simulation diverged: NaN state or a bad-qpos/qvel/qacc warning.
+    #[error("simulation unstable at t = {time_s:.4} s: {reason}")]
+    Unstable {
+        /// Simulated time when it was noticed.
+        time_s: f64,
+        /// Which check fired, with MuJoCo's warning text when it gave one.
+        reason: String,
+    },
+    /// The system library and the header the bindings came from disagree.
+    #[error("MuJoCo library version {library} does not match header version {header}; reinstall libmujoco-dev")]
+    VersionMismatch {
+        /// `mjVERSION_HEADER` of the header at build time.
+        header: i32,
+        /// `mj_version()` of the library loaded at run time.
+        library: i32,
+    },
+    /// Two `Data` of different models were mixed.
+    #[error("{0}")]
+    Mismatch(&'static str),
+}
+
+/// Result with the MuJoCo layer's error.
+pub type Result<T> = std::result::Result<T, Error>;

@@ -1,0 +1,28 @@
+//! Declarations of the C guard in `csrc/guard.c` (compiled by `build.rs`).
+use mujoco_sys::{mjData, mjModel, mjtNum};
+use std::os::raw::{c_char, c_int};
+
+extern "C" {
+    pub fn crrt_install_handlers();
+    pub fn crrt_last_error() -> *const c_char;
+    pub fn crrt_last_warning() -> *const c_char;
+    pub fn crrt_make_data(m: *const mjModel, out: *mut *mut mjData) -> c_int;
+    pub fn crrt_copy_data(dest: *mut mjData, m: *const mjModel, src: *const mjData) -> c_int;
+    pub fn crrt_step(m: *const mjModel, d: *mut mjData) -> c_int;
+    pub fn crrt_step_n(m: *const mjModel, d: *mut mjData, n: c_int, done: *mut c_int) -> c_int;
+    pub fn crrt_forward(m: *const mjModel, d: *mut mjData) -> c_int;
+    pub fn crrt_reset_data(m: *const mjModel, d: *mut mjData) -> c_int;
+    pub fn crrt_jac_site(
+        m: *const mjModel,
+        d: *const mjData,
+        jacp: *mut mjtNum,
+        jacr: *mut mjtNum,
+        site: c_int,
+    ) -> c_int;
+    pub fn crrt_load_xml(
+        path: *const c_char,
+        out: *mut *mut mjModel,
+        err: *mut c_char,
+        err_len: c_int,
+    ) -> c_int;
+}

@@ -1,0 +1,320 @@
+//! [`Model`]: an owned, compiled `mjModel`, read-only once loaded.
+use super::{check, ffi, init, Error, Result, HANDLER_LOCK};
+use mujoco_sys as sys;
+use std::ffi::{CStr, CString};
+use std::os::raw::{c_char, c_int};
+use std::path::Path;
+use std::ptr::NonNull;
+
+/// Kinds of named MuJoCo objects (a subset of `mjtObj`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ObjType {
+    /// A body.
+    Body,
+    /// A joint.
+    Joint,
+    /// A geom.
+    Geom,
+    /// A site.
+    Site,
+    /// An actuator.
+    Actuator,
+}
+
+impl ObjType {
+    fn raw(self) -> c_int {
+        (match self {
+            ObjType::Body => sys::mjtObj__mjOBJ_BODY,
+            ObjType::Joint => sys::mjtObj__mjOBJ_JOINT,
+            ObjType::Geom => sys::mjtObj__mjOBJ_GEOM,
+            ObjType::Site => sys::mjtObj__mjOBJ_SITE,
+            ObjType::Actuator => sys::mjtObj__mjOBJ_ACTUATOR,
+        }) as c_int
+    }
+}
+
+/// Geom shapes (`mjtGeom`) the planner reasons about; others are `Other`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeomType {
+    /// Infinite plane.
+    Plane,
+    /// Sphere, size\[0\] = radius.
+    Sphere,
+    /// Capsule, size = (radius, half length).
+    Capsule,
+    /// Cylinder, size = (radius, half length).
+    Cylinder,
+    /// Box, size = half extents.
+    Box,
+    /// Anything else (mesh, ellipsoid, height field).
+    Other,
+}
+
+/// A compiled MuJoCo model. Read-only after loading, so it is shared by reference across
+/// threads, each with its own [`Data`](super::Data).
+pub struct Model {
+    raw: NonNull<sys::mjModel>,
+}
+
+// SAFETY: the Model owns its mjModel exclusively; MuJoCo never writes to an mjModel during
+// simulation (mj_step and friends take `const mjModel*`), and the only mutating methods
+// here take `&mut self`, so shared references only ever read it.
+unsafe impl Send for Model {}
+// SAFETY: see Send: concurrent readers of an immutable mjModel are what MuJoCo's own
+// multi-threading guidance prescribes (one mjData per thread, one shared mjModel).
+unsafe impl Sync for Model {}
+
+impl Drop for Model {
+    fn drop(&mut self) {
+        // SAFETY: raw came from mj_loadXML, is owned by us and is freed exactly once; no
+        // Data outlives the Model (Data borrows it).
+        unsafe { sys::mj_deleteModel(self.raw.as_ptr()) };
+    }
+}
+
+impl std::fmt::Debug for Model {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Model")
+            .field("nq", &self.nq())
+            .field("nv", &self.nv())
+            .field("nu", &self.nu())
+            .finish()
+    }
+}
+
+impl Model {
+    /// Loads and compiles an MJCF (or URDF) file. A parse or compile failure is
+    /// [`Error::Load`] with MuJoCo's message.
+    pub fn from_xml(path: impl AsRef<Path>) -> Result<Model> {
+        init()?;
+        let path = path.as_ref();
+        let load_err = |message: String| Error::Load {
+            path: path.to_path_buf(),
+            message,
+        };
+        let c_path = CString::new(path.as_os_str().as_encoded_bytes())
+            .map_err(|_| load_err("path contains a NUL byte".into()))?;
+        let mut err = vec![0 as c_char; 1024];
+        let mut raw: *mut sys::mjModel = std::ptr::null_mut();
+        let rc = {
+            // mj_loadXML installs its own (throwing) global error handler while it compiles:
+            // no guarded call may run meanwhile, or its error would go there.
+            let _w = HANDLER_LOCK.write().unwrap_or_else(|e| e.into_inner());
+            // SAFETY: c_path is NUL-terminated, err is a writable buffer of the length we
+            // pass, raw is a valid out-pointer; the guard traps any mju_error.
+            unsafe { ffi::crrt_load_xml(c_path.as_ptr(), &mut raw, err.as_mut_ptr(), 1024) }
+        };
+        check(rc, "mj_loadXML").map_err(|e| load_err(e.to_string()))?;
+        match NonNull::new(raw) {
+            Some(raw) => Ok(Model { raw }),
+            None => {
+                // SAFETY: MuJoCo NUL-terminates the error buffer it was given.
+                let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
+                let msg = msg.trim();
+                Err(load_err(if msg.is_empty() {
+                    "MuJoCo gave no message".into()
+                } else {
+                    msg.replace('\n', " ")
+                }))
+            }
+        }
+    }
+
+    pub(super) fn raw(&self) -> *const sys::mjModel {
+        self.raw.as_ptr()
+    }
+
+    fn m(&self) -> &sys::mjModel {
+        // SAFETY: raw is non-null, owned, and valid for our lifetime; we only read.
+        unsafe { self.raw.as_ref() }
+    }
+
+    /// Borrows `len` elements of a model array. Callers pass the array's documented length
+    /// (from mjmodel.h, since bindgen does not translate mjxmacro.h).
+    fn array<T>(&self, ptr: *const T, len: usize) -> &[T] {
+        if len == 0 || ptr.is_null() {
+            return &[];
+        }
+        // SAFETY: MuJoCo allocates each model array with the length given in mjmodel.h;
+        // every caller below passes exactly that length, and the memory lives (unchanged)
+        // as long as the Model.
+        unsafe { std::slice::from_raw_parts(ptr, len) }
+    }
+
+    /// Number of generalized coordinates.
+    pub fn nq(&self) -> usize {
+        self.m().nq as usize
+    }
+    /// Number of degrees of freedom.
+    pub fn nv(&self) -> usize {
+        self.m().nv as usize
+    }
+    /// Number of actuators.
+    pub fn nu(&self) -> usize {
+        self.m().nu as usize
+    }
+    /// Number of bodies (world included).
+    pub fn nbody(&self) -> usize {
+        self.m().nbody as usize
+    }
+    /// Number of joints.
+    pub fn njnt(&self) -> usize {
+        self.m().njnt as usize
+    }
+    /// Number of geoms.
+    pub fn ngeom(&self) -> usize {
+        self.m().ngeom as usize
+    }
+    /// Number of sites.
+    pub fn nsite(&self) -> usize {
+        self.m().nsite as usize
+    }
+    /// Simulation timestep in seconds.
+    pub fn timestep_s(&self) -> f64 {
+        self.m().opt.timestep
+    }
+    /// Sets the timestep (seconds). Takes `&mut self`: no Data can be simulating.
+    pub fn set_timestep_s(&mut self, dt: f64) {
+        // SAFETY: &mut self proves no Data borrows this model; writing a plain field.
+        unsafe { self.raw.as_mut().opt.timestep = dt };
+    }
+    /// Gravity vector (m/s²).
+    pub fn gravity(&self) -> [f64; 3] {
+        self.m().opt.gravity
+    }
+
+    /// The id of a named object, or `None`.
+    pub fn id(&self, kind: ObjType, name: &str) -> Option<usize> {
+        let c = CString::new(name).ok()?;
+        // SAFETY: model valid, c NUL-terminated; mj_name2id only reads and returns -1
+        // when the name is absent.
+        let id = unsafe { sys::mj_name2id(self.raw(), kind.raw(), c.as_ptr()) };
+        (id >= 0).then_some(id as usize)
+    }
+
+    /// The name of an object, or `None` if it is unnamed or out of range.
+    pub fn name(&self, kind: ObjType, id: usize) -> Option<&str> {
+        let id = c_int::try_from(id).ok()?;
+        // SAFETY: mj_id2name bounds-checks id and returns NULL or a pointer into the
+        // model's NUL-terminated name buffer, which lives as long as the Model.
+        let p = unsafe { sys::mj_id2name(self.raw(), kind.raw(), id) };
+        if p.is_null() {
+            return None;
+        }
+        // SAFETY: p points at a NUL-terminated string inside the model (see above).
+        let s = unsafe { CStr::from_ptr(p) }.to_str().ok()?;
+        (!s.is_empty()).then_some(s)
+    }
+
+    fn names_of(&self, adr: *const c_int, count: usize, i: usize) -> &str {
+        let adr = self.array(adr, count)[i] as usize;
+        let m = self.m();
+        let names = self.array(m.names as *const u8, m.nnames as usize);
+        let end = names[adr..].iter().position(|&b| b == 0).unwrap_or(0);
+        std::str::from_utf8(&names[adr..adr + end]).unwrap_or("")
+    }
+
+    /// A custom `<numeric>` field by name.
+    pub fn numeric(&self, name: &str) -> Option<&[f64]> {
+        let m = self.m();
+        let n = m.nnumeric as usize;
+        let i = (0..n).find(|&i| self.names_of(m.name_numericadr, n, i) == name)?;
+        let adr = self.array(m.numeric_adr, n)[i] as usize;
+        let size = self.array(m.numeric_size, n)[i] as usize;
+        Some(&self.array(m.numeric_data, m.nnumericdata as usize)[adr..adr + size])
+    }
+
+    /// A custom `<text>` field by name.
+    pub fn text(&self, name: &str) -> Option<&str> {
+        let m = self.m();
+        let n = m.ntext as usize;
+        let i = (0..n).find(|&i| self.names_of(m.name_textadr, n, i) == name)?;
+        let adr = self.array(m.text_adr, n)[i] as usize;
+        let size = self.array(m.text_size, n)[i] as usize; // strlen + 1
+        let bytes = self.array(m.text_data as *const u8, m.ntextdata as usize);
+        std::str::from_utf8(&bytes[adr..adr + size.saturating_sub(1)]).ok()
+    }
+
+    /// Names of all custom numeric and text fields (numeric first).
+    pub fn custom_names(&self) -> Vec<&str> {
+        let m = self.m();
+        let nn = m.nnumeric as usize;
+        let nt = m.ntext as usize;
+        (0..nn)
+            .map(|i| self.names_of(m.name_numericadr, nn, i))
+            .chain((0..nt).map(|i| self.names_of(m.name_textadr, nt, i)))
+            .collect()
+    }
+
+    /// The shape of a geom.
+    pub fn geom_type(&self, geom: usize) -> GeomType {
+        let t = self.array(self.m().geom_type, self.ngeom())[geom] as u32;
+        match t {
+            sys::mjtGeom__mjGEOM_PLANE => GeomType::Plane,
+            sys::mjtGeom__mjGEOM_SPHERE => GeomType::Sphere,
+            sys::mjtGeom__mjGEOM_CAPSULE => GeomType::Capsule,
+            sys::mjtGeom__mjGEOM_CYLINDER => GeomType::Cylinder,
+            sys::mjtGeom__mjGEOM_BOX => GeomType::Box,
+            _ => GeomType::Other,
+        }
+    }
+    /// A geom's size parameters (meaning per type, see [`GeomType`]).
+    pub fn geom_size(&self, geom: usize) -> [f64; 3] {
+        let s = self.array(self.m().geom_size, 3 * self.ngeom());
+        [s[3 * geom], s[3 * geom + 1], s[3 * geom + 2]]
+    }
+    /// The bounding-sphere radius MuJoCo computed for a geom (m).
+    pub fn geom_rbound(&self, geom: usize) -> f64 {
+        self.array(self.m().geom_rbound, self.ngeom())[geom]
+    }
+    /// The body a geom belongs to.
+    pub fn geom_body(&self, geom: usize) -> usize {
+        self.array(self.m().geom_bodyid, self.ngeom())[geom] as usize
+    }
+    /// The body a site belongs to.
+    pub fn site_body(&self, site: usize) -> usize {
+        self.array(self.m().site_bodyid, self.nsite())[site] as usize
+    }
+    /// A body's parent body (the world is its own parent).
+    pub fn body_parent(&self, body: usize) -> usize {
+        self.array(self.m().body_parentid, self.nbody())[body] as usize
+    }
+    /// A body's mass (kg).
+    pub fn body_mass(&self, body: usize) -> f64 {
+        self.array(self.m().body_mass, self.nbody())[body]
+    }
+    /// The joint an actuator drives, if it drives a joint.
+    pub fn actuator_joint(&self, actuator: usize) -> Option<usize> {
+        let trntype = self.array(self.m().actuator_trntype, self.nu())[actuator] as u32;
+        let ids = self.array(self.m().actuator_trnid, 2 * self.nu());
+        (trntype == sys::mjtTrn__mjTRN_JOINT).then_some(ids[2 * actuator] as usize)
+    }
+    /// An actuator's control range, if it is limited.
+    pub fn actuator_ctrlrange(&self, actuator: usize) -> Option<[f64; 2]> {
+        let limited = self.array(self.m().actuator_ctrllimited, self.nu())[actuator] != 0;
+        let r = self.array(self.m().actuator_ctrlrange, 2 * self.nu());
+        limited.then_some([r[2 * actuator], r[2 * actuator + 1]])
+    }
+    /// Address of a joint's first coordinate in qpos.
+    pub fn joint_qpos_adr(&self, joint: usize) -> usize {
+        self.array(self.m().jnt_qposadr, self.njnt())[joint] as usize
+    }
+    /// Address of a joint's first degree of freedom in qvel.
+    pub fn joint_dof_adr(&self, joint: usize) -> usize {
+        self.array(self.m().jnt_dofadr, self.njnt())[joint] as usize
+    }
+    /// The body a joint moves.
+    pub fn joint_body(&self, joint: usize) -> usize {
+        self.array(self.m().jnt_bodyid, self.njnt())[joint] as usize
+    }
+    /// A joint's range, if it is limited.
+    pub fn joint_range(&self, joint: usize) -> Option<[f64; 2]> {
+        let limited = self.array(self.m().jnt_limited, self.njnt())[joint] != 0;
+        let r = self.array(self.m().jnt_range, 2 * self.njnt());
+        limited.then_some([r[2 * joint], r[2 * joint + 1]])
+    }
+    /// The reference configuration qpos0.
+    pub fn qpos0(&self) -> &[f64] {
+        self.array(self.m().qpos0, self.nq())
+    }
+}
