@@ -1,8 +1,19 @@
 //! contact-rrt: sampling-based planning for underactuated and deformable systems that use
 //! contact (Ma, Ratner, Lee, Tomlin), on MuJoCo 2.2.
 //!
-//! Data flows one way: CLI -> [`scene::Scene`] -> planner (-> rollouts -> [`mujoco`]) ->
-//! plan -> report.
+//! Data flows one way: CLI -> [`scene::Scene`] -> [`planner`] (-> [`rollout`] ->
+//! [`mujoco`]) -> [`planner::Plan`] -> [`report`].
 #![deny(unsafe_code)]
 
+pub mod actuation;
+pub mod args;
+pub mod geometry;
 pub mod mujoco;
+pub mod planner;
+pub mod pseudo_goal;
+pub mod region;
+pub mod report;
+pub mod rollout;
+pub mod rrt;
+pub mod scene;
+pub mod schedule;

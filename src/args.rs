@@ -1,0 +1,68 @@
+//! Parsers for command-line values: each rejects NaN, infinities and out-of-range numbers
+//! with a message naming the problem.
+use crate::geometry::Point;
+
+/// A finite number.
+pub fn finite(s: &str) -> Result<f64, String> {
+    let v: f64 = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a number"))?;
+    if v.is_finite() {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is not finite"))
+    }
+}
+
+/// A finite number > 0.
+pub fn positive(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` must be positive"))
+    }
+}
+
+/// An integer >= 1.
+pub fn at_least_one(s: &str) -> Result<usize, String> {
+    let v: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if v >= 1 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` must be at least 1"))
+    }
+}
+
+/// A point written `X,Z` (metres).
+pub fn point(s: &str) -> Result<Point, String> {
+    let parts: Vec<&str> = s.split(',').collect();
+    if parts.len() != 2 {
+        return Err(format!(
+            "`{s}` is not X,Z (two numbers separated by a comma)"
+        ));
+    }
+    Ok([finite(parts[0])?, finite(parts[1])?])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn rejects_what_it_must() {
+        assert_eq!(point("0.5,1"), Ok([0.5, 1.0]));
+        assert!(point("0.5").is_err());
+        assert!(point("1,2,3").is_err());
+        assert!(point("nan,1").is_err());
+        assert!(positive("-1").is_err());
+        assert!(positive("inf").is_err());
+        assert!(positive("0").is_err());
+        assert!(at_least_one("0").is_err());
+        assert_eq!(at_least_one("2"), Ok(2));
+    }
+}

@@ -1,0 +1,398 @@
+//! RRT-underactuated (Algorithm 1 of the paper) and the RRT baseline, each ending in one
+//! simulation of the whole plan from the start: success is decided by that simulation only.
+use crate::geometry::Point;
+use crate::mujoco::{self, Data};
+use crate::pseudo_goal::{Sampler, SamplerParams};
+use crate::region::{Keepout, Region};
+use crate::rollout::{self, failed_status, Candidate, Outcome, RolloutParams, Row, Sim, Status};
+use crate::rrt::{self, RrtParams, Tree};
+use crate::scene::Scene;
+use crate::schedule::Schedule;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use std::time::{Duration, Instant};
+
+/// Which planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Pseudo goal just outside C, validated in simulation, then RRT to it (the paper's).
+    Underactuated,
+    /// RRT over X_a alone straight to X_a(g), ignoring the part (the paper's baseline).
+    Baseline,
+}
+
+impl Method {
+    /// Name as in the paper's Table I.
+    pub fn label(self) -> &'static str {
+        match self {
+            Method::Underactuated => "RRT-underactuated",
+            Method::Baseline => "RRT-baseline",
+        }
+    }
+}
+
+/// Everything a plan depends on besides the scene.
+#[derive(Debug, Clone)]
+pub struct PlanConfig {
+    /// Planner.
+    pub method: Method,
+    /// Seed of every random choice.
+    pub seed: u64,
+    /// Rollout worker threads (results do not depend on it).
+    pub threads: usize,
+    /// Wall-clock limit for the whole plan, s.
+    pub time_limit_s: f64,
+    /// RRT parameters.
+    pub rrt: RrtParams,
+    /// Pseudo-goal sampler parameters.
+    pub sampler: SamplerParams,
+    /// Rollout parameters.
+    pub rollout: RolloutParams,
+    /// A rollout counts as a success when its tip error is below this fraction of the
+    /// tolerance, leaving margin for the verifying simulation. Default 0.5.
+    pub accept_fraction: f64,
+    /// Verified attempts (RRT + whole-plan simulation) before giving up. Default 8.
+    pub max_verifications: usize,
+}
+
+impl Default for PlanConfig {
+    fn default() -> Self {
+        PlanConfig {
+            method: Method::Underactuated,
+            seed: 0,
+            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
+            time_limit_s: 60.0,
+            rrt: RrtParams::default(),
+            sampler: SamplerParams::default(),
+            rollout: RolloutParams::default(),
+            accept_fraction: 0.5,
+            max_verifications: 8,
+        }
+    }
+}
+
+/// Wall-clock time per phase, s.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct Timings {
+    /// Pseudo-goal sampling and batched rollouts.
+    pub rollouts_s: f64,
+    /// RRT and shortcutting.
+    pub rrt_s: f64,
+    /// Simulating the whole plan.
+    pub verify_s: f64,
+    /// Everything, scene loading excluded.
+    pub total_s: f64,
+}
+
+/// What a planner did and how it ended.
+#[derive(Debug, Clone)]
+pub struct Plan {
+    /// Planner used.
+    pub method: Method,
+    /// Seed used.
+    pub seed: u64,
+    /// True only if the whole-plan simulation put tip and base within tolerance.
+    pub success: bool,
+    /// Why there is no plan (None on success).
+    pub failure: Option<String>,
+    /// The chosen pseudo goal and p -> g speed (RRT-underactuated).
+    pub candidate: Option<Candidate>,
+    /// The actuated path: RRT waypoints (then g, for RRT-underactuated).
+    pub waypoints: Vec<Point>,
+    /// The RRT tree that found the path.
+    pub tree: Tree,
+    /// The verifying simulation's result.
+    pub outcome: Option<Outcome>,
+    /// Every step of the verifying simulation.
+    pub trajectory: Vec<Row>,
+    /// qpos before the first step of the verifying simulation.
+    pub initial_qpos: Vec<f64>,
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// Rollout batches simulated.
+    pub batches: usize,
+    /// Whole-plan simulations run.
+    pub verifications: usize,
+    /// RRT iterations over all attempts.
+    pub rrt_iterations: usize,
+    /// Wall-clock time per phase.
+    pub timings: Timings,
+}
+
+/// The input made planning impossible before it started.
+#[derive(Debug, thiserror::Error)]
+pub enum PlanError {
+    /// The start is not usable.
+    #[error("the start X_a = ({x:.3}, {z:.3}) is {why}; move it (crrt_start) out of there", x = .0[0], z = .0[1], why = .1)]
+    BadStart(Point, &'static str),
+    /// MuJoCo failed outside any rollout (allocating the data).
+    #[error(transparent)]
+    Mujoco(#[from] mujoco::Error),
+}
+
+/// Plans on `scene` with `cfg`.
+pub fn plan(scene: &Scene, cfg: &PlanConfig) -> Result<Plan, PlanError> {
+    let region = Region::of(scene);
+    if !region.in_bounds(scene.start) {
+        return Err(PlanError::BadStart(scene.start, "outside crrt_bounds"));
+    }
+    if region.in_obstacle(scene.start) {
+        return Err(PlanError::BadStart(scene.start, "inside an obstacle"));
+    }
+    if cfg.method == Method::Underactuated && region.in_contact_region(scene.start) {
+        return Err(PlanError::BadStart(
+            scene.start,
+            "inside the contact region C",
+        ));
+    }
+    let t0 = Instant::now();
+    let deadline = t0 + Duration::from_secs_f64(cfg.time_limit_s);
+    let mut plan = match cfg.method {
+        Method::Underactuated => underactuated(scene, &region, cfg, deadline)?,
+        Method::Baseline => baseline(scene, &region, cfg, deadline)?,
+    };
+    plan.timings.total_s = t0.elapsed().as_secs_f64();
+    Ok(plan)
+}
+
+fn empty(cfg: &PlanConfig) -> Plan {
+    Plan {
+        method: cfg.method,
+        seed: cfg.seed,
+        success: false,
+        failure: None,
+        candidate: None,
+        waypoints: Vec::new(),
+        tree: Tree::default(),
+        outcome: None,
+        trajectory: Vec::new(),
+        initial_qpos: Vec::new(),
+        rollouts: 0,
+        batches: 0,
+        verifications: 0,
+        rrt_iterations: 0,
+        timings: Timings::default(),
+    }
+}
+
+/// An RNG stream of its own for each use, derived from the seed.
+fn stream(seed: u64, id: u64) -> ChaCha8Rng {
+    let mut r = ChaCha8Rng::seed_from_u64(seed);
+    r.set_stream(id);
+    r
+}
+
+const SAMPLER_STREAM: u64 = 1;
+const RRT_STREAM: u64 = 2;
+
+fn underactuated(
+    scene: &Scene,
+    region: &Region,
+    cfg: &PlanConfig,
+    deadline: Instant,
+) -> Result<Plan, PlanError> {
+    let mut plan = empty(cfg);
+    let mut sampler = Sampler::new(cfg.sampler.clone(), scene.goal_base);
+    let mut sample_rng = stream(cfg.seed, SAMPLER_STREAM);
+    let mut rrt_rng = stream(cfg.seed, RRT_STREAM);
+    let accept_tip = cfg.accept_fraction * scene.tolerance_m;
+    let mut best_seen = f64::INFINITY;
+    let mut last_problem = String::new();
+    let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
+
+    for _ in 0..cfg.sampler.max_batches {
+        if Instant::now() >= deadline {
+            plan.failure = Some(format!(
+                "time limit of {} s reached after {} rollouts in {} batches (best tip error {:.3} m){}",
+                cfg.time_limit_s, plan.rollouts, plan.batches, best_seen, last_problem
+            ));
+            return Ok(plan);
+        }
+        let t = Instant::now();
+        let Some(batch) = sampler.next_batch(region, &mut sample_rng) else {
+            plan.failure = Some("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds".into());
+            return Ok(plan);
+        };
+        let outcomes = rollout::rollout_batch(scene, &batch, &cfg.rollout, cfg.threads)?;
+        plan.rollouts += batch.len();
+        plan.batches += 1;
+        plan.timings.rollouts_s += t.elapsed().as_secs_f64();
+        best_seen = outcomes
+            .iter()
+            .map(|o| o.tip_error_m)
+            .fold(best_seen, f64::min);
+        if outcomes
+            .iter()
+            .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
+        {
+            if let Status::Unstable(r) | Status::Failed(r) = &outcomes[0].status {
+                last_problem = format!("; every rollout of the last batch failed: {r}");
+            }
+        }
+
+        // Successful candidates, best first (ties broken by index: thread-independent).
+        let mut ok: Vec<usize> = (0..batch.len())
+            .filter(|&i| outcomes[i].within(accept_tip, scene.tolerance_m))
+            .collect();
+        ok.sort_by(|&a, &b| {
+            outcomes[a]
+                .tip_error_m
+                .total_cmp(&outcomes[b].tip_error_m)
+                .then(a.cmp(&b))
+        });
+        for &i in &ok {
+            if plan.verifications >= cfg.max_verifications {
+                break;
+            }
+            let c = batch[i];
+            let t = Instant::now();
+            let path = rrt::plan(
+                scene.start,
+                c.p,
+                &region.bounds,
+                &free,
+                &cfg.rrt,
+                &mut rrt_rng,
+                Some(deadline),
+            );
+            plan.timings.rrt_s += t.elapsed().as_secs_f64();
+            let path = match path {
+                Ok(p) => p,
+                Err(e) => {
+                    last_problem = format!("; RRT to the pseudo goal failed: {e}");
+                    continue;
+                }
+            };
+            plan.rrt_iterations += path.iterations;
+            let t = Instant::now();
+            let mut waypoints = path.waypoints.clone();
+            waypoints.push(c.g);
+            let verified = verify(scene, cfg, &path.waypoints, Some(&c))?;
+            plan.timings.verify_s += t.elapsed().as_secs_f64();
+            plan.verifications += 1;
+            let success = verified
+                .outcome
+                .within(scene.tolerance_m, scene.tolerance_m);
+            plan.candidate = Some(c);
+            plan.waypoints = waypoints;
+            plan.tree = path.tree;
+            plan.initial_qpos = verified.initial_qpos;
+            plan.trajectory = verified.rows;
+            plan.outcome = Some(verified.outcome.clone());
+            if success {
+                plan.success = true;
+                return Ok(plan);
+            }
+            last_problem =
+                format!(
+                "; the whole-plan simulation missed (tip error {:.3} m, base error {:.3} m, {:?})",
+                verified.outcome.tip_error_m, verified.outcome.base_error_m, verified.outcome.status
+            );
+        }
+        if plan.verifications >= cfg.max_verifications {
+            break;
+        }
+        sampler.update(&batch, &outcomes);
+    }
+    plan.failure = Some(format!(
+        "no verified plan after {} rollouts in {} batches and {} whole-plan simulations (best rollout tip error {:.3} m, tolerance {} m){}",
+        plan.rollouts, plan.batches, plan.verifications, best_seen, scene.tolerance_m, last_problem
+    ));
+    Ok(plan)
+}
+
+fn baseline(
+    scene: &Scene,
+    region: &Region,
+    cfg: &PlanConfig,
+    deadline: Instant,
+) -> Result<Plan, PlanError> {
+    let mut plan = empty(cfg);
+    let mut rng = stream(cfg.seed, RRT_STREAM);
+    let free = |a, b| region.segment_free(a, b, Keepout::Obstacles);
+    let t = Instant::now();
+    let path = rrt::plan(
+        scene.start,
+        scene.goal_base,
+        &region.bounds,
+        &free,
+        &cfg.rrt,
+        &mut rng,
+        Some(deadline),
+    );
+    plan.timings.rrt_s = t.elapsed().as_secs_f64();
+    let path = match path {
+        Ok(p) => p,
+        Err(e) => {
+            plan.failure = Some(format!("RRT to the actuated goal failed: {e}"));
+            return Ok(plan);
+        }
+    };
+    plan.rrt_iterations = path.iterations;
+    let t = Instant::now();
+    let verified = verify(scene, cfg, &path.waypoints, None)?;
+    plan.timings.verify_s = t.elapsed().as_secs_f64();
+    plan.verifications = 1;
+    plan.success = verified
+        .outcome
+        .within(scene.tolerance_m, scene.tolerance_m);
+    if !plan.success {
+        plan.failure = Some(format!(
+            "the simulated plan reached X_a(g) but missed the goal tip: tip error {:.3} m, base error {:.3} m (tolerance {} m), {:?}",
+            verified.outcome.tip_error_m, verified.outcome.base_error_m, scene.tolerance_m, verified.outcome.status
+        ));
+    }
+    plan.waypoints = path.waypoints;
+    plan.tree = path.tree;
+    plan.initial_qpos = verified.initial_qpos;
+    plan.trajectory = verified.rows;
+    plan.outcome = Some(verified.outcome);
+    Ok(plan)
+}
+
+struct Verified {
+    outcome: Outcome,
+    rows: Vec<Row>,
+    initial_qpos: Vec<f64>,
+}
+
+/// Simulates the whole plan from the start: the RRT path, then (with a candidate) the dwell
+/// at p until at rest and the p -> g motion, then the settle at the goal.
+fn verify(
+    scene: &Scene,
+    cfg: &PlanConfig,
+    path: &[Point],
+    c: Option<&Candidate>,
+) -> Result<Verified, PlanError> {
+    let mut data = Data::new(&scene.model)?;
+    let p = &cfg.rollout;
+    let mut sim = Sim::start(scene, &mut data, scene.start, true)?;
+    let initial_qpos = sim.data.qpos().to_vec();
+    let run = |sim: &mut Sim| -> mujoco::Result<bool> {
+        sim.follow(&Schedule::new(
+            path.to_vec(),
+            scene.max_speed_mps,
+            scene.max_accel_mps2,
+        ))?;
+        if let Some(c) = c {
+            sim.hold_until_rest(c.p, p.max_dwell_s, p)?;
+            sim.follow(&rollout::transfer(scene, c))?;
+        }
+        sim.hold_until_rest(scene.goal_base, p.max_settle_s, p)
+    };
+    let outcome = match run(&mut sim) {
+        Ok(true) => sim.outcome(Status::Settled),
+        Ok(false) => sim.outcome(Status::StillMoving),
+        Err(e) => {
+            let mut o = sim.outcome(failed_status(e));
+            o.tip_error_m = f64::INFINITY;
+            o
+        }
+    };
+    Ok(Verified {
+        outcome,
+        rows: sim.into_rows(),
+        initial_qpos,
+    })
+}

@@ -1,0 +1,201 @@
+//! Plan -> `plan.json`, `trajectory.csv` (formats in ARCHITECTURE.md and README.md).
+use crate::geometry::{Aabb, Point};
+use crate::planner::{Method, Plan, Timings};
+use crate::rollout::Status;
+use crate::scene::Scene;
+use serde::Serialize;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// The contents of `plan.json`.
+#[derive(Debug, Serialize)]
+pub struct PlanJson<'a> {
+    /// Scene file.
+    pub scene: String,
+    /// Planner.
+    pub method: Method,
+    /// Seed.
+    pub seed: u64,
+    /// True only if the whole-plan simulation met the tolerance.
+    pub success: bool,
+    /// Why there is no plan.
+    pub failure: Option<&'a str>,
+    /// Goal tip (x, z).
+    pub goal_tip: Point,
+    /// X_a(g).
+    pub actuated_goal: Point,
+    /// Tolerance on tip and base, m.
+    pub tolerance_m: f64,
+    /// Tip at the end of the verifying simulation.
+    pub final_tip: Option<Point>,
+    /// Its distance from the goal tip, m.
+    pub tip_error_m: Option<f64>,
+    /// X_a at the end of the verifying simulation.
+    pub final_base: Option<Point>,
+    /// Its distance from X_a(g), m.
+    pub base_error_m: Option<f64>,
+    /// How the verifying simulation ended.
+    pub final_status: Option<&'a Status>,
+    /// X_a(p).
+    pub pseudo_goal: Option<Point>,
+    /// Speed of the p -> g motion, m/s.
+    pub transfer_speed_mps: Option<f64>,
+    /// The actuated path.
+    pub waypoints: &'a [Point],
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// Rollout batches.
+    pub batches: usize,
+    /// Whole-plan simulations.
+    pub verifications: usize,
+    /// RRT iterations.
+    pub rrt_iterations: usize,
+    /// Nodes of the final RRT tree.
+    pub rrt_nodes: usize,
+    /// Steps of the verifying simulation (rows of trajectory.csv).
+    pub sim_steps: usize,
+    /// Wall-clock time per phase.
+    pub timings: &'a Timings,
+    /// MuJoCo library version.
+    pub mujoco_version: String,
+    /// Simulation timestep, s.
+    pub timestep_s: f64,
+    /// qpos to set after mj_resetData before replaying trajectory.csv.
+    pub initial_qpos: &'a [f64],
+    /// Actuator names: the ctrl columns of trajectory.csv.
+    pub actuator_names: Vec<String>,
+    /// Tip site name.
+    pub tip_site: &'a str,
+    /// Reach of the underactuated part (C = obstacles grown by it), m.
+    pub reach_m: f64,
+    /// Obstacle footprints in the x-z plane.
+    pub obstacles: Vec<Aabb>,
+}
+
+impl<'a> PlanJson<'a> {
+    /// The JSON view of a plan.
+    pub fn new(scene: &'a Scene, plan: &'a Plan) -> PlanJson<'a> {
+        let o = plan.outcome.as_ref();
+        PlanJson {
+            scene: scene.path.display().to_string(),
+            method: plan.method,
+            seed: plan.seed,
+            success: plan.success,
+            failure: plan.failure.as_deref(),
+            goal_tip: scene.goal_tip,
+            actuated_goal: scene.goal_base,
+            tolerance_m: scene.tolerance_m,
+            final_tip: o.map(|o| o.tip),
+            tip_error_m: o.map(|o| o.tip_error_m),
+            final_base: o.map(|o| o.base),
+            base_error_m: o.map(|o| o.base_error_m),
+            final_status: o.map(|o| &o.status),
+            pseudo_goal: plan.candidate.map(|c| c.p),
+            transfer_speed_mps: plan.candidate.map(|c| c.speed_mps),
+            waypoints: &plan.waypoints,
+            rollouts: plan.rollouts,
+            batches: plan.batches,
+            verifications: plan.verifications,
+            rrt_iterations: plan.rrt_iterations,
+            rrt_nodes: plan.tree.nodes.len(),
+            sim_steps: plan.trajectory.len(),
+            timings: &plan.timings,
+            mujoco_version: crate::mujoco::version_string(),
+            timestep_s: scene.model.timestep_s(),
+            initial_qpos: &plan.initial_qpos,
+            actuator_names: scene.actuator_names(),
+            tip_site: &scene.tip_site.1,
+            reach_m: scene.reach_m,
+            obstacles: scene.obstacles.iter().map(|o| o.footprint).collect(),
+        }
+    }
+
+    /// Pretty JSON text.
+    pub fn to_string_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("plan JSON has only serializable fields")
+    }
+}
+
+/// Writes trajectory.csv: `step,t,<one column per actuator>,tip_x,tip_z`, one row per
+/// step of the verifying simulation (t after the step, ctrl applied before it, tip after it).
+pub fn write_trajectory_csv(w: &mut impl Write, scene: &Scene, plan: &Plan) -> io::Result<()> {
+    let names = scene.actuator_names();
+    writeln!(w, "step,t,{},tip_x,tip_z", names.join(","))?;
+    for (i, r) in plan.trajectory.iter().enumerate() {
+        write!(w, "{i},{:?}", r.t)?;
+        for c in &r.ctrl {
+            // {:?} prints the shortest text that parses back to the same f64: replay is exact.
+            write!(w, ",{c:?}")?;
+        }
+        writeln!(w, ",{:?},{:?}", r.tip[0], r.tip[1])?;
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `dir/name` through a temporary file and a rename, so a failure
+/// leaves no partial file behind.
+pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
+    let tmp = dir.join(format!(".{name}.tmp"));
+    let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, dir.join(name)));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Writes plan.json and trajectory.csv into `dir` (created if needed).
+pub fn write_plan_files(dir: &Path, scene: &Scene, plan: &Plan) -> io::Result<()> {
+    std::fs::create_dir_all(dir)?;
+    let json = PlanJson::new(scene, plan).to_string_pretty();
+    let mut csv = Vec::new();
+    write_trajectory_csv(&mut csv, scene, plan)?;
+    write_atomic(dir, "plan.json", json.as_bytes())?;
+    write_atomic(dir, "trajectory.csv", &csv)
+}
+
+/// The human summary printed by `plan`.
+pub fn summary(scene: &Scene, plan: &Plan) -> String {
+    let mut s = format!(
+        "{} on {} (seed {}): {}\n",
+        plan.method.label(),
+        scene.path.display(),
+        plan.seed,
+        if plan.success {
+            "verified plan"
+        } else {
+            "no plan"
+        }
+    );
+    if let Some(o) = &plan.outcome {
+        s += &format!(
+            "  simulated tip ({:.3}, {:.3}), error {:.4} m; base error {:.4} m; tolerance {} m\n",
+            o.tip[0], o.tip[1], o.tip_error_m, o.base_error_m, scene.tolerance_m
+        );
+    }
+    if let Some(c) = plan.candidate {
+        s += &format!(
+            "  pseudo goal ({:.3}, {:.3}), p -> g at {:.2} m/s\n",
+            c.p[0], c.p[1], c.speed_mps
+        );
+    }
+    s += &format!(
+        "  {} waypoints; {} rollouts in {} batches; {} whole-plan simulation(s), {} steps\n",
+        plan.waypoints.len(),
+        plan.rollouts,
+        plan.batches,
+        plan.verifications,
+        plan.trajectory.len()
+    );
+    let t = &plan.timings;
+    s += &format!(
+        "  time {:.1} ms (rollouts {:.1}, rrt {:.1}, verify {:.1})\n",
+        1e3 * t.total_s,
+        1e3 * t.rollouts_s,
+        1e3 * t.rrt_s,
+        1e3 * t.verify_s
+    );
+    if let Some(f) = &plan.failure {
+        s += &format!("  reason: {f}\n");
+    }
+    s
+}
