@@ -123,6 +123,16 @@ fn plan(a: PlanArgs) -> anyhow::Result<ExitCode> {
     }
 }
 
+/// Prints to stdout; a closed pipe (`| head`) is not an error.
+fn emit(text: &str) -> anyhow::Result<()> {
+    use std::io::Write;
+    let mut out = std::io::stdout().lock();
+    match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
+        Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
+        _ => Ok(()),
+    }
+}
+
 /// Fails before any planning if `dir` cannot be created or written.
 fn check_writable(dir: &std::path::Path) -> anyhow::Result<()> {
     std::fs::create_dir_all(dir)

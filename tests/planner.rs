@@ -1,0 +1,154 @@
+//! The planner end to end on the pendulum-and-shelf scene, every success checked by the
+//! real MuJoCo.
+mod common;
+use common::{pendulum, repo};
+use contact_rrt::mujoco::Data;
+use contact_rrt::planner::{plan, Method, PlanConfig};
+use contact_rrt::region::{Keepout, Region};
+use contact_rrt::report::{write_plan_files, PlanJson};
+
+fn cfg(method: Method, seed: u64, threads: usize) -> PlanConfig {
+    PlanConfig {
+        method,
+        seed,
+        threads,
+        ..PlanConfig::default()
+    }
+}
+
+#[test]
+fn twenty_seeds_of_rrt_underactuated_all_succeed_in_the_whole_plan_simulation() {
+    let scene = pendulum();
+    for seed in 0..20 {
+        let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        assert!(p.success, "seed {seed}: {:?}", p.failure);
+        let o = p.outcome.as_ref().unwrap();
+        assert!(o.tip_error_m <= scene.tolerance_m && o.base_error_m <= scene.tolerance_m);
+        // The verifying simulation's last row is the reported final state.
+        let last = p.trajectory.last().unwrap();
+        assert_eq!(last.tip, o.tip, "seed {seed}");
+        assert!(p.rollouts >= 1 && p.verifications >= 1);
+    }
+}
+
+#[test]
+fn baseline_runs_and_is_far_below_rrt_underactuated() {
+    let scene = pendulum();
+    let mut base = 0;
+    let mut under = 0;
+    for seed in 0..20 {
+        let b = plan(&scene, &cfg(Method::Baseline, seed, 1)).unwrap();
+        assert_eq!(b.verifications, 1, "the baseline simulates its one path");
+        let o = b
+            .outcome
+            .as_ref()
+            .expect("the baseline reached X_a(g) and was simulated");
+        assert!(
+            o.base_error_m < scene.tolerance_m,
+            "seed {seed}: base must reach X_a(g)"
+        );
+        if b.success {
+            base += 1;
+        } else {
+            // It fails the way the paper says: same X_a(g), a different theta.
+            assert!(o.tip_error_m > scene.tolerance_m);
+        }
+        under += plan(&scene, &cfg(Method::Underactuated, seed, 2))
+            .unwrap()
+            .success as usize;
+    }
+    println!("success over 20 seeds: RRT-underactuated {under}/20, RRT-baseline {base}/20");
+    assert!(under >= base + 15, "underactuated {under}, baseline {base}");
+}
+
+#[test]
+fn replaying_trajectory_csv_lands_the_tip_where_plan_json_says() {
+    let scene = pendulum();
+    let p = plan(&scene, &cfg(Method::Underactuated, 7, 2)).unwrap();
+    assert!(p.success);
+    let dir = tempfile::tempdir().unwrap();
+    write_plan_files(dir.path(), &scene, &p).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.path().join("plan.json")).unwrap())
+            .unwrap();
+    let csv = std::fs::read_to_string(dir.path().join("trajectory.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header, ["step", "t", "act_x", "act_z", "tip_x", "tip_z"]);
+
+    // A fresh model, as any MuJoCo client would: reset, set initial_qpos, replay ctrl.
+    let model = contact_rrt::mujoco::Model::from_xml(repo("models/pendulum_shelf.xml")).unwrap();
+    let mut d = Data::new(&model).unwrap();
+    d.reset().unwrap();
+    let q0: Vec<f64> = json["initial_qpos"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|v| v.as_f64().unwrap())
+        .collect();
+    d.qpos_mut().copy_from_slice(&q0);
+    let tip = model.id(contact_rrt::mujoco::ObjType::Site, "tip").unwrap();
+    let mut rows = 0;
+    let mut last_csv_tip = [0.0; 2];
+    for line in lines {
+        let v: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
+        d.ctrl_mut().copy_from_slice(&v[2..4]);
+        d.step().unwrap();
+        last_csv_tip = [v[4], v[5]];
+        rows += 1;
+    }
+    assert_eq!(rows, json["sim_steps"].as_u64().unwrap() as usize);
+    let x = d.site_xpos(tip);
+    let final_tip = json["final_tip"].as_array().unwrap();
+    assert_eq!([x[0], x[2]], last_csv_tip);
+    assert_eq!(x[0], final_tip[0].as_f64().unwrap());
+    assert_eq!(x[2], final_tip[1].as_f64().unwrap());
+}
+
+#[test]
+fn the_plan_does_not_depend_on_the_thread_count() {
+    let scene = pendulum();
+    for seed in [3, 11] {
+        let a = plan(&scene, &cfg(Method::Underactuated, seed, 1)).unwrap();
+        let b = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        let strip = |p: &contact_rrt::planner::Plan| {
+            let mut v = serde_json::to_value(PlanJson::new(&scene, p)).unwrap();
+            v.as_object_mut().unwrap().remove("timings");
+            v.to_string()
+        };
+        assert_eq!(strip(&a), strip(&b), "seed {seed}");
+        assert_eq!(a.trajectory, b.trajectory);
+    }
+}
+
+#[test]
+fn every_rrt_edge_stays_outside_the_contact_region() {
+    let scene = pendulum();
+    let region = Region::of(&scene);
+    // C is derived from the model: the shelf grown by the pendulum's reach (0.5 m rod).
+    assert!(
+        (scene.reach_m - 0.5).abs() < 1e-9,
+        "reach {}",
+        scene.reach_m
+    );
+    for seed in 0..5 {
+        let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        let edges: Vec<_> = p.tree.edges().collect();
+        assert!(!edges.is_empty() || p.waypoints.len() == 2);
+        let path = &p.waypoints[..p.waypoints.len() - 1]; // the last leg p -> g enters C on purpose
+        let path_edges = path.windows(2).map(|w| (w[0], w[1]));
+        for (a, b) in edges.into_iter().chain(path_edges) {
+            assert!(region.segment_free(a, b, Keepout::ContactRegion));
+            // And independently of the exact test: dense samples along the edge.
+            for k in 0..=100 {
+                let q = contact_rrt::geometry::lerp(a, b, k as f64 / 100.0);
+                assert!(
+                    region.obstacle_distance(q) > scene.reach_m,
+                    "seed {seed}: {q:?} in C"
+                );
+            }
+        }
+        let c = p.candidate.unwrap();
+        assert!(!region.in_contact_region(c.p));
+    }
+}
