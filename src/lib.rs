@@ -7,9 +7,11 @@
 
 pub mod actuation;
 pub mod args;
+pub mod bench;
 pub mod geometry;
 pub mod mujoco;
 pub mod planner;
+pub mod plot;
 pub mod pseudo_goal;
 pub mod region;
 pub mod report;

@@ -3,21 +3,17 @@
 //! Exit codes: 0 a verified plan (or a finished bench), 1 no plan within the limits,
 //! 2 bad input.
 use anyhow::Context;
-use clap::{Parser, Subcommand};
-use contact_rrt::args;
+use clap::{Parser, Subcommand, ValueEnum};
 use contact_rrt::geometry::Point;
 use contact_rrt::planner::{self, Method, PlanConfig};
-use contact_rrt::report;
 use contact_rrt::scene::{Overrides, Scene};
-use std::path::PathBuf;
+use contact_rrt::{args, bench, plot, report};
+use std::io::{IsTerminal, Write};
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(
-    name = "contact-rrt",
-    version,
-    about = "Plans motions of underactuated systems that use contact (MuJoCo 2.2)"
-)]
+#[command(name = "contact-rrt", version, about = "Plans motions of underactuated systems that use contact (MuJoCo 2.2)")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -25,21 +21,21 @@ struct Cli {
 
 #[derive(Subcommand)]
 enum Command {
-    /// Plans one motion on a scene and verifies it in simulation.
+    /// Plans one motion on a scene and verifies it by simulating it whole.
     Plan(PlanArgs),
+    /// Runs seeded trials of each method and prints the paper's Table I.
+    Bench(BenchArgs),
 }
 
+/// Options both commands share.
 #[derive(clap::Args)]
-struct PlanArgs {
+struct Common {
     /// The MJCF scene (its <custom> metadata is the planning problem).
     scene: PathBuf,
-    /// Planner.
-    #[arg(long, value_enum, default_value = "underactuated")]
-    method: Method,
-    /// Seed of every random choice.
+    /// Seed of every random choice (bench: of the first trial).
     #[arg(long, default_value_t = 0)]
     seed: u64,
-    /// Rollout threads (default: all cores); the plan does not depend on it.
+    /// Rollout threads (default: all cores); plans do not depend on it.
     #[arg(long, value_parser = args::at_least_one)]
     threads: Option<usize>,
     /// Goal tip X,Z (m), instead of the scene's crrt_goal_tip.
@@ -51,81 +47,135 @@ struct PlanArgs {
     /// Tolerance on tip and base (m), instead of the scene's crrt_tolerance.
     #[arg(long, value_parser = args::positive)]
     tolerance: Option<f64>,
-    /// Wall-clock limit (s).
+    /// Wall-clock limit per plan (s).
     #[arg(long, value_parser = args::positive, default_value = "60")]
     time_limit: f64,
-    /// Directory for plan.json and trajectory.csv.
+    /// Output directory (created if needed).
     #[arg(long)]
     out: Option<PathBuf>,
-    /// Print the plan report as JSON instead of the summary.
+    /// Print JSON instead of the human summary.
     #[arg(long)]
     json: bool,
 }
 
-fn main() -> ExitCode {
-    let cli = Cli::parse();
-    match run(cli) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {e:#}");
-            ExitCode::from(2)
-        }
-    }
+#[derive(clap::Args)]
+struct PlanArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Planner.
+    #[arg(long, value_enum, default_value = "underactuated")]
+    method: Method,
 }
 
-fn run(cli: Cli) -> anyhow::Result<ExitCode> {
-    match cli.command {
+#[derive(Clone, Copy, ValueEnum)]
+enum Methods {
+    Underactuated,
+    Baseline,
+    Both,
+}
+
+#[derive(clap::Args)]
+struct BenchArgs {
+    #[command(flatten)]
+    common: Common,
+    /// Trials per method.
+    #[arg(long, value_parser = args::at_least_one, default_value = "20")]
+    trials: usize,
+    /// Which planners.
+    #[arg(long, value_enum, default_value = "both")]
+    method: Methods,
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
         Command::Plan(a) => plan(a),
+        Command::Bench(a) => run_bench(a),
+    };
+    result.unwrap_or_else(|e| {
+        eprintln!("error: {e:#}");
+        ExitCode::from(2)
+    })
+}
+
+/// Validates the shared options and loads the scene; errors here are bad input.
+fn setup(c: &Common, method: Method) -> anyhow::Result<(Scene, PlanConfig)> {
+    if let Some(dir) = &c.out {
+        check_writable(dir)?;
     }
+    let over = Overrides { goal_tip: c.goal, goal_base: c.goal_base, tolerance_m: c.tolerance, start: None };
+    let scene = Scene::load(&c.scene, &over)?;
+    let mut cfg = PlanConfig { method, seed: c.seed, time_limit_s: c.time_limit, ..PlanConfig::default() };
+    if let Some(t) = c.threads {
+        cfg.threads = t;
+    }
+    Ok((scene, cfg))
 }
 
 fn plan(a: PlanArgs) -> anyhow::Result<ExitCode> {
-    if let Some(dir) = &a.out {
-        check_writable(dir)?;
-    }
-    let over = Overrides {
-        goal_tip: a.goal,
-        goal_base: a.goal_base,
-        tolerance_m: a.tolerance,
-        start: None,
-    };
-    let scene = Scene::load(&a.scene, &over)?;
-    let mut cfg = PlanConfig {
-        method: a.method,
-        seed: a.seed,
-        time_limit_s: a.time_limit,
-        ..PlanConfig::default()
-    };
-    if let Some(t) = a.threads {
-        cfg.threads = t;
-    }
+    let (scene, cfg) = setup(&a.common, a.method)?;
     let plan = planner::plan(&scene, &cfg)?;
-    if a.json {
-        println!(
-            "{}",
-            report::PlanJson::new(&scene, &plan).to_string_pretty()
-        );
-    } else {
-        print!("{}", report::summary(&scene, &plan));
+    if let Some(dir) = &a.common.out {
+        let svg = plot::plan_svg(&scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
+        report::write_plan_files(dir, &scene, &plan).with_context(|| format!("cannot write into {}", dir.display()))?;
+        report::write_atomic(dir, "plan.svg", svg.as_bytes()).with_context(|| format!("cannot write into {}", dir.display()))?;
     }
-    if let Some(dir) = &a.out {
-        report::write_plan_files(dir, &scene, &plan)
-            .with_context(|| format!("cannot write into {}", dir.display()))?;
+    if a.common.json {
+        emit(&(report::PlanJson::new(&scene, &plan).to_string_pretty() + "\n"))?;
+    } else {
+        emit(&report::summary(&scene, &plan))?;
     }
     if plan.success {
         Ok(ExitCode::SUCCESS)
     } else {
-        eprintln!(
-            "no plan: {}",
-            plan.failure.as_deref().unwrap_or("unknown reason")
-        );
+        eprintln!("no plan: {}", plan.failure.as_deref().unwrap_or("unknown reason"));
         Ok(ExitCode::from(1))
     }
 }
 
+fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
+    let methods: &[Method] = match a.method {
+        Methods::Underactuated => &[Method::Underactuated],
+        Methods::Baseline => &[Method::Baseline],
+        Methods::Both => &[Method::Underactuated, Method::Baseline],
+    };
+    let (scene, cfg) = setup(&a.common, methods[0])?;
+    let bar = indicatif::ProgressBar::new((a.trials * methods.len()) as u64);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {elapsed} elapsed, eta {eta}")
+                .expect("the template is valid"),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    let report = bench::run(&scene, methods, a.trials, a.common.seed, &cfg, || bar.inc(1))?;
+    bar.finish_and_clear();
+    let json = serde_json::to_string_pretty(&report).expect("bench report serializes");
+    let table = format!(
+        "{}\n{} trials per method on {}, seeds {}..{}, {} threads\n",
+        report.markdown(),
+        a.trials,
+        scene.path.display(),
+        a.common.seed,
+        a.common.seed + a.trials as u64 - 1,
+        cfg.threads
+    );
+    if let Some(dir) = &a.common.out {
+        let svg = plot::bench_svg(&report).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
+        let w = |name: &str, bytes: &[u8]| {
+            report::write_atomic(dir, name, bytes).with_context(|| format!("cannot write into {}", dir.display()))
+        };
+        w("table.md", table.as_bytes())?;
+        w("bench.json", json.as_bytes())?;
+        w("plan_time.svg", svg.as_bytes())?;
+    }
+    emit(&if a.common.json { json + "\n" } else { table })?;
+    Ok(ExitCode::SUCCESS)
+}
+
 /// Prints to stdout; a closed pipe (`| head`) is not an error.
 fn emit(text: &str) -> anyhow::Result<()> {
-    use std::io::Write;
     let mut out = std::io::stdout().lock();
     match out.write_all(text.as_bytes()).and_then(|_| out.flush()) {
         Err(e) if e.kind() != std::io::ErrorKind::BrokenPipe => Err(e.into()),
@@ -134,12 +184,10 @@ fn emit(text: &str) -> anyhow::Result<()> {
 }
 
 /// Fails before any planning if `dir` cannot be created or written.
-fn check_writable(dir: &std::path::Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("--out {}: cannot create the directory", dir.display()))?;
+fn check_writable(dir: &Path) -> anyhow::Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("--out {}: cannot create the directory", dir.display()))?;
     let probe = dir.join(".contact-rrt-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("--out {}: directory is not writable", dir.display()))?;
+    std::fs::write(&probe, b"").with_context(|| format!("--out {}: the directory is not writable", dir.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }

@@ -30,7 +30,7 @@ pub struct SamplerParams {
 impl Default for SamplerParams {
     fn default() -> Self {
         SamplerParams {
-            batch_size: 16,
+            batch_size: 8,
             max_batches: 40,
             band_m: 0.2,
             speed_range_mps: [0.1, 0.6],

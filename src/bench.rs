@@ -1,0 +1,163 @@
+//! The `bench` job: N seeded trials of each method on one scene, summarised as the paper's
+//! Table I (plus median and p90 plan time, rollouts per plan and final tip error).
+use crate::planner::{self, Method, PlanConfig, PlanError, Timings};
+use crate::scene::Scene;
+use serde::Serialize;
+
+/// One trial.
+#[derive(Debug, Clone, Serialize)]
+pub struct Trial {
+    /// Planner.
+    pub method: Method,
+    /// Seed.
+    pub seed: u64,
+    /// Verified by the whole-plan simulation.
+    pub success: bool,
+    /// Planning wall-clock time, s.
+    pub time_s: f64,
+    /// Time per phase.
+    pub timings: Timings,
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// Final tip error of the verifying simulation, m (None if nothing was simulated).
+    pub tip_error_m: Option<f64>,
+    /// Why it failed.
+    pub failure: Option<String>,
+}
+
+/// Table I row for one method.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Planner.
+    pub method: Method,
+    /// Trials run.
+    pub total: usize,
+    /// Verified successes.
+    pub successes: usize,
+    /// Mean plan time, s.
+    pub mean_time_s: f64,
+    /// Median plan time, s.
+    pub median_time_s: f64,
+    /// 90th-percentile plan time, s.
+    pub p90_time_s: f64,
+    /// Mean rollouts per plan.
+    pub rollouts_per_plan: f64,
+    /// Mean final tip error over trials that simulated a plan, m.
+    pub mean_tip_error_m: f64,
+    /// Median time per phase, s: rollouts, RRT, verification.
+    pub median_phase_s: [f64; 3],
+}
+
+/// Everything a bench measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// Scene file.
+    pub scene: String,
+    /// Rollout threads.
+    pub threads: usize,
+    /// One row per method.
+    pub summary: Vec<Summary>,
+    /// One record per trial.
+    pub trials: Vec<Trial>,
+}
+
+/// Runs `trials` seeds (seed, seed+1, ...) of each method; `progress` is called after
+/// each trial.
+pub fn run(
+    scene: &Scene,
+    methods: &[Method],
+    trials: usize,
+    seed: u64,
+    base: &PlanConfig,
+    mut progress: impl FnMut(),
+) -> Result<BenchReport, PlanError> {
+    let mut all = Vec::new();
+    for &method in methods {
+        for i in 0..trials as u64 {
+            let cfg = PlanConfig { method, seed: seed + i, ..base.clone() };
+            let p = planner::plan(scene, &cfg)?;
+            all.push(Trial {
+                method,
+                seed: cfg.seed,
+                success: p.success,
+                time_s: p.timings.total_s,
+                timings: p.timings.clone(),
+                rollouts: p.rollouts,
+                tip_error_m: p.outcome.as_ref().map(|o| o.tip_error_m).filter(|e| e.is_finite()),
+                failure: p.failure.clone(),
+            });
+            progress();
+        }
+    }
+    let summary = methods.iter().map(|&m| summarise(m, &all)).collect();
+    Ok(BenchReport { scene: scene.path.display().to_string(), threads: base.threads, summary, trials: all })
+}
+
+/// The q-quantile (0..1) of a sample, by linear interpolation.
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let pos = q * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    v[lo] + (pos - lo as f64) * (v[hi] - v[lo])
+}
+
+fn summarise(method: Method, all: &[Trial]) -> Summary {
+    let t: Vec<&Trial> = all.iter().filter(|t| t.method == method).collect();
+    let times: Vec<f64> = t.iter().map(|t| t.time_s).collect();
+    let errs: Vec<f64> = t.iter().filter_map(|t| t.tip_error_m).collect();
+    let n = t.len().max(1) as f64;
+    let phase = |f: fn(&Timings) -> f64| quantile(&t.iter().map(|t| f(&t.timings)).collect::<Vec<_>>(), 0.5);
+    Summary {
+        method,
+        total: t.len(),
+        successes: t.iter().filter(|t| t.success).count(),
+        mean_time_s: times.iter().sum::<f64>() / n,
+        median_time_s: quantile(&times, 0.5),
+        p90_time_s: quantile(&times, 0.9),
+        rollouts_per_plan: t.iter().map(|t| t.rollouts as f64).sum::<f64>() / n,
+        mean_tip_error_m: if errs.is_empty() { f64::NAN } else { errs.iter().sum::<f64>() / errs.len() as f64 },
+        median_phase_s: [phase(|p| p.rollouts_s), phase(|p| p.rrt_s), phase(|p| p.verify_s)],
+    }
+}
+
+impl BenchReport {
+    /// The Markdown table: Table I's columns, then the extra measurements.
+    pub fn markdown(&self) -> String {
+        let mut s = String::from(
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) |\n\
+             |---|---|---|---|---|---|---|---|---|\n",
+        );
+        for r in &self.summary {
+            s += &format!(
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {:.4} | {:.2} / {:.2} / {:.2} |\n",
+                r.method.label(),
+                r.total,
+                r.successes,
+                r.mean_time_s,
+                1e3 * r.median_time_s,
+                1e3 * r.p90_time_s,
+                r.rollouts_per_plan,
+                r.mean_tip_error_m,
+                1e3 * r.median_phase_s[0],
+                1e3 * r.median_phase_s[1],
+                1e3 * r.median_phase_s[2],
+            );
+        }
+        s
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn quantiles_interpolate() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(super::quantile(&v, 0.5), 2.5);
+        assert_eq!(super::quantile(&v, 0.0), 1.0);
+        assert_eq!(super::quantile(&v, 1.0), 4.0);
+    }
+}
