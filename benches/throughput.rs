@@ -1,10 +1,22 @@
-//! Throughput benchmarks: raw `mj_step` against the safe layer, on the pendulum leaning on
-//! the shelf (in contact). Run with `cargo bench --bench throughput`.
+#![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
+//! Throughput benchmarks on the pendulum scene: raw `mj_step` against the safe layer,
+//! batched rollouts at 1 and 2 threads, RRT alone, and a whole plan.
+//! Run with `cargo bench --bench throughput`; criterion prints elements (MuJoCo steps) per
+//! second for the step and rollout groups, so their ratio is read off one run.
 use contact_rrt::mujoco::{Data, Model};
+use contact_rrt::planner::{plan, Method, PlanConfig};
+use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
+use contact_rrt::region::{Keepout, Region};
+use contact_rrt::rollout::{rollout_batch, RolloutParams};
+use contact_rrt::rrt::{self, RrtParams};
+use contact_rrt::scene::{Overrides, Scene};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
 use std::hint::black_box;
 
 const STEPS: u64 = 1000;
+const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/pendulum_shelf.xml");
 
 /// A Data with the pendulum pressed against the shelf top, so every step has contact.
 fn in_contact(m: &Model) -> Data<'_> {
@@ -20,17 +32,14 @@ fn in_contact(m: &Model) -> Data<'_> {
     d
 }
 
-fn mj_step(c: &mut Criterion) {
-    let m = Model::from_xml(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/models/pendulum_shelf.xml"
-    ))
-    .unwrap();
-    let start = in_contact(&m);
-    let mut d = Data::new(&m).unwrap();
-    let mut g = c.benchmark_group("mj_step_pendulum_in_contact");
+fn steps_and_rollouts(c: &mut Criterion) {
+    let scene = Scene::load(SCENE, &Overrides::default()).unwrap();
+    let m = &scene.model;
+    let start = in_contact(m);
+    let mut d = Data::new(m).unwrap();
+    let mut g = c.benchmark_group("steps");
     g.throughput(Throughput::Elements(STEPS));
-    g.bench_function("raw", |b| {
+    g.bench_function("raw_mj_step_in_contact", |b| {
         b.iter(|| {
             d.copy_from(&start).unwrap();
             for _ in 0..STEPS {
@@ -39,7 +48,7 @@ fn mj_step(c: &mut Criterion) {
             black_box(d.qpos()[2])
         })
     });
-    g.bench_function("safe_step", |b| {
+    g.bench_function("safe_step_in_contact", |b| {
         b.iter(|| {
             d.copy_from(&start).unwrap();
             for _ in 0..STEPS {
@@ -48,7 +57,7 @@ fn mj_step(c: &mut Criterion) {
             black_box(d.qpos()[2])
         })
     });
-    g.bench_function("safe_step_n", |b| {
+    g.bench_function("safe_step_n_in_contact", |b| {
         b.iter(|| {
             d.copy_from(&start).unwrap();
             d.step_n(STEPS as usize).unwrap();
@@ -56,7 +65,82 @@ fn mj_step(c: &mut Criterion) {
         })
     });
     g.finish();
+
+    // 64 sampled pseudo-goal candidates, each rolled out in full (rest, p -> g, settle).
+    let region = Region::of(&scene);
+    let params = SamplerParams {
+        batch_size: 64,
+        ..SamplerParams::default()
+    };
+    let batch = Sampler::new(params, scene.goal_base)
+        .next_batch(&region, &mut ChaCha8Rng::seed_from_u64(1))
+        .unwrap();
+    let rp = RolloutParams::default();
+    let steps: usize = rollout_batch(&scene, &batch, &rp, 1)
+        .unwrap()
+        .iter()
+        .map(|o| o.steps)
+        .sum();
+    let mut g = c.benchmark_group("rollouts");
+    g.throughput(Throughput::Elements(steps as u64));
+    g.sample_size(20);
+    for threads in [1, 2] {
+        g.bench_function(format!("batch64_threads{threads}"), |b| {
+            b.iter(|| black_box(rollout_batch(&scene, &batch, &rp, threads).unwrap()))
+        });
+    }
+    g.finish();
 }
 
-criterion_group!(benches, mj_step);
+fn rrt_and_plan(c: &mut Criterion) {
+    let scene = Scene::load(SCENE, &Overrides::default()).unwrap();
+    let region = Region::of(&scene);
+    let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
+    let params = RrtParams::default();
+    let mut seed = 0u64;
+    c.bench_function("rrt_start_to_pseudo_goal", |b| {
+        b.iter(|| {
+            seed += 1;
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            black_box(
+                rrt::plan(
+                    scene.start,
+                    [0.9, 1.45],
+                    &region.bounds,
+                    &free,
+                    &params,
+                    &mut rng,
+                    None,
+                )
+                .unwrap(),
+            )
+        })
+    });
+    let mut g = c.benchmark_group("whole_plan");
+    g.sample_size(30);
+    for threads in [1, 2] {
+        let mut seed = 0u64;
+        g.bench_function(format!("underactuated_threads{threads}"), |b| {
+            b.iter(|| {
+                seed += 1;
+                let cfg = PlanConfig {
+                    method: Method::Underactuated,
+                    seed,
+                    threads,
+                    ..PlanConfig::default()
+                };
+                let p = plan(&scene, &cfg).unwrap();
+                assert!(p.success);
+                black_box(p)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group! {
+    name = benches;
+    config = Criterion::default();
+    targets = steps_and_rollouts, rrt_and_plan
+}
 criterion_main!(benches);

@@ -1,32 +1,26 @@
-use contact_rrt::mujoco::*;
+//! Debug probe: the first batch of a seed's outcomes.
+use contact_rrt::planner::PlanConfig;
+use contact_rrt::pseudo_goal::Sampler;
+use contact_rrt::region::Region;
+use contact_rrt::rollout::rollout_batch;
+use contact_rrt::scene::{Overrides, Scene};
+use rand::SeedableRng;
 fn main() {
-    let m = Model::from_xml(std::env::args().nth(1).unwrap()).unwrap();
-    println!("{m:?} dt={} customs={:?}", m.timestep_s(), m.custom_names());
-    println!(
-        "tol={:?} acts={:?}",
-        m.numeric("crrt_tolerance"),
-        m.text("crrt_actuators")
-    );
-    let mut d = Data::new(&m).unwrap();
-    d.qpos_mut()[0] = 0.6;
-    d.qpos_mut()[1] = 1.4;
-    d.ctrl_mut()[0] = 0.6;
-    d.ctrl_mut()[1] = 1.4;
-    let t = std::time::Instant::now();
-    for i in 0..2000 {
-        let k = (i as f64 / 200.0).min(1.0);
-        d.ctrl_mut()[0] = 0.6 + k * (0.3786 - 0.6);
-        d.ctrl_mut()[1] = 1.4 + k * (1.183 - 1.4);
-        d.step().unwrap();
-        if i % 100 == 0 {
-            let s = m.id(ObjType::Site, "tip").unwrap();
-            println!(
-                "{i} q={:?} tip={:?} ncon={}",
-                d.qpos(),
-                d.site_xpos(s),
-                d.ncon()
-            );
-        }
+    let seed: u64 = std::env::args().nth(1).unwrap().parse().unwrap();
+    let scene = Scene::load("models/pendulum_shelf.xml", &Overrides::default()).unwrap();
+    let cfg = PlanConfig::default();
+    let region = Region::of(&scene);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    rng.set_stream(1);
+    let s = Sampler::new(cfg.sampler.clone(), scene.goal_base);
+    let b = s.next_batch(&region, &mut rng).unwrap();
+    for (c, o) in b
+        .iter()
+        .zip(rollout_batch(&scene, &b, &cfg.rollout, 1).unwrap())
+    {
+        println!(
+            "{:?} -> tip_err {:.4} base_err {:.4} {:?} steps {}",
+            c, o.tip_error_m, o.base_error_m, o.status, o.steps
+        );
     }
-    println!("{:?}", t.elapsed());
 }

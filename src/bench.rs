@@ -74,7 +74,11 @@ pub fn run(
     let mut all = Vec::new();
     for &method in methods {
         for i in 0..trials as u64 {
-            let cfg = PlanConfig { method, seed: seed + i, ..base.clone() };
+            let cfg = PlanConfig {
+                method,
+                seed: seed + i,
+                ..base.clone()
+            };
             let p = planner::plan(scene, &cfg)?;
             all.push(Trial {
                 method,
@@ -83,14 +87,23 @@ pub fn run(
                 time_s: p.timings.total_s,
                 timings: p.timings.clone(),
                 rollouts: p.rollouts,
-                tip_error_m: p.outcome.as_ref().map(|o| o.tip_error_m).filter(|e| e.is_finite()),
+                tip_error_m: p
+                    .outcome
+                    .as_ref()
+                    .map(|o| o.tip_error_m)
+                    .filter(|e| e.is_finite()),
                 failure: p.failure.clone(),
             });
             progress();
         }
     }
     let summary = methods.iter().map(|&m| summarise(m, &all)).collect();
-    Ok(BenchReport { scene: scene.path.display().to_string(), threads: base.threads, summary, trials: all })
+    Ok(BenchReport {
+        scene: scene.path.display().to_string(),
+        threads: base.threads,
+        summary,
+        trials: all,
+    })
 }
 
 /// The q-quantile (0..1) of a sample, by linear interpolation.
@@ -110,7 +123,9 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
     let times: Vec<f64> = t.iter().map(|t| t.time_s).collect();
     let errs: Vec<f64> = t.iter().filter_map(|t| t.tip_error_m).collect();
     let n = t.len().max(1) as f64;
-    let phase = |f: fn(&Timings) -> f64| quantile(&t.iter().map(|t| f(&t.timings)).collect::<Vec<_>>(), 0.5);
+    let phase = |f: fn(&Timings) -> f64| {
+        quantile(&t.iter().map(|t| f(&t.timings)).collect::<Vec<_>>(), 0.5)
+    };
     Summary {
         method,
         total: t.len(),
@@ -119,8 +134,16 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
         median_time_s: quantile(&times, 0.5),
         p90_time_s: quantile(&times, 0.9),
         rollouts_per_plan: t.iter().map(|t| t.rollouts as f64).sum::<f64>() / n,
-        mean_tip_error_m: if errs.is_empty() { f64::NAN } else { errs.iter().sum::<f64>() / errs.len() as f64 },
-        median_phase_s: [phase(|p| p.rollouts_s), phase(|p| p.rrt_s), phase(|p| p.verify_s)],
+        mean_tip_error_m: if errs.is_empty() {
+            f64::NAN
+        } else {
+            errs.iter().sum::<f64>() / errs.len() as f64
+        },
+        median_phase_s: [
+            phase(|p| p.rollouts_s),
+            phase(|p| p.rrt_s),
+            phase(|p| p.verify_s),
+        ],
     }
 }
 

@@ -108,7 +108,7 @@ mod tests {
         assert_eq!(b.dist_segment([-1.0, 0.5], [2.0, 0.5]), 0.0);
         assert!((b.dist_segment([-1.0, 2.0], [2.0, 2.0]) - 1.0).abs() < 1e-12);
         // Passing a corner diagonally: the corner is the nearest point.
-        let d = b.dist_segment([1.5, 0.0], [3.0, 1.5]);
+        let d = b.dist_segment([2.5, 0.0], [1.0, 1.5]);
         assert!((d - 0.5 / 2f64.sqrt()).abs() < 1e-12, "{d}");
         assert!(!b.intersects_segment([1.1, -1.0], [1.1, 2.0]));
     }

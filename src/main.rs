@@ -13,7 +13,11 @@ use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 #[derive(Parser)]
-#[command(name = "contact-rrt", version, about = "Plans motions of underactuated systems that use contact (MuJoCo 2.2)")]
+#[command(
+    name = "contact-rrt",
+    version,
+    about = "Plans motions of underactuated systems that use contact (MuJoCo 2.2)"
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -103,9 +107,19 @@ fn setup(c: &Common, method: Method) -> anyhow::Result<(Scene, PlanConfig)> {
     if let Some(dir) = &c.out {
         check_writable(dir)?;
     }
-    let over = Overrides { goal_tip: c.goal, goal_base: c.goal_base, tolerance_m: c.tolerance, start: None };
+    let over = Overrides {
+        goal_tip: c.goal,
+        goal_base: c.goal_base,
+        tolerance_m: c.tolerance,
+        start: None,
+    };
     let scene = Scene::load(&c.scene, &over)?;
-    let mut cfg = PlanConfig { method, seed: c.seed, time_limit_s: c.time_limit, ..PlanConfig::default() };
+    let mut cfg = PlanConfig {
+        method,
+        seed: c.seed,
+        time_limit_s: c.time_limit,
+        ..PlanConfig::default()
+    };
     if let Some(t) = c.threads {
         cfg.threads = t;
     }
@@ -116,9 +130,12 @@ fn plan(a: PlanArgs) -> anyhow::Result<ExitCode> {
     let (scene, cfg) = setup(&a.common, a.method)?;
     let plan = planner::plan(&scene, &cfg)?;
     if let Some(dir) = &a.common.out {
-        let svg = plot::plan_svg(&scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-        report::write_plan_files(dir, &scene, &plan).with_context(|| format!("cannot write into {}", dir.display()))?;
-        report::write_atomic(dir, "plan.svg", svg.as_bytes()).with_context(|| format!("cannot write into {}", dir.display()))?;
+        let svg =
+            plot::plan_svg(&scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
+        report::write_plan_files(dir, &scene, &plan)
+            .with_context(|| format!("cannot write into {}", dir.display()))?;
+        report::write_atomic(dir, "plan.svg", svg.as_bytes())
+            .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     if a.common.json {
         emit(&(report::PlanJson::new(&scene, &plan).to_string_pretty() + "\n"))?;
@@ -128,7 +145,10 @@ fn plan(a: PlanArgs) -> anyhow::Result<ExitCode> {
     if plan.success {
         Ok(ExitCode::SUCCESS)
     } else {
-        eprintln!("no plan: {}", plan.failure.as_deref().unwrap_or("unknown reason"));
+        eprintln!(
+            "no plan: {}",
+            plan.failure.as_deref().unwrap_or("unknown reason")
+        );
         Ok(ExitCode::from(1))
     }
 }
@@ -143,13 +163,17 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let bar = indicatif::ProgressBar::new((a.trials * methods.len()) as u64);
     if std::io::stderr().is_terminal() {
         bar.set_style(
-            indicatif::ProgressStyle::with_template("{bar:40} {pos}/{len} trials, {elapsed} elapsed, eta {eta}")
-                .expect("the template is valid"),
+            indicatif::ProgressStyle::with_template(
+                "{bar:40} {pos}/{len} trials, {elapsed} elapsed, eta {eta}",
+            )
+            .expect("the template is valid"),
         );
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let report = bench::run(&scene, methods, a.trials, a.common.seed, &cfg, || bar.inc(1))?;
+    let report = bench::run(&scene, methods, a.trials, a.common.seed, &cfg, || {
+        bar.inc(1)
+    })?;
     bar.finish_and_clear();
     let json = serde_json::to_string_pretty(&report).expect("bench report serializes");
     let table = format!(
@@ -162,9 +186,11 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         cfg.threads
     );
     if let Some(dir) = &a.common.out {
-        let svg = plot::bench_svg(&report).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
+        let svg =
+            plot::bench_svg(&report).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
         let w = |name: &str, bytes: &[u8]| {
-            report::write_atomic(dir, name, bytes).with_context(|| format!("cannot write into {}", dir.display()))
+            report::write_atomic(dir, name, bytes)
+                .with_context(|| format!("cannot write into {}", dir.display()))
         };
         w("table.md", table.as_bytes())?;
         w("bench.json", json.as_bytes())?;
@@ -185,9 +211,11 @@ fn emit(text: &str) -> anyhow::Result<()> {
 
 /// Fails before any planning if `dir` cannot be created or written.
 fn check_writable(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir).with_context(|| format!("--out {}: cannot create the directory", dir.display()))?;
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("--out {}: cannot create the directory", dir.display()))?;
     let probe = dir.join(".contact-rrt-write-test");
-    std::fs::write(&probe, b"").with_context(|| format!("--out {}: the directory is not writable", dir.display()))?;
+    std::fs::write(&probe, b"")
+        .with_context(|| format!("--out {}: the directory is not writable", dir.display()))?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }

@@ -293,7 +293,7 @@ fn underactuated(
         if plan.verifications >= cfg.max_verifications {
             break;
         }
-        sampler.update(&batch, &outcomes);
+        sampler.update(&batch, &outcomes, scene.tolerance_m);
     }
     plan.failure = Some(format!(
         "no verified plan after {} rollouts in {} batches and {} whole-plan simulations (best rollout tip error {:.3} m, tolerance {} m){}",

@@ -40,26 +40,37 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
         // The view: the bounds, the goal tip and the simulated traces, padded.
         let mut view = b;
         let traced = plan.trajectory.iter().flat_map(|r| [r.tip, r.base]);
-        for p in traced.chain([scene.goal_tip]).filter(|p| p.iter().all(|v| v.is_finite())) {
-            for k in 0..2 {
-                view.min[k] = view.min[k].min(p[k]);
-                view.max[k] = view.max[k].max(p[k]);
+        for p in traced
+            .chain([scene.goal_tip])
+            .filter(|p| p.iter().all(|v| v.is_finite()))
+        {
+            for (k, v) in p.iter().enumerate() {
+                view.min[k] = view.min[k].min(*v);
+                view.max[k] = view.max[k].max(*v);
             }
         }
         let (w, h) = (view.max[0] - view.min[0], view.max[1] - view.min[1]);
         let pad = 0.04 * w.max(h);
         // Equal metres per pixel on both axes; a column on the right for the legend.
         let (plot_w, legend_w) = (760.0, 210u32);
-        let py = (plot_w * (h + 2.0 * pad) / (w + 2.0 * pad) + 100.0).round().max(420.0) as u32;
-        let root = SVGBackend::with_string(&mut svg, (plot_w as u32 + 70 + legend_w, py)).into_drawing_area();
+        let py = (plot_w * (h + 2.0 * pad) / (w + 2.0 * pad) + 100.0)
+            .round()
+            .max(420.0) as u32;
+        let root = SVGBackend::with_string(&mut svg, (plot_w as u32 + 70 + legend_w, py))
+            .into_drawing_area();
         root.fill(&WHITE)?;
         let title = format!(
             "{} on {} (seed {}): {}",
             plan.method.label(),
-            scene.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+            scene
+                .path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default(),
             plan.seed,
             match &plan.outcome {
-                Some(o) if plan.success => format!("verified, tip error {:.1} mm", 1e3 * o.tip_error_m),
+                Some(o) if plan.success =>
+                    format!("verified, tip error {:.1} mm", 1e3 * o.tip_error_m),
                 Some(o) => format!("failed, tip error {:.1} mm", 1e3 * o.tip_error_m),
                 None => "no path".into(),
             }
@@ -70,7 +81,10 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
             .x_label_area_size(40)
             .y_label_area_size(55)
             .margin_right(legend_w)
-            .build_cartesian_2d(view.min[0] - pad..view.max[0] + pad, view.min[1] - pad..view.max[1] + pad)?;
+            .build_cartesian_2d(
+                view.min[0] - pad..view.max[0] + pad,
+                view.min[1] - pad..view.max[1] + pad,
+            )?;
         chart
             .configure_mesh()
             .x_desc("x (m)")
@@ -80,8 +94,17 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
             .draw()?;
 
         // Workspace bounds.
-        let bounds = [pt(b.min), (b.max[0], b.min[1]), pt(b.max), (b.min[0], b.max[1]), pt(b.min)];
-        chart.draw_series(std::iter::once(PathElement::new(bounds.to_vec(), BLACK.mix(0.3).stroke_width(1))))?;
+        let bounds = [
+            pt(b.min),
+            (b.max[0], b.min[1]),
+            pt(b.max),
+            (b.min[0], b.max[1]),
+            pt(b.min),
+        ];
+        chart.draw_series(std::iter::once(PathElement::new(
+            bounds.to_vec(),
+            BLACK.mix(0.3).stroke_width(1),
+        )))?;
         // Region C, then the obstacles on top.
         for (i, o) in scene.obstacles.iter().enumerate() {
             let c = chart.draw_series(std::iter::once(Polygon::new(
@@ -89,8 +112,9 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
                 RED.mix(0.07).filled(),
             )))?;
             if i == 0 {
-                c.label("contact region C")
-                    .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], RED.mix(0.15).filled()));
+                c.label("contact region C").legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], RED.mix(0.15).filled())
+                });
             }
             chart.draw_series(std::iter::once(PathElement::new(
                 grown_outline(&o.footprint, scene.reach_m),
@@ -99,16 +123,31 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
         }
         for (i, o) in scene.obstacles.iter().enumerate() {
             let f = o.footprint;
-            let c = chart.draw_series(std::iter::once(Rectangle::new([pt(f.min), pt(f.max)], RED.mix(0.55).filled())))?;
+            let c = chart.draw_series(std::iter::once(Rectangle::new(
+                [pt(f.min), pt(f.max)],
+                RED.mix(0.55).filled(),
+            )))?;
             if i == 0 {
-                c.label("obstacle").legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], RED.mix(0.55).filled()));
+                c.label("obstacle").legend(|(x, y)| {
+                    Rectangle::new([(x, y - 5), (x + 14, y + 5)], RED.mix(0.55).filled())
+                });
             }
         }
         // The RRT tree, light.
         chart
-            .draw_series(plan.tree.edges().map(|(a, c)| PathElement::new(vec![pt(a), pt(c)], RGBColor(230, 180, 40).mix(0.45).stroke_width(1))))?
+            .draw_series(plan.tree.edges().map(|(a, c)| {
+                PathElement::new(
+                    vec![pt(a), pt(c)],
+                    RGBColor(230, 180, 40).mix(0.45).stroke_width(1),
+                )
+            }))?
             .label("RRT tree")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], RGBColor(230, 180, 40).stroke_width(2)));
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 14, y)],
+                    RGBColor(230, 180, 40).stroke_width(2),
+                )
+            });
         // The chosen path, bold.
         chart
             .draw_series(std::iter::once(PathElement::new(
@@ -116,40 +155,76 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
                 RGBColor(20, 150, 60).stroke_width(3),
             )))?
             .label("planned path (X_a)")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], RGBColor(20, 150, 60).stroke_width(3)));
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 14, y)],
+                    RGBColor(20, 150, 60).stroke_width(3),
+                )
+            });
         // Simulated traces.
         let every = (plan.trajectory.len() / 600).max(1);
         chart
             .draw_series(std::iter::once(PathElement::new(
-                plan.trajectory.iter().step_by(every).map(|r| pt(r.base)).collect::<Vec<_>>(),
+                plan.trajectory
+                    .iter()
+                    .step_by(every)
+                    .map(|r| pt(r.base))
+                    .collect::<Vec<_>>(),
                 RGBColor(140, 60, 170).stroke_width(2),
             )))?
             .label("simulated base")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], RGBColor(140, 60, 170).stroke_width(2)));
+            .legend(|(x, y)| {
+                PathElement::new(
+                    vec![(x, y), (x + 14, y)],
+                    RGBColor(140, 60, 170).stroke_width(2),
+                )
+            });
         chart
             .draw_series(std::iter::once(PathElement::new(
-                plan.trajectory.iter().step_by(every).map(|r| pt(r.tip)).collect::<Vec<_>>(),
+                plan.trajectory
+                    .iter()
+                    .step_by(every)
+                    .map(|r| pt(r.tip))
+                    .collect::<Vec<_>>(),
                 BLACK.mix(0.6).stroke_width(1),
             )))?
             .label("simulated tip")
-            .legend(|(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], BLACK.mix(0.6).stroke_width(1)));
+            .legend(|(x, y)| {
+                PathElement::new(vec![(x, y), (x + 14, y)], BLACK.mix(0.6).stroke_width(1))
+            });
         // Markers.
         chart
-            .draw_series(std::iter::once(Circle::new(pt(scene.start), 6, BLACK.filled())))?
+            .draw_series(std::iter::once(Circle::new(
+                pt(scene.start),
+                6,
+                BLACK.filled(),
+            )))?
             .label("start")
             .legend(|(x, y)| Circle::new((x + 7, y), 5, BLACK.filled()));
         if let Some(c) = plan.candidate {
             chart
-                .draw_series(std::iter::once(Circle::new(pt(c.p), 7, RGBColor(250, 200, 0).filled())))?
+                .draw_series(std::iter::once(Circle::new(
+                    pt(c.p),
+                    7,
+                    RGBColor(250, 200, 0).filled(),
+                )))?
                 .label("pseudo goal X_a(p)")
                 .legend(|(x, y)| Circle::new((x + 7, y), 5, RGBColor(250, 200, 0).filled()));
         }
         chart
-            .draw_series(std::iter::once(Circle::new(pt(scene.goal_base), 7, RGBColor(20, 150, 60).filled())))?
+            .draw_series(std::iter::once(Circle::new(
+                pt(scene.goal_base),
+                7,
+                RGBColor(20, 150, 60).filled(),
+            )))?
             .label("actuated goal X_a(g)")
             .legend(|(x, y)| Circle::new((x + 7, y), 5, RGBColor(20, 150, 60).filled()));
         chart
-            .draw_series(std::iter::once(TriangleMarker::new(pt(scene.goal_tip), 9, BLUE.filled())))?
+            .draw_series(std::iter::once(TriangleMarker::new(
+                pt(scene.goal_tip),
+                9,
+                BLUE.filled(),
+            )))?
             .label("goal tip")
             .legend(|(x, y)| TriangleMarker::new((x + 7, y), 6, BLUE.filled()));
         if let Some(o) = &plan.outcome {
@@ -181,7 +256,10 @@ pub fn bench_svg(report: &BenchReport) -> DrawResult<String> {
         let ms: Vec<f64> = report.trials.iter().map(|t| 1e3 * t.time_s).collect();
         let hi = ms.iter().cloned().fold(1.0, f64::max) * 1.05;
         let mut chart = ChartBuilder::on(&root)
-            .caption(format!("Plan time, {} ({} threads)", report.scene, report.threads), ("sans-serif", 18))
+            .caption(
+                format!("Plan time, {} ({} threads)", report.scene, report.threads),
+                ("sans-serif", 18),
+            )
             .margin(12)
             .x_label_area_size(40)
             .y_label_area_size(55)
@@ -192,7 +270,11 @@ pub fn bench_svg(report: &BenchReport) -> DrawResult<String> {
             .y_desc("fraction of trials at or below")
             .draw()?;
         for (k, s) in report.summary.iter().enumerate() {
-            let color = if s.method == Method::Underactuated { RGBColor(20, 150, 60) } else { RGBColor(200, 60, 60) };
+            let color = if s.method == Method::Underactuated {
+                RGBColor(20, 150, 60)
+            } else {
+                RGBColor(200, 60, 60)
+            };
             let mut t: Vec<(f64, bool)> = report
                 .trials
                 .iter()
@@ -201,11 +283,23 @@ pub fn bench_svg(report: &BenchReport) -> DrawResult<String> {
                 .collect();
             t.sort_by(|a, b| a.0.total_cmp(&b.0));
             let n = t.len() as f64;
-            let pts: Vec<(f64, f64)> = t.iter().enumerate().map(|(i, &(x, _))| (x, (i + 1) as f64 / n)).collect();
+            let pts: Vec<(f64, f64)> = t
+                .iter()
+                .enumerate()
+                .map(|(i, &(x, _))| (x, (i + 1) as f64 / n))
+                .collect();
             chart
                 .draw_series(LineSeries::new(pts.clone(), color.stroke_width(2)))?
-                .label(format!("{}: {}/{} verified, median {:.1} ms", s.method.label(), s.successes, s.total, 1e3 * s.median_time_s))
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 14, y)], color.stroke_width(2)));
+                .label(format!(
+                    "{}: {}/{} verified, median {:.1} ms",
+                    s.method.label(),
+                    s.successes,
+                    s.total,
+                    1e3 * s.median_time_s
+                ))
+                .legend(move |(x, y)| {
+                    PathElement::new(vec![(x, y), (x + 14, y)], color.stroke_width(2))
+                });
             // Filled dots for verified successes, hollow for failures.
             chart.draw_series(pts.iter().zip(&t).map(|(&p, &(_, ok))| {
                 if ok {

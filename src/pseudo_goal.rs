@@ -6,7 +6,7 @@
 //! next batch from it, so far fewer rollouts are needed than with uniform resampling.
 use crate::geometry::Point;
 use crate::region::Region;
-use crate::rollout::{Candidate, Outcome};
+use crate::rollout::{Candidate, Outcome, Status};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -110,23 +110,36 @@ impl Sampler {
     }
 
     /// The next batch. `None` if the band just outside C holds no admissible point (C
-    /// covers the whole workspace).
+    /// covers the whole workspace). Once refined, a quarter of each batch is still drawn
+    /// uniformly, so a misleading elite cannot trap the search.
     pub fn next_batch<R: Rng>(&self, region: &Region, rng: &mut R) -> Option<Vec<Candidate>> {
+        let explore = self.params.batch_size / 4;
         (0..self.params.batch_size)
-            .map(|_| match self.gaussian {
-                Some((m, s)) if self.params.refine => self.gaussian(region, m, s, rng),
+            .map(|i| match self.gaussian {
+                Some((m, s)) if self.params.refine && i >= explore => {
+                    self.gaussian(region, m, s, rng)
+                }
                 _ => self.uniform(region, rng),
             })
             .collect()
     }
 
-    /// Learns from a batch: refits the Gaussian to its elite (lowest tip + base error).
-    pub fn update(&mut self, batch: &[Candidate], outcomes: &[Outcome]) {
+    /// Learns from a batch: refits the Gaussian to its elite (lowest tip + base error; an
+    /// outcome that never came to rest scores a further `tolerance_m` worse).
+    pub fn update(&mut self, batch: &[Candidate], outcomes: &[Outcome], tolerance_m: f64) {
         if !self.params.refine || batch.is_empty() {
             return;
         }
         let mut order: Vec<usize> = (0..batch.len()).collect();
-        let score = |i: usize| outcomes[i].tip_error_m + outcomes[i].base_error_m;
+        let score = |i: usize| {
+            let o = &outcomes[i];
+            let unsettled = if o.status == Status::Settled {
+                0.0
+            } else {
+                tolerance_m
+            };
+            o.tip_error_m + o.base_error_m + unsettled
+        };
         order.sort_by(|&a, &b| score(a).total_cmp(&score(b)).then(a.cmp(&b)));
         let n = ((batch.len() as f64 * self.params.elite_fraction).ceil() as usize)
             .max(2)

@@ -178,7 +178,7 @@ impl Scene {
             Some(t) => t,
             None => meta.numbers("crrt_tolerance", 1)?[0],
         };
-        if !(tolerance_m > 0.0) {
+        if tolerance_m.is_nan() || tolerance_m <= 0.0 {
             return Err(meta.invalid(format!("tolerance must be positive, got {tolerance_m}")));
         }
         let max_speed_mps = meta.optional("crrt_max_speed", 0.8)?;
