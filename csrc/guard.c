@@ -108,3 +108,12 @@ int crrt_load_xml(const char *path, mjModel **out, char *err, int err_len) {
   *out = NULL;
   GUARDED(*out = mj_loadXML(path, NULL, err, err_len));
 }
+
+/* Positions and com-based quantities for the current qpos, without dynamics: what
+ * mj_jacSite needs. Used by the inverse kinematics. */
+int crrt_kinematics(const mjModel *m, mjData *d) {
+  GUARDED({
+    mj_kinematics(m, d);
+    mj_comPos(m, d);
+  });
+}

@@ -1,102 +1,251 @@
 //! How the actuated coordinates X_a = (x, z) drive a model. The planner only calls
 //! [`Actuation::place`], [`Actuation::command`] and [`Actuation::measure`]; it does not
-//! know which kind of actuation it drives.
-use crate::geometry::Point;
+//! know which kind of actuation it drives:
+//! - [`Actuation::Direct`]: two position actuators on slide joints (the pendulum's base);
+//! - [`Actuation::Ik`]: a site's (x, z) in the arm's plane with its y and orientation held,
+//!   reached by damped least-squares IK on MuJoCo's site Jacobian, the joint targets going
+//!   to joint position actuators (the UR5).
+use crate::geometry::{Aabb, Point};
 use crate::mujoco::{self, Data, Model};
+use crate::region::{Disc, Grid};
+use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+
+/// One actuated joint: its position actuator and where it sits in qpos and qvel.
+#[derive(Debug, Clone, Copy)]
+pub struct ActuatedJoint {
+    /// Actuator id (its ctrl is the joint target).
+    pub actuator: usize,
+    /// qpos address.
+    pub qpos: usize,
+    /// dof address.
+    pub dof: usize,
+}
+
+/// Cartesian actuation through inverse kinematics.
+#[derive(Debug, Clone)]
+pub struct Ik {
+    /// The site whose (x, z) is X_a.
+    pub site: usize,
+    /// The arm's joints, in the order of `crrt_actuators`.
+    pub joints: Vec<ActuatedJoint>,
+    /// Joint values the IK starts from when placing (`crrt_home`).
+    pub home: Vec<f64>,
+    /// The site's y, held (the arm's plane).
+    pub y: f64,
+    /// The site's orientation, held (row-major 3x3), taken at `home`.
+    pub rotation: [f64; 9],
+    /// Damping of the least squares (m). Default 0.02.
+    pub lambda: f64,
+}
 
 /// The actuation of a scene.
 #[derive(Debug, Clone)]
-pub enum Actuation {
-    /// Two position actuators on slide joints: ctrl is the joint target, X_a the joint
-    /// positions (the pendulum's base).
-    Direct {
-        /// Actuator ids for x and z.
-        actuators: [usize; 2],
-        /// qpos addresses of their joints.
-        qpos: [usize; 2],
-        /// The body the two joints move (the last of the chain); what hangs below it is
-        /// the underactuated part.
-        carrier: usize,
-    },
+pub struct Actuation {
+    kind: Kind,
+    /// The body whose subtree (itself excluded) is the underactuated part.
+    carrier: usize,
+    /// qpos of the underactuated part at rest (address, value), set by [`Actuation::settle_rest`].
+    rest: Vec<(usize, f64)>,
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    Direct([ActuatedJoint; 2]),
+    Ik(Ik),
+}
+
+fn actuated_joint(model: &Model, actuator: usize, name: &str) -> Result<(ActuatedJoint, usize), String> {
+    let joint = model
+        .actuator_joint(actuator)
+        .ok_or_else(|| format!("actuator `{name}` of `crrt_actuators` does not drive a joint"))?;
+    Ok((
+        ActuatedJoint { actuator, qpos: model.joint_qpos_adr(joint), dof: model.joint_dof_adr(joint) },
+        model.joint_body(joint),
+    ))
+}
+
+fn depth(model: &Model, mut b: usize) -> usize {
+    let mut n = 0;
+    while b != 0 {
+        b = model.body_parent(b);
+        n += 1;
+    }
+    n
 }
 
 impl Actuation {
-    /// Direct actuation by two joint position actuators.
-    pub fn direct(model: &Model, actuators: [usize; 2]) -> Result<Actuation, String> {
-        let mut qpos = [0; 2];
-        let mut bodies = [0; 2];
-        for (k, &a) in actuators.iter().enumerate() {
-            let joint = model.actuator_joint(a).ok_or_else(|| {
-                format!("actuator {a} of `crrt_actuators` does not drive a joint")
-            })?;
-            qpos[k] = model.joint_qpos_adr(joint);
-            bodies[k] = model.joint_body(joint);
-        }
+    /// Direct actuation by two joint position actuators (x, z).
+    pub fn direct(model: &Model, actuators: [(usize, &str); 2]) -> Result<Actuation, String> {
+        let (x, bx) = actuated_joint(model, actuators[0].0, actuators[0].1)?;
+        let (z, bz) = actuated_joint(model, actuators[1].0, actuators[1].1)?;
         // The carrier is the deeper of the two bodies (both joints may sit on one body).
-        let depth = |mut b: usize| {
-            let mut n = 0;
-            while b != 0 {
-                b = model.body_parent(b);
-                n += 1;
-            }
-            n
-        };
-        let carrier = if depth(bodies[0]) >= depth(bodies[1]) {
-            bodies[0]
-        } else {
-            bodies[1]
-        };
-        Ok(Actuation::Direct {
-            actuators,
-            qpos,
-            carrier,
-        })
+        let carrier = if depth(model, bx) >= depth(model, bz) { bx } else { bz };
+        Ok(Actuation { kind: Kind::Direct([x, z]), carrier, rest: Vec::new() })
     }
 
-    /// Resets `data` to the model's reference pose with X_a at `at`, everything at rest and
-    /// the actuators commanding `at`; computes positions (mj_forward).
+    /// IK actuation of `site` by the joint position actuators `actuators`, orientation and
+    /// out-of-plane position held at their values at `home`.
+    pub fn ik(model: &Model, site: usize, actuators: &[(usize, &str)], home: &[f64]) -> Result<Actuation, String> {
+        if home.len() != actuators.len() {
+            return Err(format!(
+                "`crrt_home` needs one value per actuator of `crrt_actuators` ({}), found {}",
+                actuators.len(),
+                home.len()
+            ));
+        }
+        let joints = actuators
+            .iter()
+            .map(|&(a, n)| actuated_joint(model, a, n).map(|j| j.0))
+            .collect::<Result<Vec<_>, _>>()?;
+        let mut data = Data::new(model).map_err(|e| e.to_string())?;
+        for (j, &q) in joints.iter().zip(home) {
+            data.qpos_mut()[j.qpos] = q;
+        }
+        data.kinematics().map_err(|e| e.to_string())?;
+        let p = data.site_xpos(site);
+        let ik = Ik { site, joints, home: home.to_vec(), y: p[1], rotation: data.site_xmat(site), lambda: 0.02 };
+        Ok(Actuation { kind: Kind::Ik(ik), carrier: model.site_body(site), rest: Vec::new() })
+    }
+
+    fn joints(&self) -> &[ActuatedJoint] {
+        match &self.kind {
+            Kind::Direct(j) => j,
+            Kind::Ik(ik) => &ik.joints,
+        }
+    }
+
+    /// Resets `data` to the model's reference pose with X_a at `at`, the underactuated part
+    /// in its rest posture, everything at rest and the actuators holding `at`; computes
+    /// positions (mj_forward).
     pub fn place(&self, data: &mut Data, at: Point) -> mujoco::Result<()> {
         data.reset()?;
-        match self {
-            Actuation::Direct { qpos, .. } => {
-                data.qpos_mut()[qpos[0]] = at[0];
-                data.qpos_mut()[qpos[1]] = at[1];
+        for &(adr, v) in &self.rest {
+            data.qpos_mut()[adr] = v;
+        }
+        match &self.kind {
+            Kind::Direct([x, z]) => {
+                data.qpos_mut()[x.qpos] = at[0];
+                data.qpos_mut()[z.qpos] = at[1];
+            }
+            Kind::Ik(ik) => {
+                for (j, &q) in ik.joints.iter().zip(&ik.home) {
+                    data.ctrl_mut()[j.actuator] = q;
+                }
+                // Converge from home, then start the arm where its targets are.
+                solve_ik(ik, data, at, 200, 1e-9)?;
+                for j in &ik.joints {
+                    let q = data.ctrl()[j.actuator];
+                    data.qpos_mut()[j.qpos] = q;
+                }
             }
         }
-        self.command(data, at);
+        self.command(data, at)?;
         data.forward()
     }
 
-    /// Sets the controls that drive X_a towards `target`.
-    pub fn command(&self, data: &mut Data, target: Point) {
-        match self {
-            Actuation::Direct { actuators, .. } => {
+    /// Sets the controls that drive X_a towards `target`. For IK this runs a few damped
+    /// least-squares iterations warm-started from the current joint targets; it moves the
+    /// derived poses of `data` (not its state), which the next `mj_step` recomputes.
+    pub fn command(&self, data: &mut Data, target: Point) -> mujoco::Result<()> {
+        match &self.kind {
+            Kind::Direct([x, z]) => {
                 let ctrl = data.ctrl_mut();
-                ctrl[actuators[0]] = target[0];
-                ctrl[actuators[1]] = target[1];
+                ctrl[x.actuator] = target[0];
+                ctrl[z.actuator] = target[1];
+                Ok(())
+            }
+            Kind::Ik(ik) => solve_ik(ik, data, target, 4, 1e-8).map(|_| ()),
+        }
+    }
+
+    /// The current X_a (after a forward or step).
+    pub fn measure(&self, data: &Data) -> Point {
+        match &self.kind {
+            Kind::Direct([x, z]) => [data.qpos()[x.qpos], data.qpos()[z.qpos]],
+            Kind::Ik(ik) => {
+                let p = data.site_xpos(ik.site);
+                [p[0], p[2]]
             }
         }
     }
 
-    /// The current X_a.
-    pub fn measure(&self, data: &Data) -> Point {
-        match self {
-            Actuation::Direct { qpos, .. } => [data.qpos()[qpos[0]], data.qpos()[qpos[1]]],
+    /// Which cells of `bounds` the actuation can reach, for IK: a grid of `cell_m` cells
+    /// whose centres the IK reaches (residual under 0.1 mm / 1 mrad) at a healthy distance
+    /// from singularities (smallest singular value of the Jacobian at least 0.05), solved
+    /// cell to cell along a serpentine so that each solve starts from its neighbour's
+    /// configuration. Direct actuation reaches everything: `None`.
+    pub fn reachability(&self, data: &mut Data, bounds: &Aabb, cell_m: f64) -> mujoco::Result<Option<Grid>> {
+        let Kind::Ik(ik) = &self.kind else { return Ok(None) };
+        let nx = ((bounds.max[0] - bounds.min[0]) / cell_m).ceil().max(1.0) as usize;
+        let nz = ((bounds.max[1] - bounds.min[1]) / cell_m).ceil().max(1.0) as usize;
+        let mut grid = Grid { min: bounds.min, cell_m, nx, nz, ok: vec![false; nx * nz] };
+        data.reset()?;
+        for (j, &q) in ik.joints.iter().zip(&ik.home) {
+            data.ctrl_mut()[j.actuator] = q;
+        }
+        for iz in 0..nz {
+            for k in 0..nx {
+                let ix = if iz % 2 == 0 { k } else { nx - 1 - k };
+                let r = solve_ik(ik, data, grid.center(ix, iz), 60, 1e-10)?;
+                let within_limits = ik.joints.iter().all(|j| {
+                    let q = data.ctrl()[j.actuator];
+                    data.model().actuator_ctrlrange(j.actuator).is_none_or(|[lo, hi]| q >= lo && q <= hi)
+                });
+                grid.ok[iz * nx + ix] =
+                    r.error < 1e-4 && within_limits && sigma_min_at_targets(ik, data)? >= 0.05;
+            }
+        }
+        Ok(Some(grid))
+    }
+
+    /// The world point X_a refers to: the carrier's origin, or the IK site.
+    fn anchor(&self, data: &Data) -> [f64; 3] {
+        match &self.kind {
+            Kind::Direct(_) => data.body_xpos(self.carrier),
+            Kind::Ik(ik) => data.site_xpos(ik.site),
         }
     }
 
     /// The body that carries the underactuated part.
     pub fn carrier(&self) -> usize {
-        match self {
-            Actuation::Direct { carrier, .. } => *carrier,
-        }
+        self.carrier
     }
 
-    /// (reach of the underactuated part, radius of the carrier's own geoms), from the
-    /// geoms' positions and bounding spheres in `data` (placed at rest).
-    pub fn reach(&self, model: &Model, data: &Data) -> (f64, f64) {
-        let carrier = self.carrier();
-        let origin = data.body_xpos(carrier);
+    /// True if a qpos address belongs to an actuated joint.
+    fn is_actuated(&self, adr: usize) -> bool {
+        self.joints().iter().any(|j| j.qpos == adr)
+    }
+
+    /// Finds the rest posture of the underactuated part: places at `at`, holds until
+    /// every |qvel| < `rest_speed` (at most `max_s`), and keeps the part's qpos for every
+    /// later [`Actuation::place`]. Returns false if it never came to rest.
+    pub fn settle_rest(&mut self, data: &mut Data, at: Point, rest_speed: f64, max_s: f64) -> mujoco::Result<bool> {
+        self.rest.clear();
+        self.place(data, at)?;
+        let n = (max_s / data.model().timestep_s()).ceil() as usize;
+        let mut calm = 0;
+        let mut rested = false;
+        for _ in 0..n {
+            data.step()?;
+            calm = if data.qvel().iter().any(|v| v.abs() > rest_speed) { 0 } else { calm + 1 };
+            if calm >= 20 {
+                rested = true;
+                break;
+            }
+        }
+        let nq = data.model().nq();
+        let q = data.qpos().to_vec();
+        self.rest = (0..nq).filter(|&a| !self.is_actuated(a)).map(|a| (a, q[a])).collect();
+        self.place(data, at)?;
+        Ok(rested)
+    }
+
+    /// The reach of the underactuated part from the X_a point, and the carrier's own geoms
+    /// as discs around it, from geom positions and bounding spheres in `data` (placed at
+    /// rest).
+    pub fn reach(&self, model: &Model, data: &Data) -> (f64, Vec<Disc>) {
+        let carrier = self.carrier;
+        let origin = self.anchor(data);
         let below = |mut b: usize| {
             while b != 0 {
                 b = model.body_parent(b);
@@ -106,21 +255,108 @@ impl Actuation {
             }
             false
         };
-        let (mut reach, mut radius) = (0.0f64, 0.0f64);
+        let mut reach = 0.0f64;
+        let mut discs = Vec::new();
         for g in 0..model.ngeom() {
             let p = data.geom_xpos(g);
-            let d = ((p[0] - origin[0]).powi(2)
-                + (p[1] - origin[1]).powi(2)
-                + (p[2] - origin[2]).powi(2))
-            .sqrt()
-                + model.geom_rbound(g);
             let body = model.geom_body(g);
             if body == carrier {
-                radius = radius.max(d);
+                let offset = [p[0] - origin[0], p[2] - origin[2]];
+                discs.push(Disc { offset, radius: model.geom_rbound(g) });
             } else if below(body) {
-                reach = reach.max(d);
+                let d = (0..3).map(|k| (p[k] - origin[k]).powi(2)).sum::<f64>().sqrt();
+                reach = reach.max(d + model.geom_rbound(g));
             }
         }
-        (reach, radius)
+        (reach, discs)
     }
+}
+
+/// How well an IK solve ended.
+#[derive(Debug, Clone, Copy)]
+struct IkResidual {
+    /// Norm of the last 6-D task error (m and rad).
+    error: f64,
+}
+
+/// The 6 x n task Jacobian (site position and rotation over the arm's dofs) from MuJoCo's
+/// 3 x nv site Jacobians.
+fn task_jacobian(ik: &Ik, jacp: &[f64], jacr: &[f64], nv: usize) -> DMatrix<f64> {
+    DMatrix::from_fn(6, ik.joints.len(), |row, col| {
+        let dof = ik.joints[col].dof;
+        if row < 3 {
+            jacp[row * nv + dof]
+        } else {
+            jacr[(row - 3) * nv + dof]
+        }
+    })
+}
+
+/// Smallest singular value of the task Jacobian at the joint targets in `data.ctrl`.
+fn sigma_min_at_targets(ik: &Ik, data: &mut Data) -> mujoco::Result<f64> {
+    let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
+    for j in &ik.joints {
+        let q = data.ctrl()[j.actuator];
+        data.qpos_mut()[j.qpos] = q;
+    }
+    let r = data.kinematics();
+    let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
+    let r = r.and_then(|_| data.jac_site(ik.site, &mut jacp, &mut jacr));
+    for (j, &v) in ik.joints.iter().zip(&saved) {
+        data.qpos_mut()[j.qpos] = v;
+    }
+    r?;
+    Ok(task_jacobian(ik, &jacp, &jacr, data.model().nv()).singular_values().min())
+}
+
+/// Damped least squares on the 6-D task (site position with y held, orientation held),
+/// starting from the joint targets in `data.ctrl` and leaving the solution there. The
+/// state's qpos is restored afterwards.
+fn solve_ik(ik: &Ik, data: &mut Data, target: Point, iterations: usize, tol: f64) -> mujoco::Result<IkResidual> {
+    let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
+    let mut q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
+    let want_p = Vector3::new(target[0], ik.y, target[1]);
+    let want_r = Matrix3::from_row_slice(&ik.rotation);
+    let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
+    let nv = data.model().nv();
+    let mut result = Ok(IkResidual { error: f64::INFINITY });
+    for _ in 0..iterations {
+        for (j, &v) in ik.joints.iter().zip(&q) {
+            data.qpos_mut()[j.qpos] = v;
+        }
+        if let Err(e) = data.kinematics() {
+            result = Err(e);
+            break;
+        }
+        let p = data.site_xpos(ik.site);
+        let r = Matrix3::from_row_slice(&data.site_xmat(ik.site));
+        let e_p = want_p - Vector3::new(p[0], p[1], p[2]);
+        // Orientation error: half the sum of column cross products (small-angle axis).
+        let e_r = 0.5 * (0..3).map(|c| r.column(c).cross(&want_r.column(c))).sum::<Vector3<f64>>();
+        let err = DVector::from_iterator(6, e_p.iter().chain(e_r.iter()).copied());
+        if let Ok(r) = &mut result {
+            r.error = err.norm();
+        }
+        if err.norm() < tol {
+            break;
+        }
+        if let Err(e) = data.jac_site(ik.site, &mut jacp, &mut jacr) {
+            result = Err(e);
+            break;
+        }
+        let jac = task_jacobian(ik, &jacp, &jacr, nv);
+        let jjt = &jac * jac.transpose() + DMatrix::identity(6, 6) * (ik.lambda * ik.lambda);
+        let Some(y) = jjt.cholesky().map(|c| c.solve(&err)) else { break };
+        let dq = jac.transpose() * y;
+        for (qi, d) in q.iter_mut().zip(dq.iter()) {
+            *qi += d;
+        }
+    }
+    for (j, &v) in ik.joints.iter().zip(&saved) {
+        data.qpos_mut()[j.qpos] = v;
+    }
+    for (j, &v) in ik.joints.iter().zip(&q) {
+        data.ctrl_mut()[j.actuator] = v;
+    }
+    result
 }

@@ -105,6 +105,28 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
             bounds.to_vec(),
             BLACK.mix(0.3).stroke_width(1),
         )))?;
+        // Where an arm cannot reach (IK), in grey.
+        if let Some(g) = &scene.reachable {
+            let mut first = true;
+            for iz in 0..g.nz {
+                for ix in 0..g.nx {
+                    if g.ok[iz * g.nx + ix] {
+                        continue;
+                    }
+                    let c = g.center(ix, iz);
+                    let h = 0.5 * g.cell_m;
+                    let r = chart.draw_series(std::iter::once(Rectangle::new(
+                        [(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)],
+                        BLACK.mix(0.12).filled(),
+                    )))?;
+                    if first {
+                        r.label("unreachable (IK)")
+                            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], BLACK.mix(0.12).filled()));
+                        first = false;
+                    }
+                }
+            }
+        }
         // Region C, then the obstacles on top.
         for (i, o) in scene.obstacles.iter().enumerate() {
             let c = chart.draw_series(std::iter::once(Polygon::new(

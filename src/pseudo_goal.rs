@@ -61,7 +61,10 @@ impl Sampler {
 
     fn in_band(&self, region: &Region, p: Point) -> bool {
         let d = region.obstacle_distance(p);
-        region.in_bounds(p) && d > region.reach_m && d <= region.reach_m + self.params.band_m
+        region.in_bounds(p)
+            && d > region.reach_m
+            && d <= region.reach_m + self.params.band_m
+            && region.segment_reachable(p, self.goal)
     }
 
     fn uniform<R: Rng>(&self, region: &Region, rng: &mut R) -> Option<Candidate> {

@@ -13,6 +13,55 @@ pub enum Keepout {
     Obstacles,
 }
 
+/// A disc of the actuated body, at a fixed offset from X_a in the x-z plane (the body
+/// keeps its orientation: slide joints, or IK holding it).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Disc {
+    /// Offset from X_a (x, z), m.
+    pub offset: Point,
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// Which cells of the workspace the actuation can reach (an arm's IK); see
+/// [`crate::actuation::Actuation::reachability`].
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid {
+    /// Lower corner of cell (0, 0).
+    pub min: Point,
+    /// Cell size, m.
+    pub cell_m: f64,
+    /// Cells along x.
+    pub nx: usize,
+    /// Cells along z.
+    pub nz: usize,
+    /// Reachable, row-major (z rows of x cells).
+    pub ok: Vec<bool>,
+}
+
+impl Grid {
+    /// Centre of a cell.
+    pub fn center(&self, ix: usize, iz: usize) -> Point {
+        [self.min[0] + (ix as f64 + 0.5) * self.cell_m, self.min[1] + (iz as f64 + 0.5) * self.cell_m]
+    }
+
+    /// True if the cell holding p is reachable (false outside the grid).
+    pub fn reachable(&self, p: Point) -> bool {
+        let ix = ((p[0] - self.min[0]) / self.cell_m).floor();
+        let iz = ((p[1] - self.min[1]) / self.cell_m).floor();
+        if ix < 0.0 || iz < 0.0 || ix >= self.nx as f64 || iz >= self.nz as f64 {
+            return false;
+        }
+        self.ok[iz as usize * self.nx + ix as usize]
+    }
+
+    /// True if every point of segment ab (sampled at a quarter cell) is reachable.
+    pub fn segment_reachable(&self, a: Point, b: Point) -> bool {
+        let n = (crate::geometry::dist(a, b) / (0.25 * self.cell_m)).ceil() as usize;
+        (0..=n).all(|k| self.reachable(crate::geometry::lerp(a, b, k as f64 / n.max(1) as f64)))
+    }
+}
+
 /// The actuated space of one scene.
 #[derive(Debug, Clone)]
 pub struct Region {
@@ -22,8 +71,10 @@ pub struct Region {
     pub obstacles: Vec<Aabb>,
     /// Reach of the underactuated part: C is the footprints grown by this, m.
     pub reach_m: f64,
-    /// Radius of the actuated body: O is the footprints grown by this, m.
-    pub base_radius_m: f64,
+    /// The actuated body as discs: O is where one of them meets an obstacle footprint.
+    pub carrier: Vec<Disc>,
+    /// Where the actuation can reach (None: everywhere in bounds).
+    pub reachable: Option<Grid>,
 }
 
 impl Region {
@@ -33,14 +84,16 @@ impl Region {
             bounds: scene.bounds,
             obstacles: scene.obstacles.iter().map(|o| o.footprint).collect(),
             reach_m: scene.reach_m,
-            base_radius_m: scene.base_radius_m,
+            carrier: scene.carrier_discs.clone(),
+            reachable: scene.reachable.clone(),
         }
     }
 
-    fn margin(&self, k: Keepout) -> f64 {
+    /// The discs that must stay off the obstacles for a keep-out set.
+    fn discs(&self, k: Keepout) -> Vec<Disc> {
         match k {
-            Keepout::ContactRegion => self.reach_m,
-            Keepout::Obstacles => self.base_radius_m,
+            Keepout::ContactRegion => vec![Disc { offset: [0.0, 0.0], radius: self.reach_m }],
+            Keepout::Obstacles => self.carrier.clone(),
         }
     }
 
@@ -52,14 +105,19 @@ impl Region {
             .fold(f64::INFINITY, f64::min)
     }
 
-    /// True if p is inside the workspace bounds.
+    /// True if p is inside the workspace bounds and reachable.
     pub fn in_bounds(&self, p: Point) -> bool {
-        self.bounds.contains(p)
+        self.bounds.contains(p) && self.reachable.as_ref().is_none_or(|g| g.reachable(p))
     }
 
     /// True if p is in bounds and outside the keep-out set.
     pub fn point_free(&self, p: Point, k: Keepout) -> bool {
-        self.in_bounds(p) && self.obstacle_distance(p) > self.margin(k)
+        self.segment_free(p, p, k)
+    }
+
+    /// True if every point of segment ab is reachable by the actuation.
+    pub fn segment_reachable(&self, a: Point, b: Point) -> bool {
+        self.reachable.as_ref().is_none_or(|g| g.segment_reachable(a, b))
     }
 
     /// True if p is inside C.
@@ -69,15 +127,23 @@ impl Region {
 
     /// True if p is inside O (the actuated body itself would hit an obstacle).
     pub fn in_obstacle(&self, p: Point) -> bool {
-        self.obstacle_distance(p) <= self.base_radius_m
+        self.carrier.iter().any(|d| self.obstacle_distance(shift(p, d.offset)) <= d.radius)
     }
 
-    /// True if the whole segment ab is in bounds (a box is convex, so the ends suffice)
-    /// and keeps out of the set: the edge is checked exactly, not just its end points.
+    /// True if the whole segment ab is in bounds (a box is convex, so the ends suffice),
+    /// reachable, and keeps out of the set: the edge is checked exactly against the
+    /// obstacles, not just at its end points.
     pub fn segment_free(&self, a: Point, b: Point, k: Keepout) -> bool {
-        let m = self.margin(k);
         self.in_bounds(a)
             && self.in_bounds(b)
-            && self.obstacles.iter().all(|o| o.dist_segment(a, b) > m)
+            && self.reachable.as_ref().is_none_or(|g| g.segment_reachable(a, b))
+            && self.discs(k).iter().all(|d| {
+                let (a, b) = (shift(a, d.offset), shift(b, d.offset));
+                self.obstacles.iter().all(|o| o.dist_segment(a, b) > d.radius)
+            })
     }
+}
+
+fn shift(p: Point, by: Point) -> Point {
+    [p[0] + by[0], p[1] + by[1]]
 }

@@ -146,7 +146,7 @@ impl<'a, 'm> Sim<'a, 'm> {
         let n = (schedule.duration_s() / dt).ceil() as usize;
         for k in 0..n {
             let target = schedule.at(k as f64 * dt);
-            self.scene.actuation.command(self.data, target);
+            self.scene.actuation.command(self.data, target)?;
             self.step()?;
         }
         Ok(())
@@ -163,7 +163,7 @@ impl<'a, 'm> Sim<'a, 'm> {
         let dt = self.scene.model.timestep_s();
         let need = (p.rest_hold_s / dt).ceil() as usize;
         let max = (max_s / dt).ceil() as usize;
-        self.scene.actuation.command(self.data, target);
+        self.scene.actuation.command(self.data, target)?;
         let mut calm = 0;
         for _ in 0..max {
             self.step()?;

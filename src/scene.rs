@@ -5,10 +5,13 @@
 //! `crrt_tip_site` (text), `crrt_obstacles` (text: geom names), `crrt_bounds`
 //! (numeric: x_min z_min x_max z_max), `crrt_start` (x z), `crrt_goal_tip` (x z),
 //! `crrt_goal_base` (x z), `crrt_tolerance` (m); optional `crrt_max_speed` (m/s) and
-//! `crrt_max_accel` (m/s²).
+//! `crrt_max_accel` (m/s²). An arm adds `crrt_ik_site` (text: the site whose x, z is X_a)
+//! and `crrt_home` (numeric: one joint value per actuator, where the IK starts and whose
+//! site orientation is held); `crrt_actuators` then lists the arm's joint actuators.
 use crate::actuation::Actuation;
 use crate::geometry::{Aabb, Point};
 use crate::mujoco::{self, Data, GeomType, Model, ObjType};
+use crate::region::{Disc, Grid};
 use std::path::{Path, PathBuf};
 
 /// Why a scene could not be used.
@@ -101,8 +104,10 @@ pub struct Scene {
     pub max_accel_mps2: f64,
     /// Reach of the underactuated part from the actuated body at rest, m.
     pub reach_m: f64,
-    /// Radius of the actuated body itself (its collision margin against obstacles), m.
-    pub base_radius_m: f64,
+    /// The actuated body's own geoms as discs around X_a (kept off the obstacles).
+    pub carrier_discs: Vec<Disc>,
+    /// Where in the bounds the actuation can reach (IK); None: everywhere.
+    pub reachable: Option<Grid>,
 }
 
 /// One obstacle geom and its x-z footprint.
@@ -128,21 +133,26 @@ impl Scene {
         };
 
         let actuators = meta.names("crrt_actuators", ObjType::Actuator, "actuator")?;
-        if actuators.len() != 2 {
-            return Err(SceneError::WrongCount {
-                path: p,
-                key: "crrt_actuators",
-                expected: "2 (the x and z actuators)",
-                found: actuators.len(),
-            });
+        let named: Vec<(usize, &str)> = actuators.iter().map(|(i, n)| (*i, n.as_str())).collect();
+        let mut actuation = if model.text("crrt_ik_site").is_some() {
+            let site = meta.names("crrt_ik_site", ObjType::Site, "site")?;
+            if site.len() != 1 {
+                return Err(meta.count("crrt_ik_site", "1", site.len()));
+            }
+            let home = model.numeric("crrt_home").ok_or_else(|| meta.missing("crrt_home"))?.to_vec();
+            Actuation::ik(&model, site[0].0, &named, &home)
+        } else {
+            if named.len() != 2 {
+                return Err(SceneError::WrongCount {
+                    path: p,
+                    key: "crrt_actuators",
+                    expected: "2 (the x and z actuators; or add crrt_ik_site for an arm)",
+                    found: named.len(),
+                });
+            }
+            Actuation::direct(&model, [named[0], named[1]])
         }
-        let actuation =
-            Actuation::direct(&model, [actuators[0].0, actuators[1].0]).map_err(|message| {
-                SceneError::Invalid {
-                    path: p.clone(),
-                    message,
-                }
-            })?;
+        .map_err(|message| SceneError::Invalid { path: p.clone(), message })?;
         let tip = meta.names("crrt_tip_site", ObjType::Site, "site")?;
         if tip.len() != 1 {
             return Err(meta.count("crrt_tip_site", "1", tip.len()));
@@ -186,7 +196,12 @@ impl Scene {
 
         // Geometry at rest at the start: footprints, the reach of the part, the base radius.
         let mut data = Data::new(&model)?;
-        actuation.place(&mut data, start)?;
+        if !actuation.settle_rest(&mut data, start, 0.01, 5.0)? {
+            return Err(meta.invalid(format!(
+                "the underactuated part does not come to rest within 5 s at the start ({:.3}, {:.3})",
+                start[0], start[1]
+            )));
+        }
         let obstacles = obstacle_names
             .into_iter()
             .map(|(geom, name)| {
@@ -195,7 +210,8 @@ impl Scene {
                 Ok(Obstacle { geom, name, footprint })
             })
             .collect::<Result<Vec<_>, SceneError>>()?;
-        let (reach_m, base_radius_m) = actuation.reach(&model, &data);
+        let (reach_m, carrier_discs) = actuation.reach(&model, &data);
+        let reachable = actuation.reachability(&mut data, &bounds, 0.02)?;
         drop(data);
         if reach_m <= 0.0 {
             return Err(
@@ -217,7 +233,8 @@ impl Scene {
             max_speed_mps,
             max_accel_mps2,
             reach_m,
-            base_radius_m,
+            carrier_discs,
+            reachable,
         })
     }
 

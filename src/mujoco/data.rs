@@ -282,24 +282,44 @@ impl<'m> Data<'m> {
         c.iter().map(|c| (c.geom1 as usize, c.geom2 as usize))
     }
 
-    /// Translational site Jacobian, 3 x nv row-major, into `jacp` (resized).
-    pub fn jac_site(&self, site: usize, jacp: &mut Vec<f64>) -> Result<()> {
+    /// `mj_kinematics` + `mj_comPos`: body, geom and site poses and what Jacobians need,
+    /// for the current qpos, without dynamics. `mj_step` recomputes all of it.
+    pub fn kinematics(&mut self) -> Result<()> {
+        let rc = {
+            let _r = handlers_read();
+            // SAFETY: valid model and data of that model; guarded.
+            unsafe { ffi::crrt_kinematics(self.model.raw(), self.raw.as_ptr()) }
+        };
+        self.after_guarded(rc, "mj_kinematics")
+    }
+
+    /// World orientation of a site as a row-major 3x3 matrix.
+    pub fn site_xmat(&self, site: usize) -> [f64; 9] {
+        let a = self.array(self.d().site_xmat, 9 * self.model.nsite());
+        let mut m = [0.0; 9];
+        m.copy_from_slice(&a[9 * site..9 * site + 9]);
+        m
+    }
+
+    /// Site Jacobians, each 3 x nv row-major: translational into `jacp`, rotational into
+    /// `jacr` (both resized). Uses the poses of the last forward/kinematics.
+    pub fn jac_site(&self, site: usize, jacp: &mut Vec<f64>, jacr: &mut Vec<f64>) -> Result<()> {
         let nv = self.model.nv();
         jacp.resize(3 * nv, 0.0);
-        let site = i32::try_from(site).map_err(|_| Error::Mismatch("site id out of range"))?;
-        if site as usize >= self.model.nsite() {
+        jacr.resize(3 * nv, 0.0);
+        if site >= self.model.nsite() {
             return Err(Error::Mismatch("site id out of range"));
         }
         let _r = handlers_read();
-        // SAFETY: jacp holds 3*nv doubles as mj_jacSite requires; jacr may be NULL; site is
-        // in range; mj_jacSite reads the data (xpos, cdof) computed by the last forward.
+        // SAFETY: jacp and jacr hold 3*nv doubles each as mj_jacSite requires; site is in
+        // range (checked above, and nsite fits in int); guarded.
         let rc = unsafe {
             ffi::crrt_jac_site(
                 self.model.raw(),
                 self.raw.as_ptr(),
                 jacp.as_mut_ptr(),
-                std::ptr::null_mut(),
-                site,
+                jacr.as_mut_ptr(),
+                site as i32,
             )
         };
         check(rc, "mj_jacSite")

@@ -12,6 +12,7 @@ extern "C" {
     pub fn crrt_step_n(m: *const mjModel, d: *mut mjData, n: c_int, done: *mut c_int) -> c_int;
     pub fn crrt_forward(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_reset_data(m: *const mjModel, d: *mut mjData) -> c_int;
+    pub fn crrt_kinematics(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_jac_site(
         m: *const mjModel,
         d: *const mjData,
