@@ -19,6 +19,8 @@ pub struct Trial {
     pub timings: Timings,
     /// Rollouts simulated.
     pub rollouts: usize,
+    /// MuJoCo steps over all rollouts.
+    pub rollout_steps: usize,
     /// Final tip error of the verifying simulation, m (None if nothing was simulated).
     pub tip_error_m: Option<f64>,
     /// Why it failed.
@@ -46,6 +48,8 @@ pub struct Summary {
     pub mean_tip_error_m: f64,
     /// Median time per phase, s: rollouts, RRT, verification.
     pub median_phase_s: [f64; 3],
+    /// Rollout throughput over all trials: MuJoCo steps per second of rollout phase.
+    pub rollout_steps_per_s: f64,
 }
 
 /// Everything a bench measured.
@@ -87,6 +91,7 @@ pub fn run(
                 time_s: p.timings.total_s,
                 timings: p.timings.clone(),
                 rollouts: p.rollouts,
+                rollout_steps: p.rollout_steps,
                 tip_error_m: p
                     .outcome
                     .as_ref()
@@ -144,6 +149,15 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
             phase(|p| p.rrt_s),
             phase(|p| p.verify_s),
         ],
+        rollout_steps_per_s: {
+            let secs: f64 = t.iter().map(|t| t.timings.rollouts_s).sum();
+            let steps: usize = t.iter().map(|t| t.rollout_steps).sum();
+            if secs > 0.0 {
+                steps as f64 / secs
+            } else {
+                f64::NAN
+            }
+        },
     }
 }
 
@@ -151,12 +165,12 @@ impl BenchReport {
     /// The Markdown table: Table I's columns, then the extra measurements.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) |\n\
-             |---|---|---|---|---|---|---|---|---|\n",
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s |\n\
+             |---|---|---|---|---|---|---|---|---|---|\n",
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {:.4} | {:.2} / {:.2} / {:.2} |\n",
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {:.4} | {:.2} / {:.2} / {:.2} | {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
@@ -168,6 +182,7 @@ impl BenchReport {
                 1e3 * r.median_phase_s[0],
                 1e3 * r.median_phase_s[1],
                 1e3 * r.median_phase_s[2],
+                if r.rollout_steps_per_s.is_finite() { format!("{:.0}", r.rollout_steps_per_s) } else { "-".into() },
             );
         }
         s

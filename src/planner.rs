@@ -110,6 +110,8 @@ pub struct Plan {
     pub initial_qpos: Vec<f64>,
     /// Rollouts simulated.
     pub rollouts: usize,
+    /// MuJoCo steps over all rollouts.
+    pub rollout_steps: usize,
     /// Rollout batches simulated.
     pub batches: usize,
     /// Whole-plan simulations run.
@@ -169,6 +171,7 @@ fn empty(cfg: &PlanConfig) -> Plan {
         trajectory: Vec::new(),
         initial_qpos: Vec::new(),
         rollouts: 0,
+        rollout_steps: 0,
         batches: 0,
         verifications: 0,
         rrt_iterations: 0,
@@ -216,6 +219,7 @@ fn underactuated(
         };
         let outcomes = rollout::rollout_batch(scene, &batch, &cfg.rollout, cfg.threads)?;
         plan.rollouts += batch.len();
+        plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
         plan.batches += 1;
         plan.timings.rollouts_s += t.elapsed().as_secs_f64();
         best_seen = outcomes
