@@ -76,7 +76,7 @@ fn steps_and_rollouts(c: &mut Criterion) {
         .next_batch(&region, &mut ChaCha8Rng::seed_from_u64(1))
         .unwrap();
     let rp = RolloutParams::default();
-    let steps: usize = rollout_batch(&scene, &batch, &rp, 1)
+    let steps: usize = rollout_batch(&scene, &batch, &rp, 1, None)
         .unwrap()
         .iter()
         .map(|o| o.steps)
@@ -86,7 +86,7 @@ fn steps_and_rollouts(c: &mut Criterion) {
     g.sample_size(20);
     for threads in [1, 2] {
         g.bench_function(format!("batch64_threads{threads}"), |b| {
-            b.iter(|| black_box(rollout_batch(&scene, &batch, &rp, threads).unwrap()))
+            b.iter(|| black_box(rollout_batch(&scene, &batch, &rp, threads, None).unwrap()))
         });
     }
     g.finish();

@@ -10,8 +10,15 @@ fn main() {
         return;
     };
     for iz in (0..g.nz).rev().step_by(2) {
-        let row: String = (0..g.nx).step_by(2).map(|ix| if g.ok[iz * g.nx + ix] { '#' } else { '.' }).collect();
+        let row: String = (0..g.nx)
+            .step_by(2)
+            .map(|ix| if g.ok[iz * g.nx + ix] { '#' } else { '.' })
+            .collect();
         println!("{:6.2} {row}", g.center(0, iz)[1]);
     }
-    println!("reachable: {}/{}", g.ok.iter().filter(|&&o| o).count(), g.ok.len());
+    println!(
+        "reachable: {}/{}",
+        g.ok.iter().filter(|&&o| o).count(),
+        g.ok.len()
+    );
 }

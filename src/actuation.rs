@@ -54,12 +54,20 @@ enum Kind {
     Ik(Ik),
 }
 
-fn actuated_joint(model: &Model, actuator: usize, name: &str) -> Result<(ActuatedJoint, usize), String> {
+fn actuated_joint(
+    model: &Model,
+    actuator: usize,
+    name: &str,
+) -> Result<(ActuatedJoint, usize), String> {
     let joint = model
         .actuator_joint(actuator)
         .ok_or_else(|| format!("actuator `{name}` of `crrt_actuators` does not drive a joint"))?;
     Ok((
-        ActuatedJoint { actuator, qpos: model.joint_qpos_adr(joint), dof: model.joint_dof_adr(joint) },
+        ActuatedJoint {
+            actuator,
+            qpos: model.joint_qpos_adr(joint),
+            dof: model.joint_dof_adr(joint),
+        },
         model.joint_body(joint),
     ))
 }
@@ -79,13 +87,26 @@ impl Actuation {
         let (x, bx) = actuated_joint(model, actuators[0].0, actuators[0].1)?;
         let (z, bz) = actuated_joint(model, actuators[1].0, actuators[1].1)?;
         // The carrier is the deeper of the two bodies (both joints may sit on one body).
-        let carrier = if depth(model, bx) >= depth(model, bz) { bx } else { bz };
-        Ok(Actuation { kind: Kind::Direct([x, z]), carrier, rest: Vec::new() })
+        let carrier = if depth(model, bx) >= depth(model, bz) {
+            bx
+        } else {
+            bz
+        };
+        Ok(Actuation {
+            kind: Kind::Direct([x, z]),
+            carrier,
+            rest: Vec::new(),
+        })
     }
 
     /// IK actuation of `site` by the joint position actuators `actuators`, orientation and
     /// out-of-plane position held at their values at `home`.
-    pub fn ik(model: &Model, site: usize, actuators: &[(usize, &str)], home: &[f64]) -> Result<Actuation, String> {
+    pub fn ik(
+        model: &Model,
+        site: usize,
+        actuators: &[(usize, &str)],
+        home: &[f64],
+    ) -> Result<Actuation, String> {
         if home.len() != actuators.len() {
             return Err(format!(
                 "`crrt_home` needs one value per actuator of `crrt_actuators` ({}), found {}",
@@ -103,8 +124,19 @@ impl Actuation {
         }
         data.kinematics().map_err(|e| e.to_string())?;
         let p = data.site_xpos(site);
-        let ik = Ik { site, joints, home: home.to_vec(), y: p[1], rotation: data.site_xmat(site), lambda: 0.02 };
-        Ok(Actuation { kind: Kind::Ik(ik), carrier: model.site_body(site), rest: Vec::new() })
+        let ik = Ik {
+            site,
+            joints,
+            home: home.to_vec(),
+            y: p[1],
+            rotation: data.site_xmat(site),
+            lambda: 0.02,
+        };
+        Ok(Actuation {
+            kind: Kind::Ik(ik),
+            carrier: model.site_body(site),
+            rest: Vec::new(),
+        })
     }
 
     fn joints(&self) -> &[ActuatedJoint] {
@@ -174,11 +206,24 @@ impl Actuation {
     /// from singularities (smallest singular value of the Jacobian at least 0.05), solved
     /// cell to cell along a serpentine so that each solve starts from its neighbour's
     /// configuration. Direct actuation reaches everything: `None`.
-    pub fn reachability(&self, data: &mut Data, bounds: &Aabb, cell_m: f64) -> mujoco::Result<Option<Grid>> {
-        let Kind::Ik(ik) = &self.kind else { return Ok(None) };
+    pub fn reachability(
+        &self,
+        data: &mut Data,
+        bounds: &Aabb,
+        cell_m: f64,
+    ) -> mujoco::Result<Option<Grid>> {
+        let Kind::Ik(ik) = &self.kind else {
+            return Ok(None);
+        };
         let nx = ((bounds.max[0] - bounds.min[0]) / cell_m).ceil().max(1.0) as usize;
         let nz = ((bounds.max[1] - bounds.min[1]) / cell_m).ceil().max(1.0) as usize;
-        let mut grid = Grid { min: bounds.min, cell_m, nx, nz, ok: vec![false; nx * nz] };
+        let mut grid = Grid {
+            min: bounds.min,
+            cell_m,
+            nx,
+            nz,
+            ok: vec![false; nx * nz],
+        };
         data.reset()?;
         for (j, &q) in ik.joints.iter().zip(&ik.home) {
             data.ctrl_mut()[j.actuator] = q;
@@ -189,7 +234,9 @@ impl Actuation {
                 let r = solve_ik(ik, data, grid.center(ix, iz), 60, 1e-10)?;
                 let within_limits = ik.joints.iter().all(|j| {
                     let q = data.ctrl()[j.actuator];
-                    data.model().actuator_ctrlrange(j.actuator).is_none_or(|[lo, hi]| q >= lo && q <= hi)
+                    data.model()
+                        .actuator_ctrlrange(j.actuator)
+                        .is_none_or(|[lo, hi]| q >= lo && q <= hi)
                 });
                 grid.ok[iz * nx + ix] =
                     r.error < 1e-4 && within_limits && sigma_min_at_targets(ik, data)? >= 0.05;
@@ -219,7 +266,13 @@ impl Actuation {
     /// Finds the rest posture of the underactuated part: places at `at`, holds until
     /// every |qvel| < `rest_speed` (at most `max_s`), and keeps the part's qpos for every
     /// later [`Actuation::place`]. Returns false if it never came to rest.
-    pub fn settle_rest(&mut self, data: &mut Data, at: Point, rest_speed: f64, max_s: f64) -> mujoco::Result<bool> {
+    pub fn settle_rest(
+        &mut self,
+        data: &mut Data,
+        at: Point,
+        rest_speed: f64,
+        max_s: f64,
+    ) -> mujoco::Result<bool> {
         self.rest.clear();
         self.place(data, at)?;
         let n = (max_s / data.model().timestep_s()).ceil() as usize;
@@ -227,7 +280,11 @@ impl Actuation {
         let mut rested = false;
         for _ in 0..n {
             data.step()?;
-            calm = if data.qvel().iter().any(|v| v.abs() > rest_speed) { 0 } else { calm + 1 };
+            calm = if data.qvel().iter().any(|v| v.abs() > rest_speed) {
+                0
+            } else {
+                calm + 1
+            };
             if calm >= 20 {
                 rested = true;
                 break;
@@ -235,7 +292,10 @@ impl Actuation {
         }
         let nq = data.model().nq();
         let q = data.qpos().to_vec();
-        self.rest = (0..nq).filter(|&a| !self.is_actuated(a)).map(|a| (a, q[a])).collect();
+        self.rest = (0..nq)
+            .filter(|&a| !self.is_actuated(a))
+            .map(|a| (a, q[a]))
+            .collect();
         self.place(data, at)?;
         Ok(rested)
     }
@@ -262,9 +322,15 @@ impl Actuation {
             let body = model.geom_body(g);
             if body == carrier {
                 let offset = [p[0] - origin[0], p[2] - origin[2]];
-                discs.push(Disc { offset, radius: model.geom_rbound(g) });
+                discs.push(Disc {
+                    offset,
+                    radius: model.geom_rbound(g),
+                });
             } else if below(body) {
-                let d = (0..3).map(|k| (p[k] - origin[k]).powi(2)).sum::<f64>().sqrt();
+                let d = (0..3)
+                    .map(|k| (p[k] - origin[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
                 reach = reach.max(d + model.geom_rbound(g));
             }
         }
@@ -306,20 +372,30 @@ fn sigma_min_at_targets(ik: &Ik, data: &mut Data) -> mujoco::Result<f64> {
         data.qpos_mut()[j.qpos] = v;
     }
     r?;
-    Ok(task_jacobian(ik, &jacp, &jacr, data.model().nv()).singular_values().min())
+    Ok(task_jacobian(ik, &jacp, &jacr, data.model().nv())
+        .singular_values()
+        .min())
 }
 
 /// Damped least squares on the 6-D task (site position with y held, orientation held),
 /// starting from the joint targets in `data.ctrl` and leaving the solution there. The
 /// state's qpos is restored afterwards.
-fn solve_ik(ik: &Ik, data: &mut Data, target: Point, iterations: usize, tol: f64) -> mujoco::Result<IkResidual> {
+fn solve_ik(
+    ik: &Ik,
+    data: &mut Data,
+    target: Point,
+    iterations: usize,
+    tol: f64,
+) -> mujoco::Result<IkResidual> {
     let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
     let mut q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
     let want_p = Vector3::new(target[0], ik.y, target[1]);
     let want_r = Matrix3::from_row_slice(&ik.rotation);
     let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
     let nv = data.model().nv();
-    let mut result = Ok(IkResidual { error: f64::INFINITY });
+    let mut result = Ok(IkResidual {
+        error: f64::INFINITY,
+    });
     for _ in 0..iterations {
         for (j, &v) in ik.joints.iter().zip(&q) {
             data.qpos_mut()[j.qpos] = v;
@@ -332,7 +408,10 @@ fn solve_ik(ik: &Ik, data: &mut Data, target: Point, iterations: usize, tol: f64
         let r = Matrix3::from_row_slice(&data.site_xmat(ik.site));
         let e_p = want_p - Vector3::new(p[0], p[1], p[2]);
         // Orientation error: half the sum of column cross products (small-angle axis).
-        let e_r = 0.5 * (0..3).map(|c| r.column(c).cross(&want_r.column(c))).sum::<Vector3<f64>>();
+        let e_r = 0.5
+            * (0..3)
+                .map(|c| r.column(c).cross(&want_r.column(c)))
+                .sum::<Vector3<f64>>();
         let err = DVector::from_iterator(6, e_p.iter().chain(e_r.iter()).copied());
         if let Ok(r) = &mut result {
             r.error = err.norm();
@@ -346,7 +425,9 @@ fn solve_ik(ik: &Ik, data: &mut Data, target: Point, iterations: usize, tol: f64
         }
         let jac = task_jacobian(ik, &jacp, &jacr, nv);
         let jjt = &jac * jac.transpose() + DMatrix::identity(6, 6) * (ik.lambda * ik.lambda);
-        let Some(y) = jjt.cholesky().map(|c| c.solve(&err)) else { break };
+        let Some(y) = jjt.cholesky().map(|c| c.solve(&err)) else {
+            break;
+        };
         let dq = jac.transpose() * y;
         for (qi, d) in q.iter_mut().zip(dq.iter()) {
             *qi += d;

@@ -35,6 +35,18 @@ impl Aabb {
         dx.hypot(dz)
     }
 
+    /// Signed distance to the box's boundary: positive outside, negative inside.
+    pub fn signed_distance(&self, p: Point) -> f64 {
+        if self.contains(p) {
+            -(p[0] - self.min[0])
+                .min(self.max[0] - p[0])
+                .min(p[1] - self.min[1])
+                .min(self.max[1] - p[1])
+        } else {
+            self.dist_point(p)
+        }
+    }
+
     /// The four corners.
     pub fn corners(&self) -> [Point; 4] {
         [

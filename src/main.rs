@@ -11,6 +11,7 @@ use contact_rrt::{args, bench, plot, report};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::time::{Duration, Instant};
 
 #[derive(Parser)]
 #[command(
@@ -40,7 +41,7 @@ struct Common {
     #[arg(long, default_value_t = 0)]
     seed: u64,
     /// Rollout threads (default: all cores); plans do not depend on it.
-    #[arg(long, value_parser = args::at_least_one)]
+    #[arg(long, value_parser = args::at_least_one, allow_negative_numbers = true)]
     threads: Option<usize>,
     /// Goal tip X,Z (m), instead of the scene's crrt_goal_tip.
     #[arg(long, value_parser = args::point, allow_hyphen_values = true)]
@@ -49,10 +50,10 @@ struct Common {
     #[arg(long, value_parser = args::point, allow_hyphen_values = true)]
     goal_base: Option<Point>,
     /// Tolerance on tip and base (m), instead of the scene's crrt_tolerance.
-    #[arg(long, value_parser = args::positive)]
+    #[arg(long, value_parser = args::positive, allow_negative_numbers = true)]
     tolerance: Option<f64>,
     /// Wall-clock limit per plan (s).
-    #[arg(long, value_parser = args::positive, default_value = "60")]
+    #[arg(long, value_parser = args::positive, default_value = "60", allow_negative_numbers = true)]
     time_limit: f64,
     /// Output directory (created if needed).
     #[arg(long)]
@@ -83,7 +84,7 @@ struct BenchArgs {
     #[command(flatten)]
     common: Common,
     /// Trials per method.
-    #[arg(long, value_parser = args::at_least_one, default_value = "20")]
+    #[arg(long, value_parser = args::at_least_one, default_value = "20", allow_negative_numbers = true)]
     trials: usize,
     /// Which planners.
     #[arg(long, value_enum, default_value = "both")]
@@ -91,9 +92,28 @@ struct BenchArgs {
 }
 
 fn main() -> ExitCode {
-    let cli = Cli::parse();
+    let started = Instant::now();
+    let cli = match Cli::try_parse() {
+        Ok(cli) => cli,
+        Err(e) if !e.use_stderr() => {
+            // --help and --version: print as clap does, exit 0.
+            let _ = e.print();
+            return ExitCode::SUCCESS;
+        }
+        Err(e) => {
+            // One line: clap's first, without the usage block that follows it.
+            let text = e.render().to_string();
+            let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
+            let mut line = lines.next().unwrap_or("error: bad arguments").to_string();
+            if line.ends_with(':') {
+                line = format!("{line} {}", lines.next().unwrap_or(""));
+            }
+            eprintln!("{line} (see --help)");
+            return ExitCode::from(2);
+        }
+    };
     let result = match cli.command {
-        Command::Plan(a) => plan(a),
+        Command::Plan(a) => plan(a, started),
         Command::Bench(a) => run_bench(a),
     };
     result.unwrap_or_else(|e| {
@@ -126,8 +146,10 @@ fn setup(c: &Common, method: Method) -> anyhow::Result<(Scene, PlanConfig)> {
     Ok((scene, cfg))
 }
 
-fn plan(a: PlanArgs) -> anyhow::Result<ExitCode> {
-    let (scene, cfg) = setup(&a.common, a.method)?;
+fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
+    let (scene, mut cfg) = setup(&a.common, a.method)?;
+    // The limit covers the whole command, scene loading included.
+    cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let plan = planner::plan(&scene, &cfg)?;
     if let Some(dir) = &a.common.out {
         let svg =
@@ -209,13 +231,31 @@ fn emit(text: &str) -> anyhow::Result<()> {
     }
 }
 
-/// Fails before any planning if `dir` cannot be created or written.
+/// Fails before any planning if `dir` cannot be created or written; creates nothing.
 fn check_writable(dir: &Path) -> anyhow::Result<()> {
-    std::fs::create_dir_all(dir)
-        .with_context(|| format!("--out {}: cannot create the directory", dir.display()))?;
-    let probe = dir.join(".contact-rrt-write-test");
-    std::fs::write(&probe, b"")
-        .with_context(|| format!("--out {}: the directory is not writable", dir.display()))?;
+    // The nearest existing ancestor must be a writable directory.
+    let mut existing = dir;
+    while !existing.exists() {
+        existing = match existing.parent() {
+            Some(p) if !p.as_os_str().is_empty() => p,
+            _ => Path::new("."),
+        };
+    }
+    if !existing.is_dir() {
+        anyhow::bail!(
+            "--out {}: {} is not a directory",
+            dir.display(),
+            existing.display()
+        );
+    }
+    let probe = existing.join(format!(".contact-rrt-write-test-{}", std::process::id()));
+    std::fs::write(&probe, b"").with_context(|| {
+        format!(
+            "--out {}: {} is not writable",
+            dir.display(),
+            existing.display()
+        )
+    })?;
     let _ = std::fs::remove_file(probe);
     Ok(())
 }

@@ -41,8 +41,10 @@ pub struct PlanConfig {
     pub seed: u64,
     /// Rollout worker threads (results do not depend on it).
     pub threads: usize,
-    /// Wall-clock limit for the whole plan, s.
+    /// Wall-clock limit for the whole plan, s, counted from the start of [`plan`].
     pub time_limit_s: f64,
+    /// An absolute deadline instead (the CLI counts from the process start).
+    pub deadline: Option<Instant>,
     /// RRT parameters.
     pub rrt: RrtParams,
     /// Pseudo-goal sampler parameters.
@@ -63,6 +65,7 @@ impl Default for PlanConfig {
             seed: 0,
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             time_limit_s: 60.0,
+            deadline: None,
             rrt: RrtParams::default(),
             sampler: SamplerParams::default(),
             rollout: RolloutParams::default(),
@@ -128,6 +131,9 @@ pub enum PlanError {
     /// The start is not usable.
     #[error("the start X_a = ({x:.3}, {z:.3}) is {why}; move it (crrt_start) out of there", x = .0[0], z = .0[1], why = .1)]
     BadStart(Point, &'static str),
+    /// The goal is impossible as given.
+    #[error("{0}")]
+    BadGoal(String),
     /// MuJoCo failed outside any rollout (allocating the data).
     #[error(transparent)]
     Mujoco(#[from] mujoco::Error),
@@ -136,26 +142,79 @@ pub enum PlanError {
 /// Plans on `scene` with `cfg`.
 pub fn plan(scene: &Scene, cfg: &PlanConfig) -> Result<Plan, PlanError> {
     let region = Region::of(scene);
-    if !region.in_bounds(scene.start) {
-        return Err(PlanError::BadStart(scene.start, "outside crrt_bounds"));
-    }
-    if region.in_obstacle(scene.start) {
-        return Err(PlanError::BadStart(scene.start, "inside an obstacle"));
-    }
-    if cfg.method == Method::Underactuated && region.in_contact_region(scene.start) {
-        return Err(PlanError::BadStart(
-            scene.start,
-            "inside the contact region C",
-        ));
-    }
+    validate(scene, &region, cfg.method)?;
     let t0 = Instant::now();
-    let deadline = t0 + Duration::from_secs_f64(cfg.time_limit_s);
+    let deadline = cfg
+        .deadline
+        .unwrap_or(t0 + Duration::from_secs_f64(cfg.time_limit_s));
     let mut plan = match cfg.method {
         Method::Underactuated => underactuated(scene, &region, cfg, deadline)?,
         Method::Baseline => baseline(scene, &region, cfg, deadline)?,
     };
     plan.timings.total_s = t0.elapsed().as_secs_f64();
     Ok(plan)
+}
+
+/// Rejects starts and goals no plan can serve, saying which and why.
+pub fn validate(scene: &Scene, region: &Region, method: Method) -> Result<(), PlanError> {
+    // Scene::load already rejected starts outside the bounds or inside an obstacle.
+    let start = scene.start;
+    if method == Method::Underactuated && region.in_contact_region(start) {
+        return Err(PlanError::BadStart(
+            start,
+            "inside the contact region C (the part could touch an obstacle)",
+        ));
+    }
+    let (tip, base, reach) = (scene.goal_tip, scene.goal_base, scene.reach_m);
+    let fmt = |p: Point| format!("({:.3}, {:.3})", p[0], p[1]);
+    let far = region.distance_to_workspace(tip);
+    if far > reach {
+        return Err(PlanError::BadGoal(format!(
+            "the goal tip {} is {far:.3} m from every reachable actuated state, but the part reaches only {reach:.3} m; move the goal (--goal) closer",
+            fmt(tip)
+        )));
+    }
+    let surface = scene
+        .obstacles
+        .iter()
+        .map(|o| (o.footprint.signed_distance(tip).abs(), o.name.as_str()))
+        .min_by(|a, b| a.0.total_cmp(&b.0));
+    if let Some((d, name)) = surface {
+        if d > scene.tolerance_m {
+            return Err(PlanError::BadGoal(format!(
+                "the goal tip {} lies on no obstacle surface (the nearest, `{name}`, is {d:.3} m away; tolerance {} m); put it on an obstacle's surface (--goal)",
+                fmt(tip),
+                scene.tolerance_m
+            )));
+        }
+    }
+    if !region.bounds.contains(base) {
+        return Err(PlanError::BadGoal(format!(
+            "X_a(g) = {} is outside crrt_bounds; change --goal-base",
+            fmt(base)
+        )));
+    }
+    if !region.in_bounds(base) {
+        return Err(PlanError::BadGoal(format!(
+            "X_a(g) = {} is out of the arm's reach; change --goal-base",
+            fmt(base)
+        )));
+    }
+    if region.in_obstacle(base) {
+        return Err(PlanError::BadGoal(format!(
+            "X_a(g) = {} puts the actuated body inside an obstacle; change --goal-base",
+            fmt(base)
+        )));
+    }
+    let gap = crate::geometry::dist(tip, base);
+    if gap > reach + scene.tolerance_m {
+        return Err(PlanError::BadGoal(format!(
+            "the goal tip {} is {gap:.3} m from X_a(g) = {}, but the part reaches only {reach:.3} m; change --goal or --goal-base",
+            fmt(tip),
+            fmt(base)
+        )));
+    }
+    Ok(())
 }
 
 fn empty(cfg: &PlanConfig) -> Plan {
@@ -217,7 +276,8 @@ fn underactuated(
             plan.failure = Some("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds".into());
             return Ok(plan);
         };
-        let outcomes = rollout::rollout_batch(scene, &batch, &cfg.rollout, cfg.threads)?;
+        let outcomes =
+            rollout::rollout_batch(scene, &batch, &cfg.rollout, cfg.threads, Some(deadline))?;
         plan.rollouts += batch.len();
         plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
         plan.batches += 1;
@@ -226,12 +286,29 @@ fn underactuated(
             .iter()
             .map(|o| o.tip_error_m)
             .fold(best_seen, f64::min);
-        if outcomes
+        if let Some(Status::Failed(first)) = outcomes.first().map(|o| &o.status) {
+            if outcomes
+                .iter()
+                .all(|o| matches!(o.status, Status::Failed(_)))
+            {
+                // MuJoCo itself fails on every candidate: more batches cannot help.
+                plan.failure = Some(format!(
+                    "every rollout of a batch of {} failed inside MuJoCo: {first}",
+                    batch.len()
+                ));
+                return Ok(plan);
+            }
+        }
+        if let Some(Status::Unstable(r)) = outcomes
             .iter()
-            .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
+            .map(|o| &o.status)
+            .find(|s| matches!(s, Status::Unstable(_)))
         {
-            if let Status::Unstable(r) | Status::Failed(r) = &outcomes[0].status {
-                last_problem = format!("; every rollout of the last batch failed: {r}");
+            if outcomes
+                .iter()
+                .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
+            {
+                last_problem = format!("; every rollout of the last batch diverged: {r}");
             }
         }
 
@@ -272,7 +349,7 @@ fn underactuated(
             let t = Instant::now();
             let mut waypoints = path.waypoints.clone();
             waypoints.push(c.g);
-            let verified = verify(scene, cfg, &path.waypoints, Some(&c))?;
+            let verified = verify(scene, cfg, &path.waypoints, Some(&c), deadline)?;
             plan.timings.verify_s += t.elapsed().as_secs_f64();
             plan.verifications += 1;
             let success = verified
@@ -335,7 +412,7 @@ fn baseline(
     };
     plan.rrt_iterations = path.iterations;
     let t = Instant::now();
-    let verified = verify(scene, cfg, &path.waypoints, None)?;
+    let verified = verify(scene, cfg, &path.waypoints, None, deadline)?;
     plan.timings.verify_s = t.elapsed().as_secs_f64();
     plan.verifications = 1;
     plan.success = verified
@@ -368,12 +445,13 @@ fn verify(
     cfg: &PlanConfig,
     path: &[Point],
     c: Option<&Candidate>,
+    deadline: Instant,
 ) -> Result<Verified, PlanError> {
     let mut data = Data::new(&scene.model)?;
     let p = &cfg.rollout;
-    let mut sim = Sim::start(scene, &mut data, scene.start, true)?;
+    let mut sim = Sim::start(scene, &mut data, scene.start, true, Some(deadline))?;
     let initial_qpos = sim.data.qpos().to_vec();
-    let run = |sim: &mut Sim| -> mujoco::Result<bool> {
+    let run = |sim: &mut Sim| -> Result<bool, rollout::Stop> {
         sim.follow(&Schedule::new(
             path.to_vec(),
             scene.max_speed_mps,

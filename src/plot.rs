@@ -120,8 +120,9 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
                         BLACK.mix(0.12).filled(),
                     )))?;
                     if first {
-                        r.label("unreachable (IK)")
-                            .legend(|(x, y)| Rectangle::new([(x, y - 5), (x + 14, y + 5)], BLACK.mix(0.12).filled()));
+                        r.label("unreachable (IK)").legend(|(x, y)| {
+                            Rectangle::new([(x, y - 5), (x + 14, y + 5)], BLACK.mix(0.12).filled())
+                        });
                         first = false;
                     }
                 }

@@ -42,7 +42,10 @@ pub struct Grid {
 impl Grid {
     /// Centre of a cell.
     pub fn center(&self, ix: usize, iz: usize) -> Point {
-        [self.min[0] + (ix as f64 + 0.5) * self.cell_m, self.min[1] + (iz as f64 + 0.5) * self.cell_m]
+        [
+            self.min[0] + (ix as f64 + 0.5) * self.cell_m,
+            self.min[1] + (iz as f64 + 0.5) * self.cell_m,
+        ]
     }
 
     /// True if the cell holding p is reachable (false outside the grid).
@@ -92,7 +95,10 @@ impl Region {
     /// The discs that must stay off the obstacles for a keep-out set.
     fn discs(&self, k: Keepout) -> Vec<Disc> {
         match k {
-            Keepout::ContactRegion => vec![Disc { offset: [0.0, 0.0], radius: self.reach_m }],
+            Keepout::ContactRegion => vec![Disc {
+                offset: [0.0, 0.0],
+                radius: self.reach_m,
+            }],
             Keepout::Obstacles => self.carrier.clone(),
         }
     }
@@ -115,9 +121,33 @@ impl Region {
         self.segment_free(p, p, k)
     }
 
+    /// The least distance from p to any actuated state the actuation can reach.
+    pub fn distance_to_workspace(&self, p: Point) -> f64 {
+        match &self.reachable {
+            None => self.bounds.dist_point(p),
+            Some(g) => {
+                let half = 0.5 * g.cell_m;
+                (0..g.nz)
+                    .flat_map(|iz| (0..g.nx).map(move |ix| (ix, iz)))
+                    .filter(|&(ix, iz)| g.ok[iz * g.nx + ix])
+                    .map(|(ix, iz)| {
+                        let c = g.center(ix, iz);
+                        Aabb {
+                            min: [c[0] - half, c[1] - half],
+                            max: [c[0] + half, c[1] + half],
+                        }
+                        .dist_point(p)
+                    })
+                    .fold(f64::INFINITY, f64::min)
+            }
+        }
+    }
+
     /// True if every point of segment ab is reachable by the actuation.
     pub fn segment_reachable(&self, a: Point, b: Point) -> bool {
-        self.reachable.as_ref().is_none_or(|g| g.segment_reachable(a, b))
+        self.reachable
+            .as_ref()
+            .is_none_or(|g| g.segment_reachable(a, b))
     }
 
     /// True if p is inside C.
@@ -127,7 +157,9 @@ impl Region {
 
     /// True if p is inside O (the actuated body itself would hit an obstacle).
     pub fn in_obstacle(&self, p: Point) -> bool {
-        self.carrier.iter().any(|d| self.obstacle_distance(shift(p, d.offset)) <= d.radius)
+        self.carrier
+            .iter()
+            .any(|d| self.obstacle_distance(shift(p, d.offset)) <= d.radius)
     }
 
     /// True if the whole segment ab is in bounds (a box is convex, so the ends suffice),
@@ -136,10 +168,15 @@ impl Region {
     pub fn segment_free(&self, a: Point, b: Point, k: Keepout) -> bool {
         self.in_bounds(a)
             && self.in_bounds(b)
-            && self.reachable.as_ref().is_none_or(|g| g.segment_reachable(a, b))
+            && self
+                .reachable
+                .as_ref()
+                .is_none_or(|g| g.segment_reachable(a, b))
             && self.discs(k).iter().all(|d| {
                 let (a, b) = (shift(a, d.offset), shift(b, d.offset));
-                self.obstacles.iter().all(|o| o.dist_segment(a, b) > d.radius)
+                self.obstacles
+                    .iter()
+                    .all(|o| o.dist_segment(a, b) > d.radius)
             })
     }
 }

@@ -9,6 +9,25 @@ use crate::mujoco::{self, Data};
 use crate::scene::Scene;
 use crate::schedule::Schedule;
 use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+/// Why a simulation stopped before its end.
+#[derive(Debug, Clone)]
+pub enum Stop {
+    /// MuJoCo failed or the state diverged.
+    Mujoco(mujoco::Error),
+    /// The wall-clock deadline passed.
+    TimeLimit,
+}
+
+impl From<mujoco::Error> for Stop {
+    fn from(e: mujoco::Error) -> Stop {
+        Stop::Mujoco(e)
+    }
+}
+
+/// Steps between two looks at the clock.
+const CLOCK_EVERY: usize = 32;
 
 /// Rollout parameters (seconds, metres).
 #[derive(Debug, Clone, serde::Serialize)]
@@ -57,6 +76,8 @@ pub enum Status {
     Unstable(String),
     /// MuJoCo raised an error; its message.
     Failed(String),
+    /// Cut short by the time limit.
+    TimeLimit,
 }
 
 /// The result of one rollout.
@@ -105,6 +126,7 @@ pub struct Sim<'a, 'm> {
     /// The simulated state.
     pub data: &'a mut Data<'m>,
     record: Option<Vec<Row>>,
+    deadline: Option<Instant>,
     /// Steps taken.
     pub steps: usize,
 }
@@ -116,17 +138,24 @@ impl<'a, 'm> Sim<'a, 'm> {
         data: &'a mut Data<'m>,
         at: Point,
         record: bool,
+        deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
         scene.actuation.place(data, at)?;
         Ok(Sim {
             scene,
             data,
             record: record.then(Vec::new),
+            deadline,
             steps: 0,
         })
     }
 
-    fn step(&mut self) -> mujoco::Result<()> {
+    fn step(&mut self) -> Result<(), Stop> {
+        if self.steps.is_multiple_of(CLOCK_EVERY)
+            && self.deadline.is_some_and(|d| Instant::now() >= d)
+        {
+            return Err(Stop::TimeLimit);
+        }
         self.data.step()?;
         self.steps += 1;
         if let Some(rows) = &mut self.record {
@@ -141,7 +170,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// Commands the schedule's target at every step until it ends.
-    pub fn follow(&mut self, schedule: &Schedule) -> mujoco::Result<()> {
+    pub fn follow(&mut self, schedule: &Schedule) -> Result<(), Stop> {
         let dt = self.scene.model.timestep_s();
         let n = (schedule.duration_s() / dt).ceil() as usize;
         for k in 0..n {
@@ -159,7 +188,7 @@ impl<'a, 'm> Sim<'a, 'm> {
         target: Point,
         max_s: f64,
         p: &RolloutParams,
-    ) -> mujoco::Result<bool> {
+    ) -> Result<bool, Stop> {
         let dt = self.scene.model.timestep_s();
         let need = (p.rest_hold_s / dt).ceil() as usize;
         let max = (max_s / dt).ceil() as usize;
@@ -197,10 +226,11 @@ impl<'a, 'm> Sim<'a, 'm> {
 }
 
 /// Maps a simulation error to a final status.
-pub fn failed_status(e: mujoco::Error) -> Status {
+pub fn failed_status(e: Stop) -> Status {
     match e {
-        mujoco::Error::Unstable { .. } => Status::Unstable(e.to_string()),
-        other => Status::Failed(other.to_string()),
+        Stop::Mujoco(e @ mujoco::Error::Unstable { .. }) => Status::Unstable(e.to_string()),
+        Stop::Mujoco(other) => Status::Failed(other.to_string()),
+        Stop::TimeLimit => Status::TimeLimit,
     }
 }
 
@@ -209,11 +239,18 @@ pub fn transfer(scene: &Scene, c: &Candidate) -> Schedule {
     Schedule::new(vec![c.p, c.g], c.speed_mps, scene.max_accel_mps2)
 }
 
-/// Rolls one candidate out: rest at p, move p -> g, settle, measure the tip.
-pub fn rollout(scene: &Scene, data: &mut Data, c: &Candidate, params: &RolloutParams) -> Outcome {
+/// Rolls one candidate out: rest at p, move p -> g, settle, measure the tip; stops at
+/// `deadline` if one is given.
+pub fn rollout(
+    scene: &Scene,
+    data: &mut Data,
+    c: &Candidate,
+    params: &RolloutParams,
+    deadline: Option<Instant>,
+) -> Outcome {
     let mut steps = 0;
-    let mut run = |steps: &mut usize| -> mujoco::Result<Outcome> {
-        let mut sim = Sim::start(scene, data, c.p, false)?;
+    let mut run = |steps: &mut usize| -> Result<Outcome, Stop> {
+        let mut sim = Sim::start(scene, data, c.p, false, deadline)?;
         let r = (|| {
             sim.hold_until_rest(c.p, params.max_dwell_s, params)?;
             sim.follow(&transfer(scene, c))?;
@@ -239,20 +276,22 @@ pub fn rollout(scene: &Scene, data: &mut Data, c: &Candidate, params: &RolloutPa
     }
 }
 
-/// Rolls out every candidate over `threads` workers, each with its own `Data`. The result
+/// Rolls out every candidate over `threads` workers, each with its own `Data` (stopping
+/// each at `deadline`, if given). The result
 /// has one outcome per candidate, in candidate order.
 pub fn rollout_batch(
     scene: &Scene,
     candidates: &[Candidate],
     params: &RolloutParams,
     threads: usize,
+    deadline: Option<Instant>,
 ) -> mujoco::Result<Vec<Outcome>> {
     let threads = threads.clamp(1, candidates.len().max(1));
     if threads == 1 {
         let mut data = Data::new(&scene.model)?;
         return Ok(candidates
             .iter()
-            .map(|c| rollout(scene, &mut data, c, params))
+            .map(|c| rollout(scene, &mut data, c, params, deadline))
             .collect());
     }
     let next = AtomicUsize::new(0);
@@ -265,7 +304,7 @@ pub fn rollout_batch(
                     loop {
                         let i = next.fetch_add(1, Ordering::Relaxed);
                         let Some(c) = candidates.get(i) else { break };
-                        done.push((i, rollout(scene, &mut data, c, params)));
+                        done.push((i, rollout(scene, &mut data, c, params, deadline)));
                     }
                     Ok(done)
                 })

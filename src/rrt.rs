@@ -113,7 +113,7 @@ pub fn plan<R: Rng>(
         return Ok(finish(tree, 0, 0, goal, free, params, rng));
     }
     for it in 1..=params.max_iterations {
-        if it % 64 == 0 && deadline.is_some_and(|d| Instant::now() >= d) {
+        if it.is_multiple_of(64) && deadline.is_some_and(|d| Instant::now() >= d) {
             return Err(RrtError::TimeLimit {
                 iterations: it,
                 closest_m: closest,

@@ -11,15 +11,30 @@
 use crate::actuation::Actuation;
 use crate::geometry::{Aabb, Point};
 use crate::mujoco::{self, Data, GeomType, Model, ObjType};
-use crate::region::{Disc, Grid};
+use crate::region::{Disc, Grid, Region};
 use std::path::{Path, PathBuf};
 
 /// Why a scene could not be used.
 #[derive(Debug, thiserror::Error)]
 pub enum SceneError {
     /// MuJoCo could not load or compile the file.
-    #[error(transparent)]
-    Load(#[from] mujoco::Error),
+    #[error("cannot load {path}: {hint} (MuJoCo: {message})")]
+    Load {
+        /// Scene file.
+        path: String,
+        /// What is wrong, in the user's terms, and what to do.
+        hint: &'static str,
+        /// MuJoCo's own message (with the line number where it gives one).
+        message: String,
+    },
+    /// MuJoCo failed while the scene was being prepared (allocation, first simulation).
+    #[error("{path}: {source}")]
+    Mujoco {
+        /// Scene file.
+        path: String,
+        /// MuJoCo's error.
+        source: mujoco::Error,
+    },
     /// A required metadata key is absent.
     #[error("{path}: no `{key}` in <custom> (the scene has no planning metadata; see README, \"Scene metadata\")")]
     MissingKey {
@@ -125,8 +140,12 @@ impl Scene {
     /// Loads and validates a scene file.
     pub fn load(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene, SceneError> {
         let path = path.as_ref();
-        let model = Model::from_xml(path)?;
         let p = path.display().to_string();
+        let model = Model::from_xml(path).map_err(|e| load_error(path, e))?;
+        let mj = |source| SceneError::Mujoco {
+            path: p.clone(),
+            source,
+        };
         let meta = Meta {
             model: &model,
             path: &p,
@@ -139,7 +158,10 @@ impl Scene {
             if site.len() != 1 {
                 return Err(meta.count("crrt_ik_site", "1", site.len()));
             }
-            let home = model.numeric("crrt_home").ok_or_else(|| meta.missing("crrt_home"))?.to_vec();
+            let home = model
+                .numeric("crrt_home")
+                .ok_or_else(|| meta.missing("crrt_home"))?
+                .to_vec();
             Actuation::ik(&model, site[0].0, &named, &home)
         } else {
             if named.len() != 2 {
@@ -152,7 +174,10 @@ impl Scene {
             }
             Actuation::direct(&model, [named[0], named[1]])
         }
-        .map_err(|message| SceneError::Invalid { path: p.clone(), message })?;
+        .map_err(|message| SceneError::Invalid {
+            path: p.clone(),
+            message,
+        })?;
         let tip = meta.names("crrt_tip_site", ObjType::Site, "site")?;
         if tip.len() != 1 {
             return Err(meta.count("crrt_tip_site", "1", tip.len()));
@@ -194,14 +219,13 @@ impl Scene {
         let max_speed_mps = meta.optional("crrt_max_speed", 0.8)?;
         let max_accel_mps2 = meta.optional("crrt_max_accel", 3.0)?;
 
-        // Geometry at rest at the start: footprints, the reach of the part, the base radius.
-        let mut data = Data::new(&model)?;
-        if !actuation.settle_rest(&mut data, start, 0.01, 5.0)? {
-            return Err(meta.invalid(format!(
-                "the underactuated part does not come to rest within 5 s at the start ({:.3}, {:.3})",
-                start[0], start[1]
-            )));
-        }
+        // Where an arm reaches, then the geometry at the start: obstacle footprints, and the
+        // carrier's discs, which must be clear of the obstacles before anything is simulated.
+        let mut data = Data::new(&model).map_err(mj)?;
+        let reachable = actuation
+            .reachability(&mut data, &bounds, 0.02)
+            .map_err(mj)?;
+        actuation.place(&mut data, start).map_err(mj)?;
         let obstacles = obstacle_names
             .into_iter()
             .map(|(geom, name)| {
@@ -210,8 +234,40 @@ impl Scene {
                 Ok(Obstacle { geom, name, footprint })
             })
             .collect::<Result<Vec<_>, SceneError>>()?;
+        let (_, carrier_discs) = actuation.reach(&model, &data);
+        let region = Region {
+            bounds,
+            obstacles: obstacles.iter().map(|o| o.footprint).collect(),
+            reach_m: 0.0,
+            carrier: carrier_discs,
+            reachable: reachable.clone(),
+        };
+        let bad_start = |why: &str| {
+            meta.invalid(format!(
+                "the start X_a = ({:.3}, {:.3}) is {why}; move it (crrt_start)",
+                start[0], start[1]
+            ))
+        };
+        if !bounds.contains(start) {
+            return Err(bad_start("outside crrt_bounds"));
+        }
+        if !region.in_bounds(start) {
+            return Err(bad_start("out of the arm's reach"));
+        }
+        if region.in_obstacle(start) {
+            return Err(bad_start("inside an obstacle"));
+        }
+        // The part's rest posture, and its reach at rest.
+        if !actuation
+            .settle_rest(&mut data, start, 0.01, 5.0)
+            .map_err(mj)?
+        {
+            return Err(meta.invalid(format!(
+                "the underactuated part does not come to rest within 5 s at the start ({:.3}, {:.3})",
+                start[0], start[1]
+            )));
+        }
         let (reach_m, carrier_discs) = actuation.reach(&model, &data);
-        let reachable = actuation.reachability(&mut data, &bounds, 0.02)?;
         drop(data);
         if reach_m <= 0.0 {
             return Err(
@@ -254,6 +310,34 @@ impl Scene {
     pub fn tip(&self, data: &Data) -> Point {
         let p = data.site_xpos(self.tip_site.0);
         [p[0], p[2]]
+    }
+}
+
+/// A load failure in the user's terms: what is wrong and what to do, then MuJoCo's words.
+fn load_error(path: &Path, e: mujoco::Error) -> SceneError {
+    let message = match e {
+        mujoco::Error::Load { message, .. } => message,
+        other => other.to_string(),
+    };
+    let hint = if path.is_dir() {
+        "it is a directory; give the scene's .xml file"
+    } else if !path.exists() {
+        "no such file; check the path"
+    } else if message.contains("XML parse error") {
+        "the file is not well-formed XML"
+    } else if message.contains("Unrecognized XML model type") {
+        "the XML is not an MJCF model (its root element must be <mujoco>)"
+    } else if message.contains("Stack overflow") {
+        "MuJoCo's stack is too small for this model; raise <size nstack>"
+    } else if message.contains("could not create mjData") || message.contains("allocate") {
+        "MuJoCo cannot allocate the model's data; lower <size nstack> / <size nuserdata>"
+    } else {
+        "the MJCF does not compile; fix the element MuJoCo names"
+    };
+    SceneError::Load {
+        path: path.display().to_string(),
+        hint,
+        message,
     }
 }
 

@@ -21,9 +21,9 @@ pub enum Error {
         message: String,
     },
     /// The simulation diverged: NaN state or a bad-qpos/qvel/qacc warning.
-    #[error("simulation unstable at t = {time_s:.4} s: {reason}")]
+    #[error("simulation unstable: {reason}")]
     Unstable {
-        /// Simulated time when it was noticed.
+        /// Simulated time when it was noticed (MuJoCo may already have reset the data).
         time_s: f64,
         /// Which check fired, with MuJoCo's warning text when it gave one.
         reason: String,
