@@ -347,28 +347,18 @@ fn underactuated(
             };
             plan.rrt_iterations += path.iterations;
             let t = Instant::now();
-            let mut waypoints = path.waypoints.clone();
-            waypoints.push(c.g);
             let verified = verify(scene, cfg, &path.waypoints, Some(&c), deadline)?;
+            let mut waypoints = path.waypoints;
+            waypoints.push(c.g);
             plan.timings.verify_s += t.elapsed().as_secs_f64();
-            plan.verifications += 1;
-            let success = verified
-                .outcome
-                .within(scene.tolerance_m, scene.tolerance_m);
             plan.candidate = Some(c);
-            plan.waypoints = waypoints;
-            plan.tree = path.tree;
-            plan.initial_qpos = verified.initial_qpos;
-            plan.trajectory = verified.rows;
-            plan.outcome = Some(verified.outcome.clone());
-            if success {
-                plan.success = true;
+            if plan.record(waypoints, path.tree, verified, scene.tolerance_m) {
                 return Ok(plan);
             }
-            last_problem =
-                format!(
+            let o = &verified_outcome(&plan);
+            last_problem = format!(
                 "; the whole-plan simulation missed (tip error {:.3} m, base error {:.3} m, {:?})",
-                verified.outcome.tip_error_m, verified.outcome.base_error_m, verified.outcome.status
+                o.tip_error_m, o.base_error_m, o.status
             );
         }
         if plan.verifications >= cfg.max_verifications {
@@ -414,22 +404,41 @@ fn baseline(
     let t = Instant::now();
     let verified = verify(scene, cfg, &path.waypoints, None, deadline)?;
     plan.timings.verify_s = t.elapsed().as_secs_f64();
-    plan.verifications = 1;
-    plan.success = verified
-        .outcome
-        .within(scene.tolerance_m, scene.tolerance_m);
-    if !plan.success {
+    plan.record(path.waypoints, path.tree, verified, scene.tolerance_m);
+    let o = verified_outcome(&plan);
+    if o.status == Status::TimeLimit {
+        plan.failure = Some(format!(
+            "time limit of {} s reached during the whole-plan simulation ({} of its steps done)",
+            cfg.time_limit_s,
+            plan.trajectory.len()
+        ));
+    } else if !plan.success {
         plan.failure = Some(format!(
             "the simulated plan reached X_a(g) but missed the goal tip: tip error {:.3} m, base error {:.3} m (tolerance {} m), {:?}",
-            verified.outcome.tip_error_m, verified.outcome.base_error_m, scene.tolerance_m, verified.outcome.status
+            o.tip_error_m, o.base_error_m, scene.tolerance_m, o.status
         ));
     }
-    plan.waypoints = path.waypoints;
-    plan.tree = path.tree;
-    plan.initial_qpos = verified.initial_qpos;
-    plan.trajectory = verified.rows;
-    plan.outcome = Some(verified.outcome);
     Ok(plan)
+}
+
+impl Plan {
+    /// Keeps one simulated attempt (its path, tree and verifying simulation) as the plan's
+    /// latest; returns whether that simulation met the tolerance.
+    fn record(&mut self, waypoints: Vec<Point>, tree: Tree, v: Verified, tolerance_m: f64) -> bool {
+        self.verifications += 1;
+        self.success = v.outcome.within(tolerance_m, tolerance_m);
+        self.waypoints = waypoints;
+        self.tree = tree;
+        self.initial_qpos = v.initial_qpos;
+        self.trajectory = v.rows;
+        self.outcome = Some(v.outcome);
+        self.success
+    }
+}
+
+/// The outcome [`Plan::record`] just stored.
+fn verified_outcome(plan: &Plan) -> Outcome {
+    plan.outcome.clone().expect("set by Plan::record")
 }
 
 struct Verified {

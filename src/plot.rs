@@ -292,7 +292,7 @@ pub fn bench_svg(report: &BenchReport) -> DrawResult<String> {
             .x_desc("plan time (ms)")
             .y_desc("fraction of trials at or below")
             .draw()?;
-        for (k, s) in report.summary.iter().enumerate() {
+        for s in &report.summary {
             let color = if s.method == Method::Underactuated {
                 RGBColor(20, 150, 60)
             } else {
@@ -331,7 +331,6 @@ pub fn bench_svg(report: &BenchReport) -> DrawResult<String> {
                     Circle::new(p, 3, color.stroke_width(1))
                 }
             }))?;
-            let _ = k;
         }
         chart
             .configure_series_labels()

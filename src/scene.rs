@@ -36,7 +36,7 @@ pub enum SceneError {
         source: mujoco::Error,
     },
     /// A required metadata key is absent.
-    #[error("{path}: no `{key}` in <custom> (the scene has no planning metadata; see README, \"Scene metadata\")")]
+    #[error("{path}: no `{key}` in <custom>; add it (README, \"Scene metadata\", lists the planning keys)")]
     MissingKey {
         /// Scene file.
         path: String,

@@ -93,7 +93,7 @@ fn bad_metadata_names_the_key() {
         "no_meta.xml",
         &[(r#"<text name="crrt_actuators" data="act_x act_z"/>"#, "")],
     );
-    assert!(plan(&no_meta, &[], 2).contains("no `crrt_actuators`"));
+    assert!(plan(&no_meta, &[], 2).contains("no `crrt_actuators` in <custom>"));
     let site = variant(p, "site.xml", &[(r#"data="tip""#, r#"data="nose""#)]);
     assert!(plan(&site, &[], 2).contains("names site `nose`"));
     let act = variant(
