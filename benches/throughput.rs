@@ -7,7 +7,7 @@ use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
 use contact_rrt::region::{Keepout, Region};
-use contact_rrt::rollout::{rollout_batch, RolloutParams};
+use contact_rrt::rollout::{rollout_batch, transfer, RolloutParams, Sim};
 use contact_rrt::rrt::{self, RrtParams};
 use contact_rrt::scene::{Overrides, Scene};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
@@ -81,9 +81,37 @@ fn steps_and_rollouts(c: &mut Criterion) {
         .iter()
         .map(|o| o.steps)
         .sum();
+    // The same rollouts recorded, to replay their exact steps with bare mj_step: the raw
+    // cost of this step mix (part free flight, part contact), for the parallel ratio.
+    let recorded: Vec<(Vec<f64>, Vec<Vec<f64>>)> = batch
+        .iter()
+        .map(|c| {
+            let mut d = Data::new(m).unwrap();
+            let mut sim = Sim::start(&scene, &mut d, c.p, true, None).unwrap();
+            let q0 = sim.data.qpos().to_vec();
+            sim.hold_until_rest(c.p, rp.max_dwell_s, &rp).unwrap();
+            sim.follow(&transfer(&scene, c)).unwrap();
+            sim.hold_until_rest(c.g, rp.max_settle_s, &rp).unwrap();
+            (q0, sim.into_rows().into_iter().map(|r| r.ctrl).collect())
+        })
+        .collect();
+    assert_eq!(recorded.iter().map(|r| r.1.len()).sum::<usize>(), steps);
     let mut g = c.benchmark_group("rollouts");
     g.throughput(Throughput::Elements(steps as u64));
     g.sample_size(20);
+    g.bench_function("raw_mj_step_replay_of_batch64_threads1", |b| {
+        b.iter(|| {
+            for (q0, ctrls) in &recorded {
+                d.reset().unwrap();
+                d.qpos_mut().copy_from_slice(q0);
+                for ctrl in ctrls {
+                    d.ctrl_mut().copy_from_slice(ctrl);
+                    d.step_unguarded();
+                }
+            }
+            black_box(d.qpos()[2])
+        })
+    });
     for threads in [1, 2] {
         g.bench_function(format!("batch64_threads{threads}"), |b| {
             b.iter(|| black_box(rollout_batch(&scene, &batch, &rp, threads, None).unwrap()))

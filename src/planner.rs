@@ -266,8 +266,12 @@ fn underactuated(
     for _ in 0..cfg.sampler.max_batches {
         if Instant::now() >= deadline {
             plan.failure = Some(format!(
-                "time limit of {} s reached after {} rollouts in {} batches (best tip error {:.3} m){}",
-                cfg.time_limit_s, plan.rollouts, plan.batches, best_seen, last_problem
+                "time limit of {} s reached after {} rollouts in {} batches ({}){}",
+                cfg.time_limit_s,
+                plan.rollouts,
+                plan.batches,
+                best_tip(best_seen),
+                last_problem
             ));
             return Ok(plan);
         }
@@ -367,10 +371,19 @@ fn underactuated(
         sampler.update(&batch, &outcomes, scene.tolerance_m);
     }
     plan.failure = Some(format!(
-        "no verified plan after {} rollouts in {} batches and {} whole-plan simulations (best rollout tip error {:.3} m, tolerance {} m){}",
-        plan.rollouts, plan.batches, plan.verifications, best_seen, scene.tolerance_m, last_problem
+        "no verified plan after {} rollouts in {} batches and {} whole-plan simulations ({}, tolerance {} m){}",
+        plan.rollouts, plan.batches, plan.verifications, best_tip(best_seen), scene.tolerance_m, last_problem
     ));
     Ok(plan)
+}
+
+/// "best tip error X m", or why there is none.
+fn best_tip(best_m: f64) -> String {
+    if best_m.is_finite() {
+        format!("best rollout tip error {best_m:.3} m")
+    } else {
+        "no rollout finished".into()
+    }
 }
 
 fn baseline(

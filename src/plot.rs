@@ -251,6 +251,20 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
             .label("goal tip")
             .legend(|(x, y)| TriangleMarker::new((x + 7, y), 6, BLUE.filled()));
         if let Some(o) = &plan.outcome {
+            if o.tip.iter().chain(&o.base).all(|v| v.is_finite()) {
+                chart
+                    .draw_series(std::iter::once(PathElement::new(
+                        vec![pt(o.base), pt(o.tip)],
+                        RGBColor(40, 80, 200).stroke_width(2),
+                    )))?
+                    .label("final X_a to tip")
+                    .legend(|(x, y)| {
+                        PathElement::new(
+                            vec![(x, y), (x + 14, y)],
+                            RGBColor(40, 80, 200).stroke_width(2),
+                        )
+                    });
+            }
             if o.tip.iter().all(|v| v.is_finite()) {
                 chart
                     .draw_series(std::iter::once(Circle::new(pt(o.tip), 4, BLACK.filled())))?
