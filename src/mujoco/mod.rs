@@ -90,3 +90,12 @@ fn check(rc: i32, call: &'static str) -> Result<()> {
         })
     }
 }
+
+// The threading contract, checked at compile time: one Model shared by all workers, one
+// Data moved into each.
+const _: () = {
+    const fn shared<T: Send + Sync>() {}
+    const fn movable<T: Send>() {}
+    shared::<Model>();
+    movable::<Data<'static>>();
+};
