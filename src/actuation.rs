@@ -253,11 +253,6 @@ impl Actuation {
         }
     }
 
-    /// The body that carries the underactuated part.
-    pub fn carrier(&self) -> usize {
-        self.carrier
-    }
-
     /// True if a qpos address belongs to an actuated joint.
     fn is_actuated(&self, adr: usize) -> bool {
         self.joints().iter().any(|j| j.qpos == adr)

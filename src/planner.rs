@@ -4,7 +4,7 @@ use crate::geometry::Point;
 use crate::mujoco::{self, Data};
 use crate::pseudo_goal::{Sampler, SamplerParams};
 use crate::region::{Keepout, Region};
-use crate::rollout::{self, failed_status, Candidate, Outcome, RolloutParams, Row, Sim, Status};
+use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status};
 use crate::rrt::{self, RrtParams, Tree};
 use crate::scene::Scene;
 use crate::schedule::Schedule;
@@ -473,27 +473,20 @@ fn verify(
     let p = &cfg.rollout;
     let mut sim = Sim::start(scene, &mut data, scene.start, true, Some(deadline))?;
     let initial_qpos = sim.data.qpos().to_vec();
-    let run = |sim: &mut Sim| -> Result<bool, rollout::Stop> {
-        sim.follow(&Schedule::new(
+    let settled = sim
+        .follow(&Schedule::new(
             path.to_vec(),
             scene.max_speed_mps,
             scene.max_accel_mps2,
-        ))?;
-        if let Some(c) = c {
-            sim.hold_until_rest(c.p, p.max_dwell_s, p)?;
-            sim.follow(&rollout::transfer(scene, c))?;
-        }
-        sim.hold_until_rest(scene.goal_base, p.max_settle_s, p)
-    };
-    let outcome = match run(&mut sim) {
-        Ok(true) => sim.outcome(Status::Settled),
-        Ok(false) => sim.outcome(Status::StillMoving),
-        Err(e) => {
-            let mut o = sim.outcome(failed_status(e));
-            o.tip_error_m = f64::INFINITY;
-            o
-        }
-    };
+        ))
+        .and_then(|_| match c {
+            Some(c) => sim
+                .hold_until_rest(c.p, p.max_dwell_s, p)
+                .and_then(|_| sim.follow(&rollout::transfer(scene, c))),
+            None => Ok(()),
+        })
+        .and_then(|_| sim.hold_until_rest(scene.goal_base, p.max_settle_s, p));
+    let outcome = sim.finish(settled);
     Ok(Verified {
         outcome,
         rows: sim.into_rows(),

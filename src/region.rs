@@ -116,11 +116,6 @@ impl Region {
         self.bounds.contains(p) && self.reachable.as_ref().is_none_or(|g| g.reachable(p))
     }
 
-    /// True if p is in bounds and outside the keep-out set.
-    pub fn point_free(&self, p: Point, k: Keepout) -> bool {
-        self.segment_free(p, p, k)
-    }
-
     /// The least distance from p to any actuated state the actuation can reach.
     pub fn distance_to_workspace(&self, p: Point) -> f64 {
         match &self.reachable {

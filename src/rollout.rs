@@ -98,6 +98,18 @@ pub struct Outcome {
 }
 
 impl Outcome {
+    /// A run that stopped early: no final state to measure.
+    pub fn stopped(stop: Stop, steps: usize) -> Outcome {
+        Outcome {
+            tip: [f64::NAN; 2],
+            base: [f64::NAN; 2],
+            tip_error_m: f64::INFINITY,
+            base_error_m: f64::INFINITY,
+            status: failed_status(stop),
+            steps,
+        }
+    }
+
     /// Tip and base both within `tolerance_m`, at rest, and stable.
     pub fn within(&self, tip_tolerance_m: f64, base_tolerance_m: f64) -> bool {
         self.status == Status::Settled
@@ -210,8 +222,17 @@ impl<'a, 'm> Sim<'a, 'm> {
         self.record.unwrap_or_default()
     }
 
+    /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
+    pub fn finish(&self, settled: Result<bool, Stop>) -> Outcome {
+        match settled {
+            Ok(true) => self.outcome(Status::Settled),
+            Ok(false) => self.outcome(Status::StillMoving),
+            Err(stop) => Outcome::stopped(stop, self.steps),
+        }
+    }
+
     /// The outcome of the state now against the scene's goal.
-    pub fn outcome(&self, status: Status) -> Outcome {
+    fn outcome(&self, status: Status) -> Outcome {
         let tip = self.scene.tip(self.data);
         let base = self.scene.actuation.measure(self.data);
         Outcome {
@@ -248,32 +269,15 @@ pub fn rollout(
     params: &RolloutParams,
     deadline: Option<Instant>,
 ) -> Outcome {
-    let mut steps = 0;
-    let mut run = |steps: &mut usize| -> Result<Outcome, Stop> {
-        let mut sim = Sim::start(scene, data, c.p, false, deadline)?;
-        let r = (|| {
-            sim.hold_until_rest(c.p, params.max_dwell_s, params)?;
-            sim.follow(&transfer(scene, c))?;
-            sim.hold_until_rest(c.g, params.max_settle_s, params)
-        })();
-        *steps = sim.steps;
-        match r {
-            Ok(true) => Ok(sim.outcome(Status::Settled)),
-            Ok(false) => Ok(sim.outcome(Status::StillMoving)),
-            Err(e) => Err(e),
-        }
+    let mut sim = match Sim::start(scene, data, c.p, false, deadline) {
+        Ok(sim) => sim,
+        Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    match run(&mut steps) {
-        Ok(o) => o,
-        Err(e) => Outcome {
-            tip: [f64::NAN; 2],
-            base: [f64::NAN; 2],
-            tip_error_m: f64::INFINITY,
-            base_error_m: f64::INFINITY,
-            status: failed_status(e),
-            steps,
-        },
-    }
+    let settled = sim
+        .hold_until_rest(c.p, params.max_dwell_s, params)
+        .and_then(|_| sim.follow(&transfer(scene, c)))
+        .and_then(|_| sim.hold_until_rest(c.g, params.max_settle_s, params));
+    sim.finish(settled)
 }
 
 /// Rolls out every candidate over `threads` workers, each with its own `Data` (stopping

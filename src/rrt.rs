@@ -205,8 +205,3 @@ pub fn shortcut<R: Rng>(
     }
     path
 }
-
-/// Length of a polyline.
-pub fn path_length(path: &[Point]) -> f64 {
-    path.windows(2).map(|w| dist(w[0], w[1])).sum()
-}

@@ -276,11 +276,6 @@ impl<'m> Data<'m> {
     pub fn ncon(&self) -> usize {
         self.d().ncon as usize
     }
-    /// Geom pairs of the active contacts.
-    pub fn contact_geoms(&self) -> impl Iterator<Item = (usize, usize)> + '_ {
-        let c = self.array(self.d().contact, self.ncon());
-        c.iter().map(|c| (c.geom1 as usize, c.geom2 as usize))
-    }
 
     /// `mj_kinematics` + `mj_comPos`: body, geom and site poses and what Jacobians need,
     /// for the current qpos, without dynamics. `mj_step` recomputes all of it.

@@ -178,10 +178,6 @@ impl Model {
         // SAFETY: &mut self proves no Data borrows this model; writing a plain field.
         unsafe { self.raw.as_mut().opt.timestep = dt };
     }
-    /// Gravity vector (m/s²).
-    pub fn gravity(&self) -> [f64; 3] {
-        self.m().opt.gravity
-    }
 
     /// The id of a named object, or `None`.
     pub fn id(&self, kind: ObjType, name: &str) -> Option<usize> {
@@ -235,17 +231,6 @@ impl Model {
         std::str::from_utf8(&bytes[adr..adr + size.saturating_sub(1)]).ok()
     }
 
-    /// Names of all custom numeric and text fields (numeric first).
-    pub fn custom_names(&self) -> Vec<&str> {
-        let m = self.m();
-        let nn = m.nnumeric as usize;
-        let nt = m.ntext as usize;
-        (0..nn)
-            .map(|i| self.names_of(m.name_numericadr, nn, i))
-            .chain((0..nt).map(|i| self.names_of(m.name_textadr, nt, i)))
-            .collect()
-    }
-
     /// The shape of a geom.
     pub fn geom_type(&self, geom: usize) -> GeomType {
         let t = self.array(self.m().geom_type, self.ngeom())[geom] as u32;
@@ -279,10 +264,6 @@ impl Model {
     pub fn body_parent(&self, body: usize) -> usize {
         self.array(self.m().body_parentid, self.nbody())[body] as usize
     }
-    /// A body's mass (kg).
-    pub fn body_mass(&self, body: usize) -> f64 {
-        self.array(self.m().body_mass, self.nbody())[body]
-    }
     /// The joint an actuator drives, if it drives a joint.
     pub fn actuator_joint(&self, actuator: usize) -> Option<usize> {
         let trntype = self.array(self.m().actuator_trntype, self.nu())[actuator] as u32;
@@ -306,15 +287,5 @@ impl Model {
     /// The body a joint moves.
     pub fn joint_body(&self, joint: usize) -> usize {
         self.array(self.m().jnt_bodyid, self.njnt())[joint] as usize
-    }
-    /// A joint's range, if it is limited.
-    pub fn joint_range(&self, joint: usize) -> Option<[f64; 2]> {
-        let limited = self.array(self.m().jnt_limited, self.njnt())[joint] != 0;
-        let r = self.array(self.m().jnt_range, 2 * self.njnt());
-        limited.then_some([r[2 * joint], r[2 * joint + 1]])
-    }
-    /// The reference configuration qpos0.
-    pub fn qpos0(&self) -> &[f64] {
-        self.array(self.m().qpos0, self.nq())
     }
 }
