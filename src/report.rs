@@ -44,6 +44,8 @@ pub struct PlanJson<'a> {
     pub waypoints: &'a [Point],
     /// Rollouts simulated.
     pub rollouts: usize,
+    /// MuJoCo steps over all rollouts.
+    pub rollout_steps: usize,
     /// Rollout batches.
     pub batches: usize,
     /// Whole-plan simulations.
@@ -94,6 +96,7 @@ impl<'a> PlanJson<'a> {
             transfer_speed_mps: plan.candidate.map(|c| c.speed_mps),
             waypoints: &plan.waypoints,
             rollouts: plan.rollouts,
+            rollout_steps: plan.rollout_steps,
             batches: plan.batches,
             verifications: plan.verifications,
             rrt_iterations: plan.rrt_iterations,
