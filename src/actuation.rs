@@ -1,8 +1,8 @@
 //! How the actuated coordinates X_a = (x, z) drive a model. The planner only calls
 //! [`Actuation::place`], [`Actuation::command`] and [`Actuation::measure`]; it does not
 //! know which kind of actuation it drives:
-//! - [`Actuation::Direct`]: two position actuators on slide joints (the pendulum's base);
-//! - [`Actuation::Ik`]: a site's (x, z) in the arm's plane with its y and orientation held,
+//! - direct: two position actuators on slide joints (the pendulum's base);
+//! - [`Ik`]: a site's (x, z) in the arm's plane with its y and orientation held,
 //!   reached by damped least-squares IK on MuJoCo's site Jacobian, the joint targets going
 //!   to joint position actuators (the UR5).
 use crate::geometry::{Aabb, Point};
