@@ -8,7 +8,7 @@
 //!   under the guard's `setjmp`, so the error comes back as [`Error::Fatal`].
 //! - After a trapped error the `Data` is reset before it is used again.
 //! - Instability (NaN, `mjWARN_BADQACC`/`BADQPOS`/`BADQVEL`) is [`Error::Unstable`].
-//! - The handlers are process-global and `mj_loadXML` swaps in its own while it compiles,
+//! - The handlers are process-global and `mj_loadXML` may install its own while it compiles,
 //!   so loading takes a write lock that guarded stepping calls share as readers.
 #![allow(unsafe_code)]
 
@@ -24,7 +24,7 @@ pub use model::{GeomType, Model, ObjType};
 use std::ffi::CStr;
 use std::sync::{OnceLock, RwLock, RwLockReadGuard};
 
-/// Held for writing while a model compiles (MuJoCo swaps the global handlers then), for
+/// Held for writing while a model compiles (MuJoCo may swap the global handlers then), for
 /// reading by guarded calls on `Data` that can raise errors.
 static HANDLER_LOCK: RwLock<()> = RwLock::new(());
 

@@ -97,7 +97,7 @@ impl Model {
         let mut err = vec![0 as c_char; 1024];
         let mut raw: *mut sys::mjModel = std::ptr::null_mut();
         let rc = {
-            // mj_loadXML installs its own (throwing) global error handler while it compiles:
+            // mj_loadXML may install its own (throwing) global error handler while it compiles:
             // no guarded call may run meanwhile, or its error would go there.
             let _w = HANDLER_LOCK.write().unwrap_or_else(|e| e.into_inner());
             // SAFETY: c_path is NUL-terminated, err is a writable buffer of the length we
