@@ -6,7 +6,7 @@
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-use contact_rrt::region::{Keepout, Region};
+use contact_rrt::region::Keepout;
 use contact_rrt::rollout::{rollout_batch, transfer, RolloutParams, Sim};
 use contact_rrt::rrt::{self, RrtParams};
 use contact_rrt::scene::{Overrides, Scene};
@@ -67,7 +67,7 @@ fn steps_and_rollouts(c: &mut Criterion) {
     g.finish();
 
     // 64 sampled pseudo-goal candidates, each rolled out in full (rest, p -> g, settle).
-    let region = Region::of(&scene);
+    let region = scene.region();
     let params = SamplerParams {
         batch_size: 64,
         ..SamplerParams::default()
@@ -122,7 +122,7 @@ fn steps_and_rollouts(c: &mut Criterion) {
 
 fn rrt_and_plan(c: &mut Criterion) {
     let scene = Scene::load(SCENE, &Overrides::default()).unwrap();
-    let region = Region::of(&scene);
+    let region = scene.region();
     let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
     let params = RrtParams::default();
     let mut seed = 0u64;

@@ -141,7 +141,7 @@ pub enum PlanError {
 
 /// Plans on `scene` with `cfg`.
 pub fn plan(scene: &Scene, cfg: &PlanConfig) -> Result<Plan, PlanError> {
-    let region = Region::of(scene);
+    let region = scene.region();
     validate(scene, &region, cfg.method)?;
     let t0 = Instant::now();
     let deadline = cfg

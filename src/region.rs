@@ -1,7 +1,6 @@
 //! Geometry of the actuated space: bounds, the obstacles O, and the contact region C
 //! (the obstacles' footprints grown by the reach of the underactuated part).
-use crate::geometry::{Aabb, Point};
-use crate::scene::Scene;
+use crate::geometry::{Aabb, Disc, Grid, Point};
 
 /// Which set an RRT must stay out of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -11,58 +10,6 @@ pub enum Keepout {
     /// The obstacles grown by the carrier's own radius: only the actuated body is kept
     /// clear (the baseline, which ignores the part).
     Obstacles,
-}
-
-/// A disc of the actuated body, at a fixed offset from X_a in the x-z plane (the body
-/// keeps its orientation: slide joints, or IK holding it).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Disc {
-    /// Offset from X_a (x, z), m.
-    pub offset: Point,
-    /// Radius, m.
-    pub radius: f64,
-}
-
-/// Which cells of the workspace the actuation can reach (an arm's IK); see
-/// [`crate::actuation::Actuation::reachability`].
-#[derive(Debug, Clone, PartialEq)]
-pub struct Grid {
-    /// Lower corner of cell (0, 0).
-    pub min: Point,
-    /// Cell size, m.
-    pub cell_m: f64,
-    /// Cells along x.
-    pub nx: usize,
-    /// Cells along z.
-    pub nz: usize,
-    /// Reachable, row-major (z rows of x cells).
-    pub ok: Vec<bool>,
-}
-
-impl Grid {
-    /// Centre of a cell.
-    pub fn center(&self, ix: usize, iz: usize) -> Point {
-        [
-            self.min[0] + (ix as f64 + 0.5) * self.cell_m,
-            self.min[1] + (iz as f64 + 0.5) * self.cell_m,
-        ]
-    }
-
-    /// True if the cell holding p is reachable (false outside the grid).
-    pub fn reachable(&self, p: Point) -> bool {
-        let ix = ((p[0] - self.min[0]) / self.cell_m).floor();
-        let iz = ((p[1] - self.min[1]) / self.cell_m).floor();
-        if ix < 0.0 || iz < 0.0 || ix >= self.nx as f64 || iz >= self.nz as f64 {
-            return false;
-        }
-        self.ok[iz as usize * self.nx + ix as usize]
-    }
-
-    /// True if every point of segment ab (sampled at a quarter cell) is reachable.
-    pub fn segment_reachable(&self, a: Point, b: Point) -> bool {
-        let n = (crate::geometry::dist(a, b) / (0.25 * self.cell_m)).ceil() as usize;
-        (0..=n).all(|k| self.reachable(crate::geometry::lerp(a, b, k as f64 / n.max(1) as f64)))
-    }
 }
 
 /// The actuated space of one scene.
@@ -81,17 +28,6 @@ pub struct Region {
 }
 
 impl Region {
-    /// The region of a scene.
-    pub fn of(scene: &Scene) -> Region {
-        Region {
-            bounds: scene.bounds,
-            obstacles: scene.obstacles.iter().map(|o| o.footprint).collect(),
-            reach_m: scene.reach_m,
-            carrier: scene.carrier_discs.clone(),
-            reachable: scene.reachable.clone(),
-        }
-    }
-
     /// The discs that must stay off the obstacles for a keep-out set.
     fn discs(&self, k: Keepout) -> Vec<Disc> {
         match k {

@@ -9,9 +9,9 @@
 //! and `crrt_home` (numeric: one joint value per actuator, where the IK starts and whose
 //! site orientation is held); `crrt_actuators` then lists the arm's joint actuators.
 use crate::actuation::Actuation;
-use crate::geometry::{Aabb, Point};
+use crate::geometry::{Aabb, Disc, Grid, Point};
 use crate::mujoco::{self, Data, GeomType, Model, ObjType};
-use crate::region::{Disc, Grid, Region};
+use crate::region::Region;
 use std::path::{Path, PathBuf};
 
 /// Why a scene could not be used.
@@ -292,6 +292,17 @@ impl Scene {
             carrier_discs,
             reachable,
         })
+    }
+
+    /// The actuated space of this scene.
+    pub fn region(&self) -> Region {
+        Region {
+            bounds: self.bounds,
+            obstacles: self.obstacles.iter().map(|o| o.footprint).collect(),
+            reach_m: self.reach_m,
+            carrier: self.carrier_discs.clone(),
+            reachable: self.reachable.clone(),
+        }
     }
 
     /// Names of the model's actuators, in ctrl order.

@@ -4,7 +4,7 @@ mod common;
 use common::{pendulum, repo};
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method, PlanConfig};
-use contact_rrt::region::{Keepout, Region};
+use contact_rrt::region::Keepout;
 use contact_rrt::report::{write_plan_files, PlanJson};
 
 fn cfg(method: Method, seed: u64, threads: usize) -> PlanConfig {
@@ -124,7 +124,7 @@ fn the_plan_does_not_depend_on_the_thread_count() {
 #[test]
 fn every_rrt_edge_stays_outside_the_contact_region() {
     let scene = pendulum();
-    let region = Region::of(&scene);
+    let region = scene.region();
     // C is derived from the model: the shelf grown by the pendulum's reach (0.5 m rod).
     assert!(
         (scene.reach_m - 0.5).abs() < 1e-9,

@@ -4,7 +4,6 @@ mod common;
 use common::repo;
 use contact_rrt::mujoco::{Data, Model, ObjType};
 use contact_rrt::planner::{plan, Method, PlanConfig};
-use contact_rrt::region::Region;
 use contact_rrt::report::write_plan_files;
 use contact_rrt::scene::{Overrides, Scene};
 
@@ -22,7 +21,7 @@ fn the_scene_derives_the_strips_reach_and_where_the_arm_reaches() {
         .reachable
         .as_ref()
         .expect("an arm has a reachability grid");
-    let region = Region::of(&s);
+    let region = s.region();
     assert!(region.in_bounds(s.start) && region.in_bounds(s.goal_base));
     // The far top corner of the bounds is out of the arm's reach.
     assert!(!grid.reachable([0.84, 0.74]));
