@@ -67,13 +67,13 @@ fn steps_and_rollouts(c: &mut Criterion) {
     g.finish();
 
     // 64 sampled pseudo-goal candidates, each rolled out in full (rest, p -> g, settle).
-    let region = scene.region();
+    let region = &scene.region;
     let params = SamplerParams {
         batch_size: 64,
         ..SamplerParams::default()
     };
     let batch = Sampler::new(params, scene.goal_base)
-        .next_batch(&region, &mut ChaCha8Rng::seed_from_u64(1))
+        .next_batch(region, &mut ChaCha8Rng::seed_from_u64(1))
         .unwrap();
     let rp = RolloutParams::default();
     let steps: usize = rollout_batch(&scene, &batch, &rp, 1, None)
@@ -87,11 +87,13 @@ fn steps_and_rollouts(c: &mut Criterion) {
         .iter()
         .map(|c| {
             let mut d = Data::new(m).unwrap();
-            let mut sim = Sim::start(&scene, &mut d, c.p, true, None).unwrap();
+            let mut sim = Sim::start(&scene, &mut d, c.p, None).unwrap().recorded();
             let q0 = sim.data.qpos().to_vec();
-            sim.hold_until_rest(c.p, rp.max_dwell_s, &rp).unwrap();
+            sim.hold_until_rest(c.p, scene.max_dwell_s, &rp.rest)
+                .unwrap();
             sim.follow(&transfer(&scene, c)).unwrap();
-            sim.hold_until_rest(c.g, rp.max_settle_s, &rp).unwrap();
+            sim.hold_until_rest(c.g, scene.max_settle_s, &rp.rest)
+                .unwrap();
             (q0, sim.into_rows().into_iter().map(|r| r.ctrl).collect())
         })
         .collect();
@@ -122,7 +124,7 @@ fn steps_and_rollouts(c: &mut Criterion) {
 
 fn rrt_and_plan(c: &mut Criterion) {
     let scene = Scene::load(SCENE, &Overrides::default()).unwrap();
-    let region = scene.region();
+    let region = &scene.region;
     let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
     let params = RrtParams::default();
     let mut seed = 0u64;

@@ -5,7 +5,7 @@ fn main() {
     let t = std::time::Instant::now();
     let scene = Scene::load(&path, &Overrides::default()).expect("scene loads");
     println!("loaded in {:.0} ms", t.elapsed().as_secs_f64() * 1e3);
-    let Some(g) = &scene.reachable else {
+    let Some(g) = &scene.region.reachable else {
         println!("direct actuation: everything in bounds is reachable");
         return;
     };

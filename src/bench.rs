@@ -23,6 +23,10 @@ pub struct Trial {
     pub rollout_steps: usize,
     /// Final tip error of the verifying simulation, m (None if nothing was simulated).
     pub tip_error_m: Option<f64>,
+    /// Largest robot-obstacle contact force of the verifying simulation, N.
+    pub robot_contact_n: f64,
+    /// Via points of the chosen contact phase.
+    pub via_points: usize,
     /// Why it failed.
     pub failure: Option<String>,
 }
@@ -50,6 +54,10 @@ pub struct Summary {
     pub median_phase_s: [f64; 3],
     /// Rollout throughput over all trials: MuJoCo steps per second of rollout phase.
     pub rollout_steps_per_s: f64,
+    /// Largest robot-obstacle contact force of any verified plan, N (0 by design).
+    pub max_contact_verified_n: f64,
+    /// Largest robot-obstacle contact force of any whole-plan simulation, verified or not, N.
+    pub max_contact_any_n: f64,
 }
 
 /// Everything a bench measured.
@@ -97,6 +105,8 @@ pub fn run(
                     .as_ref()
                     .map(|o| o.tip_error_m)
                     .filter(|e| e.is_finite()),
+                robot_contact_n: p.max_robot_contact_n(),
+                via_points: p.candidate.as_ref().map_or(0, |c| c.via.len()),
                 failure: p.failure.clone(),
             });
             progress();
@@ -149,6 +159,12 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
             phase(|p| p.rrt_s),
             phase(|p| p.verify_s),
         ],
+        max_contact_verified_n: t
+            .iter()
+            .filter(|t| t.success)
+            .map(|t| t.robot_contact_n)
+            .fold(0.0, f64::max),
+        max_contact_any_n: t.iter().map(|t| t.robot_contact_n).fold(0.0, f64::max),
         rollout_steps_per_s: {
             let secs: f64 = t.iter().map(|t| t.timings.rollouts_s).sum();
             let steps: usize = t.iter().map(|t| t.rollout_steps).sum();
@@ -170,7 +186,7 @@ impl BenchReport {
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {:.4} | {:.2} / {:.2} / {:.2} | {} |\n",
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
@@ -178,15 +194,53 @@ impl BenchReport {
                 1e3 * r.median_time_s,
                 1e3 * r.p90_time_s,
                 r.rollouts_per_plan,
-                r.mean_tip_error_m,
+                num(r.mean_tip_error_m, 4),
                 1e3 * r.median_phase_s[0],
                 1e3 * r.median_phase_s[1],
                 1e3 * r.median_phase_s[2],
-                if r.rollout_steps_per_s.is_finite() { format!("{:.0}", r.rollout_steps_per_s) } else { "-".into() },
+                num(r.rollout_steps_per_s, 0),
             );
         }
         s
     }
+}
+
+/// A number with `digits` decimals, or "-" where there is none (nothing was measured).
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// One row per scene and method: the suite table.
+pub fn suite_markdown(reports: &[BenchReport]) -> String {
+    let mut s = String::from(
+        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) |\n\
+         |---|---|---|---|---|---|---|---|\n",
+    );
+    for rep in reports {
+        let name = std::path::Path::new(&rep.scene)
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_else(|| rep.scene.clone());
+        for r in &rep.summary {
+            s += &format!(
+                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} |\n",
+                r.method.label(),
+                r.successes,
+                r.total,
+                num(1e3 * r.median_time_s, 1),
+                num(1e3 * r.p90_time_s, 1),
+                r.rollouts_per_plan,
+                num(r.mean_tip_error_m, 4),
+                r.max_contact_verified_n,
+                r.max_contact_any_n,
+            );
+        }
+    }
+    s
 }
 
 #[cfg(test)]

@@ -1,4 +1,5 @@
-//! Plane geometry in the actuated (x, z) space: points, segments and axis-aligned boxes.
+//! Plane geometry in the actuated (x, z) space: points, segments, axis-aligned boxes, the
+//! actuated body's balls and the reachability grid. Obstacles are in [`crate::shape`].
 
 /// A point of the actuated space (x, z), metres.
 pub type Point = [f64; 2];
@@ -107,12 +108,12 @@ pub fn dist_point_segment(p: Point, a: Point, b: Point) -> f64 {
     dist(p, lerp(a, b, t))
 }
 
-/// A disc of the actuated body, at a fixed offset from X_a in the x-z plane (the body
-/// keeps its orientation: slide joints, or IK holding it).
+/// A ball of the actuated body, at a fixed 3-D offset from the X_a point (the body keeps
+/// its orientation: slide joints, or IK holding it).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Disc {
-    /// Offset from X_a (x, z), m.
-    pub offset: Point,
+pub struct Ball {
+    /// Offset from the X_a point (x, y, z), m.
+    pub offset: [f64; 3],
     /// Radius, m.
     pub radius: f64,
 }

@@ -35,8 +35,6 @@ enum Command {
 /// Options both commands share.
 #[derive(clap::Args)]
 struct Common {
-    /// The MJCF scene (its <custom> metadata is the planning problem).
-    scene: PathBuf,
     /// Seed of every random choice (bench: of the first trial).
     #[arg(long, default_value_t = 0)]
     seed: u64,
@@ -52,6 +50,13 @@ struct Common {
     /// Tolerance on tip and base (m), instead of the scene's crrt_tolerance.
     #[arg(long, value_parser = args::positive, allow_negative_numbers = true)]
     tolerance: Option<f64>,
+    /// Longest wait for the part to come to rest at a pseudo goal (s), instead of the
+    /// scene's crrt_max_dwell (default 20).
+    #[arg(long, value_parser = args::positive, allow_negative_numbers = true)]
+    max_dwell: Option<f64>,
+    /// Whole-plan simulations (each after an RRT to an accepted pseudo goal) before giving up.
+    #[arg(long, value_parser = args::at_least_one, default_value = "8", allow_negative_numbers = true)]
+    max_verifications: usize,
     /// Wall-clock limit per plan (s).
     #[arg(long, value_parser = args::positive, default_value = "60", allow_negative_numbers = true)]
     time_limit: f64,
@@ -65,6 +70,8 @@ struct Common {
 
 #[derive(clap::Args)]
 struct PlanArgs {
+    /// The MJCF scene (its <custom> metadata is the planning problem).
+    scene: PathBuf,
     #[command(flatten)]
     common: Common,
     /// Planner.
@@ -81,6 +88,9 @@ enum Methods {
 
 #[derive(clap::Args)]
 struct BenchArgs {
+    /// MJCF scenes, or directories whose *.xml files are scenes (a suite): one row each.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
     #[command(flatten)]
     common: Common,
     /// Trials per method.
@@ -122,32 +132,66 @@ fn main() -> ExitCode {
     })
 }
 
-/// Validates the shared options and loads the scene; errors here are bad input.
-fn setup(c: &Common, method: Method) -> anyhow::Result<(Scene, PlanConfig)> {
-    if let Some(dir) = &c.out {
-        check_writable(dir)?;
-    }
-    let over = Overrides {
+/// The scene overrides the shared options give.
+fn overrides(c: &Common) -> Overrides {
+    Overrides {
         goal_tip: c.goal,
         goal_base: c.goal_base,
         tolerance_m: c.tolerance,
         start: None,
-    };
-    let scene = Scene::load(&c.scene, &over)?;
+        max_dwell_s: c.max_dwell,
+    }
+}
+
+/// The planner configuration the shared options give.
+fn config(c: &Common, method: Method) -> PlanConfig {
     let mut cfg = PlanConfig {
         method,
         seed: c.seed,
         time_limit_s: c.time_limit,
+        max_verifications: c.max_verifications,
         ..PlanConfig::default()
     };
     if let Some(t) = c.threads {
         cfg.threads = t;
     }
-    Ok((scene, cfg))
+    cfg
+}
+
+/// Validates the shared options and loads the scene; errors here are bad input.
+fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(Scene, PlanConfig)> {
+    if let Some(dir) = &c.out {
+        check_writable(dir)?;
+    }
+    let scene = Scene::load(scene, &overrides(c))?;
+    Ok((scene, config(c, method)))
+}
+
+/// The scene files of the bench arguments: files as given, directories as their *.xml
+/// files (sorted by name, not descending into subdirectories).
+fn scene_files(args: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
+    let mut out = Vec::new();
+    for a in args {
+        if a.is_dir() {
+            let mut v: Vec<PathBuf> = std::fs::read_dir(a)
+                .with_context(|| format!("cannot read the suite directory {}", a.display()))?
+                .filter_map(|e| e.ok().map(|e| e.path()))
+                .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "xml"))
+                .collect();
+            if v.is_empty() {
+                anyhow::bail!("the suite directory {} holds no .xml scene", a.display());
+            }
+            v.sort();
+            out.extend(v);
+        } else {
+            out.push(a.clone());
+        }
+    }
+    Ok(out)
 }
 
 fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
-    let (scene, mut cfg) = setup(&a.common, a.method)?;
+    let (scene, mut cfg) = setup(&a.scene, &a.common, a.method)?;
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let plan = planner::plan(&scene, &cfg)?;
@@ -181,8 +225,18 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         Methods::Baseline => &[Method::Baseline],
         Methods::Both => &[Method::Underactuated, Method::Baseline],
     };
-    let (scene, cfg) = setup(&a.common, methods[0])?;
-    let bar = indicatif::ProgressBar::new((a.trials * methods.len()) as u64);
+    if let Some(dir) = &a.common.out {
+        check_writable(dir)?;
+    }
+    // Every scene loads (or the bench stops with its error) before any trial runs.
+    let files = scene_files(&a.scenes)?;
+    let over = overrides(&a.common);
+    let scenes = files
+        .iter()
+        .map(|f| Scene::load(f, &over))
+        .collect::<Result<Vec<_>, _>>()?;
+    let cfg = config(&a.common, methods[0]);
+    let bar = indicatif::ProgressBar::new((a.trials * methods.len() * scenes.len()) as u64);
     if std::io::stderr().is_terminal() {
         bar.set_style(
             indicatif::ProgressStyle::with_template(
@@ -193,30 +247,59 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
     } else {
         bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
     }
-    let report = bench::run(&scene, methods, a.trials, a.common.seed, &cfg, || {
-        bar.inc(1)
-    })?;
+    let mut reports = Vec::new();
+    for scene in &scenes {
+        reports.push(bench::run(
+            scene,
+            methods,
+            a.trials,
+            a.common.seed,
+            &cfg,
+            || bar.inc(1),
+        )?);
+    }
     bar.finish_and_clear();
-    let json = serde_json::to_string_pretty(&report).expect("bench report serializes");
-    let table = format!(
-        "{}\n{} trials per method on {}, seeds {}..{}, {} threads\n",
-        report.markdown(),
+    let footer = format!(
+        "{} trials per method and scene, seeds {}..{}, {} threads\n",
         a.trials,
-        scene.path.display(),
         a.common.seed,
         a.common.seed + a.trials as u64 - 1,
         cfg.threads
     );
+    let (table, json) = if reports.len() == 1 {
+        let r = &reports[0];
+        (
+            format!("{}\n{} on {}\n", r.markdown(), footer.trim_end(), r.scene),
+            serde_json::to_string_pretty(r).expect("bench report serializes"),
+        )
+    } else {
+        (
+            format!("{}\n{footer}", bench::suite_markdown(&reports)),
+            serde_json::to_string_pretty(&reports).expect("bench reports serialize"),
+        )
+    };
     if let Some(dir) = &a.common.out {
-        let svg =
-            plot::bench_svg(&report).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
+        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
         let w = |name: &str, bytes: &[u8]| {
             report::write_atomic(dir, name, bytes)
                 .with_context(|| format!("cannot write into {}", dir.display()))
         };
         w("table.md", table.as_bytes())?;
         w("bench.json", json.as_bytes())?;
-        w("plan_time.svg", svg.as_bytes())?;
+        for r in &reports {
+            let svg =
+                plot::bench_svg(r).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
+            let name = if reports.len() == 1 {
+                "plan_time.svg".to_string()
+            } else {
+                let stem = Path::new(&r.scene)
+                    .file_stem()
+                    .map(|s| s.to_string_lossy().into_owned())
+                    .unwrap_or_default();
+                format!("plan_time_{stem}.svg")
+            };
+            w(&name, svg.as_bytes())?;
+        }
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)

@@ -1,10 +1,10 @@
 //! RRT-underactuated (Algorithm 1 of the paper) and the RRT baseline, each ending in one
 //! simulation of the whole plan from the start: success is decided by that simulation only.
-use crate::geometry::Point;
+use crate::geometry::{dist, Point};
 use crate::mujoco::{self, Data};
 use crate::pseudo_goal::{Sampler, SamplerParams};
 use crate::region::{Keepout, Region};
-use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status};
+use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status, Stop};
 use crate::rrt::{self, RrtParams, Tree};
 use crate::scene::Scene;
 use crate::schedule::Schedule;
@@ -51,9 +51,11 @@ pub struct PlanConfig {
     pub sampler: SamplerParams,
     /// Rollout parameters.
     pub rollout: RolloutParams,
-    /// A rollout counts as a success when its tip error is below this fraction of the
-    /// tolerance, leaving margin for the verifying simulation. Default 0.5.
-    pub accept_fraction: f64,
+    /// A rollout counts as a success when its tip error is within the tolerance less a
+    /// margin for the difference between rollout and whole-plan simulation. The margin
+    /// starts at this fraction of the tolerance and grows to the largest difference
+    /// measured on this plan's verifications. Default 0.1.
+    pub initial_margin_fraction: f64,
     /// Verified attempts (RRT + whole-plan simulation) before giving up. Default 8.
     pub max_verifications: usize,
 }
@@ -69,7 +71,7 @@ impl Default for PlanConfig {
             rrt: RrtParams::default(),
             sampler: SamplerParams::default(),
             rollout: RolloutParams::default(),
-            accept_fraction: 0.5,
+            initial_margin_fraction: 0.1,
             max_verifications: 8,
         }
     }
@@ -99,10 +101,13 @@ pub struct Plan {
     pub success: bool,
     /// Why there is no plan (None on success).
     pub failure: Option<String>,
-    /// The chosen pseudo goal and p -> g speed (RRT-underactuated).
+    /// The chosen pseudo goal, via points and contact-phase speed (RRT-underactuated).
     pub candidate: Option<Candidate>,
-    /// The actuated path: RRT waypoints (then g, for RRT-underactuated).
+    /// The actuated path: the start, the escape point out of C (if the start is in C),
+    /// the RRT waypoints, then (RRT-underactuated) the via points and g.
     pub waypoints: Vec<Point>,
+    /// The part's final pose in the verifying simulation, as x-z segments.
+    pub final_part: Vec<[Point; 2]>,
     /// The RRT tree that found the path.
     pub tree: Tree,
     /// The verifying simulation's result.
@@ -113,8 +118,12 @@ pub struct Plan {
     pub initial_qpos: Vec<f64>,
     /// Rollouts simulated.
     pub rollouts: usize,
+    /// Rollouts that touched an obstacle with a robot geom (and were discarded).
+    pub rollouts_robot_contact: usize,
     /// MuJoCo steps over all rollouts.
     pub rollout_steps: usize,
+    /// The acceptance margin in force at the end, m (see `initial_margin_fraction`).
+    pub accept_margin_m: f64,
     /// Rollout batches simulated.
     pub batches: usize,
     /// Whole-plan simulations run.
@@ -141,31 +150,24 @@ pub enum PlanError {
 
 /// Plans on `scene` with `cfg`.
 pub fn plan(scene: &Scene, cfg: &PlanConfig) -> Result<Plan, PlanError> {
-    let region = scene.region();
-    validate(scene, &region, cfg.method)?;
+    let region = &scene.region;
+    validate(scene, region, cfg.method)?;
     let t0 = Instant::now();
     let deadline = cfg
         .deadline
         .unwrap_or(t0 + Duration::from_secs_f64(cfg.time_limit_s));
     let mut plan = match cfg.method {
-        Method::Underactuated => underactuated(scene, &region, cfg, deadline)?,
-        Method::Baseline => baseline(scene, &region, cfg, deadline)?,
+        Method::Underactuated => underactuated(scene, region, cfg, deadline)?,
+        Method::Baseline => baseline(scene, region, cfg, deadline)?,
     };
     plan.timings.total_s = t0.elapsed().as_secs_f64();
     Ok(plan)
 }
 
-/// Rejects starts and goals no plan can serve, saying which and why.
-pub fn validate(scene: &Scene, region: &Region, method: Method) -> Result<(), PlanError> {
-    // Scene::load already rejected starts outside the bounds or inside an obstacle.
-    let start = scene.start;
-    if method == Method::Underactuated && region.in_contact_region(start) {
-        return Err(PlanError::BadStart(
-            start,
-            "inside the contact region C (the part could touch an obstacle)",
-        ));
-    }
-    let (tip, base, reach) = (scene.goal_tip, scene.goal_base, scene.reach_m);
+/// Rejects goals no plan can serve, saying which and why. (Starts are checked when the
+/// scene loads; a start inside C gets a move out of it there.)
+pub fn validate(scene: &Scene, region: &Region, _method: Method) -> Result<(), PlanError> {
+    let (tip, base, reach) = (scene.goal_tip, scene.goal_base, region.reach_m);
     let fmt = |p: Point| format!("({:.3}, {:.3})", p[0], p[1]);
     let far = region.distance_to_workspace(tip);
     if far > reach {
@@ -177,7 +179,7 @@ pub fn validate(scene: &Scene, region: &Region, method: Method) -> Result<(), Pl
     let surface = scene
         .obstacles
         .iter()
-        .map(|o| (o.footprint.signed_distance(tip).abs(), o.name.as_str()))
+        .map(|o| (o.solid.signed_distance(tip).abs(), o.name.as_str()))
         .min_by(|a, b| a.0.total_cmp(&b.0));
     if let Some((d, name)) = surface {
         if d > scene.tolerance_m {
@@ -188,6 +190,10 @@ pub fn validate(scene: &Scene, region: &Region, method: Method) -> Result<(), Pl
             )));
         }
     }
+    scene
+        .actuation
+        .check_holds(&scene.model, base, ["X_a(g) x", "X_a(g) z"])
+        .map_err(|e| PlanError::BadGoal(format!("{e} (crrt_goal_base / --goal-base)")))?;
     if !region.bounds.contains(base) {
         return Err(PlanError::BadGoal(format!(
             "X_a(g) = {} is outside crrt_bounds; change --goal-base",
@@ -225,12 +231,15 @@ fn empty(cfg: &PlanConfig) -> Plan {
         failure: None,
         candidate: None,
         waypoints: Vec::new(),
+        final_part: Vec::new(),
         tree: Tree::default(),
         outcome: None,
         trajectory: Vec::new(),
         initial_qpos: Vec::new(),
         rollouts: 0,
+        rollouts_robot_contact: 0,
         rollout_steps: 0,
+        accept_margin_m: 0.0,
         batches: 0,
         verifications: 0,
         rrt_iterations: 0,
@@ -258,10 +267,12 @@ fn underactuated(
     let mut sampler = Sampler::new(cfg.sampler.clone(), scene.goal_base);
     let mut sample_rng = stream(cfg.seed, SAMPLER_STREAM);
     let mut rrt_rng = stream(cfg.seed, RRT_STREAM);
-    let accept_tip = cfg.accept_fraction * scene.tolerance_m;
-    let mut best_seen = f64::INFINITY;
+    let tol = scene.tolerance_m;
+    let mut margin = cfg.initial_margin_fraction * tol;
+    let mut best = Best::default();
     let mut last_problem = String::new();
     let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
+    let rrt_start = scene.escape.unwrap_or(scene.start);
 
     for _ in 0..cfg.sampler.max_batches {
         if Instant::now() >= deadline {
@@ -270,26 +281,30 @@ fn underactuated(
                 cfg.time_limit_s,
                 plan.rollouts,
                 plan.batches,
-                best_tip(best_seen),
+                best.describe(),
                 last_problem
             ));
+            plan.accept_margin_m = margin;
             return Ok(plan);
         }
         let t = Instant::now();
         let Some(batch) = sampler.next_batch(region, &mut sample_rng) else {
-            plan.failure = Some("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds".into());
+            plan.failure = Some("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds, or every contact phase from it drives the robot into an obstacle".into());
             return Ok(plan);
         };
         let outcomes =
             rollout::rollout_batch(scene, &batch, &cfg.rollout, cfg.threads, Some(deadline))?;
         plan.rollouts += batch.len();
         plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
+        plan.rollouts_robot_contact += outcomes
+            .iter()
+            .filter(|o| matches!(o.status, Status::RobotContact(_)))
+            .count();
         plan.batches += 1;
         plan.timings.rollouts_s += t.elapsed().as_secs_f64();
-        best_seen = outcomes
-            .iter()
-            .map(|o| o.tip_error_m)
-            .fold(best_seen, f64::min);
+        for o in &outcomes {
+            best.see(o, tol);
+        }
         if let Some(Status::Failed(first)) = outcomes.first().map(|o| &o.status) {
             if outcomes
                 .iter()
@@ -318,7 +333,7 @@ fn underactuated(
 
         // Successful candidates, best first (ties broken by index: thread-independent).
         let mut ok: Vec<usize> = (0..batch.len())
-            .filter(|&i| outcomes[i].within(accept_tip, scene.tolerance_m))
+            .filter(|&i| outcomes[i].within(tol - margin, tol))
             .collect();
         ok.sort_by(|&a, &b| {
             outcomes[a]
@@ -330,10 +345,14 @@ fn underactuated(
             if plan.verifications >= cfg.max_verifications {
                 break;
             }
-            let c = batch[i];
+            // A candidate that now falls outside the grown margin waits for a better one.
+            if !outcomes[i].within(tol - margin, tol) {
+                continue;
+            }
+            let c = batch[i].clone();
             let t = Instant::now();
             let path = rrt::plan(
-                scene.start,
+                rrt_start,
                 c.p,
                 &region.bounds,
                 &free,
@@ -351,38 +370,109 @@ fn underactuated(
             };
             plan.rrt_iterations += path.iterations;
             let t = Instant::now();
-            let verified = verify(scene, cfg, &path.waypoints, Some(&c), deadline)?;
-            let mut waypoints = path.waypoints;
+            let verified = verify(scene, &path.waypoints, Some(&c), deadline)?;
+            let mut waypoints = Vec::new();
+            if scene.escape.is_some() {
+                waypoints.push(scene.start);
+            }
+            waypoints.extend_from_slice(&path.waypoints);
+            waypoints.extend_from_slice(&c.via);
             waypoints.push(c.g);
             plan.timings.verify_s += t.elapsed().as_secs_f64();
+            // The margin is what rollout and whole-plan simulation were seen to differ by.
+            let gap = dist(verified.outcome.tip, outcomes[i].tip);
+            if gap.is_finite() {
+                margin = margin.max(1.25 * gap).min(0.9 * tol);
+            }
             plan.candidate = Some(c);
-            if plan.record(waypoints, path.tree, verified, scene.tolerance_m) {
+            plan.accept_margin_m = margin;
+            if plan.record(waypoints, path.tree, verified, tol) {
                 return Ok(plan);
             }
-            let o = &verified_outcome(&plan);
-            last_problem = format!(
-                "; the whole-plan simulation missed (tip error {:.3} m, base error {:.3} m, {:?})",
-                o.tip_error_m, o.base_error_m, o.status
-            );
+            let o = verified_outcome(&plan);
+            last_problem = format!("; the whole-plan simulation missed: {}", miss(&o, tol));
         }
         if plan.verifications >= cfg.max_verifications {
             break;
         }
-        sampler.update(&batch, &outcomes, scene.tolerance_m);
+        sampler.update(&batch, &outcomes, tol);
     }
+    plan.accept_margin_m = margin;
     plan.failure = Some(format!(
         "no verified plan after {} rollouts in {} batches and {} whole-plan simulations ({}, tolerance {} m){}",
-        plan.rollouts, plan.batches, plan.verifications, best_tip(best_seen), scene.tolerance_m, last_problem
+        plan.rollouts, plan.batches, plan.verifications, best.describe(), tol, last_problem
     ));
     Ok(plan)
 }
 
-/// "best tip error X m", or why there is none.
-fn best_tip(best_m: f64) -> String {
-    if best_m.is_finite() {
-        format!("best rollout tip error {best_m:.3} m")
-    } else {
-        "no rollout finished".into()
+/// What the best rollouts got to, for a failure message.
+#[derive(Default)]
+struct Best {
+    /// Lowest tip error among rollouts that settled with the base at X_a(g).
+    tip_m: Option<f64>,
+    /// Lowest base error among rollouts that finished.
+    base_m: Option<f64>,
+    /// Rollouts that touched an obstacle with the robot.
+    touched: usize,
+    /// Rollouts in all.
+    seen: usize,
+}
+
+impl Best {
+    fn see(&mut self, o: &Outcome, tol: f64) {
+        self.seen += 1;
+        if matches!(o.status, Status::RobotContact(_)) {
+            self.touched += 1;
+        }
+        if o.base_error_m.is_finite() {
+            self.base_m = Some(
+                self.base_m
+                    .map_or(o.base_error_m, |b| b.min(o.base_error_m)),
+            );
+        }
+        if o.status == Status::Settled && o.base_error_m <= tol {
+            self.tip_m = Some(self.tip_m.map_or(o.tip_error_m, |b| b.min(o.tip_error_m)));
+        }
+    }
+
+    fn describe(&self) -> String {
+        let touched = if self.touched > 0 {
+            format!(
+                "; {} of {} rollouts drove the robot into an obstacle",
+                self.touched, self.seen
+            )
+        } else {
+            String::new()
+        };
+        match (self.tip_m, self.base_m) {
+            (Some(t), _) => format!("best rollout tip error {t:.3} m{touched}"),
+            (None, Some(b)) => format!(
+                "no rollout settled with the base at X_a(g) (closest base error {b:.3} m){touched}"
+            ),
+            (None, None) => format!("no rollout finished{touched}"),
+        }
+    }
+}
+
+/// Why a simulated plan missed, in words.
+fn miss(o: &Outcome, tol: f64) -> String {
+    match &o.status {
+        Status::RobotContact(why) => why.clone(),
+        Status::NotAtRest(why) => why.clone(),
+        Status::TimeLimit => "the time limit cut the simulation short".into(),
+        Status::Unstable(why) | Status::Failed(why) => why.clone(),
+        Status::StillMoving => format!(
+            "the part was still moving at the end of the settle (tip error {:.3} m, base error {:.3} m)",
+            o.tip_error_m, o.base_error_m
+        ),
+        Status::Settled if o.base_error_m > tol => format!(
+            "the base stopped {:.3} m from X_a(g) (tolerance {tol} m; tip error {:.3} m)",
+            o.base_error_m, o.tip_error_m
+        ),
+        Status::Settled => format!(
+            "the base reached X_a(g) but the tip ended {:.3} m from the goal tip (tolerance {tol} m)",
+            o.tip_error_m
+        ),
     }
 }
 
@@ -415,7 +505,7 @@ fn baseline(
     };
     plan.rrt_iterations = path.iterations;
     let t = Instant::now();
-    let verified = verify(scene, cfg, &path.waypoints, None, deadline)?;
+    let verified = verify(scene, &path.waypoints, None, deadline)?;
     plan.timings.verify_s = t.elapsed().as_secs_f64();
     plan.record(path.waypoints, path.tree, verified, scene.tolerance_m);
     let o = verified_outcome(&plan);
@@ -427,8 +517,8 @@ fn baseline(
         ));
     } else if !plan.success {
         plan.failure = Some(format!(
-            "the simulated plan reached X_a(g) but missed the goal tip: tip error {:.3} m, base error {:.3} m (tolerance {} m), {:?}",
-            o.tip_error_m, o.base_error_m, scene.tolerance_m, o.status
+            "the simulated plan missed: {}",
+            miss(&o, scene.tolerance_m)
         ));
     }
     Ok(plan)
@@ -444,8 +534,15 @@ impl Plan {
         self.tree = tree;
         self.initial_qpos = v.initial_qpos;
         self.trajectory = v.rows;
+        self.final_part = v.final_part;
         self.outcome = Some(v.outcome);
         self.success
+    }
+
+    /// The largest robot-obstacle contact force of the verifying simulation, N (0 for a
+    /// good plan: any contact fails it).
+    pub fn max_robot_contact_n(&self) -> f64 {
+        self.outcome.as_ref().map_or(0.0, |o| o.robot_contact_n)
     }
 }
 
@@ -458,38 +555,47 @@ struct Verified {
     outcome: Outcome,
     rows: Vec<Row>,
     initial_qpos: Vec<f64>,
+    final_part: Vec<[Point; 2]>,
 }
 
-/// Simulates the whole plan from the start: the RRT path, then (with a candidate) the dwell
-/// at p until at rest and the p -> g motion, then the settle at the goal.
+/// Simulates the whole plan from the initial state: the move out of C (if the start is in
+/// it) and the wait for rest there, the RRT path, then (with a candidate) the wait at p
+/// until at rest and the contact phase, then the settle at the goal. Any robot-obstacle
+/// contact fails it; a part still moving where the plan waits for rest fails it too.
 fn verify(
     scene: &Scene,
-    cfg: &PlanConfig,
     path: &[Point],
     c: Option<&Candidate>,
     deadline: Instant,
 ) -> Result<Verified, PlanError> {
     let mut data = Data::new(&scene.model)?;
-    let p = &cfg.rollout;
-    let mut sim = Sim::start(scene, &mut data, scene.start, true, Some(deadline))?;
+    let rest = crate::rest::Rest::default();
+    let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
     let initial_qpos = sim.data.qpos().to_vec();
-    let settled = sim
-        .follow(&Schedule::new(
-            path.to_vec(),
-            scene.max_speed_mps,
-            scene.max_accel_mps2,
-        ))
-        .and_then(|_| match c {
-            Some(c) => sim
-                .hold_until_rest(c.p, p.max_dwell_s, p)
-                .and_then(|_| sim.follow(&rollout::transfer(scene, c))),
-            None => Ok(()),
-        })
-        .and_then(|_| sim.hold_until_rest(scene.goal_base, p.max_settle_s, p));
+    let law = |points: Vec<Point>| Schedule::new(points, scene.max_speed_mps, scene.max_accel_mps2);
+    let settled = (|| -> Result<bool, Stop> {
+        if let Some(e) = scene.escape {
+            sim.follow(&law(vec![scene.start, e]))?;
+            sim.wait_for_rest(
+                e,
+                scene.max_dwell_s,
+                &rest,
+                "the point outside C the start moves to",
+            )?;
+        }
+        sim.follow(&law(path.to_vec()))?;
+        if let Some(c) = c {
+            sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, "the pseudo goal")?;
+            sim.follow(&rollout::transfer(scene, c))?;
+        }
+        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
+    })();
     let outcome = sim.finish(settled);
+    let final_part = scene.part_segments(sim.data);
     Ok(Verified {
         outcome,
         rows: sim.into_rows(),
         initial_qpos,
+        final_part,
     })
 }

@@ -1,11 +1,14 @@
-//! The sampler of pseudo-goal candidates (p, g, speed): p just outside the contact region C,
-//! g = X_a(g), and the speed of the p -> g motion.
+//! The sampler of pseudo-goal candidates (p, via points, g, speed): p just outside the
+//! contact region C, g = X_a(g), the speed of the contact phase, and up to two via points
+//! (the paper's future work: contact phases that are not straight).
 //!
 //! Beyond the paper's blind resampling, it learns from each failed batch: a cross-entropy
 //! refinement fits a Gaussian to the best quarter of the batch (by tip error) and draws the
-//! next batch from it, so far fewer rollouts are needed than with uniform resampling.
-use crate::geometry::Point;
-use crate::region::Region;
+//! next batch from it, so far fewer rollouts are needed than with uniform resampling. The
+//! straight contact phase is tried alone first; after `straight_batches` batches without a
+//! plan, every batch also holds one- and two-via candidates, each kind refined on its own.
+use crate::geometry::{dist, Point};
+use crate::region::{Keepout, Region};
 use crate::rollout::{Candidate, Outcome, Status};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
@@ -13,18 +16,22 @@ use rand_distr::{Distribution, StandardNormal};
 /// Sampler parameters.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct SamplerParams {
-    /// Candidates per batch. Default 16.
+    /// Candidates per batch. Default 8.
     pub batch_size: usize,
     /// Batches before giving up. Default 40.
     pub max_batches: usize,
     /// p lies at most this far outside C, m. Default 0.2.
     pub band_m: f64,
-    /// Range of the p -> g speed, m/s. Default 0.1 .. 0.6.
+    /// Range of the contact phase's speed, m/s. Default 0.1 .. 0.6.
     pub speed_range_mps: [f64; 2],
     /// Fraction of a batch kept as elite for the refinement. Default 0.25.
     pub elite_fraction: f64,
     /// Use the cross-entropy refinement (false: the paper's uniform resampling). Default true.
     pub refine: bool,
+    /// Batches of straight contact phases only, before via points join. Default 4.
+    pub straight_batches: usize,
+    /// Most via points per contact phase (0 ..= 2). Default 2.
+    pub max_via: usize,
 }
 
 impl Default for SamplerParams {
@@ -36,17 +43,23 @@ impl Default for SamplerParams {
             speed_range_mps: [0.1, 0.6],
             elite_fraction: 0.25,
             refine: true,
+            straight_batches: 4,
+            max_via: 2,
         }
     }
 }
+
+/// Mean and standard deviation of (p_x, p_z, speed, via_1x, via_1z, ...).
+type Gaussian = (Vec<f64>, Vec<f64>);
 
 /// Draws batches of candidates and refines its distribution from their outcomes.
 #[derive(Debug, Clone)]
 pub struct Sampler {
     params: SamplerParams,
     goal: Point,
-    /// Mean and standard deviation of (p_x, p_z, speed) once refined.
-    gaussian: Option<([f64; 3], [f64; 3])>,
+    /// One Gaussian per number of via points, once refined.
+    gaussians: [Option<Gaussian>; 3],
+    batches: usize,
 }
 
 impl Sampler {
@@ -55,19 +68,45 @@ impl Sampler {
         Sampler {
             params,
             goal,
-            gaussian: None,
+            gaussians: [None, None, None],
+            batches: 0,
         }
     }
 
-    fn in_band(&self, region: &Region, p: Point) -> bool {
+    /// True if p is in the band just outside C and the contact phase through `via` keeps
+    /// the carrier off the obstacles (the part may enter C; the robot may not).
+    fn admissible(&self, region: &Region, p: Point, via: &[Point]) -> bool {
         let d = region.obstacle_distance(p);
-        region.in_bounds(p)
-            && d > region.reach_m
-            && d <= region.reach_m + self.params.band_m
-            && region.segment_reachable(p, self.goal)
+        if !(region.in_bounds(p) && d > region.reach_m && d <= region.reach_m + self.params.band_m)
+        {
+            return false;
+        }
+        let mut path = vec![p];
+        path.extend_from_slice(via);
+        path.push(self.goal);
+        region.path_free(&path, Keepout::Obstacles)
     }
 
-    fn uniform<R: Rng>(&self, region: &Region, rng: &mut R) -> Option<Candidate> {
+    /// Via points drawn uniformly in the bounds, each closer to g than the point before.
+    fn uniform_via<R: Rng>(&self, region: &Region, p: Point, n: usize, rng: &mut R) -> Vec<Point> {
+        let b = &region.bounds;
+        let mut via = Vec::with_capacity(n);
+        let mut from = p;
+        for _ in 0..n {
+            let w = [
+                rng.gen_range(b.min[0]..=b.max[0]),
+                rng.gen_range(b.min[1]..=b.max[1]),
+            ];
+            via.push(w);
+            if dist(w, self.goal) > dist(from, self.goal) {
+                break; // rejected below: the list is then short
+            }
+            from = w;
+        }
+        via
+    }
+
+    fn uniform<R: Rng>(&self, region: &Region, n_via: usize, rng: &mut R) -> Option<Candidate> {
         let b = &region.bounds;
         let [lo, hi] = self.params.speed_range_mps;
         for _ in 0..10_000 {
@@ -75,9 +114,21 @@ impl Sampler {
                 rng.gen_range(b.min[0]..=b.max[0]),
                 rng.gen_range(b.min[1]..=b.max[1]),
             ];
-            if self.in_band(region, p) {
+            let via = if n_via > 0 {
+                let v = self.uniform_via(region, p, n_via, rng);
+                if v.len() != n_via
+                    || dist(*v.last().expect("n_via > 0"), self.goal) > dist(p, self.goal)
+                {
+                    continue;
+                }
+                v
+            } else {
+                Vec::new()
+            };
+            if self.admissible(region, p, &via) {
                 return Some(Candidate {
                     p,
+                    via,
                     g: self.goal,
                     speed_mps: rng.gen_range(lo..=hi),
                 });
@@ -89,51 +140,76 @@ impl Sampler {
     fn gaussian<R: Rng>(
         &self,
         region: &Region,
-        mean: [f64; 3],
-        std: [f64; 3],
+        g: &Gaussian,
+        n_via: usize,
         rng: &mut R,
     ) -> Option<Candidate> {
         let [lo, hi] = self.params.speed_range_mps;
+        let (mean, std) = g;
         for _ in 0..200 {
-            let mut x = [0.0; 3];
-            for k in 0..3 {
-                let n: f64 = StandardNormal.sample(rng);
-                x[k] = mean[k] + std[k] * n;
-            }
+            let x: Vec<f64> = (0..mean.len())
+                .map(|k| {
+                    let n: f64 = StandardNormal.sample(rng);
+                    mean[k] + std[k] * n
+                })
+                .collect();
             let p = [x[0], x[1]];
-            if self.in_band(region, p) {
+            let via: Vec<Point> = (0..n_via).map(|i| [x[3 + 2 * i], x[4 + 2 * i]]).collect();
+            if self.admissible(region, p, &via) {
                 return Some(Candidate {
                     p,
+                    via,
                     g: self.goal,
                     speed_mps: x[2].clamp(lo, hi),
                 });
             }
         }
-        self.uniform(region, rng)
+        self.uniform(region, n_via, rng)
+    }
+
+    /// How many via points slot `i` of the next batch has.
+    fn via_count(&self, i: usize) -> usize {
+        if self.batches < self.params.straight_batches || self.params.max_via == 0 {
+            return 0;
+        }
+        // Half straight, a quarter with one via point, a quarter with two.
+        match i % 4 {
+            0 | 1 => 0,
+            2 => 1,
+            _ => self.params.max_via.min(2),
+        }
     }
 
     /// The next batch. `None` if the band just outside C holds no admissible point (C
     /// covers the whole workspace). Once refined, a quarter of each batch is still drawn
     /// uniformly, so a misleading elite cannot trap the search.
-    pub fn next_batch<R: Rng>(&self, region: &Region, rng: &mut R) -> Option<Vec<Candidate>> {
+    pub fn next_batch<R: Rng>(&mut self, region: &Region, rng: &mut R) -> Option<Vec<Candidate>> {
         let explore = self.params.batch_size / 4;
-        (0..self.params.batch_size)
-            .map(|i| match self.gaussian {
-                Some((m, s)) if self.params.refine && i >= explore => {
-                    self.gaussian(region, m, s, rng)
+        let batch = (0..self.params.batch_size)
+            .map(|i| {
+                let n_via = self.via_count(i);
+                match &self.gaussians[n_via] {
+                    Some(g)
+                        if self.params.refine
+                            && (n_via > 0 || i >= explore)
+                            && !(n_via > 0 && rng.gen::<f64>() < 0.25) =>
+                    {
+                        self.gaussian(region, g, n_via, rng)
+                    }
+                    _ => self.uniform(region, n_via, rng),
                 }
-                _ => self.uniform(region, rng),
             })
-            .collect()
+            .collect();
+        self.batches += 1;
+        batch
     }
 
-    /// Learns from a batch: refits the Gaussian to its elite (lowest tip + base error; an
-    /// outcome that never came to rest scores a further `tolerance_m` worse).
+    /// Learns from a batch: refits each kind's Gaussian to its elite (lowest tip + base
+    /// error; an outcome that never came to rest scores a further `tolerance_m` worse).
     pub fn update(&mut self, batch: &[Candidate], outcomes: &[Outcome], tolerance_m: f64) {
         if !self.params.refine || batch.is_empty() {
             return;
         }
-        let mut order: Vec<usize> = (0..batch.len()).collect();
         let score = |i: usize| {
             let o = &outcomes[i];
             let unsettled = if o.status == Status::Settled {
@@ -143,38 +219,54 @@ impl Sampler {
             };
             o.tip_error_m + o.base_error_m + unsettled
         };
-        order.sort_by(|&a, &b| score(a).total_cmp(&score(b)).then(a.cmp(&b)));
-        let n = ((batch.len() as f64 * self.params.elite_fraction).ceil() as usize)
-            .max(2)
-            .min(batch.len());
-        let elite: Vec<[f64; 3]> = order[..n]
-            .iter()
-            .filter(|&&i| score(i).is_finite())
-            .map(|&i| [batch[i].p[0], batch[i].p[1], batch[i].speed_mps])
-            .collect();
-        if elite.is_empty() {
-            return;
-        }
-        let k = elite.len() as f64;
-        let mut mean = [0.0; 3];
-        let mut std = [0.0; 3];
-        for e in &elite {
-            for j in 0..3 {
-                mean[j] += e[j] / k;
+        for n_via in 0..3 {
+            let mut order: Vec<usize> = (0..batch.len())
+                .filter(|&i| batch[i].via.len() == n_via)
+                .collect();
+            if order.is_empty() {
+                continue;
             }
-        }
-        for e in &elite {
-            for j in 0..3 {
-                std[j] += (e[j] - mean[j]).powi(2) / k;
+            order.sort_by(|&a, &b| score(a).total_cmp(&score(b)).then(a.cmp(&b)));
+            let n = ((order.len() as f64 * self.params.elite_fraction).ceil() as usize)
+                .max(2)
+                .min(order.len());
+            let elite: Vec<Vec<f64>> = order[..n]
+                .iter()
+                .filter(|&&i| score(i).is_finite())
+                .map(|&i| {
+                    let c = &batch[i];
+                    let mut v = vec![c.p[0], c.p[1], c.speed_mps];
+                    v.extend(c.via.iter().flatten());
+                    v
+                })
+                .collect();
+            if elite.is_empty() {
+                continue;
             }
+            let dim = elite[0].len();
+            let k = elite.len() as f64;
+            let mut mean = vec![0.0; dim];
+            let mut std = vec![0.0; dim];
+            for e in &elite {
+                for j in 0..dim {
+                    mean[j] += e[j] / k;
+                }
+            }
+            for e in &elite {
+                for j in 0..dim {
+                    std[j] += (e[j] - mean[j]).powi(2) / k;
+                }
+            }
+            // Floors keep the search alive; smoothing keeps one lucky batch from collapsing it.
+            let floor = |j: usize| if j == 2 { 0.03 } else { 0.02 };
+            let (old_m, old_s) = self.gaussians[n_via]
+                .clone()
+                .unwrap_or((mean.clone(), vec![0.15; dim]));
+            for j in 0..dim {
+                std[j] = (0.7 * std[j].sqrt() + 0.3 * old_s[j]).max(floor(j));
+                mean[j] = 0.7 * mean[j] + 0.3 * old_m[j];
+            }
+            self.gaussians[n_via] = Some((mean, std));
         }
-        // Floors keep the search alive; smoothing keeps one lucky batch from collapsing it.
-        let floor = [0.02, 0.02, 0.03];
-        let (old_m, old_s) = self.gaussian.unwrap_or((mean, [0.15, 0.15, 0.15]));
-        for j in 0..3 {
-            std[j] = (0.7 * std[j].sqrt() + 0.3 * old_s[j]).max(floor[j]);
-            mean[j] = 0.7 * mean[j] + 0.3 * old_m[j];
-        }
-        self.gaussian = Some((mean, std));
     }
 }

@@ -1,14 +1,16 @@
-//! Geometry of the actuated space: bounds, the obstacles O, and the contact region C
-//! (the obstacles' footprints grown by the reach of the underactuated part).
-use crate::geometry::{Aabb, Disc, Grid, Point};
+//! The actuated space of a scene: bounds, the obstacles O, and the contact region C (the
+//! points X_a from which the underactuated part can reach an obstacle), all from exact 3-D
+//! distances to the obstacles' solids.
+use crate::geometry::{Aabb, Ball, Grid, Point};
+use crate::shape::Solid;
 
 /// Which set an RRT must stay out of.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Keepout {
     /// The contact region C: the part cannot touch any obstacle (RRT-underactuated).
     ContactRegion,
-    /// The obstacles grown by the carrier's own radius: only the actuated body is kept
-    /// clear (the baseline, which ignores the part).
+    /// The obstacles, kept off the carrier's own geoms only (the baseline, which ignores
+    /// the part, and the contact phase, which enters C on purpose).
     Obstacles,
 }
 
@@ -17,33 +19,34 @@ pub enum Keepout {
 pub struct Region {
     /// Workspace bounds of X_a.
     pub bounds: Aabb,
-    /// Obstacle footprints in the x-z plane.
-    pub obstacles: Vec<Aabb>,
-    /// Reach of the underactuated part: C is the footprints grown by this, m.
+    /// Obstacle solids.
+    pub obstacles: Vec<Solid>,
+    /// Reach of the underactuated part from the X_a point: C is every X_a within this
+    /// distance of an obstacle, m.
     pub reach_m: f64,
-    /// The actuated body as discs: O is where one of them meets an obstacle footprint.
-    pub carrier: Vec<Disc>,
+    /// The actuated body as balls around the X_a point: O is where one meets an obstacle.
+    pub carrier: Vec<Ball>,
     /// Where the actuation can reach (None: everywhere in bounds).
     pub reachable: Option<Grid>,
 }
 
 impl Region {
-    /// The discs that must stay off the obstacles for a keep-out set.
-    fn discs(&self, k: Keepout) -> Vec<Disc> {
+    /// The balls that must stay off the obstacles for a keep-out set.
+    fn balls(&self, k: Keepout) -> Vec<Ball> {
         match k {
-            Keepout::ContactRegion => vec![Disc {
-                offset: [0.0, 0.0],
+            Keepout::ContactRegion => vec![Ball {
+                offset: [0.0; 3],
                 radius: self.reach_m,
             }],
             Keepout::Obstacles => self.carrier.clone(),
         }
     }
 
-    /// Distance from p to the nearest obstacle footprint.
+    /// Distance from the X_a point p to the nearest obstacle (3-D, in the plane of motion).
     pub fn obstacle_distance(&self, p: Point) -> f64 {
         self.obstacles
             .iter()
-            .map(|o| o.dist_point(p))
+            .map(|o| o.distance(p))
             .fold(f64::INFINITY, f64::min)
     }
 
@@ -86,11 +89,19 @@ impl Region {
         self.obstacle_distance(p) <= self.reach_m
     }
 
-    /// True if p is inside O (the actuated body itself would hit an obstacle).
+    /// True if p is inside O (the actuated body itself would touch an obstacle).
     pub fn in_obstacle(&self, p: Point) -> bool {
-        self.carrier
-            .iter()
-            .any(|d| self.obstacle_distance(shift(p, d.offset)) <= d.radius)
+        !self.clear(p, p, Keepout::Obstacles)
+    }
+
+    /// True if no ball of the keep-out set, swept along ab, meets an obstacle (exact:
+    /// segment-to-solid distances).
+    fn clear(&self, a: Point, b: Point, k: Keepout) -> bool {
+        self.balls(k).iter().all(|ball| {
+            self.obstacles
+                .iter()
+                .all(|o| o.distance_segment(a, b, ball.offset) > ball.radius)
+        })
     }
 
     /// True if the whole segment ab is in bounds (a box is convex, so the ends suffice),
@@ -99,19 +110,12 @@ impl Region {
     pub fn segment_free(&self, a: Point, b: Point, k: Keepout) -> bool {
         self.in_bounds(a)
             && self.in_bounds(b)
-            && self
-                .reachable
-                .as_ref()
-                .is_none_or(|g| g.segment_reachable(a, b))
-            && self.discs(k).iter().all(|d| {
-                let (a, b) = (shift(a, d.offset), shift(b, d.offset));
-                self.obstacles
-                    .iter()
-                    .all(|o| o.dist_segment(a, b) > d.radius)
-            })
+            && self.segment_reachable(a, b)
+            && self.clear(a, b, k)
     }
-}
 
-fn shift(p: Point, by: Point) -> Point {
-    [p[0] + by[0], p[1] + by[1]]
+    /// True if every leg of the polyline is free for the keep-out set.
+    pub fn path_free(&self, points: &[Point], k: Keepout) -> bool {
+        points.windows(2).all(|w| self.segment_free(w[0], w[1], k))
+    }
 }

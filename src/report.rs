@@ -1,5 +1,5 @@
 //! Plan -> `plan.json`, `trajectory.csv` (formats in ARCHITECTURE.md and README.md).
-use crate::geometry::{Aabb, Point};
+use crate::geometry::Point;
 use crate::planner::{Method, Plan, Timings};
 use crate::rollout::Status;
 use crate::scene::Scene;
@@ -38,12 +38,25 @@ pub struct PlanJson<'a> {
     pub final_status: Option<&'a Status>,
     /// X_a(p).
     pub pseudo_goal: Option<Point>,
-    /// Speed of the p -> g motion, m/s.
+    /// Via points of the contact phase p -> ... -> g (empty: straight).
+    pub via_points: Vec<Point>,
+    /// Speed of the contact phase, m/s.
     pub transfer_speed_mps: Option<f64>,
+    /// For a start inside C: the point outside C the plan first moves to.
+    pub escape_point: Option<Point>,
+    /// The largest normal force between a robot geom and an obstacle in the verifying
+    /// simulation, N (0 for a verified plan).
+    pub max_robot_contact_force_n: f64,
+    /// Longest wait for rest at a pseudo goal (or the escape point), s.
+    pub max_dwell_s: f64,
     /// The actuated path.
     pub waypoints: &'a [Point],
     /// Rollouts simulated.
     pub rollouts: usize,
+    /// Rollouts discarded because a robot geom touched an obstacle.
+    pub rollouts_robot_contact: usize,
+    /// Acceptance margin in force at the end (rollout tip error <= tolerance - margin), m.
+    pub accept_margin_m: f64,
     /// MuJoCo steps over all rollouts.
     pub rollout_steps: usize,
     /// Rollout batches.
@@ -68,10 +81,19 @@ pub struct PlanJson<'a> {
     pub actuator_names: Vec<String>,
     /// Tip site name.
     pub tip_site: &'a str,
-    /// Reach of the underactuated part (C = obstacles grown by it), m.
+    /// Reach of the underactuated part (C: every X_a within it of an obstacle), m.
     pub reach_m: f64,
-    /// Obstacle footprints in the x-z plane.
-    pub obstacles: Vec<Aabb>,
+    /// Obstacle geoms: name and MuJoCo shape.
+    pub obstacles: Vec<ObstacleJson>,
+}
+
+/// One obstacle in `plan.json`.
+#[derive(Debug, Serialize)]
+pub struct ObstacleJson {
+    /// Geom name.
+    pub name: String,
+    /// MuJoCo shape (box, sphere, capsule, cylinder, ellipsoid, mesh, plane).
+    pub shape: &'static str,
 }
 
 impl<'a> PlanJson<'a> {
@@ -92,10 +114,20 @@ impl<'a> PlanJson<'a> {
             final_base: o.map(|o| o.base),
             base_error_m: o.map(|o| o.base_error_m),
             final_status: o.map(|o| &o.status),
-            pseudo_goal: plan.candidate.map(|c| c.p),
-            transfer_speed_mps: plan.candidate.map(|c| c.speed_mps),
+            pseudo_goal: plan.candidate.as_ref().map(|c| c.p),
+            via_points: plan
+                .candidate
+                .as_ref()
+                .map(|c| c.via.clone())
+                .unwrap_or_default(),
+            transfer_speed_mps: plan.candidate.as_ref().map(|c| c.speed_mps),
+            escape_point: scene.escape,
+            max_robot_contact_force_n: plan.max_robot_contact_n(),
+            max_dwell_s: scene.max_dwell_s,
             waypoints: &plan.waypoints,
             rollouts: plan.rollouts,
+            rollouts_robot_contact: plan.rollouts_robot_contact,
+            accept_margin_m: plan.accept_margin_m,
             rollout_steps: plan.rollout_steps,
             batches: plan.batches,
             verifications: plan.verifications,
@@ -108,8 +140,15 @@ impl<'a> PlanJson<'a> {
             initial_qpos: &plan.initial_qpos,
             actuator_names: scene.actuator_names(),
             tip_site: &scene.tip_site.1,
-            reach_m: scene.reach_m,
-            obstacles: scene.obstacles.iter().map(|o| o.footprint).collect(),
+            reach_m: scene.reach_m(),
+            obstacles: scene
+                .obstacles
+                .iter()
+                .map(|o| ObstacleJson {
+                    name: o.name.clone(),
+                    shape: o.solid.kind,
+                })
+                .collect(),
         }
     }
 
@@ -175,9 +214,20 @@ pub fn summary(scene: &Scene, plan: &Plan) -> String {
             o.tip[0], o.tip[1], o.tip_error_m, o.base_error_m, scene.tolerance_m
         );
     }
-    if let Some(c) = plan.candidate {
+    if let Some(e) = scene.escape {
         s += &format!(
-            "  pseudo goal ({:.3}, {:.3}), p -> g at {:.2} m/s\n",
+            "  start inside C: first moves out to ({:.3}, {:.3})\n",
+            e[0], e[1]
+        );
+    }
+    if let Some(c) = &plan.candidate {
+        let via: String = c
+            .via
+            .iter()
+            .map(|w| format!(" -> ({:.3}, {:.3})", w[0], w[1]))
+            .collect();
+        s += &format!(
+            "  pseudo goal ({:.3}, {:.3}){via} -> g at {:.2} m/s\n",
             c.p[0], c.p[1], c.speed_mps
         );
     }

@@ -6,7 +6,8 @@
 //! deterministic MuJoCo, and results are stored by candidate index.
 use crate::geometry::{dist, Point};
 use crate::mujoco::{self, Data};
-use crate::scene::Scene;
+use crate::rest::{Rest, RestWatch};
+use crate::scene::{Scene, Touch};
 use crate::schedule::Schedule;
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
@@ -18,6 +19,10 @@ pub enum Stop {
     Mujoco(mujoco::Error),
     /// The wall-clock deadline passed.
     TimeLimit,
+    /// A robot geom touched an obstacle (rollouts stop at once).
+    Touch(Touch),
+    /// The part did not come to rest where it had to; why.
+    NotAtRest(String),
 }
 
 impl From<mujoco::Error> for Stop {
@@ -29,35 +34,22 @@ impl From<mujoco::Error> for Stop {
 /// Steps between two looks at the clock.
 const CLOCK_EVERY: usize = 32;
 
-/// Rollout parameters (seconds, metres).
-#[derive(Debug, Clone, serde::Serialize)]
+/// Rollout parameters.
+#[derive(Debug, Clone, Default, serde::Serialize)]
 pub struct RolloutParams {
-    /// "At rest": every |qvel| below this (m/s or rad/s). Default 0.01.
-    pub rest_speed: f64,
-    /// How long the state must stay at rest to count as settled, s. Default 0.1.
-    pub rest_hold_s: f64,
-    /// Longest dwell at the pseudo goal waiting for rest, s. Default 4.
-    pub max_dwell_s: f64,
-    /// Longest settle at the goal after the motion, s. Default 4.
-    pub max_settle_s: f64,
+    /// When a state counts as at rest. The dwell and settle caps are the scene's
+    /// (`crrt_max_dwell`, `crrt_max_settle`).
+    pub rest: Rest,
 }
 
-impl Default for RolloutParams {
-    fn default() -> Self {
-        RolloutParams {
-            rest_speed: 0.01,
-            rest_hold_s: 0.1,
-            max_dwell_s: 4.0,
-            max_settle_s: 4.0,
-        }
-    }
-}
-
-/// A pseudo-goal candidate: rest at `p`, then move straight to `g` at `speed_mps`.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+/// A pseudo-goal candidate: rest at `p`, then move to `g` through the via points (none: a
+/// straight line) at `speed_mps`.
+#[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Candidate {
     /// X_a(p).
     pub p: Point,
+    /// Via points of the contact phase, in order (at most two).
+    pub via: Vec<Point>,
     /// X_a(g) commanded at the end.
     pub g: Point,
     /// Cruise speed of the p -> g motion, m/s.
@@ -78,6 +70,10 @@ pub enum Status {
     Failed(String),
     /// Cut short by the time limit.
     TimeLimit,
+    /// A robot geom touched an obstacle; which, how hard, when.
+    RobotContact(String),
+    /// The part did not come to rest where the plan waits for it; why.
+    NotAtRest(String),
 }
 
 /// The result of one rollout.
@@ -95,6 +91,8 @@ pub struct Outcome {
     pub status: Status,
     /// MuJoCo steps taken.
     pub steps: usize,
+    /// The largest normal force between a robot geom and an obstacle, N (0: none touched).
+    pub robot_contact_n: f64,
 }
 
 impl Outcome {
@@ -105,6 +103,10 @@ impl Outcome {
             base: [f64::NAN; 2],
             tip_error_m: f64::INFINITY,
             base_error_m: f64::INFINITY,
+            robot_contact_n: match &stop {
+                Stop::Touch(t) => t.force_n,
+                _ => 0.0,
+            },
             status: failed_status(stop),
             steps,
         }
@@ -141,24 +143,56 @@ pub struct Sim<'a, 'm> {
     deadline: Option<Instant>,
     /// Steps taken.
     pub steps: usize,
+    /// Stop at the first robot-obstacle contact (rollouts) or keep going and report the
+    /// strongest (the whole-plan simulation).
+    stop_on_touch: bool,
+    /// The strongest robot-obstacle contact so far.
+    pub worst_touch: Option<Touch>,
 }
 
 impl<'a, 'm> Sim<'a, 'm> {
-    /// Places the scene at rest with X_a at `at` and starts simulating it.
+    /// Places the scene at rest with X_a at `at` (the part in its rest posture) and starts
+    /// simulating it, stopping at the first robot-obstacle contact.
     pub fn start(
         scene: &'a Scene,
         data: &'a mut Data<'m>,
         at: Point,
-        record: bool,
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
         scene.actuation.place(data, at)?;
         Ok(Sim {
             scene,
             data,
-            record: record.then(Vec::new),
+            record: None,
             deadline,
             steps: 0,
+            stop_on_touch: true,
+            worst_touch: None,
+        })
+    }
+
+    /// Records every step from now on (as the whole-plan simulation does).
+    pub fn recorded(mut self) -> Self {
+        self.record = Some(Vec::new());
+        self
+    }
+
+    /// Starts from the scene's initial state, recording every step and running through
+    /// robot-obstacle contacts (to report the strongest): the whole-plan simulation.
+    pub fn start_recording(
+        scene: &'a Scene,
+        data: &'a mut Data<'m>,
+        deadline: Option<Instant>,
+    ) -> mujoco::Result<Self> {
+        scene.start_initial(data)?;
+        Ok(Sim {
+            scene,
+            data,
+            record: Some(Vec::new()),
+            deadline,
+            steps: 0,
+            stop_on_touch: false,
+            worst_touch: None,
         })
     }
 
@@ -170,6 +204,14 @@ impl<'a, 'm> Sim<'a, 'm> {
         }
         self.data.step()?;
         self.steps += 1;
+        if let Some(t) = self.scene.contacts.touch(self.data) {
+            if self.worst_touch.is_none_or(|w| t.force_n > w.force_n) {
+                self.worst_touch = Some(t);
+            }
+            if self.stop_on_touch {
+                return Err(Stop::Touch(t));
+            }
+        }
         if let Some(rows) = &mut self.record {
             rows.push(Row {
                 t: self.data.time_s(),
@@ -193,28 +235,44 @@ impl<'a, 'm> Sim<'a, 'm> {
         Ok(())
     }
 
-    /// Holds `target` until everything is at rest for `rest_hold_s`, at most `max_s`.
+    /// Holds `target` until everything is at rest (see [`Rest`]), at most `max_s`.
     /// Returns true if it came to rest.
     pub fn hold_until_rest(
         &mut self,
         target: Point,
         max_s: f64,
-        p: &RolloutParams,
+        rest: &Rest,
     ) -> Result<bool, Stop> {
         let dt = self.scene.model.timestep_s();
-        let need = (p.rest_hold_s / dt).ceil() as usize;
         let max = (max_s / dt).ceil() as usize;
         self.scene.actuation.command(self.data, target)?;
-        let mut calm = 0;
+        let mut watch = rest.watch(dt);
         for _ in 0..max {
             self.step()?;
-            let moving = self.data.qvel().iter().any(|v| v.abs() > p.rest_speed);
-            calm = if moving { 0 } else { calm + 1 };
-            if calm >= need {
+            if watch.update(self.data.qvel()) {
                 return Ok(true);
             }
         }
         Ok(false)
+    }
+
+    /// Like [`Sim::hold_until_rest`], but not coming to rest is a stop: the plan cannot go
+    /// on from a state its rollout never saw. `place` names the point for the message.
+    pub fn wait_for_rest(
+        &mut self,
+        target: Point,
+        max_s: f64,
+        rest: &Rest,
+        place: &str,
+    ) -> Result<(), Stop> {
+        if self.hold_until_rest(target, max_s, rest)? {
+            Ok(())
+        } else {
+            Err(Stop::NotAtRest(format!(
+                "the part was still moving ({:.3} rad/s or m/s) after waiting the longest dwell of {max_s} s at {place}; raise crrt_max_dwell or --max-dwell",
+                RestWatch::fastest(self.data.qvel())
+            )))
+        }
     }
 
     /// The recorded rows (empty if not recording).
@@ -224,11 +282,18 @@ impl<'a, 'm> Sim<'a, 'm> {
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
     pub fn finish(&self, settled: Result<bool, Stop>) -> Outcome {
-        match settled {
+        let mut o = match settled {
             Ok(true) => self.outcome(Status::Settled),
             Ok(false) => self.outcome(Status::StillMoving),
             Err(stop) => Outcome::stopped(stop, self.steps),
+        };
+        if let Some(t) = self.worst_touch {
+            o.robot_contact_n = o.robot_contact_n.max(t.force_n);
+            if !matches!(o.status, Status::RobotContact(_)) {
+                o.status = Status::RobotContact(self.scene.describe_touch(&t));
+            }
         }
+        o
     }
 
     /// The outcome of the state now against the scene's goal.
@@ -242,6 +307,7 @@ impl<'a, 'm> Sim<'a, 'm> {
             base_error_m: dist(base, self.scene.goal_base),
             status,
             steps: self.steps,
+            robot_contact_n: 0.0,
         }
     }
 }
@@ -252,12 +318,28 @@ pub fn failed_status(e: Stop) -> Status {
         Stop::Mujoco(e @ mujoco::Error::Unstable { .. }) => Status::Unstable(e.to_string()),
         Stop::Mujoco(other) => Status::Failed(other.to_string()),
         Stop::TimeLimit => Status::TimeLimit,
+        // Rollouts only say that a robot geom touched; the whole-plan simulation names it.
+        Stop::Touch(t) => Status::RobotContact(format!(
+            "a robot geom touched an obstacle with {:.1} N",
+            t.force_n
+        )),
+        Stop::NotAtRest(why) => Status::NotAtRest(why),
     }
 }
 
-/// The p -> g motion of a candidate.
+/// The contact phase of a candidate: p, its via points, g.
 pub fn transfer(scene: &Scene, c: &Candidate) -> Schedule {
-    Schedule::new(vec![c.p, c.g], c.speed_mps, scene.max_accel_mps2)
+    Schedule::new(c.polyline(), c.speed_mps, scene.max_accel_mps2)
+}
+
+impl Candidate {
+    /// p, the via points, g.
+    pub fn polyline(&self) -> Vec<Point> {
+        let mut v = vec![self.p];
+        v.extend_from_slice(&self.via);
+        v.push(self.g);
+        v
+    }
 }
 
 /// Rolls one candidate out: rest at p, move p -> g, settle, measure the tip; stops at
@@ -269,14 +351,14 @@ pub fn rollout(
     params: &RolloutParams,
     deadline: Option<Instant>,
 ) -> Outcome {
-    let mut sim = match Sim::start(scene, data, c.p, false, deadline) {
+    let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
     let settled = sim
-        .hold_until_rest(c.p, params.max_dwell_s, params)
+        .hold_until_rest(c.p, scene.max_dwell_s, &params.rest)
         .and_then(|_| sim.follow(&transfer(scene, c)))
-        .and_then(|_| sim.hold_until_rest(c.g, params.max_settle_s, params));
+        .and_then(|_| sim.hold_until_rest(c.g, scene.max_settle_s, &params.rest));
     sim.finish(settled)
 }
 

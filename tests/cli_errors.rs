@@ -132,7 +132,8 @@ fn impossible_starts_and_goals_say_which() {
         "s2.xml",
         &[(r#"data="-0.5 0.75""#, r#"data="0.6 1.1""#)],
     );
-    assert!(plan(&in_c, &[], 2).contains("inside the contact region C"));
+    let line = plan(&in_c, &[], 2);
+    assert!(line.contains("deep inside obstacle `shelf`"), "{line}");
     let scene = repo("models/pendulum_shelf.xml");
     assert!(plan(&scene, &["--goal", "0.6,1.0"], 2).contains("lies on no obstacle surface"));
     assert!(plan(&scene, &["--goal", "5,0.8"], 2).contains("from every reachable actuated state"));
@@ -261,7 +262,7 @@ fn a_failed_plan_writes_complete_files_marked_unsuccessful() {
     assert!(json["failure"]
         .as_str()
         .unwrap()
-        .contains("missed the goal tip"));
+        .contains("but the tip ended"));
     let names: Vec<_> = std::fs::read_dir(tmp.path().join("out"))
         .unwrap()
         .map(|e| e.unwrap().file_name())

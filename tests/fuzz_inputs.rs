@@ -177,9 +177,9 @@ fn the_metadata_parser_never_panics_and_accepts_only_valid_scenes() {
                     eprintln!("OK");
                 }
                 prop_assert!(
-                    s.bounds.min[0] < s.bounds.max[0] && s.bounds.min[1] < s.bounds.max[1]
+                    s.bounds().min[0] < s.bounds().max[0] && s.bounds().min[1] < s.bounds().max[1]
                 );
-                prop_assert!(s.tolerance_m > 0.0 && s.reach_m > 0.0);
+                prop_assert!(s.tolerance_m > 0.0 && s.reach_m() > 0.0);
                 prop_assert!(s
                     .start
                     .iter()

@@ -124,12 +124,12 @@ fn the_plan_does_not_depend_on_the_thread_count() {
 #[test]
 fn every_rrt_edge_stays_outside_the_contact_region() {
     let scene = pendulum();
-    let region = scene.region();
+    let region = &scene.region;
     // C is derived from the model: the shelf grown by the pendulum's reach (0.5 m rod).
     assert!(
-        (scene.reach_m - 0.5).abs() < 1e-9,
+        (scene.reach_m() - 0.5).abs() < 1e-9,
         "reach {}",
-        scene.reach_m
+        scene.reach_m()
     );
     for seed in 0..5 {
         let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
@@ -143,7 +143,7 @@ fn every_rrt_edge_stays_outside_the_contact_region() {
             for k in 0..=100 {
                 let q = contact_rrt::geometry::lerp(a, b, k as f64 / 100.0);
                 assert!(
-                    region.obstacle_distance(q) > scene.reach_m,
+                    region.obstacle_distance(q) > scene.reach_m(),
                     "seed {seed}: {q:?} in C"
                 );
             }

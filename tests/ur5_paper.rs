@@ -16,12 +16,13 @@ fn the_scene_derives_the_strips_reach_and_where_the_arm_reaches() {
     let s = ur5();
     assert_eq!(s.model.nu(), 6);
     // 10 segments of 20 mm: the strip reaches 0.2 m (plus its capsule radius) from the grip.
-    assert!((s.reach_m - 0.202).abs() < 0.002, "reach {}", s.reach_m);
+    assert!((s.reach_m() - 0.202).abs() < 0.002, "reach {}", s.reach_m());
     let grid = s
+        .region
         .reachable
         .as_ref()
         .expect("an arm has a reachability grid");
-    let region = s.region();
+    let region = &s.region;
     assert!(region.in_bounds(s.start) && region.in_bounds(s.goal_base));
     // The far top corner of the bounds is out of the arm's reach.
     assert!(!grid.reachable([0.84, 0.74]));

@@ -1,14 +1,17 @@
 //! How the actuated coordinates X_a = (x, z) drive a model. The planner only calls
 //! [`Actuation::place`], [`Actuation::command`] and [`Actuation::measure`]; it does not
 //! know which kind of actuation it drives:
-//! - direct: two position actuators on slide joints (the pendulum's base);
+//! - [`direct`]: two position servos on slide joints along world x and z (the pendulum's
+//!   base), X_a being the carrier body's world position;
 //! - [`Ik`]: a site's (x, z) in the arm's plane with its y and orientation held,
 //!   reached by damped least-squares IK on MuJoCo's site Jacobian, the joint targets going
 //!   to joint position actuators (the UR5).
-use crate::geometry::{Aabb, Disc, Grid, Point};
-use crate::mujoco::{self, Data, Model};
+use crate::geometry::{Aabb, Ball, Grid, Point};
+use crate::mujoco::{self, Data, JointType, Model, ObjType};
 
+pub mod direct;
 pub mod ik;
+use direct::{Axis, Servo};
 use ik::solve_ik;
 pub use ik::Ik;
 
@@ -29,13 +32,14 @@ pub struct Actuation {
     kind: Kind,
     /// The body whose subtree (itself excluded) is the underactuated part.
     carrier: usize,
-    /// qpos of the underactuated part at rest (address, value), set by [`Actuation::settle_rest`].
+    /// qpos of the underactuated part at rest (address, value), set by
+    /// [`Actuation::set_rest_posture`].
     rest: Vec<(usize, f64)>,
 }
 
 #[derive(Debug, Clone)]
 enum Kind {
-    Direct([ActuatedJoint; 2]),
+    Direct(Box<[Axis; 2]>),
     Ik(Ik),
 }
 
@@ -44,9 +48,23 @@ fn actuated_joint(
     actuator: usize,
     name: &str,
 ) -> Result<(ActuatedJoint, usize), String> {
+    let servo = Servo::of(model, actuator, name)?;
+    if !servo.is_identity() {
+        return Err(format!(
+            "actuator `{name}` of `crrt_actuators` is a position servo with a gear or an offset; the IK needs plain <position> actuators (gear 1)"
+        ));
+    }
     let joint = model
         .actuator_joint(actuator)
         .ok_or_else(|| format!("actuator `{name}` of `crrt_actuators` does not drive a joint"))?;
+    let kind = model.joint_type(joint);
+    if !matches!(kind, JointType::Hinge | JointType::Slide) {
+        return Err(format!(
+            "actuator `{name}` of `crrt_actuators` drives `{}`, a {} joint; the IK drives hinge and slide joints",
+            model.name(ObjType::Joint, joint).unwrap_or("(unnamed)"),
+            kind.name()
+        ));
+    }
     Ok((
         ActuatedJoint {
             actuator,
@@ -57,28 +75,13 @@ fn actuated_joint(
     ))
 }
 
-fn depth(model: &Model, mut b: usize) -> usize {
-    let mut n = 0;
-    while b != 0 {
-        b = model.body_parent(b);
-        n += 1;
-    }
-    n
-}
-
 impl Actuation {
-    /// Direct actuation by two joint position actuators (x, z).
+    /// Direct actuation by two slide-joint position servos, one along world x and one
+    /// along z, in either order; errors say which actuator is wrong and why.
     pub fn direct(model: &Model, actuators: [(usize, &str); 2]) -> Result<Actuation, String> {
-        let (x, bx) = actuated_joint(model, actuators[0].0, actuators[0].1)?;
-        let (z, bz) = actuated_joint(model, actuators[1].0, actuators[1].1)?;
-        // The carrier is the deeper of the two bodies (both joints may sit on one body).
-        let carrier = if depth(model, bx) >= depth(model, bz) {
-            bx
-        } else {
-            bz
-        };
+        let (axes, carrier) = direct::axes(model, actuators)?;
         Ok(Actuation {
-            kind: Kind::Direct([x, z]),
+            kind: Kind::Direct(Box::new(axes)),
             carrier,
             rest: Vec::new(),
         })
@@ -124,10 +127,29 @@ impl Actuation {
         })
     }
 
-    fn joints(&self) -> &[ActuatedJoint] {
+    fn joints(&self) -> Vec<ActuatedJoint> {
         match &self.kind {
-            Kind::Direct(j) => j,
-            Kind::Ik(ik) => &ik.joints,
+            Kind::Direct(a) => vec![a[0].joint, a[1].joint],
+            Kind::Ik(ik) => ik.joints.clone(),
+        }
+    }
+
+    /// The body whose subtree (itself excluded) is the underactuated part.
+    pub fn carrier(&self) -> usize {
+        self.carrier
+    }
+
+    /// Checks that the actuators can hold X_a = p (ctrlrange and joint range, direct
+    /// actuation only; an arm's reach is its grid); `what` names p in the message.
+    pub fn check_holds(&self, model: &Model, p: Point, what: [&str; 2]) -> Result<(), String> {
+        match &self.kind {
+            Kind::Direct(axes) => {
+                for (k, axis) in axes.iter().enumerate() {
+                    axis.check(model, k, p[k], what[k])?;
+                }
+                Ok(())
+            }
+            Kind::Ik(_) => Ok(()),
         }
     }
 
@@ -140,9 +162,10 @@ impl Actuation {
             data.qpos_mut()[adr] = v;
         }
         match &self.kind {
-            Kind::Direct([x, z]) => {
-                data.qpos_mut()[x.qpos] = at[0];
-                data.qpos_mut()[z.qpos] = at[1];
+            Kind::Direct(axes) => {
+                for (k, a) in axes.iter().enumerate() {
+                    data.qpos_mut()[a.joint.qpos] = a.q_for(at[k]);
+                }
             }
             Kind::Ik(ik) => {
                 for (j, &q) in ik.joints.iter().zip(&ik.home) {
@@ -165,10 +188,11 @@ impl Actuation {
     /// derived poses of `data` (not its state), which the next `mj_step` recomputes.
     pub fn command(&self, data: &mut Data, target: Point) -> mujoco::Result<()> {
         match &self.kind {
-            Kind::Direct([x, z]) => {
+            Kind::Direct(axes) => {
                 let ctrl = data.ctrl_mut();
-                ctrl[x.actuator] = target[0];
-                ctrl[z.actuator] = target[1];
+                for (k, a) in axes.iter().enumerate() {
+                    ctrl[a.joint.actuator] = a.servo.ctrl_for(a.q_for(target[k]));
+                }
                 Ok(())
             }
             Kind::Ik(ik) => solve_ik(ik, data, target, 4, 1e-8).map(|_| ()),
@@ -178,7 +202,11 @@ impl Actuation {
     /// The current X_a (after a forward or step).
     pub fn measure(&self, data: &Data) -> Point {
         match &self.kind {
-            Kind::Direct([x, z]) => [data.qpos()[x.qpos], data.qpos()[z.qpos]],
+            // From qpos, which mj_step has already advanced (poses lag one step).
+            Kind::Direct(axes) => {
+                let q = data.qpos();
+                [0, 1].map(|k| axes[k].offset + axes[k].sign * q[axes[k].joint.qpos])
+            }
             Kind::Ik(ik) => {
                 let p = data.site_xpos(ik.site);
                 [p[0], p[2]]
@@ -201,59 +229,36 @@ impl Actuation {
     }
 
     /// The world point X_a refers to: the carrier's origin, or the IK site.
-    fn anchor(&self, data: &Data) -> [f64; 3] {
+    pub fn anchor(&self, data: &Data) -> [f64; 3] {
         match &self.kind {
             Kind::Direct(_) => data.body_xpos(self.carrier),
             Kind::Ik(ik) => data.site_xpos(ik.site),
         }
     }
 
-    /// True if a qpos address belongs to an actuated joint.
-    fn is_actuated(&self, adr: usize) -> bool {
-        self.joints().iter().any(|j| j.qpos == adr)
+    /// The qpos addresses of the actuated joints.
+    pub fn actuated_qpos(&self) -> Vec<usize> {
+        self.joints().iter().map(|j| j.qpos).collect()
     }
 
-    /// Finds the rest posture of the underactuated part: places at `at`, holds until
-    /// every |qvel| < `rest_speed` (at most `max_s`), and keeps the part's qpos for every
-    /// later [`Actuation::place`]. Returns false if it never came to rest.
-    pub fn settle_rest(
-        &mut self,
-        data: &mut Data,
-        at: Point,
-        rest_speed: f64,
-        max_s: f64,
-    ) -> mujoco::Result<bool> {
-        self.rest.clear();
-        self.place(data, at)?;
-        let n = (max_s / data.model().timestep_s()).ceil() as usize;
-        let mut calm = 0;
-        let mut rested = false;
-        for _ in 0..n {
-            data.step()?;
-            calm = if data.qvel().iter().any(|v| v.abs() > rest_speed) {
-                0
-            } else {
-                calm + 1
-            };
-            if calm >= 20 {
-                rested = true;
-                break;
-            }
-        }
-        let nq = data.model().nq();
-        let q = data.qpos().to_vec();
-        self.rest = (0..nq)
-            .filter(|&a| !self.is_actuated(a))
-            .map(|a| (a, q[a]))
+    /// Keeps the underactuated part's coordinates of `qpos` (every qpos address that no
+    /// actuated joint owns) as its rest posture for every later [`Actuation::place`].
+    pub fn set_rest_posture(&mut self, qpos: &[f64]) {
+        let actuated = self.actuated_qpos();
+        self.rest = (0..qpos.len())
+            .filter(|a| !actuated.contains(a))
+            .map(|a| (a, qpos[a]))
             .collect();
-        self.place(data, at)?;
-        Ok(rested)
+    }
+
+    /// Forgets the rest posture: [`Actuation::place`] then leaves the part at qpos0.
+    pub fn clear_rest_posture(&mut self) {
+        self.rest.clear();
     }
 
     /// The reach of the underactuated part from the X_a point, and the carrier's own geoms
-    /// as discs around it, from geom positions and bounding spheres in `data` (placed at
-    /// rest).
-    pub fn reach(&self, model: &Model, data: &Data) -> (f64, Vec<Disc>) {
+    /// as balls around it, from geom positions and bounding spheres in `data`.
+    pub fn reach(&self, model: &Model, data: &Data) -> (f64, Vec<Ball>) {
         let carrier = self.carrier;
         let origin = self.anchor(data);
         let below = |mut b: usize| {
@@ -271,8 +276,8 @@ impl Actuation {
             let p = data.geom_xpos(g);
             let body = model.geom_body(g);
             if body == carrier {
-                let offset = [p[0] - origin[0], p[2] - origin[2]];
-                discs.push(Disc {
+                let offset = [p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]];
+                discs.push(Ball {
                     offset,
                     radius: model.geom_rbound(g),
                 });
@@ -285,5 +290,16 @@ impl Actuation {
             }
         }
         (reach, discs)
+    }
+
+    /// True if `body` belongs to the underactuated part (strictly below the carrier).
+    pub fn in_part(&self, model: &Model, mut body: usize) -> bool {
+        while body != 0 {
+            body = model.body_parent(body);
+            if body == self.carrier {
+                return true;
+            }
+        }
+        false
     }
 }

@@ -25,6 +25,17 @@ impl Warnings {
     }
 }
 
+/// One active contact (see [`Data::contacts`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// First geom.
+    pub geom1: usize,
+    /// Second geom.
+    pub geom2: usize,
+    /// Signed distance, m (negative: penetration).
+    pub dist: f64,
+}
+
 /// Simulation state tied to its [`Model`]. `Send` (move it to a worker) but not `Sync`:
 /// every method that changes it takes `&mut self`.
 pub struct Data<'m> {
@@ -275,6 +286,42 @@ impl<'m> Data<'m> {
     /// Number of active contacts.
     pub fn ncon(&self) -> usize {
         self.d().ncon as usize
+    }
+
+    /// The active contacts of the last step or forward: the two geoms and the distance.
+    pub fn contacts(&self) -> impl Iterator<Item = Contact> + '_ {
+        // ncon never exceeds the buffer MuJoCo allocated for contacts (nconmax).
+        let list = self.array(self.d().contact, self.ncon());
+        list.iter().map(|c| Contact {
+            geom1: c.geom1 as usize,
+            geom2: c.geom2 as usize,
+            dist: c.dist,
+        })
+    }
+
+    /// The normal force of active contact `i` (N), from `mj_contactForce`; 0 if out of range.
+    pub fn contact_normal_force(&self, i: usize) -> f64 {
+        if i >= self.ncon() {
+            return 0.0;
+        }
+        let mut f = [0.0f64; 6];
+        // SAFETY: i < ncon (checked), f holds the 6 numbers mj_contactForce writes; it only
+        // reads the model and the data of the last step and raises no MuJoCo error.
+        unsafe {
+            sys::mj_contactForce(
+                self.model.raw(),
+                self.raw.as_ptr(),
+                i as i32,
+                f.as_mut_ptr(),
+            )
+        };
+        f[0]
+    }
+
+    /// A joint's axis in world coordinates (after forward or kinematics).
+    pub fn joint_xaxis(&self, joint: usize) -> [f64; 3] {
+        let a = self.array(self.d().xaxis, 3 * self.model.njnt());
+        [a[3 * joint], a[3 * joint + 1], a[3 * joint + 2]]
     }
 
     /// `mj_kinematics` + `mj_comPos`: body, geom and site poses and what Jacobians need,

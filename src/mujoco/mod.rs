@@ -17,9 +17,9 @@ mod error;
 mod ffi;
 mod model;
 
-pub use data::{Data, Warnings};
+pub use data::{Contact, Data, Warnings};
 pub use error::{Error, Result};
-pub use model::{GeomType, Model, ObjType};
+pub use model::{ActuatorLaw, GeomType, JointType, Model, ObjType};
 
 use std::ffi::CStr;
 use std::sync::{OnceLock, RwLock, RwLockReadGuard};

@@ -46,8 +46,71 @@ pub enum GeomType {
     Cylinder,
     /// Box, size = half extents.
     Box,
-    /// Anything else (mesh, ellipsoid, height field).
-    Other,
+    /// Ellipsoid, size = radii.
+    Ellipsoid,
+    /// Mesh (collides as its convex hull).
+    Mesh,
+    /// Anything else (a height field, or a type this layer does not know), by name.
+    Other(&'static str),
+}
+
+impl GeomType {
+    /// The MJCF name of the shape.
+    pub fn name(self) -> &'static str {
+        match self {
+            GeomType::Plane => "plane",
+            GeomType::Sphere => "sphere",
+            GeomType::Capsule => "capsule",
+            GeomType::Cylinder => "cylinder",
+            GeomType::Box => "box",
+            GeomType::Ellipsoid => "ellipsoid",
+            GeomType::Mesh => "mesh",
+            GeomType::Other(n) => n,
+        }
+    }
+}
+
+/// Joint kinds (`mjtJoint`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointType {
+    /// Free joint (6 dof).
+    Free,
+    /// Ball joint (3 rotational dof).
+    Ball,
+    /// Prismatic joint.
+    Slide,
+    /// Revolute joint.
+    Hinge,
+}
+
+impl JointType {
+    /// The MJCF name of the joint type.
+    pub fn name(self) -> &'static str {
+        match self {
+            JointType::Free => "free",
+            JointType::Ball => "ball",
+            JointType::Slide => "slide",
+            JointType::Hinge => "hinge",
+        }
+    }
+}
+
+/// An actuator's force law: `force = gain * ctrl + bias[0] + bias[1] * length + bias[2] *
+/// velocity`, with its dynamics, gain and bias types (`mjtDyn`, `mjtGain`, `mjtBias`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ActuatorLaw {
+    /// True if the actuator has no activation dynamics (`mjDYN_NONE`).
+    pub no_dynamics: bool,
+    /// True if the gain is a constant (`mjGAIN_FIXED`).
+    pub fixed_gain: bool,
+    /// True if the bias is affine in length and velocity (`mjBIAS_AFFINE`).
+    pub affine_bias: bool,
+    /// gainprm\[0\].
+    pub gain: f64,
+    /// biasprm\[0..3\].
+    pub bias: [f64; 3],
+    /// gear\[0\]: actuator length = gear * joint position.
+    pub gear: f64,
 }
 
 /// A compiled MuJoCo model. Read-only after loading, so it is shared by reference across
@@ -130,7 +193,8 @@ impl Model {
     }
 
     /// Borrows `len` elements of a model array. Callers pass the array's documented length
-    /// (from mjmodel.h, since bindgen does not translate mjxmacro.h).
+    /// (from mjmodel.h, since bindgen does not translate mjxmacro.h; mjNGAIN = mjNBIAS = 10
+    /// and 6 gear values per actuator in 2.2).
     fn array<T>(&self, ptr: *const T, len: usize) -> &[T] {
         if len == 0 || ptr.is_null() {
             return &[];
@@ -240,7 +304,10 @@ impl Model {
             sys::mjtGeom__mjGEOM_CAPSULE => GeomType::Capsule,
             sys::mjtGeom__mjGEOM_CYLINDER => GeomType::Cylinder,
             sys::mjtGeom__mjGEOM_BOX => GeomType::Box,
-            _ => GeomType::Other,
+            sys::mjtGeom__mjGEOM_ELLIPSOID => GeomType::Ellipsoid,
+            sys::mjtGeom__mjGEOM_MESH => GeomType::Mesh,
+            sys::mjtGeom__mjGEOM_HFIELD => GeomType::Other("height field"),
+            _ => GeomType::Other("unknown geom type"),
         }
     }
     /// A geom's size parameters (meaning per type, see [`GeomType`]).
@@ -287,5 +354,75 @@ impl Model {
     /// The body a joint moves.
     pub fn joint_body(&self, joint: usize) -> usize {
         self.array(self.m().jnt_bodyid, self.njnt())[joint] as usize
+    }
+
+    /// The vertices of a mesh geom in the geom's own frame (MuJoCo's compiler moves mesh
+    /// vertices into the geom frame), or `None` if the geom is not a mesh.
+    pub fn geom_mesh_vertices(&self, geom: usize) -> Option<Vec<[f64; 3]>> {
+        if self.geom_type(geom) != GeomType::Mesh {
+            return None;
+        }
+        let m = self.m();
+        let mesh = self.array(m.geom_dataid, self.ngeom())[geom];
+        let nmesh = m.nmesh as usize;
+        let mesh = usize::try_from(mesh).ok().filter(|&i| i < nmesh)?;
+        let adr = self.array(m.mesh_vertadr, nmesh)[mesh] as usize;
+        let num = self.array(m.mesh_vertnum, nmesh)[mesh] as usize;
+        let v = self.array(m.mesh_vert, 3 * m.nmeshvert as usize);
+        Some(
+            (adr..adr + num)
+                .map(|i| [v[3 * i] as f64, v[3 * i + 1] as f64, v[3 * i + 2] as f64])
+                .collect(),
+        )
+    }
+    /// The body a body is welded to (0: it is part of the static world).
+    pub fn body_weld(&self, body: usize) -> usize {
+        self.array(self.m().body_weldid, self.nbody())[body] as usize
+    }
+    /// The joints of a body (ids).
+    pub fn body_joints(&self, body: usize) -> std::ops::Range<usize> {
+        let n = self.array(self.m().body_jntnum, self.nbody())[body] as usize;
+        let adr = self.array(self.m().body_jntadr, self.nbody())[body];
+        match usize::try_from(adr) {
+            Ok(a) => a..a + n,
+            Err(_) => 0..0,
+        }
+    }
+    /// A joint's kind.
+    pub fn joint_type(&self, joint: usize) -> JointType {
+        match self.array(self.m().jnt_type, self.njnt())[joint] as u32 {
+            sys::mjtJoint__mjJNT_FREE => JointType::Free,
+            sys::mjtJoint__mjJNT_BALL => JointType::Ball,
+            sys::mjtJoint__mjJNT_SLIDE => JointType::Slide,
+            _ => JointType::Hinge,
+        }
+    }
+    /// A joint's range, if it is limited.
+    pub fn joint_range(&self, joint: usize) -> Option<[f64; 2]> {
+        let limited = self.array(self.m().jnt_limited, self.njnt())[joint] != 0;
+        let r = self.array(self.m().jnt_range, 2 * self.njnt());
+        limited.then_some([r[2 * joint], r[2 * joint + 1]])
+    }
+    /// An actuator's force law.
+    pub fn actuator_law(&self, actuator: usize) -> ActuatorLaw {
+        let (m, nu) = (self.m(), self.nu());
+        let gain = self.array(m.actuator_gainprm, 10 * nu);
+        let bias = self.array(m.actuator_biasprm, 10 * nu);
+        let gear = self.array(m.actuator_gear, 6 * nu);
+        ActuatorLaw {
+            no_dynamics: self.array(m.actuator_dyntype, nu)[actuator] as u32
+                == sys::mjtDyn__mjDYN_NONE,
+            fixed_gain: self.array(m.actuator_gaintype, nu)[actuator] as u32
+                == sys::mjtGain__mjGAIN_FIXED,
+            affine_bias: self.array(m.actuator_biastype, nu)[actuator] as u32
+                == sys::mjtBias__mjBIAS_AFFINE,
+            gain: gain[10 * actuator],
+            bias: [
+                bias[10 * actuator],
+                bias[10 * actuator + 1],
+                bias[10 * actuator + 2],
+            ],
+            gear: gear[6 * actuator],
+        }
     }
 }

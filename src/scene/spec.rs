@@ -1,0 +1,268 @@
+//! The pure half of loading a scene: the `<custom>` metadata (texts and numbers) -> a
+//! [`SceneSpec`], with every count, sign and order checked. No MuJoCo here, so it can be
+//! fuzzed and a Rust caller can build a spec by hand.
+use crate::geometry::{Aabb, Point};
+use std::collections::BTreeMap;
+
+/// The planning keys [`Custom::of_model`] reads.
+pub const KEYS: [&str; 14] = [
+    "crrt_actuators",
+    "crrt_tip_site",
+    "crrt_obstacles",
+    "crrt_bounds",
+    "crrt_start",
+    "crrt_goal_tip",
+    "crrt_goal_base",
+    "crrt_tolerance",
+    "crrt_max_speed",
+    "crrt_max_accel",
+    "crrt_max_dwell",
+    "crrt_ik_site",
+    "crrt_home",
+    "crrt_max_settle",
+];
+
+/// Metadata as MJCF's `<custom>` holds it: named texts and named number lists.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Custom {
+    /// `<text name data>`.
+    pub texts: BTreeMap<String, String>,
+    /// `<numeric name data>`.
+    pub numerics: BTreeMap<String, Vec<f64>>,
+}
+
+impl Custom {
+    /// The planning keys of a compiled model.
+    pub fn of_model(model: &crate::mujoco::Model) -> Custom {
+        let mut c = Custom::default();
+        for k in KEYS {
+            if let Some(t) = model.text(k) {
+                c.texts.insert(k.into(), t.into());
+            }
+            if let Some(v) = model.numeric(k) {
+                c.numerics.insert(k.into(), v.to_vec());
+            }
+        }
+        c
+    }
+}
+
+/// An arm's IK actuation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ArmSpec {
+    /// The site whose (x, z) is X_a.
+    pub site: String,
+    /// One joint value per actuator: where the IK starts, whose orientation is held.
+    pub home: Vec<f64>,
+}
+
+/// A planning problem by name, before it meets a model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SceneSpec {
+    /// Actuators driving X_a (direct: the two slide servos, any order; arm: its joints).
+    pub actuators: Vec<String>,
+    /// The site whose (x, z) must reach the goal tip.
+    pub tip_site: String,
+    /// Obstacle geoms.
+    pub obstacles: Vec<String>,
+    /// Workspace bounds of X_a.
+    pub bounds: Aabb,
+    /// X_a(init).
+    pub start: Point,
+    /// Goal tip (x, z).
+    pub goal_tip: Point,
+    /// X_a(g).
+    pub goal_base: Point,
+    /// Success tolerance on tip and base, m.
+    pub tolerance_m: f64,
+    /// Speed limit of the actuated motion, m/s (default 0.8).
+    pub max_speed_mps: f64,
+    /// Acceleration limit, m/s² (default 3).
+    pub max_accel_mps2: f64,
+    /// Longest wait for the part to come to rest at a pseudo goal, s (default 20).
+    pub max_dwell_s: f64,
+    /// Longest settle at the goal after the motion, s (default 4).
+    pub max_settle_s: f64,
+    /// Arm actuation, if `crrt_ik_site` is given.
+    pub arm: Option<ArmSpec>,
+}
+
+/// Values the command line (or a caller) may put in place of the scene's own.
+#[derive(Debug, Clone, Default)]
+pub struct Overrides {
+    /// Goal tip (x, z), m.
+    pub goal_tip: Option<Point>,
+    /// Actuated goal X_a(g), m.
+    pub goal_base: Option<Point>,
+    /// Success tolerance, m.
+    pub tolerance_m: Option<f64>,
+    /// Start X_a(init), m.
+    pub start: Option<Point>,
+    /// Longest dwell at a pseudo goal, s.
+    pub max_dwell_s: Option<f64>,
+}
+
+/// What is wrong with the metadata.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SpecError {
+    /// A required key is absent.
+    #[error(
+        "no `{key}` in <custom>; add it (README, \"Scene metadata\", lists the planning keys)"
+    )]
+    MissingKey {
+        /// The key.
+        key: &'static str,
+    },
+    /// A key has the wrong number of values.
+    #[error("`{key}` needs {expected} value(s), found {found}")]
+    WrongCount {
+        /// The key.
+        key: &'static str,
+        /// Values it needs.
+        expected: &'static str,
+        /// Values it has.
+        found: usize,
+    },
+    /// Anything else, described.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+impl SceneSpec {
+    /// Reads and checks the metadata, then applies the overrides.
+    pub fn parse(c: &Custom, over: &Overrides) -> Result<SceneSpec, SpecError> {
+        let arm = match c.texts.get("crrt_ik_site") {
+            Some(_) => Some(ArmSpec {
+                site: one_name(c, "crrt_ik_site")?,
+                home: c
+                    .numerics
+                    .get("crrt_home")
+                    .ok_or(SpecError::MissingKey { key: "crrt_home" })?
+                    .clone(),
+            }),
+            None => None,
+        };
+        let actuators = names(c, "crrt_actuators")?;
+        if arm.is_none() && actuators.len() != 2 {
+            return Err(SpecError::WrongCount {
+                key: "crrt_actuators",
+                expected: "2 (the x and z actuators; or add crrt_ik_site for an arm)",
+                found: actuators.len(),
+            });
+        }
+        if let Some(a) = &arm {
+            if let Some(bad) = a.home.iter().find(|v| !v.is_finite()) {
+                return Err(SpecError::Invalid(format!(
+                    "`crrt_home` holds a non-finite value {bad}"
+                )));
+            }
+        }
+        let obstacles = names(c, "crrt_obstacles")?;
+        if obstacles.is_empty() {
+            return Err(SpecError::WrongCount {
+                key: "crrt_obstacles",
+                expected: "at least 1",
+                found: 0,
+            });
+        }
+        let b = numbers(c, "crrt_bounds", 4)?;
+        let bounds = Aabb {
+            min: [b[0], b[1]],
+            max: [b[2], b[3]],
+        };
+        if !(bounds.min[0] < bounds.max[0] && bounds.min[1] < bounds.max[1]) {
+            return Err(SpecError::Invalid(format!(
+                "`crrt_bounds` is inverted or empty: x {}..{}, z {}..{} (write x_min z_min x_max z_max)",
+                b[0], b[2], b[1], b[3]
+            )));
+        }
+        let point = |key| numbers(c, key, 2).map(|v| [v[0], v[1]]);
+        let tolerance_m = match over.tolerance_m {
+            Some(t) => t,
+            None => numbers(c, "crrt_tolerance", 1)?[0],
+        };
+        if tolerance_m.is_nan() || tolerance_m <= 0.0 {
+            return Err(SpecError::Invalid(format!(
+                "tolerance must be positive, got {tolerance_m}"
+            )));
+        }
+        let max_dwell_s = match over.max_dwell_s {
+            Some(v) => v,
+            None => optional(c, "crrt_max_dwell", 20.0)?,
+        };
+        Ok(SceneSpec {
+            actuators,
+            tip_site: one_name(c, "crrt_tip_site")?,
+            obstacles,
+            bounds,
+            start: over.start.map(Ok).unwrap_or_else(|| point("crrt_start"))?,
+            goal_tip: over
+                .goal_tip
+                .map(Ok)
+                .unwrap_or_else(|| point("crrt_goal_tip"))?,
+            goal_base: over
+                .goal_base
+                .map(Ok)
+                .unwrap_or_else(|| point("crrt_goal_base"))?,
+            tolerance_m,
+            max_speed_mps: optional(c, "crrt_max_speed", 0.8)?,
+            max_accel_mps2: optional(c, "crrt_max_accel", 3.0)?,
+            max_dwell_s,
+            max_settle_s: optional(c, "crrt_max_settle", 4.0)?,
+            arm,
+        })
+    }
+}
+
+fn names(c: &Custom, key: &'static str) -> Result<Vec<String>, SpecError> {
+    let t = c.texts.get(key).ok_or(SpecError::MissingKey { key })?;
+    Ok(t.split_whitespace().map(str::to_string).collect())
+}
+
+fn one_name(c: &Custom, key: &'static str) -> Result<String, SpecError> {
+    let mut n = names(c, key)?;
+    if n.len() != 1 {
+        return Err(SpecError::WrongCount {
+            key,
+            expected: "1",
+            found: n.len(),
+        });
+    }
+    Ok(n.remove(0))
+}
+
+fn numbers(c: &Custom, key: &'static str, n: usize) -> Result<Vec<f64>, SpecError> {
+    let v = c.numerics.get(key).ok_or(SpecError::MissingKey { key })?;
+    if v.len() != n {
+        let expected = match n {
+            1 => "1",
+            2 => "2",
+            _ => "4",
+        };
+        return Err(SpecError::WrongCount {
+            key,
+            expected,
+            found: v.len(),
+        });
+    }
+    if let Some(bad) = v.iter().find(|x| !x.is_finite()) {
+        return Err(SpecError::Invalid(format!(
+            "`{key}` holds a non-finite value {bad}"
+        )));
+    }
+    Ok(v.clone())
+}
+
+fn optional(c: &Custom, key: &'static str, default: f64) -> Result<f64, SpecError> {
+    if !c.numerics.contains_key(key) {
+        return Ok(default);
+    }
+    let v = numbers(c, key, 1)?[0];
+    if v > 0.0 {
+        Ok(v)
+    } else {
+        Err(SpecError::Invalid(format!(
+            "`{key}` must be positive, got {v}"
+        )))
+    }
+}

@@ -1,0 +1,56 @@
+<!-- Round bar: the obstacle is a horizontal cylinder whose axis is y (euler="1.5708 0 0"
+     turns its z axis onto y), so in the x-z plane it is a disc of radius 0.12 m centred at
+     (0.6, 0.68); its top is at z = 0.80. Tests a cylinder obstacle in a rotated frame.
+     Goal: the pendulum leans right on the upper-right of the bar, base at X_a(g) = (0.35, 1.15).
+     Goal computed with the probe: rest at p = (1.2, 1.2) (or (1.1, 1.35), (1.25, 1.0)),
+     drive straight to X_a(g) at 0.1 .. 0.6 m/s, settle: the tip always rests at
+     (0.691, 0.782) (theta = -0.750), 1.7 cm off the bar's surface (the rod's radius is 2 cm).
+       probe round_bar.xml: path "1.2,1.2;0.35,1.15"
+     The straight drive from the start (-0.5, 0.75) leaves the pendulum hanging freely left of
+     the bar, tip at (0.35, 0.648): 0.37 m from the goal tip. -->
+<mujoco model="round_bar">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="0.005" integrator="Euler" gravity="0 0 -9.81"/>
+  <size nconmax="20" njmax="60"/>
+
+  <default>
+    <geom friction="0.8 0.005 0.0001" solref="0.01 1" solimp="0.95 0.99 0.001"/>
+  </default>
+
+  <worldbody>
+    <light pos="0.3 -2 3" dir="0 1 -1"/>
+    <!-- Floor for looks only: it collides with nothing. -->
+    <geom name="floor" type="plane" size="3 3 0.05" rgba="0.8 0.8 0.8 1" contype="0" conaffinity="0"/>
+    <!-- The bar: a cylinder along y, radius 0.12 m, axis at (x, z) = (0.6, 0.68). -->
+    <geom name="bar" type="cylinder" pos="0.6 0 0.68" euler="1.5708 0 0" size="0.12 0.3"
+          rgba="0.8 0.3 0.3 1"/>
+
+    <body name="base" pos="0 0 0">
+      <joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>
+      <joint name="z" type="slide" axis="0 0 1" damping="140" range="0.4 2.0"/>
+      <geom name="base" type="sphere" size="0.04" mass="1.0" rgba="0.95 0.95 0.95 1"/>
+      <body name="pendulum" pos="0 0 0">
+        <joint name="theta" type="hinge" axis="0 1 0" damping="0.06"/>
+        <geom name="rod" type="capsule" fromto="0 0 0 0 0 -0.48" size="0.02" mass="0.2"
+              rgba="0.2 0.4 0.9 1"/>
+        <site name="tip" pos="0 0 -0.5" size="0.012" rgba="1 0.1 0.1 1"/>
+      </body>
+    </body>
+  </worldbody>
+
+  <actuator>
+    <position name="act_x" joint="x" kp="5000" ctrlrange="-1 1.6"/>
+    <position name="act_z" joint="z" kp="5000" ctrlrange="0.4 2.0"/>
+  </actuator>
+
+  <custom>
+    <text name="crrt_actuators" data="act_x act_z"/>
+    <text name="crrt_tip_site" data="tip"/>
+    <text name="crrt_obstacles" data="bar"/>
+    <numeric name="crrt_bounds" data="-0.8 0.6 1.5 1.8"/>
+    <numeric name="crrt_start" data="-0.5 0.75"/>
+    <numeric name="crrt_goal_tip" data="0.691 0.782"/>
+    <numeric name="crrt_goal_base" data="0.35 1.15"/>
+    <numeric name="crrt_tolerance" data="0.03"/>
+  </custom>
+</mujoco>
