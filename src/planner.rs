@@ -52,9 +52,10 @@ pub struct PlanConfig {
     /// Rollout parameters.
     pub rollout: RolloutParams,
     /// A rollout counts as a success when its tip error is within the tolerance less a
-    /// margin for the difference between rollout and whole-plan simulation. The margin
-    /// starts at this fraction of the tolerance and grows to the largest difference
-    /// measured on this plan's verifications. Default 0.1.
+    /// margin for the drift between rollout and whole-plan simulation. The margin starts
+    /// at this fraction of the tolerance and grows with the drift measured on this plan's
+    /// verifications (1.25 times the largest gap under the tolerance, at most half the
+    /// tolerance). Default 0.1.
     pub initial_margin_fraction: f64,
     /// Verified attempts (RRT + whole-plan simulation) before giving up. Default 8.
     pub max_verifications: usize,
@@ -379,10 +380,12 @@ fn underactuated(
             waypoints.extend_from_slice(&c.via);
             waypoints.push(c.g);
             plan.timings.verify_s += t.elapsed().as_secs_f64();
-            // The margin is what rollout and whole-plan simulation were seen to differ by.
+            // The margin is what rollout and whole-plan simulation were seen to drift apart
+            // by. A gap beyond the tolerance is not drift but a different outcome (a fragile
+            // candidate), which no margin fixes; the margin never exceeds half the tolerance.
             let gap = dist(verified.outcome.tip, outcomes[i].tip);
-            if gap.is_finite() {
-                margin = margin.max(1.25 * gap).min(0.9 * tol);
+            if gap < tol {
+                margin = margin.max(1.25 * gap).min(0.5 * tol);
             }
             plan.candidate = Some(c);
             plan.accept_margin_m = margin;

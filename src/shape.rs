@@ -87,12 +87,17 @@ impl Solid {
 
     /// Distance from a world point to the solid; 0 inside.
     pub fn distance_3d(&self, p: P3<f64>) -> f64 {
+        // (A point query, exact for every shape here.)
         self.shape.distance_to_point(&self.pose, &p, true)
     }
 
     /// Signed distance to the surface: positive outside, negative inside.
     pub fn signed_distance(&self, p: Point) -> f64 {
-        let q = lift(p, self.plane_y);
+        self.signed_distance_3d(lift(p, self.plane_y))
+    }
+
+    /// Signed distance from a world point to the surface: positive outside, negative inside.
+    pub fn signed_distance_3d(&self, q: P3<f64>) -> f64 {
         let proj = self.shape.project_point(&self.pose, &q, false);
         let d = (proj.point - q).norm();
         if proj.is_inside {

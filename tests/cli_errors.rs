@@ -133,7 +133,7 @@ fn impossible_starts_and_goals_say_which() {
         &[(r#"data="-0.5 0.75""#, r#"data="0.6 1.1""#)],
     );
     let line = plan(&in_c, &[], 2);
-    assert!(line.contains("deep inside obstacle `shelf`"), "{line}");
+    assert!(line.contains("pushes X_a to"), "{line}");
     let scene = repo("models/pendulum_shelf.xml");
     assert!(plan(&scene, &["--goal", "0.6,1.0"], 2).contains("lies on no obstacle surface"));
     assert!(plan(&scene, &["--goal", "5,0.8"], 2).contains("from every reachable actuated state"));

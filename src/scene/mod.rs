@@ -105,18 +105,6 @@ impl ContactWatch {
         &self.roles
     }
 
-    /// The deepest contact between the part and an obstacle now: (part geom, obstacle geom,
-    /// penetration depth in m).
-    pub fn deepest_part_penetration(&self, data: &Data) -> Option<(usize, usize, f64)> {
-        data.contacts()
-            .filter_map(|c| match (self.roles[c.geom1], self.roles[c.geom2]) {
-                (GeomRole::Part, GeomRole::Obstacle) => Some((c.geom1, c.geom2, -c.dist)),
-                (GeomRole::Obstacle, GeomRole::Part) => Some((c.geom2, c.geom1, -c.dist)),
-                _ => None,
-            })
-            .max_by(|a, b| a.2.total_cmp(&b.2))
-    }
-
     /// The strongest robot-obstacle contact in `data` now, if any.
     pub fn touch(&self, data: &Data) -> Option<Touch> {
         let mut worst: Option<Touch> = None;
@@ -141,8 +129,8 @@ impl ContactWatch {
     }
 }
 
-/// Deepest part-obstacle penetration accepted in the initial state, m: resting contact
-/// sinks a few millimetres into soft MuJoCo contacts; more means the part started inside.
+/// Deepest a point of the part may sit inside an obstacle in the initial state, m: resting
+/// contact sinks a few millimetres into soft MuJoCo contacts; more means it started inside.
 const PENETRATION_LIMIT_M: f64 = 0.01;
 
 /// A planning problem: the compiled model and everything the planner needs from it.
@@ -361,17 +349,39 @@ impl Scene {
                 describe_touch(&model, &t)
             )));
         }
-        // A part let go inside an obstacle stays stuck there: no physical initial state.
-        if let Some((part, obstacle, depth)) = contacts.deepest_part_penetration(&data) {
-            if depth > PENETRATION_LIMIT_M {
-                let name = |g| model.name(ObjType::Geom, g).unwrap_or("(unnamed)");
-                return Err(invalid(format!(
-                    "at the start ({:.3}, {:.3}) the part's geom `{}` rests {depth:.3} m deep inside obstacle `{}`; move the start (crrt_start) so the part hangs free or rests on the surface",
-                    start[0],
-                    start[1],
-                    name(part),
-                    name(obstacle)
-                )));
+        // The servos must hold the start: a part stuck in an obstacle props the robot up.
+        let held = actuation.measure(&data);
+        let off = crate::geometry::dist(held, start);
+        if off > spec.tolerance_m {
+            return Err(invalid(format!(
+                "at the start ({:.3}, {:.3}) the part, let go from the model's pose, pushes X_a to ({:.3}, {:.3}), {off:.3} m away (it starts inside or on an obstacle); move the start (crrt_start)",
+                start[0], start[1], held[0], held[1]
+            )));
+        }
+        // A part let go inside an obstacle can stay stuck there (MuJoCo's contact depth
+        // saturates at a geom's radius), so look at the part's own points: its bodies, geom
+        // centres and tip, measured against the exact solids.
+        let mut points: Vec<(String, [f64; 3])> = Vec::new();
+        for g in 0..model.ngeom() {
+            if contacts.roles[g] == GeomRole::Part {
+                let name = model.name(ObjType::Geom, g).unwrap_or("(unnamed)");
+                points.push((format!("geom `{name}`"), data.geom_xpos(g)));
+            }
+        }
+        points.push((
+            format!("tip site `{}`", spec.tip_site),
+            data.site_xpos(tip[0].0),
+        ));
+        for (what, p) in &points {
+            let q = parry3d_f64::math::Point::new(p[0], p[1], p[2]);
+            for o in &obstacles {
+                let depth = -o.solid.signed_distance_3d(q);
+                if depth > PENETRATION_LIMIT_M {
+                    return Err(invalid(format!(
+                        "at the start ({:.3}, {:.3}) the part's {what} rests {depth:.3} m deep inside obstacle `{}`; move the start (crrt_start) so the part hangs free or rests on the surface",
+                        start[0], start[1], o.name
+                    )));
+                }
             }
         }
         let initial_qpos = data.qpos().to_vec();
