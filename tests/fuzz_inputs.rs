@@ -198,3 +198,69 @@ fn the_metadata_parser_never_panics_and_accepts_only_valid_scenes() {
         Ok(())
     });
 }
+
+#[test]
+fn the_pure_spec_parser_never_panics_and_what_it_accepts_is_consistent() {
+    use contact_rrt::scene::{Custom, SceneSpec};
+    let num_keys = prop::sample::select(vec![
+        "crrt_bounds",
+        "crrt_start",
+        "crrt_goal_tip",
+        "crrt_goal_base",
+        "crrt_tolerance",
+        "crrt_max_speed",
+        "crrt_max_accel",
+        "crrt_max_dwell",
+        "crrt_max_settle",
+        "crrt_home",
+    ]);
+    let text_keys = prop::sample::select(vec![
+        "crrt_actuators",
+        "crrt_tip_site",
+        "crrt_obstacles",
+        "crrt_ik_site",
+    ]);
+    let value = prop_oneof![
+        any::<f64>(),
+        -5.0f64..5.0,
+        Just(f64::NAN),
+        Just(f64::INFINITY),
+        Just(0.0)
+    ];
+    let strategy = (
+        prop::collection::vec((num_keys, prop::collection::vec(value, 0..7)), 0..12),
+        prop::collection::vec((text_keys, "[a-z_ ]{0,12}"), 0..6),
+    );
+    // No MuJoCo here: tens of thousands of cases a second.
+    fuzz("scene spec", 3000, strategy, |(nums, texts)| {
+        let mut c = Custom::default();
+        for (k, v) in nums {
+            c.numerics.insert(k.to_string(), v);
+        }
+        for (k, v) in texts {
+            c.texts.insert(k.to_string(), v);
+        }
+        match SceneSpec::parse(&c, &Overrides::default()) {
+            Ok(s) => {
+                prop_assert!(
+                    s.bounds.min[0] < s.bounds.max[0] && s.bounds.min[1] < s.bounds.max[1]
+                );
+                prop_assert!(s.tolerance_m > 0.0 && s.max_dwell_s > 0.0 && s.max_settle_s > 0.0);
+                prop_assert!(s.max_speed_mps > 0.0 && s.max_accel_mps2 > 0.0);
+                prop_assert!(s.arm.is_some() || s.actuators.len() == 2);
+                prop_assert!(!s.obstacles.is_empty());
+                prop_assert!(s
+                    .start
+                    .iter()
+                    .chain(&s.goal_tip)
+                    .chain(&s.goal_base)
+                    .all(|v| v.is_finite()));
+            }
+            Err(e) => {
+                let msg = e.to_string();
+                prop_assert!(!msg.is_empty() && !msg.contains('\n'), "{msg:?}");
+            }
+        }
+        Ok(())
+    });
+}
