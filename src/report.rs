@@ -209,10 +209,20 @@ pub fn summary(scene: &Scene, plan: &Plan) -> String {
         }
     );
     if let Some(o) = &plan.outcome {
-        s += &format!(
-            "  simulated tip ({:.3}, {:.3}), error {:.4} m; base error {:.4} m; tolerance {} m\n",
-            o.tip[0], o.tip[1], o.tip_error_m, o.base_error_m, scene.tolerance_m
-        );
+        if o.tip_error_m.is_finite() {
+            s += &format!(
+                "  simulated tip ({:.3}, {:.3}), error {:.4} m; base error {:.4} m; tolerance {} m\n",
+                o.tip[0], o.tip[1], o.tip_error_m, o.base_error_m, scene.tolerance_m
+            );
+        } else {
+            s += "  the whole-plan simulation stopped before the end (see the reason)\n";
+        }
+        if o.robot_contact_n > 0.0 {
+            s += &format!(
+                "  largest robot-obstacle contact force {:.1} N\n",
+                o.robot_contact_n
+            );
+        }
     }
     if let Some(e) = scene.escape {
         s += &format!(

@@ -1,0 +1,56 @@
+//! Simulates one actuated motion of a scene, to author its goal: the part at rest with X_a at
+//! the first point, then X_a along the polyline at a speed, then held at the last point
+//! until at rest. Prints where the tip came to rest, the final X_a, and the strongest
+//! robot-obstacle contact. The numbers the test scenes' goals come from (tests/scenes/).
+//!
+//! `cargo run --release --example probe_motion -- SCENE "x0,z0;x1,z1;..." [SPEED_MPS]`
+use contact_rrt::mujoco::Data;
+use contact_rrt::rest::Rest;
+use contact_rrt::rollout::Sim;
+use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::schedule::Schedule;
+
+fn main() -> Result<(), String> {
+    let args: Vec<String> = std::env::args().skip(1).collect();
+    let [scene, path, rest @ ..] = args.as_slice() else {
+        return Err("usage: probe_motion SCENE \"x0,z0;x1,z1;...\" [SPEED_MPS]".into());
+    };
+    let speed: f64 = match rest.first() {
+        Some(s) => s
+            .parse()
+            .map_err(|_| format!("speed `{s}` is not a number"))?,
+        None => 0.3,
+    };
+    let points = path
+        .split(';')
+        .map(|p| contact_rrt::args::point(p).map_err(|e| format!("point `{p}`: {e}")))
+        .collect::<Result<Vec<_>, _>>()?;
+    let scene = Scene::load(scene, &Overrides::default()).map_err(|e| e.to_string())?;
+    let mut data = Data::new(&scene.model).map_err(|e| e.to_string())?;
+    let mut sim = Sim::start(&scene, &mut data, points[0], None)
+        .map_err(|e| e.to_string())?
+        .recorded();
+    let rest = Rest::default();
+    let end = *points.last().expect("at least one point");
+    let law = Schedule::new(points, speed, scene.max_accel_mps2);
+    let rested = sim
+        .follow(&law)
+        .and_then(|_| sim.hold_until_rest(end, 3.0 * scene.max_dwell_s, &rest));
+    let at_rest = matches!(rested, Ok(true));
+    let t = sim.data.time_s();
+    let tip = scene.tip(sim.data);
+    let base = scene.actuation.measure(sim.data);
+    println!(
+        "t {t:.3} s, {}: tip ({:.4}, {:.4}), X_a ({:.4}, {:.4})",
+        if at_rest { "at rest" } else { "NOT at rest" },
+        tip[0],
+        tip[1],
+        base[0],
+        base[1]
+    );
+    match sim.worst_touch {
+        Some(touch) => println!("robot contact: {}", scene.describe_touch(&touch)),
+        None => println!("robot contact: none"),
+    }
+    Ok(())
+}
