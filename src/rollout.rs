@@ -128,9 +128,9 @@ pub struct Row {
     pub t: f64,
     /// ctrl applied for this step (one value per actuator).
     pub ctrl: Vec<f64>,
-    /// Tip (x, z) after the step.
+    /// Tip (x, z) of the state after the step (poses recomputed by mj_kinematics).
     pub tip: Point,
-    /// X_a after the step.
+    /// X_a of the state after the step.
     pub base: Point,
 }
 
@@ -212,6 +212,10 @@ impl<'a, 'm> Sim<'a, 'm> {
                 return Err(Stop::Touch(t));
             }
         }
+        if self.record.is_some() {
+            // After mj_step the poses still belong to the state before integration.
+            self.data.kinematics()?;
+        }
         if let Some(rows) = &mut self.record {
             rows.push(Row {
                 t: self.data.time_s(),
@@ -281,7 +285,9 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
-    pub fn finish(&self, settled: Result<bool, Stop>) -> Outcome {
+    pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome {
+        // The final state's own poses (after mj_step they lag one step).
+        let settled = settled.and_then(|s| self.data.kinematics().map(|_| s).map_err(Stop::from));
         let mut o = match settled {
             Ok(true) => self.outcome(Status::Settled),
             Ok(false) => self.outcome(Status::StillMoving),

@@ -1,42 +1,99 @@
-//! Time laws for actuated motions: a polyline followed at a trapezoidal speed profile
-//! (accelerate at `a_max`, cruise at `v_max`, decelerate), so the path starts and ends at
-//! rest and the commanded targets stay smooth enough for position actuators.
+//! Time laws for actuated motions: a polyline followed leg by leg, each leg a trapezoidal
+//! speed profile from rest to rest (accelerate at `a_max`, cruise at `v_max`, decelerate).
+//!
+//! Stopping at every corner is what keeps the commanded reference within the speed and
+//! acceleration limits at every step: a profile along the total arc length turns the
+//! velocity's direction instantly at a corner (an unbounded acceleration). RRT paths are
+//! shortcut to a few legs, so the stops cost little.
 use crate::geometry::{dist, lerp, Point};
 
-/// A polyline with a trapezoidal speed profile along its arc length.
+/// One leg: a straight motion from rest to rest.
 #[derive(Debug, Clone)]
-pub struct Schedule {
-    points: Vec<Point>,
-    /// Arc length at each point.
-    cumulative: Vec<f64>,
-    v_max: f64,
+struct Leg {
+    from: Point,
+    to: Point,
+    length: f64,
+    /// Peak speed (v_max, or lower for a leg too short to reach it: a triangle).
+    v_peak: f64,
     a_max: f64,
-    duration_s: f64,
+    /// Start time of the leg.
+    t0: f64,
+    duration: f64,
 }
 
-impl Schedule {
-    /// Follows `points` with speed limit `v_max` (m/s) and acceleration limit `a_max` (m/s²).
-    pub fn new(points: Vec<Point>, v_max: f64, a_max: f64) -> Schedule {
-        assert!(!points.is_empty() && v_max > 0.0 && a_max > 0.0);
-        let mut cumulative = vec![0.0];
-        for w in points.windows(2) {
-            let last = *cumulative.last().unwrap_or(&0.0);
-            cumulative.push(last + dist(w[0], w[1]));
-        }
-        let length = *cumulative.last().unwrap_or(&0.0);
-        // Triangle profile when the path is too short to reach v_max.
+impl Leg {
+    fn new(from: Point, to: Point, v_max: f64, a_max: f64, t0: f64) -> Leg {
+        let length = dist(from, to);
         let v_peak = v_max.min((length * a_max).sqrt());
-        let duration_s = if length == 0.0 {
+        let duration = if length == 0.0 {
             0.0
         } else {
             v_peak / a_max + length / v_peak
         };
-        Schedule {
-            points,
-            cumulative,
-            v_max: v_peak,
+        Leg {
+            from,
+            to,
+            length,
+            v_peak,
             a_max,
-            duration_s,
+            t0,
+            duration,
+        }
+    }
+
+    /// Arc length reached at local time t.
+    fn s_at(&self, t: f64) -> f64 {
+        let (v, a) = (self.v_peak, self.a_max);
+        let t = t.clamp(0.0, self.duration);
+        let t_acc = v / a;
+        if t < t_acc {
+            0.5 * a * t * t
+        } else if t <= self.duration - t_acc {
+            0.5 * v * t_acc + v * (t - t_acc)
+        } else {
+            let r = self.duration - t;
+            self.length - 0.5 * a * r * r
+        }
+    }
+}
+
+/// A polyline with a rest-to-rest trapezoidal profile on each leg.
+#[derive(Debug, Clone)]
+pub struct Schedule {
+    legs: Vec<Leg>,
+    start: Point,
+    end: Point,
+    duration_s: f64,
+}
+
+impl Schedule {
+    /// Follows `points` with speed limit `v_max` (m/s) and acceleration limit `a_max`
+    /// (m/s²) on every leg.
+    pub fn new(points: Vec<Point>, v_max: f64, a_max: f64) -> Schedule {
+        let n = points.len().saturating_sub(1);
+        Schedule::with_limits(points, &vec![(v_max, a_max); n])
+    }
+
+    /// Follows `points` with its own (speed, acceleration) limits on each leg
+    /// (`limits[i]` for the leg from `points[i]`).
+    pub fn with_limits(points: Vec<Point>, limits: &[(f64, f64)]) -> Schedule {
+        assert!(!points.is_empty(), "a schedule needs a point");
+        assert_eq!(limits.len(), points.len() - 1, "one limit per leg");
+        assert!(limits.iter().all(|&(v, a)| v > 0.0 && a > 0.0));
+        let mut legs = Vec::new();
+        let mut t = 0.0;
+        for (w, &(v, a)) in points.windows(2).zip(limits) {
+            let leg = Leg::new(w[0], w[1], v, a, t);
+            if leg.length > 0.0 {
+                t += leg.duration;
+                legs.push(leg);
+            }
+        }
+        Schedule {
+            legs,
+            start: points[0],
+            end: *points.last().expect("not empty"),
+            duration_s: t,
         }
     }
 
@@ -47,37 +104,25 @@ impl Schedule {
 
     /// Length of the path, m.
     pub fn length_m(&self) -> f64 {
-        *self.cumulative.last().unwrap_or(&0.0)
-    }
-
-    /// Arc length reached at time t.
-    fn s_at(&self, t: f64) -> f64 {
-        let (v, a, total) = (self.v_max, self.a_max, self.length_m());
-        let t = t.clamp(0.0, self.duration_s);
-        let t_acc = v / a;
-        if t < t_acc {
-            0.5 * a * t * t
-        } else if t <= self.duration_s - t_acc {
-            0.5 * v * t_acc + v * (t - t_acc)
-        } else {
-            let r = self.duration_s - t;
-            total - 0.5 * a * r * r
-        }
+        self.legs.iter().map(|l| l.length).sum()
     }
 
     /// The commanded position at time t (clamped to the ends).
     pub fn at(&self, t: f64) -> Point {
-        let s = self.s_at(t);
-        let i = self
-            .cumulative
-            .partition_point(|&c| c < s)
-            .clamp(1, self.points.len().max(2) - 1);
-        if self.points.len() == 1 {
-            return self.points[0];
+        // With no legs every point coincides: start == end.
+        if t <= 0.0 || self.legs.is_empty() {
+            return self.start;
         }
-        let (s0, s1) = (self.cumulative[i - 1], self.cumulative[i]);
-        let f = if s1 > s0 { (s - s0) / (s1 - s0) } else { 1.0 };
-        lerp(self.points[i - 1], self.points[i], f.clamp(0.0, 1.0))
+        if t >= self.duration_s {
+            return self.end;
+        }
+        let i = self
+            .legs
+            .partition_point(|l| l.t0 + l.duration <= t)
+            .min(self.legs.len() - 1);
+        let leg = &self.legs[i];
+        let s = leg.s_at(t - leg.t0);
+        lerp(leg.from, leg.to, (s / leg.length).clamp(0.0, 1.0))
     }
 }
 
@@ -85,19 +130,65 @@ impl Schedule {
 mod tests {
     use super::*;
 
+    /// The largest first and second differences (per dt and dt²) of the sampled
+    /// reference, held at its ends before and after, as a controller would see it.
+    fn sampled_limits(s: &Schedule, dt: f64) -> (f64, f64) {
+        let n = (s.duration_s() / dt).ceil() as usize;
+        let mut pts = vec![s.at(0.0), s.at(0.0)];
+        pts.extend((0..n).map(|k| s.at(k as f64 * dt)));
+        pts.extend([s.at(s.duration_s()), s.at(s.duration_s())]);
+        let (mut v, mut a) = (0.0f64, 0.0f64);
+        for w in pts.windows(3) {
+            v = v.max(dist(w[1], w[2]) / dt);
+            let d2 = [
+                w[2][0] - 2.0 * w[1][0] + w[0][0],
+                w[2][1] - 2.0 * w[1][1] + w[0][1],
+            ];
+            a = a.max(d2[0].hypot(d2[1]) / (dt * dt));
+        }
+        (v, a)
+    }
+
     #[test]
     fn starts_and_ends_on_the_path_ends_and_respects_the_speed_limit() {
         let s = Schedule::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], 0.5, 2.0);
         assert_eq!(s.at(0.0), [0.0, 0.0]);
         assert_eq!(s.at(s.duration_s()), [1.0, 1.0]);
-        let dt = 0.001;
-        let mut t = 0.0;
-        while t < s.duration_s() {
-            let v = dist(s.at(t), s.at(t + dt)) / dt;
-            assert!(v <= 0.5 + 1e-6, "speed {v} at {t}");
-            t += dt;
+        // Two legs of 1 m at 0.5 m/s, each with its ramps: 2 x (2 s + 0.25 s).
+        assert!((s.duration_s() - 4.5).abs() < 1e-9, "{}", s.duration_s());
+        // The corner is passed at rest.
+        assert_eq!(s.at(2.25), [1.0, 0.0]);
+    }
+
+    #[test]
+    fn the_sampled_reference_keeps_both_limits_through_corners() {
+        // A zig-zag with a sharp reversal and a leg too short to cruise.
+        let pts = vec![
+            [0.0, 0.0],
+            [1.0, 0.3],
+            [0.2, 0.35],
+            [0.21, 0.36],
+            [1.5, -0.4],
+        ];
+        for (v_max, a_max) in [(0.8, 3.0), (0.3, 0.5), (2.0, 10.0)] {
+            let s = Schedule::new(pts.clone(), v_max, a_max);
+            let (v, a) = sampled_limits(&s, 0.005);
+            assert!(v <= v_max + 1e-9, "speed {v} > {v_max}");
+            assert!(a <= a_max * (1.0 + 1e-6), "accel {a} > {a_max}");
         }
-        // 2 m at 0.5 m/s plus the ramps: 4 s + 0.25 s.
-        assert!((s.duration_s() - 4.25).abs() < 1e-9);
+    }
+
+    #[test]
+    fn legs_keep_their_own_limits_and_a_point_is_a_still_schedule() {
+        let s = Schedule::with_limits(
+            vec![[0.0, 0.0], [1.0, 0.0], [2.0, 0.0]],
+            &[(1.0, 1.0), (0.1, 1.0)],
+        );
+        // Leg 1: 1 + 1 s; leg 2: 0.1 + 10 s.
+        assert!((s.duration_s() - 12.1).abs() < 1e-9, "{}", s.duration_s());
+        let p = Schedule::new(vec![[0.3, 0.4]], 1.0, 1.0);
+        assert_eq!(p.duration_s(), 0.0);
+        assert_eq!(p.at(0.0), [0.3, 0.4]);
+        assert_eq!(p.at(5.0), [0.3, 0.4]);
     }
 }

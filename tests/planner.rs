@@ -98,6 +98,8 @@ fn replaying_trajectory_csv_lands_the_tip_where_plan_json_says() {
         rows += 1;
     }
     assert_eq!(rows, json["sim_steps"].as_u64().unwrap() as usize);
+    // The CSV's tip is the state after each step: its poses, not mj_step's stale ones.
+    d.kinematics().unwrap();
     let x = d.site_xpos(tip);
     let final_tip = json["final_tip"].as_array().unwrap();
     assert_eq!([x[0], x[2]], last_csv_tip);

@@ -41,6 +41,7 @@ fn a_thousand_plans_leak_nothing_and_every_success_replays() {
                 replay.ctrl_mut().copy_from_slice(&row.ctrl);
                 replay.step().unwrap();
             }
+            replay.kinematics().unwrap(); // the final state's own poses
             let x = replay.site_xpos(tip);
             let o = p.outcome.as_ref().unwrap();
             assert_eq!(

@@ -130,6 +130,7 @@ fn trajectory_csv_holds_the_joint_targets_and_replays_exactly() {
         d.ctrl_mut().copy_from_slice(&v[2..8]);
         d.step().unwrap();
     }
+    d.kinematics().unwrap(); // the final state's own poses
     let x = d.site_xpos(tip);
     let want = p.outcome.unwrap().tip;
     assert_eq!([x[0], x[2]], want);
