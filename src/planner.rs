@@ -265,7 +265,11 @@ fn underactuated(
     deadline: Instant,
 ) -> Result<Plan, PlanError> {
     let mut plan = empty(cfg);
-    let mut sampler = Sampler::new(cfg.sampler.clone(), scene.goal_base);
+    // The contact phase obeys the scene's speed limit like every other motion.
+    let mut sampler_params = cfg.sampler.clone();
+    let v = scene.max_speed_mps;
+    sampler_params.speed_range_mps = sampler_params.speed_range_mps.map(|s| s.min(v));
+    let mut sampler = Sampler::new(sampler_params, scene.goal_base);
     let mut sample_rng = stream(cfg.seed, SAMPLER_STREAM);
     let mut rrt_rng = stream(cfg.seed, RRT_STREAM);
     let tol = scene.tolerance_m;

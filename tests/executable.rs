@@ -1,0 +1,84 @@
+//! Verified plans are motions a real robot can execute: over every verified plan of the
+//! scene suite and the default pendulum, the commanded reference (the ctrl columns of
+//! trajectory.csv) keeps the scene's speed and acceleration limits at every step, and every
+//! ctrl stays inside its actuator's range.
+mod common;
+use common::repo;
+use contact_rrt::planner::{plan, Method, PlanConfig};
+use contact_rrt::scene::{Overrides, Scene};
+
+/// Largest speed and acceleration (m/s, m/s²) of the X_a reference behind the ctrl rows,
+/// and whether every ctrl was inside its range.
+fn commanded_limits(scene: &Scene, rows: &[Vec<f64>]) -> (f64, f64) {
+    let dt = scene.model.timestep_s();
+    let (mut v, mut a) = (0.0f64, 0.0f64);
+    let norm = |d: Vec<f64>| d.iter().map(|x| x * x).sum::<f64>().sqrt();
+    for w in rows.windows(3) {
+        let d1: Vec<f64> = (0..w[0].len()).map(|i| w[2][i] - w[1][i]).collect();
+        let d2: Vec<f64> = (0..w[0].len())
+            .map(|i| w[2][i] - 2.0 * w[1][i] + w[0][i])
+            .collect();
+        v = v.max(norm(d1) / dt);
+        a = a.max(norm(d2) / (dt * dt));
+    }
+    (v, a)
+}
+
+#[test]
+fn every_verified_plan_keeps_speed_acceleration_and_ctrl_limits() {
+    let mut files = vec![repo("models/pendulum_shelf.xml")];
+    let mut suite: Vec<_> = std::fs::read_dir(repo("tests/scenes"))
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
+        .collect();
+    suite.sort();
+    files.extend(suite);
+    let mut checked = 0;
+    for f in files {
+        let scene = Scene::load(&f, &Overrides::default()).unwrap();
+        for seed in 0..2 {
+            let p = plan(
+                &scene,
+                &PlanConfig {
+                    method: Method::Underactuated,
+                    seed,
+                    threads: 2,
+                    ..PlanConfig::default()
+                },
+            )
+            .unwrap();
+            if !p.success {
+                continue;
+            }
+            checked += 1;
+            // The rows, with the ctrl held before the first (the servos hold the start).
+            let first = p.trajectory[0].ctrl.clone();
+            let mut rows = vec![first.clone(), first];
+            rows.extend(p.trajectory.iter().map(|r| r.ctrl.clone()));
+            let (v, a) = commanded_limits(&scene, &rows);
+            let name = f.file_name().unwrap().to_string_lossy().to_string();
+            assert!(
+                v <= scene.max_speed_mps * (1.0 + 1e-6),
+                "{name} seed {seed}: commanded speed {v} > {}",
+                scene.max_speed_mps
+            );
+            assert!(
+                a <= scene.max_accel_mps2 * (1.0 + 1e-6),
+                "{name} seed {seed}: commanded acceleration {a} > {}",
+                scene.max_accel_mps2
+            );
+            for r in &p.trajectory {
+                for (i, c) in r.ctrl.iter().enumerate() {
+                    if let Some([lo, hi]) = scene.model.actuator_ctrlrange(i) {
+                        assert!(
+                            *c >= lo && *c <= hi,
+                            "{name}: ctrl {i} = {c} outside {lo}..{hi}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+    assert!(checked >= 28, "only {checked} verified plans checked");
+}
