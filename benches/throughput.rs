@@ -37,13 +37,22 @@ fn steps_and_rollouts(c: &mut Criterion) {
     let m = &scene.model;
     let start = in_contact(m);
     let mut d = Data::new(m).unwrap();
+    // The steps the raw benchmark takes, once through the safe layer: they raise no error.
+    d.copy_from(&start).unwrap();
+    d.step_n(STEPS as usize).unwrap();
     let mut g = c.benchmark_group("steps");
     g.throughput(Throughput::Elements(STEPS));
     g.bench_function("raw_mj_step_in_contact", |b| {
         b.iter(|| {
             d.copy_from(&start).unwrap();
             for _ in 0..STEPS {
-                d.step_unguarded();
+                // SAFETY: these are the STEPS steps from `start` that the safe layer took
+                // without a MuJoCo error just above the group; MuJoCo is deterministic, so
+                // they raise none here either.
+                #[allow(unsafe_code)]
+                unsafe {
+                    d.step_unguarded()
+                };
             }
             black_box(d.qpos()[2])
         })
@@ -108,7 +117,13 @@ fn steps_and_rollouts(c: &mut Criterion) {
                 d.qpos_mut().copy_from_slice(q0);
                 for ctrl in ctrls {
                     d.ctrl_mut().copy_from_slice(ctrl);
-                    d.step_unguarded();
+                    // SAFETY: these are exactly the steps the safe layer took (without a
+                    // MuJoCo error) when the rollouts were recorded above, from the same
+                    // state with the same controls; MuJoCo is deterministic.
+                    #[allow(unsafe_code)]
+                    unsafe {
+                        d.step_unguarded()
+                    };
                 }
             }
             black_box(d.qpos()[2])

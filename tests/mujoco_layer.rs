@@ -1,6 +1,6 @@
 //! The safe MuJoCo layer against the real MuJoCo 2.2: loading, the error guard,
-//! instability detection and thread independence.
-use contact_rrt::mujoco::{Data, Error, Model, ObjType};
+//! instability and wrong-physics warnings, and thread independence.
+use contact_rrt::mujoco::{Data, Error, Model, ObjType, Warning};
 use std::path::{Path, PathBuf};
 
 fn path(rel: &str) -> PathBuf {
@@ -81,20 +81,14 @@ fn fatal_error_in_step_is_trapped_and_the_process_goes_on() {
 }
 
 #[test]
-fn copy_data_size_mismatch_is_trapped() {
+fn copy_from_refuses_a_data_of_another_model() {
     let a = pendulum();
     let b = Model::from_xml(path("tests/fixtures/stack_overflow.xml")).unwrap();
     let mut da = Data::new(&a).unwrap();
     let db = Data::new(&b).unwrap();
     assert!(matches!(da.copy_from(&db), Err(Error::Mismatch(_))));
-    match da.copy_from_unchecked(&db) {
-        Err(Error::Fatal { call, message }) => {
-            assert_eq!(call, "mj_copyData");
-            assert!(!message.is_empty());
-        }
-        other => panic!("expected a trapped mj_copyData error, got {other:?}"),
-    }
     da.step().unwrap();
+    // (MuJoCo's own size check behind it is trapped too: a unit test in src/mujoco/data.rs.)
 }
 
 /// Drives the pendulum into the shelf and back, returning every qpos.
@@ -147,4 +141,142 @@ fn step_n_stops_at_the_first_instability() {
     d.qpos_mut()[..3].copy_from_slice(&[0.0, 1.0, 1.0]);
     d.ctrl_mut().copy_from_slice(&[1.5, 0.5]);
     assert!(matches!(d.step_n(1000), Err(Error::Unstable { .. })));
+}
+
+/// The pendulum scene with `njmax="3"`: one pyramidal contact needs 4 rows, so MuJoCo drops
+/// the pendulum's contact with the shelf (and says so with mjWARN_CNSTRFULL).
+fn small_njmax(dir: &Path) -> PathBuf {
+    let xml = std::fs::read_to_string(path("models/pendulum_shelf.xml")).unwrap();
+    let from = r#"<size nconmax="20" njmax="60"/>"#;
+    assert!(xml.contains(from));
+    let file = dir.join("pendulum_njmax3.xml");
+    std::fs::write(
+        &file,
+        xml.replace(from, r#"<size nconmax="20" njmax="3"/>"#),
+    )
+    .unwrap();
+    file
+}
+
+/// Drives the pendulum onto the shelf (as `trajectory` does); the first error, if any.
+fn onto_the_shelf(d: &mut Data) -> Option<Error> {
+    d.reset().unwrap();
+    d.qpos_mut()[..2].copy_from_slice(&[0.6, 1.4]);
+    (0..1500).find_map(|i| {
+        let k = (i as f64 / 300.0).min(1.0);
+        d.ctrl_mut()[0] = 0.6 - 0.25 * k;
+        d.ctrl_mut()[1] = 1.4 - 0.22 * k;
+        d.step().err()
+    })
+}
+
+/// Swings the pendulum freely, far from the shelf: no contact, no constraint.
+fn free_swing(d: &mut Data) -> contact_rrt::mujoco::Result<()> {
+    d.qpos_mut()[..3].copy_from_slice(&[-0.5, 1.5, 0.8]);
+    d.qvel_mut().fill(0.0);
+    d.ctrl_mut().copy_from_slice(&[-0.5, 1.5]);
+    (0..200).try_for_each(|_| d.step())
+}
+
+#[test]
+fn a_full_constraint_buffer_is_an_error_naming_njmax() {
+    let dir = tempfile::tempdir().unwrap();
+    let m = Model::from_xml(small_njmax(dir.path())).unwrap();
+    assert_eq!(m.njmax(), 3);
+    let mut d = Data::new(&m).unwrap();
+    match onto_the_shelf(&mut d) {
+        Some(Error::Degraded {
+            warning: Warning::ConstraintFull,
+            time_s,
+            message,
+        }) => {
+            assert!(time_s > 0.0);
+            assert!(message.contains(r#"<size njmax="...">"#), "{message}");
+            assert!(message.contains("njmax = 3"), "{message}");
+        }
+        other => panic!("expected a full constraint buffer, got {other:?}"),
+    }
+    assert!(d.warnings().constraint_full > 0);
+    // Only the current call's warnings count: the same Data goes on without the contact,
+    // with or without a reset in between, and a reset clears the counters.
+    free_swing(&mut d).unwrap();
+    assert_eq!(d.warnings(), Default::default());
+    d.reset().unwrap();
+    assert_eq!(d.warnings(), Default::default());
+    free_swing(&mut d).unwrap();
+    // step_n stops at the first such step, with the same error.
+    d.reset().unwrap();
+    d.qpos_mut()[..2].copy_from_slice(&[0.45, 1.0]);
+    d.ctrl_mut().copy_from_slice(&[0.45, 1.0]);
+    let err = d.step_n(2000).unwrap_err();
+    assert!(
+        matches!(
+            err,
+            Error::Degraded {
+                warning: Warning::ConstraintFull,
+                ..
+            }
+        ),
+        "{err:?}"
+    );
+    // With the scene's own njmax the same motion is clean.
+    let scene_njmax = pendulum();
+    let mut ok = Data::new(&scene_njmax).unwrap();
+    assert_eq!(onto_the_shelf(&mut ok), None);
+}
+
+#[test]
+fn an_unstable_reason_describes_its_own_data_and_call_only() {
+    let dir = tempfile::tempdir().unwrap();
+    let full = Model::from_xml(small_njmax(dir.path())).unwrap();
+    let mut d_full = Data::new(&full).unwrap();
+    let mut m = pendulum();
+    m.set_timestep_s(5.0);
+    let mut d = Data::new(&m).unwrap();
+    let diverge = |d: &mut Data| {
+        d.qpos_mut()[..3].copy_from_slice(&[0.0, 1.0, 1.0]);
+        d.ctrl_mut().copy_from_slice(&[1.5, 0.5]);
+        match (0..200).find_map(|_| d.step().err()) {
+            Some(Error::Unstable { reason, .. }) => reason,
+            other => panic!("expected instability, got {other:?}"),
+        }
+    };
+    let first = diverge(&mut d);
+    assert!(first.contains("mjWARN_BADQ"), "{first}");
+    // Another Data on this thread warns about something else in between...
+    assert!(matches!(
+        onto_the_shelf(&mut d_full),
+        Some(Error::Degraded { .. })
+    ));
+    // ...and the second divergence (MuJoCo reset the Data after the first, so it prints no
+    // new text) still describes itself, not the other Data's warning.
+    let second = diverge(&mut d);
+    assert!(second.contains("mjWARN_BADQ"), "{second}");
+    assert!(
+        !second.contains("njmax") && !second.contains("constraint"),
+        "{second}"
+    );
+}
+
+#[test]
+fn plan_on_a_scene_whose_njmax_is_too_small_fails_naming_njmax() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = small_njmax(dir.path());
+    let out = assert_cmd::Command::cargo_bin("contact-rrt")
+        .unwrap()
+        .arg("plan")
+        .arg(&scene)
+        .arg("--out")
+        .arg(dir.path().join("out"))
+        .timeout(std::time::Duration::from_secs(120))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(
+        stderr.contains("failed inside MuJoCo")
+            && stderr.contains("mjWARN_CNSTRFULL")
+            && stderr.contains(r#"raise <size njmax="...">"#),
+        "{stderr}"
+    );
 }

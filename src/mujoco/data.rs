@@ -1,9 +1,11 @@
 //! [`Data`]: the simulation state of one [`Model`], owned by one thread at a time.
-use super::{check, ffi, handlers_read, last_warning, Error, Model, Result};
+use super::{check, ffi, Error, Model, Result};
 use mujoco_sys as sys;
 use std::ptr::NonNull;
 
-/// Counters of the instability warnings MuJoCo keeps in `mjData.warning`.
+/// MuJoCo's warning counters (`mjData.warning[..].number`) as the latest simulating call
+/// ([`Data::step`], [`Data::step_n`], [`Data::forward`]) left them: each call clears them
+/// first, so they count that call's warnings only (`mj_resetData` clears them too).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
 pub struct Warnings {
     /// `mjWARN_BADQPOS`: NaN/Inf/huge value in qpos.
@@ -12,10 +14,14 @@ pub struct Warnings {
     pub bad_qvel: i32,
     /// `mjWARN_BADQACC`: NaN/Inf/huge value in qacc.
     pub bad_qacc: i32,
-    /// `mjWARN_CONTACTFULL`: contact buffer full.
+    /// `mjWARN_CONTACTFULL`: contact buffer full (`<size nconmax>`), contacts dropped.
     pub contact_full: i32,
-    /// `mjWARN_CNSTRFULL`: constraint buffer full.
+    /// `mjWARN_CNSTRFULL`: constraint buffer full (`<size njmax>`), constraints dropped.
     pub constraint_full: i32,
+    /// `mjWARN_INERTIA`: (near) singular inertia matrix, its diagonal patched.
+    pub inertia: i32,
+    /// `mjWARN_BADCTRL`: NaN/Inf/huge control, all controls zeroed for the step.
+    pub bad_ctrl: i32,
 }
 
 impl Warnings {
@@ -23,6 +29,22 @@ impl Warnings {
     pub fn unstable(&self) -> bool {
         self.bad_qpos > 0 || self.bad_qvel > 0 || self.bad_qacc > 0
     }
+}
+
+/// A MuJoCo warning after which the simulation goes on with physics that is not the
+/// model's ([`Error::Degraded`]). `mjWARN_VGEOMFULL` (visualisation only) is not one; the
+/// bad-qpos/qvel/qacc warnings are [`Error::Unstable`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Warning {
+    /// `mjWARN_CONTACTFULL`: more contacts than `<size nconmax>`; the rest were dropped.
+    ContactFull,
+    /// `mjWARN_CNSTRFULL`: more constraint rows than `<size njmax>`; the rest were dropped.
+    ConstraintFull,
+    /// `mjWARN_INERTIA`: a diagonal of the factored inertia matrix below mjMINVAL, raised
+    /// to it (the dynamics of that dof are made up).
+    Inertia,
+    /// `mjWARN_BADCTRL`: a NaN/Inf/huge control; MuJoCo zeroed every control of the step.
+    BadCtrl,
 }
 
 /// One active contact (see [`Data::contacts`]).
@@ -68,12 +90,9 @@ impl<'m> Data<'m> {
     /// is [`Error::Fatal`] with MuJoCo's message.
     pub fn new(model: &'m Model) -> Result<Data<'m>> {
         let mut raw: *mut sys::mjData = std::ptr::null_mut();
-        let rc = {
-            let _r = handlers_read();
-            // SAFETY: model is a valid compiled model; raw is a valid out-pointer; the guard
-            // traps mju_error from the allocation.
-            unsafe { ffi::crrt_make_data(model.raw(), &mut raw) }
-        };
+        // SAFETY: model is a valid compiled model; raw is a valid out-pointer; the guard
+        // traps mju_error from the allocation.
+        let rc = unsafe { ffi::crrt_make_data(model.raw(), &mut raw) };
         check(rc, "mj_makeData")?;
         let raw = NonNull::new(raw).ok_or(Error::Fatal {
             call: "mj_makeData",
@@ -109,49 +128,55 @@ impl<'m> Data<'m> {
         unsafe { std::slice::from_raw_parts_mut(ptr, len) }
     }
 
-    /// Resets to the model's reference state (qpos0, zero velocity, time 0).
+    /// Resets to the model's reference state (qpos0, zero velocity, time 0, no warnings).
     pub fn reset(&mut self) -> Result<()> {
-        let _r = handlers_read();
         // SAFETY: valid model and data of that model; guarded.
         let rc = unsafe { ffi::crrt_reset_data(self.model.raw(), self.raw.as_ptr()) };
         check(rc, "mj_resetData")
     }
 
-    /// One `mj_step`, then the instability check.
+    /// One `mj_step`, then the checks: [`Error::Unstable`] if it diverged,
+    /// [`Error::Degraded`] if MuJoCo warned that it dropped or patched physics.
     pub fn step(&mut self) -> Result<()> {
-        let rc = {
-            let _r = handlers_read();
-            // SAFETY: valid model and data of that model; guarded.
-            unsafe { ffi::crrt_step(self.model.raw(), self.raw.as_ptr()) }
-        };
+        let t_start = self.time_s();
+        // SAFETY: valid model and data of that model; guarded.
+        let rc = unsafe { ffi::crrt_step(self.model.raw(), self.raw.as_ptr()) };
         self.after_guarded(rc, "mj_step")?;
-        self.check_stable()
+        self.check_warnings(t_start, true)
     }
 
     /// `n` steps under one guard (cheaper than `n` calls of [`Data::step`]); stops at the
-    /// first instability warning. Returns the steps done.
+    /// first step that raises a warning [`Data::step`] would fail on, with that error.
+    /// Returns the steps done.
     pub fn step_n(&mut self, n: usize) -> Result<usize> {
         let mut done = 0;
+        let mut t_last = self.time_s();
         let n = i32::try_from(n).unwrap_or(i32::MAX);
-        let rc = {
-            let _r = handlers_read();
-            // SAFETY: valid model and data of that model, `done` a valid out-pointer; guarded.
-            unsafe { ffi::crrt_step_n(self.model.raw(), self.raw.as_ptr(), n, &mut done) }
+        // SAFETY: valid model and data of that model, `done` and `t_last` valid
+        // out-pointers; guarded.
+        let rc = unsafe {
+            ffi::crrt_step_n(
+                self.model.raw(),
+                self.raw.as_ptr(),
+                n,
+                &mut done,
+                &mut t_last,
+            )
         };
         self.after_guarded(rc, "mj_step")?;
-        self.check_stable()?;
+        self.check_warnings(t_last, true)?;
         Ok(done as usize)
     }
 
     /// `mj_forward`: positions, velocities, contacts and accelerations for the current
-    /// state, without integrating.
+    /// state, without integrating. [`Error::Degraded`] if MuJoCo warned that it dropped
+    /// or patched physics.
     pub fn forward(&mut self) -> Result<()> {
-        let rc = {
-            let _r = handlers_read();
-            // SAFETY: valid model and data of that model; guarded.
-            unsafe { ffi::crrt_forward(self.model.raw(), self.raw.as_ptr()) }
-        };
-        self.after_guarded(rc, "mj_forward")
+        let t_start = self.time_s();
+        // SAFETY: valid model and data of that model; guarded.
+        let rc = unsafe { ffi::crrt_forward(self.model.raw(), self.raw.as_ptr()) };
+        self.after_guarded(rc, "mj_forward")?;
+        self.check_warnings(t_start, false)
     }
 
     /// Copies the whole state of `src` (a Data of the same model) into self.
@@ -161,63 +186,139 @@ impl<'m> Data<'m> {
                 "copy_from: the two Data belong to different models",
             ));
         }
-        self.copy_from_unchecked(src)
+        // SAFETY: both Data belong to the same Model (checked above).
+        unsafe { self.copy_unchecked(src) }
     }
 
-    /// mj_copyData without the same-model check; MuJoCo's own size check (a fatal error,
-    /// trapped) is the only guard. Exposed so tests can show that trap.
-    #[doc(hidden)]
-    pub fn copy_from_unchecked(&mut self, src: &Data<'_>) -> Result<()> {
-        let rc = {
-            let _r = handlers_read();
-            // SAFETY: both pointers valid; mj_copyData checks sizes and raises mju_error
-            // (trapped) on a mismatch before writing anything.
-            unsafe { ffi::crrt_copy_data(self.raw.as_ptr(), self.model.raw(), src.raw.as_ptr()) }
-        };
+    /// `mj_copyData` without the same-model check.
+    ///
+    /// # Safety
+    ///
+    /// `src` must be a Data of a model with the same sizes as `self`'s (in practice the
+    /// same model), or at least one whose mjData buffer or stack differs in size from
+    /// `self`'s. MuJoCo 2.2.2's `mj_copyData` compares only `nbuffer` and `nstack` (a
+    /// mismatch is a fatal error, trapped, before anything is written); with equal totals
+    /// but another layout it copies `self`'s model's array lengths out of `src` and takes
+    /// `src`'s `ncon`/`nefc`, reading and later indexing out of bounds.
+    unsafe fn copy_unchecked(&mut self, src: &Data<'_>) -> Result<()> {
+        // SAFETY: both pointers valid; sizes as the caller promises (see # Safety); guarded.
+        let rc =
+            unsafe { ffi::crrt_copy_data(self.raw.as_ptr(), self.model.raw(), src.raw.as_ptr()) };
         self.after_guarded(rc, "mj_copyData")
     }
 
     /// On a trapped error the Data may hold a half-updated state and a marked stack:
-    /// reset it so it can be reused, then return the error.
+    /// reset it so it can be reused, then return the error (naming `<size nstack>` when
+    /// the stack overflowed).
     fn after_guarded(&mut self, rc: i32, call: &'static str) -> Result<()> {
         let result = check(rc, call);
         if result.is_err() {
             // SAFETY: valid model and data; mj_resetData itself cannot fail (no allocation).
             let _ = unsafe { ffi::crrt_reset_data(self.model.raw(), self.raw.as_ptr()) };
         }
-        result
+        result.map_err(|e| match e {
+            Error::Fatal { call, message } if message.contains("Stack overflow") => Error::Fatal {
+                call,
+                message: format!(
+                    "{message} (the Data's stack of {} mjtNums is too small; raise <size nstack=\"...\"> in the scene)",
+                    self.model.nstack()
+                ),
+            },
+            other => other,
+        })
     }
 
-    fn check_stable(&self) -> Result<()> {
-        let w = self.warnings();
-        let reason = if w.bad_qacc > 0 {
-            Some("bad qacc (mjWARN_BADQACC)")
-        } else if w.bad_qvel > 0 {
-            Some("bad qvel (mjWARN_BADQVEL)")
-        } else if w.bad_qpos > 0 {
-            Some("bad qpos (mjWARN_BADQPOS)")
-        } else if !self.qpos().iter().chain(self.qvel()).all(|v| v.is_finite()) {
-            Some("non-finite qpos/qvel")
+    /// The checks after a simulating call, on the warnings that call raised (the guard
+    /// cleared the counters before it) and, for steps, on the state. `t_start` is the time
+    /// at the start of the last step (MuJoCo resets the time with the state when it
+    /// finds bad numbers).
+    fn check_warnings(&self, t_start: f64, check_state: bool) -> Result<()> {
+        let w = &self.d().warning;
+        let info = |k: u32| w[k as usize].lastinfo;
+        let unstable = |reason: String| {
+            Err(Error::Unstable {
+                time_s: t_start,
+                reason,
+            })
+        };
+        let bad = |what: &str, k: u32, name: &str| {
+            unstable(format!(
+                "NaN, Inf or huge value in {what}[{}] ({name}) at t = {t_start:.4} s; MuJoCo reset the data",
+                info(k)
+            ))
+        };
+        let on = |k: u32| w[k as usize].number > 0;
+        if on(sys::mjtWarning__mjWARN_BADQACC) {
+            return bad("qacc", sys::mjtWarning__mjWARN_BADQACC, "mjWARN_BADQACC");
+        }
+        if on(sys::mjtWarning__mjWARN_BADQVEL) {
+            return bad("qvel", sys::mjtWarning__mjWARN_BADQVEL, "mjWARN_BADQVEL");
+        }
+        if on(sys::mjtWarning__mjWARN_BADQPOS) {
+            return bad("qpos", sys::mjtWarning__mjWARN_BADQPOS, "mjWARN_BADQPOS");
+        }
+        if check_state && !self.qpos().iter().chain(self.qvel()).all(|v| v.is_finite()) {
+            return unstable(format!(
+                "non-finite qpos/qvel at t = {:.4} s",
+                self.time_s()
+            ));
+        }
+        let m = self.model;
+        let degraded = if on(sys::mjtWarning__mjWARN_CONTACTFULL) {
+            Some((
+                Warning::ContactFull,
+                format!(
+                    "the contact buffer is full (mjWARN_CONTACTFULL): MuJoCo dropped every contact beyond nconmax = {0}, so the simulated physics is wrong; raise <size nconmax=\"...\"> in the scene above {0}",
+                    m.nconmax()
+                ),
+            ))
+        } else if on(sys::mjtWarning__mjWARN_CNSTRFULL) {
+            Some((
+                Warning::ConstraintFull,
+                format!(
+                    "the constraint buffer is full (mjWARN_CNSTRFULL): MuJoCo dropped every constraint row (contacts, limits, equalities) beyond njmax = {0}, so the simulated physics is wrong; raise <size njmax=\"...\"> in the scene above {0}",
+                    m.njmax()
+                ),
+            ))
+        } else if on(sys::mjtWarning__mjWARN_INERTIA) {
+            let dof = usize::try_from(info(sys::mjtWarning__mjWARN_INERTIA)).unwrap_or(0);
+            let joint = (dof < m.nv())
+                .then(|| m.name(super::ObjType::Joint, m.dof_joint(dof)))
+                .flatten()
+                .map(|n| format!(" (joint `{n}`)"))
+                .unwrap_or_default();
+            Some((
+                Warning::Inertia,
+                format!(
+                    "the inertia matrix is (near) singular at dof {dof}{joint} (mjWARN_INERTIA): MuJoCo patched it, so the simulated dynamics are wrong; give the bodies that dof moves mass and inertia (<inertial>, geom mass) or the joint <joint armature=\"...\">"
+                ),
+            ))
+        } else if on(sys::mjtWarning__mjWARN_BADCTRL) {
+            let act = usize::try_from(info(sys::mjtWarning__mjWARN_BADCTRL)).unwrap_or(0);
+            let name = m
+                .name(super::ObjType::Actuator, act)
+                .map(|n| format!("`{n}`"))
+                .unwrap_or_else(|| format!("#{act}"));
+            Some((
+                Warning::BadCtrl,
+                format!(
+                    "the control of actuator {name} is NaN, infinite or huge (mjWARN_BADCTRL): MuJoCo zeroed every control for the step, so the commanded motion did not happen"
+                ),
+            ))
         } else {
             None
         };
-        match reason {
+        match degraded {
             None => Ok(()),
-            Some(r) => {
-                let text = last_warning();
-                Err(Error::Unstable {
-                    time_s: self.time_s(),
-                    reason: if text.is_empty() {
-                        r.to_string()
-                    } else {
-                        format!("{r}: {text}")
-                    },
-                })
-            }
+            Some((warning, message)) => Err(Error::Degraded {
+                warning,
+                time_s: self.time_s(),
+                message,
+            }),
         }
     }
 
-    /// The instability warning counters.
+    /// The warning counters of the latest simulating call (see [`Warnings`]).
     pub fn warnings(&self) -> Warnings {
         let w = &self.d().warning;
         let n = |k: u32| w[k as usize].number;
@@ -227,6 +328,8 @@ impl<'m> Data<'m> {
             bad_qacc: n(sys::mjtWarning__mjWARN_BADQACC),
             contact_full: n(sys::mjtWarning__mjWARN_CONTACTFULL),
             constraint_full: n(sys::mjtWarning__mjWARN_CNSTRFULL),
+            inertia: n(sys::mjtWarning__mjWARN_INERTIA),
+            bad_ctrl: n(sys::mjtWarning__mjWARN_BADCTRL),
         }
     }
 
@@ -327,11 +430,8 @@ impl<'m> Data<'m> {
     /// `mj_kinematics` + `mj_comPos`: body, geom and site poses and what Jacobians need,
     /// for the current qpos, without dynamics. `mj_step` recomputes all of it.
     pub fn kinematics(&mut self) -> Result<()> {
-        let rc = {
-            let _r = handlers_read();
-            // SAFETY: valid model and data of that model; guarded.
-            unsafe { ffi::crrt_kinematics(self.model.raw(), self.raw.as_ptr()) }
-        };
+        // SAFETY: valid model and data of that model; guarded.
+        let rc = unsafe { ffi::crrt_kinematics(self.model.raw(), self.raw.as_ptr()) };
         self.after_guarded(rc, "mj_kinematics")
     }
 
@@ -352,7 +452,6 @@ impl<'m> Data<'m> {
         if site >= self.model.nsite() {
             return Err(Error::Mismatch("site id out of range"));
         }
-        let _r = handlers_read();
         // SAFETY: jacp and jacr hold 3*nv doubles each as mj_jacSite requires; site is in
         // range (checked above, and nsite fits in int); guarded.
         let rc = unsafe {
@@ -369,12 +468,55 @@ impl<'m> Data<'m> {
 }
 
 impl Data<'_> {
-    /// A bare `mj_step`: no guard, no handler lock, no instability check. Only for
-    /// measuring what the safe layer costs (`cargo bench`); a MuJoCo error here aborts the
-    /// process (the guard's handler finds no jump target), so never use it to plan.
+    /// A bare `mj_step`: no guard, no warning or instability check. Only for measuring what
+    /// the safe layer costs (`cargo bench`); never use it to plan.
+    ///
+    /// # Safety
+    ///
+    /// The step must not raise a MuJoCo error (`mju_error`: a stack overflow, an invalid
+    /// integrator, ...). With no guard to jump to, the error handler aborts the process
+    /// (`abort()`, no unwinding); that is not undefined behaviour, but it is a way for a
+    /// safe-looking call to end the process, which the safe layer otherwise never allows.
+    /// A state the safe [`Data::step`] has just stepped without error, stepped again with
+    /// the same controls, meets this (MuJoCo is deterministic). The warning counters are
+    /// not cleared, so [`Data::warnings`] then accumulates.
     #[doc(hidden)]
-    pub fn step_unguarded(&mut self) {
-        // SAFETY: valid model and a Data of that model; an mju_error inside aborts (see above).
+    pub unsafe fn step_unguarded(&mut self) {
+        // SAFETY: valid model and a Data of that model; that no mju_error is raised is the
+        // caller's promise (see # Safety).
         unsafe { sys::mj_step(self.model.raw(), self.raw.as_ptr()) };
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn load(rel: &str) -> Model {
+        Model::from_xml(format!("{}/{rel}", env!("CARGO_MANIFEST_DIR"))).unwrap()
+    }
+
+    /// MuJoCo's own size check in mj_copyData is trapped like any fatal error.
+    #[test]
+    fn copy_data_size_mismatch_is_trapped() {
+        let a = load("models/pendulum_shelf.xml");
+        let b = load("tests/fixtures/stack_overflow.xml");
+        let mut da = Data::new(&a).unwrap();
+        let db = Data::new(&b).unwrap();
+        assert!(matches!(da.copy_from(&db), Err(Error::Mismatch(_))));
+        assert_ne!(
+            (da.d().nbuffer, da.d().nstack),
+            (db.d().nbuffer, db.d().nstack)
+        );
+        // SAFETY: the two buffers or stacks differ in size (asserted just above), so
+        // mj_copyData raises its size error (trapped) before it writes anything.
+        match unsafe { da.copy_unchecked(&db) } {
+            Err(Error::Fatal { call, message }) => {
+                assert_eq!(call, "mj_copyData");
+                assert!(message.contains("different size"), "{message}");
+            }
+            other => panic!("expected a trapped mj_copyData error, got {other:?}"),
+        }
+        da.step().unwrap();
     }
 }

@@ -23,10 +23,25 @@ pub enum Error {
     /// The simulation diverged: NaN state or a bad-qpos/qvel/qacc warning.
     #[error("simulation unstable: {reason}")]
     Unstable {
-        /// Simulated time when it was noticed (MuJoCo may already have reset the data).
+        /// Simulated time at the start of the step that diverged (MuJoCo resets the data
+        /// when it finds a bad qpos/qvel/qacc).
         time_s: f64,
-        /// Which check fired, with MuJoCo's warning text when it gave one.
+        /// Which check fired, and where (the dof), from the diverging call only.
         reason: String,
+    },
+    /// MuJoCo raised a warning that means the simulated physics is not the model's:
+    /// contacts or constraint rows dropped for want of room (`mjWARN_CONTACTFULL`,
+    /// `mjWARN_CNSTRFULL`), a (near) singular inertia matrix patched (`mjWARN_INERTIA`),
+    /// or the controls zeroed because one was NaN or huge (`mjWARN_BADCTRL`). `message`
+    /// names the MJCF setting to change.
+    #[error("MuJoCo warning at t = {time_s:.4} s: {message}")]
+    Degraded {
+        /// Which warning.
+        warning: crate::mujoco::Warning,
+        /// Simulated time when it was noticed (after the step that raised it).
+        time_s: f64,
+        /// What MuJoCo did and what to change in the scene.
+        message: String,
     },
     /// The system library and the header the bindings came from disagree.
     #[error("MuJoCo library version {library} does not match header version {header}; reinstall libmujoco-dev")]

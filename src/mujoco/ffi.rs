@@ -5,11 +5,16 @@ use std::os::raw::{c_char, c_int};
 extern "C" {
     pub fn crrt_install_handlers();
     pub fn crrt_last_error() -> *const c_char;
-    pub fn crrt_last_warning() -> *const c_char;
     pub fn crrt_make_data(m: *const mjModel, out: *mut *mut mjData) -> c_int;
     pub fn crrt_copy_data(dest: *mut mjData, m: *const mjModel, src: *const mjData) -> c_int;
     pub fn crrt_step(m: *const mjModel, d: *mut mjData) -> c_int;
-    pub fn crrt_step_n(m: *const mjModel, d: *mut mjData, n: c_int, done: *mut c_int) -> c_int;
+    pub fn crrt_step_n(
+        m: *const mjModel,
+        d: *mut mjData,
+        n: c_int,
+        done: *mut c_int,
+        t_last: *mut mjtNum,
+    ) -> c_int;
     pub fn crrt_forward(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_reset_data(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_kinematics(m: *const mjModel, d: *mut mjData) -> c_int;
@@ -25,5 +30,5 @@ extern "C" {
         out: *mut *mut mjModel,
         err: *mut c_char,
         err_len: c_int,
-    ) -> c_int;
+    );
 }

@@ -4,12 +4,18 @@
 //!
 //! Rules it keeps:
 //! - MuJoCo's default error handler (which waits for Enter and exits) never runs: [`init`]
-//!   installs the guard's handlers once, and every call that can reach `mju_error` runs
-//!   under the guard's `setjmp`, so the error comes back as [`Error::Fatal`].
+//!   installs the guard's handlers once, and every engine call that can reach `mju_error`
+//!   runs under the guard's `setjmp`, so the error comes back as [`Error::Fatal`].
 //! - After a trapped error the `Data` is reset before it is used again.
-//! - Instability (NaN, `mjWARN_BADQACC`/`BADQPOS`/`BADQVEL`) is [`Error::Unstable`].
-//! - The handlers are process-global and `mj_loadXML` may install its own while it compiles,
-//!   so loading takes a write lock that guarded stepping calls share as readers.
+//! - Instability (NaN, `mjWARN_BADQACC`/`BADQPOS`/`BADQVEL`) is [`Error::Unstable`]; a
+//!   warning that means the physics is not the model's (`mjWARN_CONTACTFULL`, `CNSTRFULL`,
+//!   `INERTIA`, `BADCTRL`) is [`Error::Degraded`]. Each simulating call counts only the
+//!   warnings it raised itself, on its own `Data`.
+//! - Loading is not guarded: `mj_loadXML` is C++ holding a `std::lock_guard`, and its
+//!   compiler traps engine errors with its own thread-local handler (see `csrc/guard.c`).
+//!   There is no handler lock: MuJoCo 2.2.2 never writes the global handlers
+//!   (`mju_user_error`, `mju_user_warning`) that [`init`] sets, so guarded calls on other
+//!   threads are unaffected by a load in progress.
 #![allow(unsafe_code)]
 
 mod data;
@@ -17,21 +23,12 @@ mod error;
 mod ffi;
 mod model;
 
-pub use data::{Contact, Data, Warnings};
+pub use data::{Contact, Data, Warning, Warnings};
 pub use error::{Error, Result};
 pub use model::{ActuatorLaw, GeomType, JointType, Model, ObjType};
 
 use std::ffi::CStr;
-use std::sync::{OnceLock, RwLock, RwLockReadGuard};
-
-/// Held for writing while a model compiles (MuJoCo may swap the global handlers then), for
-/// reading by guarded calls on `Data` that can raise errors.
-static HANDLER_LOCK: RwLock<()> = RwLock::new(());
-
-fn handlers_read() -> RwLockReadGuard<'static, ()> {
-    // A poisoned lock only means a panic elsewhere; the guarded () carries no state.
-    HANDLER_LOCK.read().unwrap_or_else(|e| e.into_inner())
-}
+use std::sync::OnceLock;
 
 /// Checks the library version against the header and installs the error handlers; runs
 /// once per process, later calls return the first result.
@@ -44,8 +41,10 @@ pub fn init() -> Result<()> {
         if library != header {
             return Err(Error::VersionMismatch { header, library });
         }
-        // SAFETY: installs two plain C function pointers; done once, before any other
-        // MuJoCo call of this crate (every entry point calls init first).
+        // SAFETY: writes two plain C function pointers, once (OnceLock), before any other
+        // MuJoCo call of this crate: a Data needs a Model and Model::from_xml calls init
+        // first, and the OnceLock orders this write before every later read. MuJoCo 2.2.2
+        // itself never writes them (only mju_clearHandlers does, which we never call).
         unsafe { ffi::crrt_install_handlers() };
         Ok(())
     })
@@ -65,15 +64,6 @@ fn last_error() -> String {
     // SAFETY: the guard's buffer is thread-local, always NUL-terminated, and lives as long
     // as the thread; we copy it out at once.
     unsafe { CStr::from_ptr(ffi::crrt_last_error()) }
-        .to_string_lossy()
-        .trim()
-        .to_owned()
-}
-
-/// The text of the last MuJoCo warning on this thread (empty if none yet).
-pub fn last_warning() -> String {
-    // SAFETY: as for last_error: a thread-local NUL-terminated buffer, copied at once.
-    unsafe { CStr::from_ptr(ffi::crrt_last_warning()) }
         .to_string_lossy()
         .trim()
         .to_owned()

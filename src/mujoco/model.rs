@@ -1,5 +1,5 @@
 //! [`Model`]: an owned, compiled `mjModel`, read-only once loaded.
-use super::{check, ffi, init, Error, Result, HANDLER_LOCK};
+use super::{ffi, init, Error, Result};
 use mujoco_sys as sys;
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int};
@@ -159,15 +159,12 @@ impl Model {
             .map_err(|_| load_err("path contains a NUL byte".into()))?;
         let mut err = vec![0 as c_char; 1024];
         let mut raw: *mut sys::mjModel = std::ptr::null_mut();
-        let rc = {
-            // mj_loadXML may install its own (throwing) global error handler while it compiles:
-            // no guarded call may run meanwhile, or its error would go there.
-            let _w = HANDLER_LOCK.write().unwrap_or_else(|e| e.into_inner());
-            // SAFETY: c_path is NUL-terminated, err is a writable buffer of the length we
-            // pass, raw is a valid out-pointer; the guard traps any mju_error.
-            unsafe { ffi::crrt_load_xml(c_path.as_ptr(), &mut raw, err.as_mut_ptr(), 1024) }
-        };
-        check(rc, "mj_loadXML").map_err(|e| load_err(e.to_string()))?;
+        // Unguarded, and under no lock of ours: see csrc/guard.c. MuJoCo serialises loads
+        // itself (a mutex in mj_loadXML) and reports parse and compile errors, engine errors
+        // while compiling included, through `err`.
+        // SAFETY: c_path is NUL-terminated, err is a writable buffer of the length we pass
+        // (MuJoCo NUL-terminates what it writes), raw is a valid out-pointer.
+        unsafe { ffi::crrt_load_xml(c_path.as_ptr(), &mut raw, err.as_mut_ptr(), 1024) };
         match NonNull::new(raw) {
             Some(raw) => Ok(Model { raw }),
             None => {
@@ -232,6 +229,22 @@ impl Model {
     /// Number of sites.
     pub fn nsite(&self) -> usize {
         self.m().nsite as usize
+    }
+    /// `<size nconmax>`: the most contacts MuJoCo keeps per step.
+    pub fn nconmax(&self) -> usize {
+        self.m().nconmax as usize
+    }
+    /// `<size njmax>`: the most constraint rows MuJoCo keeps per step.
+    pub fn njmax(&self) -> usize {
+        self.m().njmax as usize
+    }
+    /// `<size nstack>`: the size of each Data's stack, in mjtNums.
+    pub fn nstack(&self) -> usize {
+        self.m().nstack as usize
+    }
+    /// The joint a degree of freedom belongs to.
+    pub fn dof_joint(&self, dof: usize) -> usize {
+        self.array(self.m().dof_jntid, self.nv())[dof] as usize
     }
     /// Simulation timestep in seconds.
     pub fn timestep_s(&self) -> f64 {
