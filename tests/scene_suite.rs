@@ -332,3 +332,25 @@ fn bench_over_the_suite_prints_one_row_per_scene_and_creates_its_out_dir() {
     assert!(out_dir.join("table.md").exists() && out_dir.join("bench.json").exists());
     assert!(out_dir.join("plan_time_cubby.svg").exists());
 }
+
+#[test]
+fn a_zero_contact_buffer_is_refused_because_mujoco_would_skip_every_contact() {
+    let xml = std::fs::read_to_string(repo("models/pendulum_shelf.xml")).unwrap();
+    let d = tempfile::tempdir().unwrap();
+    let f = d.path().join("no_contacts.xml");
+    std::fs::write(
+        &f,
+        xml.replace(
+            r#"<size nconmax="20" njmax="60"/>"#,
+            r#"<size nconmax="0" njmax="60"/>"#,
+        ),
+    )
+    .unwrap();
+    let e = Scene::load(&f, &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("nconmax=\"0\"") && e.contains("skip every contact"),
+        "{e}"
+    );
+}

@@ -225,6 +225,14 @@ impl Scene {
                 .collect::<Result<Vec<_>, _>>()
         };
 
+        // MuJoCo 2.2 skips collision (or constraints) entirely at a zero buffer size.
+        for (n, what) in [(model.nconmax(), "nconmax"), (model.njmax(), "njmax")] {
+            if n == 0 {
+                return Err(invalid(format!(
+                    "<size {what}=\"0\"> makes MuJoCo 2.2 skip every contact; raise it (or leave it out)"
+                )));
+            }
+        }
         let actuators = resolve(
             "crrt_actuators",
             ObjType::Actuator,
