@@ -1,8 +1,8 @@
 //! Cartesian actuation of an arm: a site's (x, z) in the arm's plane with its y and
 //! orientation held, reached by damped least-squares IK on MuJoCo's site Jacobian.
-use super::ActuatedJoint;
+use super::{ActuatedJoint, Actuation, Kind};
 use crate::geometry::{Aabb, Grid, Point};
-use crate::mujoco::{self, Data};
+use crate::mujoco::{self, Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Cartesian actuation through inverse kinematics.
@@ -22,12 +22,91 @@ pub struct Ik {
     pub lambda: f64,
 }
 
-/// Which cells of `bounds` the IK can reach: a grid of `cell_m` cells
-/// whose centres the IK reaches (residual under 0.1 mm / 1 mrad) at a healthy distance
-/// from singularities (smallest singular value of the Jacobian at least 0.05), solved
-/// cell to cell along a serpentine so that each solve starts from its neighbour's
-/// configuration.
+impl Actuation {
+    /// The IK of an arm's actuation; `None` for direct actuation.
+    pub fn as_ik(&self) -> Option<&Ik> {
+        match &self.kind {
+            Kind::Ik(ik) => Some(ik),
+            Kind::Direct(_) => None,
+        }
+    }
+}
+
+/// Residual under which a cell's centre counts as reached (m and rad).
+const REACHED: f64 = 1e-4;
+/// Smallest singular value of the task Jacobian a reachable cell needs.
+const MIN_SIGMA: f64 = 0.05;
+/// Iterations and tolerance of each solve of the reachability grid.
+const GRID_ITERATIONS: usize = 60;
+const GRID_TOL: f64 = 1e-10;
+/// Largest joint change of one IK iteration (rad).
+const MAX_STEP: f64 = 0.5;
+/// Seeds within this of a solution (largest joint difference, rad) converge to it.
+const SAME_BRANCH: f64 = 0.1;
+
+/// The range the IK keeps one joint in: the joint's `range` if it is limited, narrowed to
+/// its actuator's `ctrlrange` if that is limited too (MuJoCo clamps a position actuator's
+/// target to it); `None` if neither is.
+pub fn joint_limits(model: &Model, joint: &ActuatedJoint) -> Option<[f64; 2]> {
+    let range = model
+        .actuator_joint(joint.actuator)
+        .and_then(|j| model.joint_range(j));
+    match (range, model.actuator_ctrlrange(joint.actuator)) {
+        (Some([lo, hi]), Some([clo, chi])) => Some([lo.max(clo), hi.min(chi)]),
+        (r, c) => r.or(c),
+    }
+}
+
+/// Clamps joint values (in the order of `ik.joints`) to [`joint_limits`].
+fn clamp_to_limits(ik: &Ik, model: &Model, q: &mut [f64]) {
+    for (j, qi) in ik.joints.iter().zip(q.iter_mut()) {
+        if let Some([lo, hi]) = joint_limits(model, j) {
+            // Not clamp(): it panics on an empty range (a joint range and ctrlrange that
+            // do not overlap), which within_limits then reports instead.
+            *qi = qi.max(lo).min(hi);
+        }
+    }
+}
+
+/// True if joint values (in the order of `ik.joints`) lie within [`joint_limits`].
+pub fn within_limits(ik: &Ik, model: &Model, q: &[f64]) -> bool {
+    ik.joints
+        .iter()
+        .zip(q)
+        .all(|(j, &v)| joint_limits(model, j).is_none_or(|[lo, hi]| v >= lo && v <= hi))
+}
+
+/// The reachability grid with, for each reachable cell, the joint solution that reaches
+/// its centre.
+#[derive(Debug, Clone)]
+pub struct Reach {
+    /// Which cells are reachable.
+    pub grid: Grid,
+    /// Per cell (row-major, as `grid.ok`): the joint values (order of `ik.joints`) that
+    /// reach its centre; `Some` exactly for reachable cells.
+    pub solutions: Vec<Option<Vec<f64>>>,
+}
+
+/// Which cells of `bounds` the IK can reach: a grid of `cell_m` cells whose centres the IK
+/// reaches (residual under 0.1 mm / 1 mrad) with the joints within their limits
+/// ([`joint_limits`]) at a healthy distance from singularities (smallest singular value
+/// of the task Jacobian at least 0.05). See [`reachability_solved`].
 pub fn reachability(ik: &Ik, data: &mut Data, bounds: &Aabb, cell_m: f64) -> mujoco::Result<Grid> {
+    reachability_solved(ik, data, bounds, cell_m).map(|r| r.grid)
+}
+
+/// [`reachability`] with each reachable cell's joint solution. Cells are visited along a
+/// serpentine (rows of x from the lowest z); each is solved from `crrt_home` and from the
+/// solutions of its already solved reachable neighbours, every solve clamped to the joint
+/// limits, so that no cell inherits a bad configuration. Of the valid solutions (converged,
+/// within limits, away from singularities) the cell keeps the one of lowest residual, then
+/// the one closest to the configuration it started from.
+pub fn reachability_solved(
+    ik: &Ik,
+    data: &mut Data,
+    bounds: &Aabb,
+    cell_m: f64,
+) -> mujoco::Result<Reach> {
     let nx = ((bounds.max[0] - bounds.min[0]) / cell_m).ceil().max(1.0) as usize;
     let nz = ((bounds.max[1] - bounds.min[1]) / cell_m).ceil().max(1.0) as usize;
     let mut grid = Grid {
@@ -37,25 +116,83 @@ pub fn reachability(ik: &Ik, data: &mut Data, bounds: &Aabb, cell_m: f64) -> muj
         nz,
         ok: vec![false; nx * nz],
     };
+    let mut solutions: Vec<Option<Vec<f64>>> = vec![None; nx * nz];
     data.reset()?;
-    for (j, &q) in ik.joints.iter().zip(&ik.home) {
-        data.ctrl_mut()[j.actuator] = q;
-    }
+    let model = data.model();
+    let mut home = ik.home.clone();
+    clamp_to_limits(ik, model, &mut home);
+    let mut seeds: Vec<Vec<f64>> = Vec::with_capacity(4);
+    // (residual, distance to the seed, joint values)
+    let mut found: Vec<(f64, f64, Vec<f64>)> = Vec::with_capacity(4);
     for iz in 0..nz {
         for k in 0..nx {
             let ix = if iz % 2 == 0 { k } else { nx - 1 - k };
-            let r = solve_ik(ik, data, grid.center(ix, iz), 60, 1e-10)?;
-            let within_limits = ik.joints.iter().all(|j| {
-                let q = data.ctrl()[j.actuator];
-                data.model()
-                    .actuator_ctrlrange(j.actuator)
-                    .is_none_or(|[lo, hi]| q >= lo && q <= hi)
-            });
-            grid.ok[iz * nx + ix] =
-                r.error < 1e-4 && within_limits && sigma_min_at_targets(ik, data)? >= 0.05;
+            seeds.clear();
+            seeds.push(home.clone());
+            // Solved neighbours: the row's previous cell and the cell below (the row
+            // above is not solved yet; the row's next cell neither).
+            let prev = if iz % 2 == 0 {
+                ix.checked_sub(1)
+            } else {
+                (ix + 1 < nx).then_some(ix + 1)
+            };
+            let neighbours = [
+                prev.map(|x| iz * nx + x),
+                iz.checked_sub(1).map(|z| z * nx + ix),
+            ];
+            for n in neighbours.into_iter().flatten() {
+                if let Some(q) = &solutions[n] {
+                    seeds.push(q.clone());
+                }
+            }
+            found.clear();
+            for seed in &seeds {
+                // A seed this close to a solution already found would converge to it.
+                if found.iter().any(|(_, _, q)| linf(q, seed) < SAME_BRANCH) {
+                    continue;
+                }
+                for (j, &q) in ik.joints.iter().zip(seed) {
+                    data.ctrl_mut()[j.actuator] = q;
+                }
+                let r = solve(
+                    ik,
+                    data,
+                    grid.center(ix, iz),
+                    GRID_ITERATIONS,
+                    GRID_TOL,
+                    true,
+                )?;
+                let q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
+                if r.error < REACHED && within_limits(ik, model, &q) {
+                    let d = q
+                        .iter()
+                        .zip(seed)
+                        .map(|(a, b)| (a - b).powi(2))
+                        .sum::<f64>()
+                        .sqrt();
+                    // Residuals at the solver's tolerance are equally good.
+                    found.push((r.error.max(10.0 * GRID_TOL), d, q));
+                }
+            }
+            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+            for (_, _, q) in found.drain(..) {
+                if sigma_min_at(ik, data, &q)? >= MIN_SIGMA {
+                    grid.ok[iz * nx + ix] = true;
+                    solutions[iz * nx + ix] = Some(q);
+                    break;
+                }
+            }
         }
     }
-    Ok(grid)
+    Ok(Reach { grid, solutions })
+}
+
+/// Largest difference of two joint vectors (rad).
+fn linf(a: &[f64], b: &[f64]) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).abs())
+        .fold(0.0, f64::max)
 }
 
 /// How well an IK solve ended.
@@ -78,12 +215,12 @@ pub(super) fn task_jacobian(ik: &Ik, jacp: &[f64], jacr: &[f64], nv: usize) -> D
     })
 }
 
-/// Smallest singular value of the task Jacobian at the joint targets in `data.ctrl`.
-fn sigma_min_at_targets(ik: &Ik, data: &mut Data) -> mujoco::Result<f64> {
+/// Smallest singular value of the task Jacobian at joint values `q` (order of
+/// `ik.joints`). The state's qpos is restored afterwards.
+fn sigma_min_at(ik: &Ik, data: &mut Data, q: &[f64]) -> mujoco::Result<f64> {
     let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
-    for j in &ik.joints {
-        let q = data.ctrl()[j.actuator];
-        data.qpos_mut()[j.qpos] = q;
+    for (j, &v) in ik.joints.iter().zip(q) {
+        data.qpos_mut()[j.qpos] = v;
     }
     let r = data.kinematics();
     let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
@@ -98,8 +235,10 @@ fn sigma_min_at_targets(ik: &Ik, data: &mut Data) -> mujoco::Result<f64> {
 }
 
 /// Damped least squares on the 6-D task (site position with y held, orientation held),
-/// starting from the joint targets in `data.ctrl` and leaving the solution there. The
-/// state's qpos is restored afterwards.
+/// starting from the joint targets in `data.ctrl` and leaving the solution there. No
+/// iteration moves a joint by more than 0.5 rad (far targets are approached, not jumped
+/// at), and every iterate is clamped to the joint limits ([`joint_limits`]), so the
+/// targets it leaves are always within them. The state's qpos is restored afterwards.
 pub(super) fn solve_ik(
     ik: &Ik,
     data: &mut Data,
@@ -107,16 +246,33 @@ pub(super) fn solve_ik(
     iterations: usize,
     tol: f64,
 ) -> mujoco::Result<IkResidual> {
+    solve(ik, data, target, iterations, tol, false)
+}
+
+/// [`solve_ik`]; with `give_up`, it also stops once the error no longer shrinks (by a
+/// quarter over five iterations, from the tenth on): the target is out of reach, or the
+/// arm stuck at a limit.
+fn solve(
+    ik: &Ik,
+    data: &mut Data,
+    target: Point,
+    iterations: usize,
+    tol: f64,
+    give_up: bool,
+) -> mujoco::Result<IkResidual> {
+    let model = data.model();
     let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
     let mut q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
+    clamp_to_limits(ik, model, &mut q);
     let want_p = Vector3::new(target[0], ik.y, target[1]);
     let want_r = Matrix3::from_row_slice(&ik.rotation);
     let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
-    let nv = data.model().nv();
+    let nv = model.nv();
     let mut result = Ok(IkResidual {
         error: f64::INFINITY,
     });
-    for _ in 0..iterations {
+    let mut history = [f64::INFINITY; 5];
+    for it in 0..iterations {
         for (j, &v) in ik.joints.iter().zip(&q) {
             data.qpos_mut()[j.qpos] = v;
         }
@@ -136,9 +292,14 @@ pub(super) fn solve_ik(
         if let Ok(r) = &mut result {
             r.error = err.norm();
         }
-        if err.norm() < tol {
+        let e = err.norm();
+        if e < tol {
             break;
         }
+        if give_up && it >= 10 && e > 0.75 * history[it % 5] {
+            break;
+        }
+        history[it % 5] = e;
         if let Err(e) = data.jac_site(ik.site, &mut jacp, &mut jacr) {
             result = Err(e);
             break;
@@ -149,9 +310,12 @@ pub(super) fn solve_ik(
             break;
         };
         let dq = jac.transpose() * y;
+        // A trust region: far targets are approached in steps of at most MAX_STEP.
+        let scale = (MAX_STEP / dq.amax()).min(1.0);
         for (qi, d) in q.iter_mut().zip(dq.iter()) {
-            *qi += d;
+            *qi += scale * d;
         }
+        clamp_to_limits(ik, model, &mut q);
     }
     for (j, &v) in ik.joints.iter().zip(&saved) {
         data.qpos_mut()[j.qpos] = v;
