@@ -13,6 +13,7 @@ pub mod mujoco;
 pub mod planner;
 pub mod plot;
 pub mod pseudo_goal;
+pub mod publish;
 pub mod region;
 pub mod report;
 pub mod rest;

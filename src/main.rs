@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use contact_rrt::geometry::Point;
 use contact_rrt::planner::{self, Method, PlanConfig};
 use contact_rrt::scene::{Overrides, Scene};
-use contact_rrt::{args, bench, plot, report};
+use contact_rrt::{args, bench, plot, publish, report};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -198,9 +198,7 @@ fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.common.out {
         let svg =
             plot::plan_svg(&scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-        report::write_plan_files(dir, &scene, &plan)
-            .with_context(|| format!("cannot write into {}", dir.display()))?;
-        report::write_atomic(dir, "plan.svg", svg.as_bytes())
+        report::write_plan_set(dir, &scene, &plan, &svg)
             .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     if a.common.json {
@@ -279,13 +277,11 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         )
     };
     if let Some(dir) = &a.common.out {
-        std::fs::create_dir_all(dir).with_context(|| format!("cannot create {}", dir.display()))?;
-        let w = |name: &str, bytes: &[u8]| {
-            report::write_atomic(dir, name, bytes)
-                .with_context(|| format!("cannot write into {}", dir.display()))
-        };
-        w("table.md", table.as_bytes())?;
-        w("bench.json", json.as_bytes())?;
+        // One set: table.md, bench.json and the plots, published together.
+        let mut files = vec![
+            ("table.md".to_string(), table.clone().into_bytes()),
+            ("bench.json".to_string(), json.clone().into_bytes()),
+        ];
         for r in &reports {
             let svg =
                 plot::bench_svg(r).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
@@ -298,8 +294,15 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
                     .unwrap_or_default();
                 format!("plan_time_{stem}.svg")
             };
-            w(&name, svg.as_bytes())?;
+            // Two scenes with one file stem: the last one's plot, as before.
+            match files.iter_mut().find(|(n, _)| *n == name) {
+                Some(f) => f.1 = svg.into_bytes(),
+                None => files.push((name, svg.into_bytes())),
+            }
         }
+        let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
+        publish::publish(dir, &files)
+            .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)
@@ -331,8 +334,8 @@ fn check_writable(dir: &Path) -> anyhow::Result<()> {
             existing.display()
         );
     }
-    let probe = existing.join(format!(".contact-rrt-write-test-{}", std::process::id()));
-    std::fs::write(&probe, b"").with_context(|| {
+    let probe = existing.join(publish::temp_name("write-test"));
+    std::fs::File::create_new(&probe).with_context(|| {
         format!(
             "--out {}: {} is not writable",
             dir.display(),

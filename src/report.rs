@@ -1,4 +1,5 @@
-//! Plan -> `plan.json`, `trajectory.csv` (formats in ARCHITECTURE.md and README.md).
+//! Plan -> `plan.json`, `trajectory.csv` (formats in ARCHITECTURE.md and README.md), and
+//! the writers of `--out` files.
 use crate::geometry::Point;
 use crate::planner::{Method, Plan, Timings};
 use crate::rollout::Status;
@@ -174,25 +175,58 @@ pub fn write_trajectory_csv(w: &mut impl Write, scene: &Scene, plan: &Plan) -> i
     Ok(())
 }
 
-/// Writes `bytes` to `dir/name` through a temporary file and a rename, so a failure
-/// leaves no partial file behind.
+/// Writes `bytes` to `dir/name` alone: through a uniquely named temporary in `dir`
+/// (fsynced), a rename, and an fsync of `dir`, so a failure or a crash leaves no partial
+/// file under `name`. A set of files that belong together goes through
+/// [`crate::publish::publish`] instead.
 pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
-    let tmp = dir.join(format!(".{name}.tmp"));
-    let result = std::fs::write(&tmp, bytes).and_then(|_| std::fs::rename(&tmp, dir.join(name)));
+    let tmp = dir.join(crate::publish::temp_name(name));
+    let result = (|| {
+        let mut f = std::fs::File::options()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, dir.join(name))?;
+        crate::publish::sync_dir(dir)
+    })();
     if result.is_err() {
         let _ = std::fs::remove_file(&tmp);
     }
     result
 }
 
-/// Writes plan.json and trajectory.csv into `dir` (created if needed).
-pub fn write_plan_files(dir: &Path, scene: &Scene, plan: &Plan) -> io::Result<()> {
-    std::fs::create_dir_all(dir)?;
+/// Publishes plan.json, trajectory.csv and plan.svg into `dir` (created if needed) as one
+/// set with its `manifest.json` ([`crate::publish`]); `svg` is [`crate::plot::plan_svg`]'s.
+pub fn write_plan_set(
+    dir: &Path,
+    scene: &Scene,
+    plan: &Plan,
+    svg: &str,
+) -> io::Result<crate::publish::Manifest> {
     let json = PlanJson::new(scene, plan).to_string_pretty();
     let mut csv = Vec::new();
     write_trajectory_csv(&mut csv, scene, plan)?;
-    write_atomic(dir, "plan.json", json.as_bytes())?;
-    write_atomic(dir, "trajectory.csv", &csv)
+    crate::publish::publish(
+        dir,
+        &[
+            ("plan.json", json.as_bytes()),
+            ("trajectory.csv", &csv),
+            ("plan.svg", svg.as_bytes()),
+        ],
+    )
+}
+
+/// Draws plan.svg and publishes it with plan.json and trajectory.csv ([`write_plan_set`]).
+pub fn write_plan_files(
+    dir: &Path,
+    scene: &Scene,
+    plan: &Plan,
+) -> io::Result<crate::publish::Manifest> {
+    let svg = crate::plot::plan_svg(scene, plan)
+        .map_err(|e| io::Error::other(format!("drawing plan.svg: {e}")))?;
+    write_plan_set(dir, scene, plan, &svg)
 }
 
 /// The human summary printed by `plan`.

@@ -263,13 +263,14 @@ fn a_failed_plan_writes_complete_files_marked_unsuccessful() {
         .as_str()
         .unwrap()
         .contains("but the tip ended"));
-    let names: Vec<_> = std::fs::read_dir(tmp.path().join("out"))
+    let mut names: Vec<_> = std::fs::read_dir(tmp.path().join("out"))
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
+    names.sort();
     assert_eq!(
-        names.len(),
-        3,
-        "plan.json, trajectory.csv, plan.svg and no temporaries: {names:?}"
+        names,
+        ["manifest.json", "plan.json", "plan.svg", "trajectory.csv"],
+        "plan.json, trajectory.csv, plan.svg, their manifest and no temporaries"
     );
 }
