@@ -100,7 +100,7 @@ fn steps_and_rollouts(c: &mut Criterion) {
             let q0 = sim.data.qpos().to_vec();
             sim.hold_until_rest(c.p, scene.max_dwell_s, &rp.rest)
                 .unwrap();
-            sim.follow(&transfer(&scene, c)).unwrap();
+            sim.follow(&transfer(&scene, c).unwrap()).unwrap();
             sim.hold_until_rest(c.g, scene.max_settle_s, &rp.rest)
                 .unwrap();
             (q0, sim.into_rows().into_iter().map(|r| r.ctrl).collect())

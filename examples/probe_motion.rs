@@ -8,7 +8,6 @@ use contact_rrt::mujoco::Data;
 use contact_rrt::rest::Rest;
 use contact_rrt::rollout::Sim;
 use contact_rrt::scene::{Overrides, Scene};
-use contact_rrt::schedule::Schedule;
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -32,7 +31,9 @@ fn main() -> Result<(), String> {
         .recorded();
     let rest = Rest::default();
     let end = *points.last().expect("at least one point");
-    let law = Schedule::new(points, speed, scene.max_accel_mps2);
+    let law = scene
+        .law(points, speed, scene.max_accel_mps2)
+        .map_err(|e| e.to_string())?;
     let rested = sim
         .follow(&law)
         .and_then(|_| sim.hold_until_rest(end, 3.0 * scene.max_dwell_s, &rest));

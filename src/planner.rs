@@ -7,7 +7,6 @@ use crate::region::{Keepout, Region};
 use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status, Stop};
 use crate::rrt::{self, RrtParams, Tree};
 use crate::scene::Scene;
-use crate::schedule::Schedule;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
@@ -579,10 +578,10 @@ fn verify(
     let rest = crate::rest::Rest::default();
     let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
     let initial_qpos = sim.data.qpos().to_vec();
-    let law = |points: Vec<Point>| Schedule::new(points, scene.max_speed_mps, scene.max_accel_mps2);
+    let law = |points: Vec<Point>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
     let settled = (|| -> Result<bool, Stop> {
         if let Some(e) = scene.escape {
-            sim.follow(&law(vec![scene.start, e]))?;
+            sim.follow(&law(vec![scene.start, e])?)?;
             sim.wait_for_rest(
                 e,
                 scene.max_dwell_s,
@@ -590,10 +589,10 @@ fn verify(
                 "the point outside C the start moves to",
             )?;
         }
-        sim.follow(&law(path.to_vec()))?;
+        sim.follow(&law(path.to_vec())?)?;
         if let Some(c) = c {
             sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, "the pseudo goal")?;
-            sim.follow(&rollout::transfer(scene, c))?;
+            sim.follow(&rollout::transfer(scene, c)?)?;
         }
         sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
     })();

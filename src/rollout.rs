@@ -334,8 +334,8 @@ pub fn failed_status(e: Stop) -> Status {
 }
 
 /// The contact phase of a candidate: p, its via points, g.
-pub fn transfer(scene: &Scene, c: &Candidate) -> Schedule {
-    Schedule::new(c.polyline(), c.speed_mps, scene.max_accel_mps2)
+pub fn transfer(scene: &Scene, c: &Candidate) -> mujoco::Result<Schedule> {
+    scene.law(c.polyline(), c.speed_mps, scene.max_accel_mps2)
 }
 
 impl Candidate {
@@ -363,7 +363,7 @@ pub fn rollout(
     };
     let settled = sim
         .hold_until_rest(c.p, scene.max_dwell_s, &params.rest)
-        .and_then(|_| sim.follow(&transfer(scene, c)))
+        .and_then(|_| sim.follow(&transfer(scene, c)?))
         .and_then(|_| sim.hold_until_rest(c.g, scene.max_settle_s, &params.rest));
     sim.finish(settled)
 }

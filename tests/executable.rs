@@ -1,18 +1,26 @@
 //! Verified plans are motions a real robot can execute: over every verified plan of the
-//! scene suite and the default pendulum, the commanded reference (the ctrl columns of
-//! trajectory.csv) keeps the scene's speed and acceleration limits at every step, and every
-//! ctrl stays inside its actuator's range.
+//! scene suite and both default scenes, the commanded reference (the ctrl columns of
+//! trajectory.csv) keeps the scene's speed and acceleration limits at every step (in X_a for
+//! slide servos, per joint for an arm), and every ctrl stays inside its actuator's range.
 mod common;
 use common::repo;
 use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::scene::{Overrides, Scene};
 
-/// Largest speed and acceleration (m/s, m/s²) of the X_a reference behind the ctrl rows,
-/// and whether every ctrl was inside its range.
+/// Largest speed and acceleration of the reference behind the ctrl rows: of X_a (m/s,
+/// m/s², the norm over both axes) for slide servos, of any one joint (rad/s, rad/s²) for
+/// an arm.
 fn commanded_limits(scene: &Scene, rows: &[Vec<f64>]) -> (f64, f64) {
     let dt = scene.model.timestep_s();
     let (mut v, mut a) = (0.0f64, 0.0f64);
-    let norm = |d: Vec<f64>| d.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let arm = scene.actuation.is_arm();
+    let norm = |d: Vec<f64>| {
+        if arm {
+            d.iter().fold(0.0f64, |m, x| m.max(x.abs()))
+        } else {
+            d.iter().map(|x| x * x).sum::<f64>().sqrt()
+        }
+    };
     for w in rows.windows(3) {
         let d1: Vec<f64> = (0..w[0].len()).map(|i| w[2][i] - w[1][i]).collect();
         let d2: Vec<f64> = (0..w[0].len())
@@ -26,7 +34,10 @@ fn commanded_limits(scene: &Scene, rows: &[Vec<f64>]) -> (f64, f64) {
 
 #[test]
 fn every_verified_plan_keeps_speed_acceleration_and_ctrl_limits() {
-    let mut files = vec![repo("models/pendulum_shelf.xml")];
+    let mut files = vec![
+        repo("models/pendulum_shelf.xml"),
+        repo("models/ur5_paper_shelf.xml"),
+    ];
     let mut suite: Vec<_> = std::fs::read_dir(repo("tests/scenes"))
         .unwrap()
         .map(|e| e.unwrap().path())
@@ -58,15 +69,18 @@ fn every_verified_plan_keeps_speed_acceleration_and_ctrl_limits() {
             rows.extend(p.trajectory.iter().map(|r| r.ctrl.clone()));
             let (v, a) = commanded_limits(&scene, &rows);
             let name = f.file_name().unwrap().to_string_lossy().to_string();
+            let (v_max, a_max) = if scene.actuation.is_arm() {
+                scene.max_joint
+            } else {
+                (scene.max_speed_mps, scene.max_accel_mps2)
+            };
             assert!(
-                v <= scene.max_speed_mps * (1.0 + 1e-6),
-                "{name} seed {seed}: commanded speed {v} > {}",
-                scene.max_speed_mps
+                v <= v_max * (1.0 + 1e-6),
+                "{name} seed {seed}: commanded speed {v} > {v_max}"
             );
             assert!(
-                a <= scene.max_accel_mps2 * (1.0 + 1e-6),
-                "{name} seed {seed}: commanded acceleration {a} > {}",
-                scene.max_accel_mps2
+                a <= a_max * (1.0 + 1e-6),
+                "{name} seed {seed}: commanded acceleration {a} > {a_max}"
             );
             for r in &p.trajectory {
                 for (i, c) in r.ctrl.iter().enumerate() {
@@ -80,5 +94,5 @@ fn every_verified_plan_keeps_speed_acceleration_and_ctrl_limits() {
             }
         }
     }
-    assert!(checked >= 28, "only {checked} verified plans checked");
+    assert!(checked >= 32, "only {checked} verified plans checked");
 }

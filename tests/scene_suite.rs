@@ -213,7 +213,7 @@ fn a_rollout_that_drives_the_base_into_the_shelf_is_a_robot_contact() {
     // The whole-plan simulation runs on through the contact and names it.
     let mut data = Data::new(model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
-    let _ = sim.follow(&rollout::transfer(&scene, &c));
+    let _ = sim.follow(&rollout::transfer(&scene, &c).unwrap());
     let o = sim.finish(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)

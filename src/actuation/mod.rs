@@ -134,6 +134,74 @@ impl Actuation {
         }
     }
 
+    /// True for an arm (IK actuation).
+    pub fn is_arm(&self) -> bool {
+        matches!(self.kind, Kind::Ik(_))
+    }
+
+    /// (speed, acceleration) limits for each leg of the X_a polyline `points`: `v` and `a`,
+    /// lowered for an arm so that its joints stay within `joint` = (rad/s, rad/s²). The joint
+    /// path of each leg is sampled by IK every centimetre; with q' and q'' its largest derivatives
+    /// along the arc length s, |dq/dt| = |q'| ds/dt and |d²q/dt²| <= |q'| d²s/dt² + |q''|
+    /// (ds/dt)², so the leg's speed and acceleration are chosen to keep both within 90% of
+    /// the joint limits.
+    pub fn leg_limits(
+        &self,
+        data: &mut Data,
+        points: &[Point],
+        v: f64,
+        a: f64,
+        joint: (f64, f64),
+    ) -> mujoco::Result<Vec<(f64, f64)>> {
+        let n = points.len().saturating_sub(1);
+        let Kind::Ik(ik) = &self.kind else {
+            return Ok(vec![(v, a); n]);
+        };
+        let (qd_max, qdd_max) = (0.9 * joint.0, 0.9 * joint.1);
+        self.place(data, points[0])?;
+        let joints_now = |data: &Data| -> Vec<f64> {
+            ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect()
+        };
+        let mut out = Vec::with_capacity(n);
+        for w in points.windows(2) {
+            let len = crate::geometry::dist(w[0], w[1]);
+            if len == 0.0 {
+                out.push((v, a));
+                continue;
+            }
+            let m = (len / 0.01).ceil().max(4.0) as usize;
+            let h = len / m as f64;
+            let mut qs = Vec::with_capacity(m + 1);
+            for k in 0..=m {
+                solve_ik(
+                    ik,
+                    data,
+                    crate::geometry::lerp(w[0], w[1], k as f64 / m as f64),
+                    10,
+                    1e-9,
+                )?;
+                qs.push(joints_now(data));
+            }
+            let largest = |f: &dyn Fn(usize, usize) -> f64, ks: std::ops::Range<usize>| {
+                ks.flat_map(|k| (0..ik.joints.len()).map(move |j| (k, j)))
+                    .map(|(k, j)| f(k, j).abs())
+                    .fold(1e-9f64, f64::max)
+            };
+            let d1 = largest(&|k, j| (qs[k][j] - qs[k - 1][j]) / h, 1..m + 1);
+            let d2 = largest(
+                &|k, j| (qs[k + 1][j] - 2.0 * qs[k][j] + qs[k - 1][j]) / (h * h),
+                1..m,
+            );
+            let mut vl = v.min(qd_max / d1);
+            if d2 * vl * vl > 0.5 * qdd_max {
+                vl = (0.5 * qdd_max / d2).sqrt();
+            }
+            let al = a.min((qdd_max - d2 * vl * vl) / d1);
+            out.push((vl, al));
+        }
+        Ok(out)
+    }
+
     /// The body whose subtree (itself excluded) is the underactuated part.
     pub fn carrier(&self) -> usize {
         self.carrier

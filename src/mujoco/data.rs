@@ -346,6 +346,11 @@ impl<'m> Data<'m> {
         let (p, n) = (self.d().qpos, self.model.nq());
         self.array_mut(p, n)
     }
+    /// The force (or torque) each actuator applied in the last step (nu), after its
+    /// forcerange clamp.
+    pub fn actuator_force(&self) -> &[f64] {
+        self.array(self.d().actuator_force, self.model.nu())
+    }
     /// Generalized velocities (nv).
     pub fn qvel(&self) -> &[f64] {
         self.array(self.d().qvel, self.model.nv())

@@ -170,6 +170,8 @@ pub struct Scene {
     pub max_dwell_s: f64,
     /// Longest settle at the goal, s.
     pub max_settle_s: f64,
+    /// Arms: joint speed and acceleration limits (rad/s, rad/s²).
+    pub max_joint: (f64, f64),
     /// The world y of the plane of motion (the X_a point's y at the start).
     pub plane_y: f64,
     /// Robot and obstacle geoms, for contact checks.
@@ -421,6 +423,7 @@ impl Scene {
             max_accel_mps2: spec.max_accel_mps2,
             max_dwell_s: spec.max_dwell_s,
             max_settle_s: spec.max_settle_s,
+            max_joint: (spec.max_joint_speed, spec.max_joint_accel),
             plane_y,
             contacts,
         };
@@ -501,7 +504,7 @@ impl Scene {
     fn simulate_escape(&self, data: &mut Data, e: Point) -> mujoco::Result<Result<(), String>> {
         self.start_initial(data)?;
         let dt = self.model.timestep_s();
-        let law = Schedule::new(vec![self.start, e], self.max_speed_mps, self.max_accel_mps2);
+        let law = self.law(vec![self.start, e], self.max_speed_mps, self.max_accel_mps2)?;
         let n = (law.duration_s() / dt).ceil() as usize;
         let mut watch = Rest::default().watch(dt);
         let hold = (self.max_dwell_s / dt).ceil() as usize;
@@ -525,6 +528,20 @@ impl Scene {
             "after the move to ({:.3}, {:.3}) the part does not come to rest within {} s",
             e[0], e[1], self.max_dwell_s
         )))
+    }
+
+    /// The time law along `points` at speed `v` and acceleration `a` (Cartesian limits on
+    /// X_a); for an arm, each leg slowed further so that its joints keep the scene's joint
+    /// speed and acceleration limits.
+    pub fn law(&self, points: Vec<Point>, v: f64, a: f64) -> mujoco::Result<Schedule> {
+        let limits = if self.actuation.is_arm() {
+            let mut data = Data::new(&self.model)?;
+            self.actuation
+                .leg_limits(&mut data, &points, v, a, self.max_joint)?
+        } else {
+            vec![(v, a); points.len().saturating_sub(1)]
+        };
+        Ok(Schedule::with_limits(points, &limits))
     }
 
     /// Resets `data` to the initial state: X_a exactly at the start, the part as it rests

@@ -5,7 +5,7 @@ use crate::geometry::{Aabb, Point};
 use std::collections::BTreeMap;
 
 /// The planning keys [`Custom::of_model`] reads.
-pub const KEYS: [&str; 14] = [
+pub const KEYS: [&str; 16] = [
     "crrt_actuators",
     "crrt_tip_site",
     "crrt_obstacles",
@@ -20,6 +20,8 @@ pub const KEYS: [&str; 14] = [
     "crrt_ik_site",
     "crrt_home",
     "crrt_max_settle",
+    "crrt_max_joint_speed",
+    "crrt_max_joint_accel",
 ];
 
 /// Metadata as MJCF's `<custom>` holds it: named texts and named number lists.
@@ -83,6 +85,10 @@ pub struct SceneSpec {
     pub max_dwell_s: f64,
     /// Longest settle at the goal after the motion, s (default 4).
     pub max_settle_s: f64,
+    /// Arms: joint speed limit, rad/s (default π: the UR5 datasheet's 180 degrees/s).
+    pub max_joint_speed: f64,
+    /// Arms: joint acceleration limit, rad/s² (default π; datasheets give none).
+    pub max_joint_accel: f64,
     /// Arm actuation, if `crrt_ik_site` is given.
     pub arm: Option<ArmSpec>,
 }
@@ -209,6 +215,8 @@ impl SceneSpec {
             max_accel_mps2: optional(c, "crrt_max_accel", 3.0)?,
             max_dwell_s,
             max_settle_s: optional(c, "crrt_max_settle", 4.0)?,
+            max_joint_speed: optional(c, "crrt_max_joint_speed", std::f64::consts::PI)?,
+            max_joint_accel: optional(c, "crrt_max_joint_accel", std::f64::consts::PI)?,
             arm,
         })
     }

@@ -9,7 +9,9 @@
      t = 0.1 mm, l = 20.0 mm), damping 0.0001 N*m*s/rad (loss time 0.12 s), and
      0.08 g per segment (80 g/m^2). The actuated coordinates are the gripper's (x, z)
      in the arm's plane, orientation held, reached by damped least-squares IK on the six
-     joint position actuators. The strip's hinges carry an armature of 1e-7 kg*m^2: a
+     joint position actuators, each limited to the UR5's rated torque (150 N*m on the base,
+     shoulder and elbow, 28 N*m on the wrists); joint speed and acceleration are limited to
+     180 degrees/s (the datasheet) and 180 degrees/s^2 by the time law. The strip's hinges carry an armature of 1e-7 kg*m^2: a
      numerical aid that stops the lightest segments from chattering while they lie on the
      shelf (it is under 1% of the chain's inertia about its root). -->
 <mujoco model="ur5_paper_shelf">
@@ -18,12 +20,12 @@
   <size nconmax="100" njmax="400"/>
 
   <default>
-    <joint armature="0.1" damping="250"/>
+    <joint armature="0.1" damping="60"/>
     <geom contype="4" conaffinity="1" rgba="0.7 0.7 0.75 1"/>
-    <position kp="20000" forcerange="-1000 1000"/>
+    <position kp="20000" forcerange="-150 150"/>
     <default class="wrist">
-      <joint damping="25"/>
-      <position kp="4000" forcerange="-200 200"/>
+      <joint damping="8"/>
+      <position kp="4000" forcerange="-28 28"/>
     </default>
     <default class="paper">
       <joint type="hinge" axis="1 0 0" stiffness="0.000833333" damping="0.0001" armature="1e-7" range="-1.8 1.8"/>
@@ -157,5 +159,7 @@
     <numeric name="crrt_tolerance" data="0.02"/>
     <numeric name="crrt_max_speed" data="0.5"/>
     <numeric name="crrt_max_accel" data="2.0"/>
+    <numeric name="crrt_max_joint_speed" data="3.1416"/>
+    <numeric name="crrt_max_joint_accel" data="3.1416"/>
   </custom>
 </mujoco>
