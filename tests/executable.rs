@@ -1,9 +1,11 @@
 //! Verified plans are motions a real robot can execute: over every verified plan of the
 //! scene suite and both default scenes, the commanded reference (the ctrl columns of
 //! trajectory.csv) keeps the scene's speed and acceleration limits at every step (in X_a for
-//! slide servos, per joint for an arm), and every ctrl stays inside its actuator's range.
+//! slide servos, per joint for an arm), every ctrl stays inside its actuator's range, and
+//! the plan replays step by step with no MuJoCo warning that means wrong physics.
 mod common;
 use common::repo;
+use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::scene::{Overrides, Scene};
 
@@ -82,6 +84,19 @@ fn every_verified_plan_keeps_speed_acceleration_and_ctrl_limits() {
                 a <= a_max * (1.0 + 1e-6),
                 "{name} seed {seed}: commanded acceleration {a} > {a_max}"
             );
+            // Replayed in a fresh Data, every step is clean: no dropped contacts or
+            // constraints, no instability (the safe step reports either as an error).
+            let mut d = Data::new(&scene.model).unwrap();
+            d.reset().unwrap();
+            d.qpos_mut().copy_from_slice(&p.initial_qpos);
+            for (k, r) in p.trajectory.iter().enumerate() {
+                d.ctrl_mut().copy_from_slice(&r.ctrl);
+                if let Err(e) = d.step() {
+                    panic!("{name} seed {seed}: step {k} of the replay: {e}");
+                }
+            }
+            d.kinematics().unwrap();
+            assert_eq!(scene.tip(&d), p.outcome.as_ref().unwrap().tip, "{name}");
             for r in &p.trajectory {
                 for (i, c) in r.ctrl.iter().enumerate() {
                     if let Some([lo, hi]) = scene.model.actuator_ctrlrange(i) {
