@@ -57,6 +57,10 @@ struct Common {
     /// Whole-plan simulations (each after an RRT to an accepted pseudo goal) before giving up.
     #[arg(long, value_parser = args::at_least_one, default_value = "8", allow_negative_numbers = true)]
     max_verifications: usize,
+    /// Roll every batch out whole instead of stopping at its first accepted candidate
+    /// (for comparison; plans differ).
+    #[arg(long)]
+    full_batches: bool,
     /// Wall-clock limit per plan (s).
     #[arg(long, value_parser = args::positive, default_value = "60", allow_negative_numbers = true)]
     time_limit: f64,
@@ -150,6 +154,7 @@ fn config(c: &Common, method: Method) -> PlanConfig {
         seed: c.seed,
         time_limit_s: c.time_limit,
         max_verifications: c.max_verifications,
+        early_exit: !c.full_batches,
         ..PlanConfig::default()
     };
     if let Some(t) = c.threads {

@@ -58,6 +58,9 @@ pub struct PlanConfig {
     pub initial_margin_fraction: f64,
     /// Verified attempts (RRT + whole-plan simulation) before giving up. Default 8.
     pub max_verifications: usize,
+    /// Stop each batch at its first accepted candidate instead of rolling it out whole.
+    /// Default true.
+    pub early_exit: bool,
 }
 
 impl Default for PlanConfig {
@@ -73,6 +76,7 @@ impl Default for PlanConfig {
             rollout: RolloutParams::default(),
             initial_margin_fraction: 0.1,
             max_verifications: 8,
+            early_exit: true,
         }
     }
 }
@@ -296,8 +300,21 @@ fn underactuated(
             plan.failure = Some("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds, or every contact phase from it drives the robot into an obstacle".into());
             return Ok(plan);
         };
-        let outcomes =
-            rollout::rollout_batch(scene, &batch, &cfg.rollout, cfg.threads, Some(deadline))?;
+        // With early exit the batch stops at its first accepted candidate (the same one at
+        // any thread count); what follows sees the finished prefix only.
+        let accept_now = tol - margin;
+        let accept = |o: &Outcome| cfg.early_exit && o.within(accept_now, tol);
+        let outcomes = rollout::rollout_batch_until(
+            scene,
+            &batch,
+            &cfg.rollout,
+            cfg.threads,
+            Some(deadline),
+            &accept,
+        )?;
+        let finished = outcomes.iter().take_while(|o| o.is_some()).count();
+        let batch: Vec<Candidate> = batch[..finished].to_vec();
+        let outcomes: Vec<Outcome> = outcomes.into_iter().flatten().collect();
         plan.rollouts += batch.len();
         plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
         plan.rollouts_robot_contact += outcomes

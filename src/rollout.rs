@@ -369,8 +369,8 @@ pub fn rollout(
 }
 
 /// Rolls out every candidate over `threads` workers, each with its own `Data` (stopping
-/// each at `deadline`, if given). The result
-/// has one outcome per candidate, in candidate order.
+/// each at `deadline`, if given). The result has one outcome per candidate, in candidate
+/// order.
 pub fn rollout_batch(
     scene: &Scene,
     candidates: &[Candidate],
@@ -378,27 +378,71 @@ pub fn rollout_batch(
     threads: usize,
     deadline: Option<Instant>,
 ) -> mujoco::Result<Vec<Outcome>> {
-    let threads = threads.clamp(1, candidates.len().max(1));
+    let out = rollout_batch_until(scene, candidates, params, threads, deadline, &|_| false)?;
+    Ok(out
+        .into_iter()
+        .map(|o| o.expect("nothing is accepted, so nothing is cut"))
+        .collect())
+}
+
+/// Like [`rollout_batch`], but stops the batch at its first accepted candidate: once
+/// candidate i is accepted and every lower index has finished, higher indices are not
+/// started, and any that ran are dropped. The result is `Some` for exactly the indices up
+/// to that first accepted one (all of them if none is accepted), whatever the thread count:
+/// workers take candidates in index order and the cut is decided on the finished prefix.
+pub fn rollout_batch_until(
+    scene: &Scene,
+    candidates: &[Candidate],
+    params: &RolloutParams,
+    threads: usize,
+    deadline: Option<Instant>,
+    accept: &(dyn Fn(&Outcome) -> bool + Sync),
+) -> mujoco::Result<Vec<Option<Outcome>>> {
+    let n = candidates.len();
+    let threads = threads.clamp(1, n.max(1));
+    let mut out: Vec<Option<Outcome>> = vec![None; n];
     if threads == 1 {
         let mut data = Data::new(&scene.model)?;
-        return Ok(candidates
-            .iter()
-            .map(|c| rollout(scene, &mut data, c, params, deadline))
-            .collect());
+        for (i, c) in candidates.iter().enumerate() {
+            let o = rollout(scene, &mut data, c, params, deadline);
+            let stop = accept(&o);
+            out[i] = Some(o);
+            if stop {
+                break;
+            }
+        }
+        return Ok(out);
     }
     let next = AtomicUsize::new(0);
-    let parts: Vec<mujoco::Result<Vec<(usize, Outcome)>>> = std::thread::scope(|s| {
+    // The first accepted index of the finished prefix (n: none yet).
+    let cut = AtomicUsize::new(n);
+    let results = std::sync::Mutex::new(out);
+    let errors: Vec<mujoco::Result<()>> = std::thread::scope(|s| {
         let workers: Vec<_> = (0..threads)
             .map(|_| {
                 s.spawn(|| {
                     let mut data = Data::new(&scene.model)?;
-                    let mut done = Vec::new();
                     loop {
-                        let i = next.fetch_add(1, Ordering::Relaxed);
-                        let Some(c) = candidates.get(i) else { break };
-                        done.push((i, rollout(scene, &mut data, c, params, deadline)));
+                        let i = next.fetch_add(1, Ordering::SeqCst);
+                        if i >= n || i > cut.load(Ordering::SeqCst) {
+                            break;
+                        }
+                        let o = rollout(scene, &mut data, &candidates[i], params, deadline);
+                        let mut r = results.lock().unwrap_or_else(|e| e.into_inner());
+                        r[i] = Some(o);
+                        // Scan the finished prefix for its first accepted candidate.
+                        for (k, slot) in r.iter().enumerate() {
+                            match slot {
+                                Some(o) if accept(o) => {
+                                    cut.fetch_min(k, Ordering::SeqCst);
+                                    break;
+                                }
+                                Some(_) => continue,
+                                None => break,
+                            }
+                        }
                     }
-                    Ok(done)
+                    Ok(())
                 })
             })
             .collect();
@@ -407,14 +451,13 @@ pub fn rollout_batch(
             .map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
             .collect()
     });
-    let mut out: Vec<Option<Outcome>> = vec![None; candidates.len()];
-    for part in parts {
-        for (i, o) in part? {
-            out[i] = Some(o);
-        }
+    for e in errors {
+        e?;
     }
-    Ok(out
-        .into_iter()
-        .map(|o| o.expect("every candidate was taken by a worker"))
-        .collect())
+    let mut out = results.into_inner().unwrap_or_else(|e| e.into_inner());
+    let cut = cut.into_inner();
+    for slot in out.iter_mut().skip(cut.saturating_add(1)) {
+        *slot = None;
+    }
+    Ok(out)
 }

@@ -151,6 +151,17 @@ fn four_plans_racing_into_one_out_leave_the_set_of_one_run() {
 fn runs_killed_while_writing_leave_whole_files_and_the_next_run_a_clean_set() {
     let tmp = tempfile::tempdir().unwrap();
     let out = tmp.path().join("out");
+    // The trajectory length of each seed's plan, from runs of their own.
+    let lengths: Vec<u64> = (0..4)
+        .map(|k| {
+            let d = tmp.path().join(format!("ref{k}"));
+            assert!(spawn_plan(k, &d).wait().unwrap().success());
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(d.join("plan.json")).unwrap())
+                    .unwrap();
+            json["sim_steps"].as_u64().unwrap()
+        })
+        .collect();
     assert!(spawn_plan(0, &out).wait().unwrap().success());
     assert_eq!(check_plan_dir(&out), 0);
     let mut killed = 0;
@@ -169,7 +180,8 @@ fn runs_killed_while_writing_leave_whole_files_and_the_next_run_a_clean_set() {
         }
         if let Ok(csv) = std::fs::read_to_string(out.join("trajectory.csv")) {
             assert!(csv.ends_with('\n'));
-            assert!([1827, 2000, 1861, 2147].contains(&(csv.lines().count() - 1)));
+            let rows = csv.lines().count() as u64 - 1;
+            assert!(lengths.contains(&rows), "{rows} rows: no seed's plan");
         }
         if let Ok(svg) = std::fs::read_to_string(out.join("plan.svg")) {
             assert!(svg.trim_end().ends_with("</svg>"), "a partial plan.svg");

@@ -154,3 +154,43 @@ fn every_rrt_edge_stays_outside_the_contact_region() {
         assert!(!region.in_contact_region(c.p));
     }
 }
+
+#[test]
+fn a_batch_stops_at_its_first_accepted_candidate_whatever_the_thread_count() {
+    use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
+    use contact_rrt::rollout::{rollout_batch, rollout_batch_until, RolloutParams};
+    use rand::SeedableRng;
+    let scene = pendulum();
+    let rp = RolloutParams::default();
+    let tol = scene.tolerance_m;
+    let accept = |o: &contact_rrt::rollout::Outcome| o.within(tol, tol);
+    let mut cut_late = 0;
+    for seed in 0..6 {
+        let mut sampler = Sampler::new(SamplerParams::default(), scene.goal_base);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let batch = sampler.next_batch(&scene.region, &mut rng).unwrap();
+        let whole = rollout_batch(&scene, &batch, &rp, 2, None).unwrap();
+        let first = whole.iter().position(accept);
+        cut_late += first.is_some_and(|i| i > 0) as usize;
+        for threads in [1, 2, 3] {
+            let cut = rollout_batch_until(&scene, &batch, &rp, threads, None, &accept).unwrap();
+            let done = cut.iter().take_while(|o| o.is_some()).count();
+            assert!(
+                cut[done..].iter().all(|o| o.is_none()),
+                "a gap in the prefix"
+            );
+            assert_eq!(
+                done,
+                first.map_or(batch.len(), |i| i + 1),
+                "seed {seed}, threads {threads}"
+            );
+            for (a, b) in cut.iter().flatten().zip(&whole) {
+                assert_eq!(a, b, "seed {seed}, threads {threads}: a rollout differs");
+            }
+        }
+    }
+    assert!(
+        cut_late > 0,
+        "no batch had its first acceptance past index 0"
+    );
+}
