@@ -185,8 +185,9 @@ impl Sampler {
     /// uniformly, so a misleading elite cannot trap the search.
     pub fn next_batch<R: Rng>(&mut self, region: &Region, rng: &mut R) -> Option<Vec<Candidate>> {
         let explore = self.params.batch_size / 4;
-        let batch = (0..self.params.batch_size)
-            .map(|i| {
+        // A slot that finds no admissible candidate (a via-point kind, say) is dropped.
+        let batch: Vec<Candidate> = (0..self.params.batch_size)
+            .filter_map(|i| {
                 let n_via = self.via_count(i);
                 match &self.gaussians[n_via] {
                     Some(g)
@@ -201,7 +202,7 @@ impl Sampler {
             })
             .collect();
         self.batches += 1;
-        batch
+        (!batch.is_empty()).then_some(batch)
     }
 
     /// Learns from a batch: refits each kind's Gaussian to its elite (lowest tip + base

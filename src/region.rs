@@ -34,10 +34,15 @@ impl Region {
     /// The balls that must stay off the obstacles for a keep-out set.
     fn balls(&self, k: Keepout) -> Vec<Ball> {
         match k {
-            Keepout::ContactRegion => vec![Ball {
-                offset: [0.0; 3],
-                radius: self.reach_m,
-            }],
+            // The part's reach, and the carrier's own geoms where they reach farther.
+            Keepout::ContactRegion => {
+                let mut b = vec![Ball {
+                    offset: [0.0; 3],
+                    radius: self.reach_m,
+                }];
+                b.extend(self.carrier.iter().copied());
+                b
+            }
             Keepout::Obstacles => self.carrier.clone(),
         }
     }

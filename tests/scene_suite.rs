@@ -354,3 +354,116 @@ fn a_zero_contact_buffer_is_refused_because_mujoco_would_skip_every_contact() {
         "{e}"
     );
 }
+
+/// The default pendulum scene with text edits, written to a temporary file.
+fn pendulum_variant(
+    dir: &std::path::Path,
+    name: &str,
+    edits: &[(&str, &str)],
+) -> std::path::PathBuf {
+    let mut xml = std::fs::read_to_string(repo("models/pendulum_shelf.xml")).unwrap();
+    for (from, to) in edits {
+        assert!(xml.contains(from), "edit `{from}` matches nothing");
+        xml = xml.replace(from, to);
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, xml).unwrap();
+    p
+}
+
+#[test]
+fn a_jointless_child_of_the_carrier_is_robot_not_part() {
+    let d = tempfile::tempdir().unwrap();
+    let f = pendulum_variant(
+        d.path(),
+        "finger.xml",
+        &[(
+            r#"<body name="pendulum" pos="0 0 0">"#,
+            r#"<body name="tool"><geom name="finger" type="capsule" fromto="0.05 0 0 0.05 0 -0.37" size="0.01"/></body>
+      <body name="pendulum" pos="0 0 0">"#,
+        )],
+    );
+    let scene = Scene::load(&f, &Overrides::default()).unwrap();
+    let finger = scene
+        .model
+        .id(contact_rrt::mujoco::ObjType::Geom, "finger")
+        .unwrap();
+    assert_eq!(
+        scene.contacts.roles()[finger],
+        contact_rrt::scene::GeomRole::Robot
+    );
+    // It moves with the carrier: one of its balls, not part of the reach (the rod's 0.5 m).
+    assert_eq!(scene.region.carrier.len(), 2);
+    assert!((scene.reach_m() - 0.5).abs() < 1e-9, "{}", scene.reach_m());
+}
+
+#[test]
+fn the_robot_may_not_touch_static_geoms_that_are_not_listed_obstacles() {
+    let d = tempfile::tempdir().unwrap();
+    let f = pendulum_variant(
+        d.path(),
+        "post.xml",
+        &[(
+            r#"<body name="base" pos="0 0 0">"#,
+            r#"<geom name="post" type="box" pos="0 0 1.4" size="0.05 0.05 0.05"/>
+    <body name="base" pos="0 0 0">"#,
+        )],
+    );
+    let scene = Scene::load(&f, &Overrides::default()).unwrap();
+    let c = Candidate {
+        p: [-0.4, 1.4],
+        via: vec![],
+        g: [0.0, 1.4],
+        speed_mps: 0.3,
+    };
+    let mut data = Data::new(&scene.model).unwrap();
+    let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
+    let _ = sim.follow(&rollout::transfer(&scene, &c).unwrap());
+    let o = sim.finish(Ok(true));
+    let Status::RobotContact(why) = &o.status else {
+        panic!("{:?}", o.status)
+    };
+    assert!(
+        why.contains("static geom (not in crrt_obstacles) `post`"),
+        "{why}"
+    );
+}
+
+#[test]
+fn slides_off_the_carrier_chain_and_tilted_axes_are_refused() {
+    let d = tempfile::tempdir().unwrap();
+    let tilted = pendulum_variant(
+        d.path(),
+        "tilted.xml",
+        &[(
+            r#"axis="1 0 0" damping="140""#,
+            r#"axis="1 0 0.001" damping="140""#,
+        )],
+    );
+    let e = Scene::load(&tilted, &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("neither x nor z"), "{e}");
+    let sibling = pendulum_variant(
+        d.path(),
+        "sibling.xml",
+        &[
+            (
+                r#"<joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>"#,
+                "",
+            ),
+            (
+                r#"<body name="base" pos="0 0 0">"#,
+                r#"<body name="xcar"><joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/><geom type="sphere" size="0.01" mass="0.1" contype="0" conaffinity="0"/></body>
+    <body name="base" pos="0 0 0">"#,
+            ),
+        ],
+    );
+    let e = Scene::load(&sibling, &Overrides::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("slide joint `x`") && e.contains("does not move body `base`"),
+        "{e}"
+    );
+}

@@ -159,8 +159,10 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
     // Every joint between the world and the carrier must be one of the two slides, or X_a
     // would not be set by them alone.
     let mut b = carrier;
+    let mut seen = 0;
     while b != 0 {
         for j in model.body_joints(b) {
+            seen += usize::from(found.iter().any(|f| f.2 == j));
             if !found.iter().any(|f| f.2 == j) {
                 return Err(format!(
                     "body `{}` carries X_a but also moves on joint `{}`, which no actuator of `crrt_actuators` drives",
@@ -170,6 +172,27 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
             }
         }
         b = model.body_parent(b);
+    }
+    if seen < found.len() {
+        let off = found
+            .iter()
+            .find(|f| {
+                let mut b = carrier;
+                while b != 0 {
+                    if model.body_joints(b).contains(&f.2) {
+                        return false;
+                    }
+                    b = model.body_parent(b);
+                }
+                true
+            })
+            .expect("one joint is off the chain");
+        return Err(format!(
+            "slide joint `{}` (actuator `{}`) does not move body `{}`, which carries X_a; both slides must lie on the chain from the world to the carrier",
+            off.3,
+            off.1,
+            model.name(ObjType::Body, carrier).unwrap_or("(unnamed)")
+        ));
     }
     // Axes and offsets from the model's kinematics with both slides at 0.
     let mut data = Data::new(model).map_err(|e| e.to_string())?;
@@ -182,9 +205,11 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
     let mut slots: [Option<Axis>; 2] = [None, None];
     for (id, name, joint, jname, servo) in found {
         let a = data.joint_xaxis(joint);
-        let k = if a[0].abs() > 1.0 - 1e-6 {
+        // Exactly along an axis: X_a is read as offset + sign * q, with no cross-axis term.
+        let along = |k: usize| (0..3).all(|i| i == k || a[i].abs() < 1e-9);
+        let k = if along(0) {
             0
-        } else if a[2].abs() > 1.0 - 1e-6 {
+        } else if along(2) {
             1
         } else {
             return Err(format!(

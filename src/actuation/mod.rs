@@ -327,29 +327,19 @@ impl Actuation {
     /// The reach of the underactuated part from the X_a point, and the carrier's own geoms
     /// as balls around it, from geom positions and bounding spheres in `data`.
     pub fn reach(&self, model: &Model, data: &Data) -> (f64, Vec<Ball>) {
-        let carrier = self.carrier;
         let origin = self.anchor(data);
-        let below = |mut b: usize| {
-            while b != 0 {
-                b = model.body_parent(b);
-                if b == carrier {
-                    return true;
-                }
-            }
-            false
-        };
         let mut reach = 0.0f64;
         let mut discs = Vec::new();
         for g in 0..model.ngeom() {
             let p = data.geom_xpos(g);
             let body = model.geom_body(g);
-            if body == carrier {
+            if self.rigid_with_carrier(model, body) {
                 let offset = [p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]];
                 discs.push(Ball {
                     offset,
                     radius: model.geom_rbound(g),
                 });
-            } else if below(body) {
+            } else if self.in_part(model, body) {
                 let d = (0..3)
                     .map(|k| (p[k] - origin[k]).powi(2))
                     .sum::<f64>()
@@ -360,8 +350,8 @@ impl Actuation {
         (reach, discs)
     }
 
-    /// True if `body` belongs to the underactuated part (strictly below the carrier).
-    pub fn in_part(&self, model: &Model, mut body: usize) -> bool {
+    /// True if `body` is below the carrier in the tree.
+    fn below_carrier(&self, model: &Model, mut body: usize) -> bool {
         while body != 0 {
             body = model.body_parent(body);
             if body == self.carrier {
@@ -369,5 +359,19 @@ impl Actuation {
             }
         }
         false
+    }
+
+    /// True if `body` is the carrier or welded to it (a jointless child: a finger, a tool):
+    /// it moves with the carrier and is robot, not part.
+    pub fn rigid_with_carrier(&self, model: &Model, body: usize) -> bool {
+        body == self.carrier
+            || (self.below_carrier(model, body)
+                && model.body_weld(body) == model.body_weld(self.carrier))
+    }
+
+    /// True if `body` belongs to the underactuated part: below the carrier and moving on
+    /// joints of its own.
+    pub fn in_part(&self, model: &Model, body: usize) -> bool {
+        self.below_carrier(model, body) && !self.rigid_with_carrier(model, body)
     }
 }

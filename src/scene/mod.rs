@@ -76,7 +76,7 @@ pub enum GeomRole {
     Robot,
     /// The underactuated part: touches obstacles on purpose.
     Part,
-    /// Static scenery that is not an obstacle.
+    /// Static scenery that is not a listed obstacle (the robot must not touch it either).
     Other,
 }
 
@@ -85,8 +85,10 @@ pub enum GeomRole {
 pub struct Touch {
     /// The robot's geom.
     pub robot_geom: usize,
-    /// The obstacle geom.
+    /// The obstacle geom (or other static geom) touched.
     pub obstacle_geom: usize,
+    /// True if that geom is listed in `crrt_obstacles`.
+    pub listed: bool,
     /// Normal force, N.
     pub force_n: f64,
     /// Simulated time, s.
@@ -109,10 +111,11 @@ impl ContactWatch {
     pub fn touch(&self, data: &Data) -> Option<Touch> {
         let mut worst: Option<Touch> = None;
         for (i, c) in data.contacts().enumerate() {
+            // The robot may touch nothing static: listed obstacles or other scenery.
             let pair = (self.roles[c.geom1], self.roles[c.geom2]);
             let (robot, obstacle) = match pair {
-                (GeomRole::Robot, GeomRole::Obstacle) => (c.geom1, c.geom2),
-                (GeomRole::Obstacle, GeomRole::Robot) => (c.geom2, c.geom1),
+                (GeomRole::Robot, GeomRole::Obstacle | GeomRole::Other) => (c.geom1, c.geom2),
+                (GeomRole::Obstacle | GeomRole::Other, GeomRole::Robot) => (c.geom2, c.geom1),
                 _ => continue,
             };
             let force_n = data.contact_normal_force(i);
@@ -120,6 +123,7 @@ impl ContactWatch {
                 worst = Some(Touch {
                     robot_geom: robot,
                     obstacle_geom: obstacle,
+                    listed: self.roles[obstacle] == GeomRole::Obstacle,
                     force_n,
                     t: data.time_s(),
                 });
@@ -336,7 +340,8 @@ impl Scene {
         actuation.clear_rest_posture();
         actuation.place(&mut data, start).map_err(mj)?;
         let mut watch = rest.watch(model.timestep_s());
-        let steps = (5.0 / model.timestep_s()).ceil() as usize;
+        let settle_s = spec.max_dwell_s.max(5.0);
+        let steps = (settle_s / model.timestep_s()).ceil() as usize;
         let mut rested = false;
         for _ in 0..steps {
             data.step().map_err(mj)?;
@@ -347,7 +352,7 @@ impl Scene {
         }
         if !rested {
             return Err(invalid(format!(
-                "the underactuated part does not come to rest within 5 s at the start ({:.3}, {:.3}); still moving at {:.3}",
+                "the underactuated part does not come to rest within {settle_s} s at the start ({:.3}, {:.3}); still moving at {:.3} (crrt_max_dwell sets how long to wait)",
                 start[0],
                 start[1],
                 RestWatch::fastest(data.qvel())
@@ -628,8 +633,13 @@ fn describe_touch(model: &Model, t: &Touch) -> String {
             .unwrap_or_else(|| format!("#{g}"))
     };
     format!(
-        "robot geom {} touched obstacle {} with {:.1} N at t = {:.3} s",
+        "robot geom {} touched {} {} with {:.1} N at t = {:.3} s",
         name(t.robot_geom),
+        if t.listed {
+            "obstacle"
+        } else {
+            "static geom (not in crrt_obstacles)"
+        },
         name(t.obstacle_geom),
         t.force_n,
         t.t
