@@ -461,7 +461,7 @@ impl Best {
     fn describe(&self) -> String {
         let touched = if self.touched > 0 {
             format!(
-                "; {} of {} rollouts drove the robot into an obstacle",
+                "; {} of {} rollouts drove the robot into an obstacle or other static geom",
                 self.touched, self.seen
             )
         } else {
