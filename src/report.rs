@@ -1,4 +1,4 @@
-//! Plan -> `plan.json`, `trajectory.csv` (formats in ARCHITECTURE.md and README.md), and
+//! Plan -> `plan.json`, `trajectory.csv` (formats in README.md, "Outputs"), and
 //! the writers of `--out` files.
 use crate::geometry::Point;
 use crate::planner::{Method, Plan, Timings};
