@@ -10,10 +10,12 @@
      shoulder and elbow, 28 N*m on the wrists); joint speed and acceleration are limited to
      180 degrees/s (the datasheet) and 180 degrees/s^2 by the time law. The strip's hinges carry an armature of 1e-7 kg*m^2: a
      numerical aid that stops the lightest segments from chattering while they lie on the
-     shelf (it is under 1% of the chain's inertia about its root). -->
+     shelf (it is under 1% of the chain's inertia about its root). The integrator is Euler:
+     MuJoCo's Euler treats joint damping implicitly, which is all the stiff strip needs, and
+     the implicit integrator's velocity derivatives cost half the plan time. -->
 <mujoco model="ur5_paper_shelf">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="implicit" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
   <size nconmax="100" njmax="400"/>
 
   <default>
