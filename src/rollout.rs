@@ -215,6 +215,12 @@ impl<'a, 'm> Sim<'a, 'm> {
         if self.record.is_some() {
             // After mj_step the poses still belong to the state before integration.
             self.data.kinematics()?;
+            // Robot geoms MuJoCo does not collide are checked against the solids here.
+            if let Some(t) = self.scene.contacts.unseen_touch(self.data) {
+                if self.worst_touch.is_none() {
+                    self.worst_touch = Some(t);
+                }
+            }
         }
         if let Some(rows) = &mut self.record {
             rows.push(Row {

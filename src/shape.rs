@@ -41,45 +41,29 @@ impl Solid {
     /// The solid of `geom` at its pose in `data` (after kinematics), with 2-D points lifted
     /// to world y = `plane_y`. Errors name the unsupported shape.
     pub fn of_geom(model: &Model, data: &Data, geom: usize, plane_y: f64) -> Result<Solid, String> {
-        let s = model.geom_size(geom);
-        let kind = model.geom_type(geom);
-        // parry's cylinder runs along its local y; MuJoCo's along z.
-        let y_to_z =
-            UnitQuaternion::from_axis_angle(&Vector::x_axis(), std::f64::consts::FRAC_PI_2);
-        let (shape, local) = match kind {
-            GeomType::Box => (SharedShape::cuboid(s[0], s[1], s[2]), None),
-            GeomType::Sphere => (SharedShape::ball(s[0]), None),
-            GeomType::Capsule => (SharedShape::capsule_z(s[1], s[0]), None),
-            GeomType::Cylinder => (SharedShape::cylinder(s[1], s[0]), Some(y_to_z)),
-            GeomType::Plane => (SharedShape::halfspace(Vector::z_axis()), None),
-            GeomType::Ellipsoid => (ellipsoid_hull(s)?, None),
-            GeomType::Mesh => {
-                let verts = model.geom_mesh_vertices(geom).ok_or("its mesh has no vertices")?;
-                let pts: Vec<P3<f64>> = verts.iter().map(|v| P3::new(v[0], v[1], v[2])).collect();
-                let hull = SharedShape::convex_hull(&pts)
-                    .ok_or("its mesh vertices span no volume (no convex hull)")?;
-                (hull, None)
-            }
-            GeomType::Other(name) => {
-                return Err(format!(
-                    "is a {name}, which the planner cannot measure; use a box, sphere, capsule, cylinder, ellipsoid, mesh or plane"
-                ))
-            }
-        };
-        let c = data.geom_xpos(geom);
-        let r = Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&data.geom_xmat(geom)));
-        let mut rot = UnitQuaternion::from_rotation_matrix(&r);
-        if let Some(l) = local {
-            rot *= l;
-        }
+        let (shape, local) = local_shape(model, geom)?;
         Ok(Solid {
+            pose: world_pose(data, geom, local),
             shape,
-            pose: Isometry::from_parts(Translation3::new(c[0], c[1], c[2]), rot),
             plane_y,
-            kind: kind.name(),
+            kind: model.geom_type(geom).name(),
         })
     }
 
+    /// True if this solid and `other` overlap (GJK; a shared boundary counts).
+    pub fn intersects(&self, other: &Solid) -> bool {
+        query::intersection_test(&self.pose, &*self.shape, &other.pose, &*other.shape)
+            // Every pair here is supported; an unsupported one counts as touching.
+            .unwrap_or(true)
+    }
+
+    /// The same solid at `geom`'s pose in `data` now (for a geom that moves).
+    pub fn moved_to(&self, data: &Data, geom: usize, local: Option<UnitQuaternion<f64>>) -> Solid {
+        Solid {
+            pose: world_pose(data, geom, local),
+            ..self.clone()
+        }
+    }
     /// Distance from the point (x, plane y, z) to the solid; 0 inside.
     pub fn distance(&self, p: Point) -> f64 {
         self.distance_3d(lift(p, self.plane_y))
@@ -121,6 +105,50 @@ impl Solid {
             // supported; fall back to the conservative answer should that ever change.
             .unwrap_or(0.0)
     }
+}
+
+/// A geom's shape in its own frame, and the extra rotation parry's convention needs.
+pub fn local_shape(
+    model: &Model,
+    geom: usize,
+) -> Result<(SharedShape, Option<UnitQuaternion<f64>>), String> {
+    let s = model.geom_size(geom);
+    let kind = model.geom_type(geom);
+    // parry's cylinder runs along its local y; MuJoCo's along z.
+    let y_to_z = UnitQuaternion::from_axis_angle(&Vector::x_axis(), std::f64::consts::FRAC_PI_2);
+    Ok(match kind {
+        GeomType::Box => (SharedShape::cuboid(s[0], s[1], s[2]), None),
+        GeomType::Sphere => (SharedShape::ball(s[0]), None),
+        GeomType::Capsule => (SharedShape::capsule_z(s[1], s[0]), None),
+        GeomType::Cylinder => (SharedShape::cylinder(s[1], s[0]), Some(y_to_z)),
+        GeomType::Plane => (SharedShape::halfspace(Vector::z_axis()), None),
+        GeomType::Ellipsoid => (ellipsoid_hull(s)?, None),
+        GeomType::Mesh => {
+            let verts = model
+                .geom_mesh_vertices(geom)
+                .ok_or("its mesh has no vertices")?;
+            let pts: Vec<P3<f64>> = verts.iter().map(|v| P3::new(v[0], v[1], v[2])).collect();
+            let hull = SharedShape::convex_hull(&pts)
+                .ok_or("its mesh vertices span no volume (no convex hull)")?;
+            (hull, None)
+        }
+        GeomType::Other(name) => {
+            return Err(format!(
+                "is a {name}, which the planner cannot measure; use a box, sphere, capsule, cylinder, ellipsoid, mesh or plane"
+            ))
+        }
+    })
+}
+
+/// A geom's world pose in `data`, with parry's extra local rotation.
+fn world_pose(data: &Data, geom: usize, local: Option<UnitQuaternion<f64>>) -> Isometry<f64> {
+    let c = data.geom_xpos(geom);
+    let r = Rotation3::from_matrix_unchecked(Matrix3::from_row_slice(&data.geom_xmat(geom)));
+    let mut rot = UnitQuaternion::from_rotation_matrix(&r);
+    if let Some(l) = local {
+        rot *= l;
+    }
+    Isometry::from_parts(Translation3::new(c[0], c[1], c[2]), rot)
 }
 
 /// An ellipsoid of radii `r` as a convex polyhedron that contains it: the hull of a

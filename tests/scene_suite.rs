@@ -467,3 +467,36 @@ fn slides_off_the_carrier_chain_and_tilted_axes_are_refused() {
         "{e}"
     );
 }
+
+#[test]
+fn a_robot_geom_mujoco_does_not_collide_is_still_kept_out_of_obstacles() {
+    // An x carriage at a fixed height carries a visual-only beam (contype 0) through the
+    // shelf whenever the base is above it: no MuJoCo contact, yet the robot hits the shelf.
+    let d = tempfile::tempdir().unwrap();
+    let f = pendulum_variant(
+        d.path(),
+        "gantry.xml",
+        &[
+            (
+                r#"<body name="base" pos="0 0 0">
+      <joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>"#,
+                r#"<body name="xcar" pos="0 0 0.7">
+      <joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>
+      <geom name="beam" type="box" size="0.05 0.05 0.05" mass="1" contype="0" conaffinity="0"/>
+    <body name="base" pos="0 0 -0.7">"#,
+            ),
+            (
+                "    </body>\n  </worldbody>",
+                "    </body>\n    </body>\n  </worldbody>",
+            ),
+        ],
+    );
+    let scene = Scene::load(&f, &Overrides::default()).unwrap();
+    let p = plan(&scene, &cfg(0)).unwrap();
+    assert!(!p.success, "a plan through the shelf verified");
+    let why = p.failure.unwrap();
+    assert!(
+        why.contains("robot geom `beam` passes through obstacle `shelf`"),
+        "{why}"
+    );
+}

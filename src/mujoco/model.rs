@@ -332,6 +332,14 @@ impl Model {
     pub fn geom_rbound(&self, geom: usize) -> f64 {
         self.array(self.m().geom_rbound, self.ngeom())[geom]
     }
+    /// A geom's contact type and affinity bitmasks: MuJoCo collides two geoms only if
+    /// `contype1 & conaffinity2` or `contype2 & conaffinity1` is non-zero.
+    pub fn geom_contact_bits(&self, geom: usize) -> (i32, i32) {
+        (
+            self.array(self.m().geom_contype, self.ngeom())[geom],
+            self.array(self.m().geom_conaffinity, self.ngeom())[geom],
+        )
+    }
     /// The body a geom belongs to.
     pub fn geom_body(&self, geom: usize) -> usize {
         self.array(self.m().geom_bodyid, self.ngeom())[geom] as usize

@@ -89,6 +89,8 @@ pub struct Touch {
     pub obstacle_geom: usize,
     /// True if that geom is listed in `crrt_obstacles`.
     pub listed: bool,
+    /// True if MuJoCo does not collide the two (found geometrically; no force).
+    pub unseen: bool,
     /// Normal force, N.
     pub force_n: f64,
     /// Simulated time, s.
@@ -99,12 +101,45 @@ pub struct Touch {
 #[derive(Debug, Clone)]
 pub struct ContactWatch {
     roles: Vec<GeomRole>,
+    /// Robot geoms MuJoCo never collides with some obstacle (contype/conaffinity), checked
+    /// geometrically instead.
+    unseen: Vec<Unseen>,
+}
+
+/// A robot geom MuJoCo does not collide with some obstacles, and those obstacles' solids.
+#[derive(Debug, Clone)]
+struct Unseen {
+    geom: usize,
+    solid: Solid,
+    local: Option<parry3d_f64::na::UnitQuaternion<f64>>,
+    obstacles: Vec<(usize, Solid)>,
 }
 
 impl ContactWatch {
     /// The role of each geom.
     pub fn roles(&self) -> &[GeomRole] {
         &self.roles
+    }
+
+    /// A robot geom that MuJoCo does not collide with an obstacle but that overlaps it now
+    /// (poses of `data`, which must be current: after kinematics).
+    pub fn unseen_touch(&self, data: &Data) -> Option<Touch> {
+        for u in &self.unseen {
+            let now = u.solid.moved_to(data, u.geom, u.local);
+            for (g, o) in &u.obstacles {
+                if now.intersects(o) {
+                    return Some(Touch {
+                        robot_geom: u.geom,
+                        obstacle_geom: *g,
+                        listed: true,
+                        unseen: true,
+                        force_n: 0.0,
+                        t: data.time_s(),
+                    });
+                }
+            }
+        }
+        None
     }
 
     /// The strongest robot-obstacle contact in `data` now, if any.
@@ -124,6 +159,7 @@ impl ContactWatch {
                     robot_geom: robot,
                     obstacle_geom: obstacle,
                     listed: self.roles[obstacle] == GeomRole::Obstacle,
+                    unseen: false,
                     force_n,
                     t: data.time_s(),
                 });
@@ -307,7 +343,36 @@ impl Scene {
                 }
             })
             .collect();
-        let contacts = ContactWatch { roles };
+        let roles: Vec<GeomRole> = roles;
+        let mut unseen = Vec::new();
+        for g in (0..model.ngeom()).filter(|&g| roles[g] == GeomRole::Robot) {
+            let (ct, ca) = model.geom_contact_bits(g);
+            let hidden: Vec<(usize, Solid)> = obstacles
+                .iter()
+                .filter(|o| {
+                    let (oct, oca) = model.geom_contact_bits(o.geom);
+                    ct & oca == 0 && oct & ca == 0
+                })
+                .map(|o| (o.geom, o.solid.clone()))
+                .collect();
+            if hidden.is_empty() {
+                continue;
+            }
+            // A shape the planner cannot measure (a height field) stays unchecked.
+            let Ok((_, local)) = crate::shape::local_shape(&model, g) else {
+                continue;
+            };
+            let Ok(solid) = Solid::of_geom(&model, &data, g, plane_y) else {
+                continue;
+            };
+            unseen.push(Unseen {
+                geom: g,
+                solid,
+                local,
+                obstacles: hidden,
+            });
+        }
+        let contacts = ContactWatch { roles, unseen };
         let (_, carrier) = actuation.reach(&model, &data);
         let mut region = Region {
             bounds: b,
@@ -632,6 +697,14 @@ fn describe_touch(model: &Model, t: &Touch) -> String {
             .map(|n| format!("`{n}`"))
             .unwrap_or_else(|| format!("#{g}"))
     };
+    if t.unseen {
+        return format!(
+            "robot geom {} passes through obstacle {} at t = {:.3} s (MuJoCo does not collide the two: their contype/conaffinity bits do not meet)",
+            name(t.robot_geom),
+            name(t.obstacle_geom),
+            t.t
+        );
+    }
     format!(
         "robot geom {} touched {} {} with {:.1} N at t = {:.3} s",
         name(t.robot_geom),
