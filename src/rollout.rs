@@ -363,13 +363,24 @@ pub fn rollout(
     params: &RolloutParams,
     deadline: Option<Instant>,
 ) -> Outcome {
+    // The contact phase's law first, in this worker's own Data (an arm samples its joint
+    // path there; Sim::start resets it): no allocation per rollout.
+    let law = match scene.law_in(
+        Some(&mut *data),
+        c.polyline(),
+        c.speed_mps,
+        scene.max_accel_mps2,
+    ) {
+        Ok(law) => law,
+        Err(e) => return Outcome::stopped(e.into(), 0),
+    };
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
     let settled = sim
         .hold_until_rest(c.p, scene.max_dwell_s, &params.rest)
-        .and_then(|_| sim.follow(&transfer(scene, c)?))
+        .and_then(|_| sim.follow(&law))
         .and_then(|_| sim.hold_until_rest(c.g, scene.max_settle_s, &params.rest));
     sim.finish(settled)
 }

@@ -3,8 +3,8 @@
 //! never prints MuJoCo's "Press Enter to exit", and leaves no partial output behind.
 mod common;
 use assert_cmd::Command;
-use common::repo;
-use std::path::{Path, PathBuf};
+use common::{pendulum_variant, repo};
+use std::path::Path;
 use std::time::{Duration, Instant};
 
 /// Runs `contact-rrt args...` with `--out` pointed at a fresh directory; checks the rules
@@ -52,18 +52,6 @@ fn plan(scene: &Path, extra: &[&str], code: i32) -> String {
     run(&a, code).0
 }
 
-/// The pendulum scene with text replacements, written to a temporary file.
-fn variant(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
-    let mut xml = std::fs::read_to_string(repo("models/pendulum_shelf.xml")).unwrap();
-    for (from, to) in edits {
-        assert!(xml.contains(from), "fixture edit `{from}` matches nothing");
-        xml = xml.replace(from, to);
-    }
-    let p = dir.join(name);
-    std::fs::write(&p, xml).unwrap();
-    p
-}
-
 #[test]
 fn unreadable_scenes_name_the_problem() {
     let cases = [
@@ -88,29 +76,29 @@ fn unreadable_scenes_name_the_problem() {
 fn bad_metadata_names_the_key() {
     let d = tempfile::tempdir().unwrap();
     let p = d.path();
-    let no_meta = variant(
+    let no_meta = pendulum_variant(
         p,
         "no_meta.xml",
         &[(r#"<text name="crrt_actuators" data="act_x act_z"/>"#, "")],
     );
     assert!(plan(&no_meta, &[], 2).contains("no `crrt_actuators` in <custom>"));
-    let site = variant(p, "site.xml", &[(r#"data="tip""#, r#"data="nose""#)]);
+    let site = pendulum_variant(p, "site.xml", &[(r#"data="tip""#, r#"data="nose""#)]);
     assert!(plan(&site, &[], 2).contains("names site `nose`"));
-    let act = variant(
+    let act = pendulum_variant(
         p,
         "act.xml",
         &[(r#"data="act_x act_z""#, r#"data="act_x act_y""#)],
     );
     assert!(plan(&act, &[], 2).contains("names actuator `act_y`"));
-    let geom = variant(p, "geom.xml", &[(r#"data="shelf""#, r#"data="table""#)]);
+    let geom = pendulum_variant(p, "geom.xml", &[(r#"data="shelf""#, r#"data="table""#)]);
     assert!(plan(&geom, &[], 2).contains("names geom `table`"));
-    let count = variant(
+    let count = pendulum_variant(
         p,
         "count.xml",
         &[(r#"data="-0.5 0.75""#, r#"data="-0.5 0.75 1""#)],
     );
     assert!(plan(&count, &[], 2).contains("`crrt_start` needs 2 value(s), found 3"));
-    let inverted = variant(
+    let inverted = pendulum_variant(
         p,
         "inv.xml",
         &[(r#"data="-0.8 0.6 1.5 1.8""#, r#"data="1.5 0.6 -0.8 1.8""#)],
@@ -121,13 +109,13 @@ fn bad_metadata_names_the_key() {
 #[test]
 fn impossible_starts_and_goals_say_which() {
     let d = tempfile::tempdir().unwrap();
-    let in_shelf = variant(
+    let in_shelf = pendulum_variant(
         d.path(),
         "s1.xml",
         &[(r#"data="-0.5 0.75""#, r#"data="0.6 0.7""#)],
     );
     assert!(plan(&in_shelf, &[], 2).contains("is inside an obstacle"));
-    let in_c = variant(
+    let in_c = pendulum_variant(
         d.path(),
         "s2.xml",
         &[(r#"data="-0.5 0.75""#, r#"data="0.6 1.1""#)],
@@ -165,7 +153,7 @@ fn bad_cli_values_are_rejected_by_name() {
 fn mujoco_failures_are_reported_not_fatal() {
     let d = tempfile::tempdir().unwrap();
     // Data that cannot be allocated: MuJoCo's compiler already fails to make an mjData.
-    let huge = variant(
+    let huge = pendulum_variant(
         d.path(),
         "huge.xml",
         &[(
@@ -175,7 +163,7 @@ fn mujoco_failures_are_reported_not_fatal() {
     );
     assert!(plan(&huge, &[], 2).contains("cannot allocate"));
     // A stack that overflows only in contact: every rollout traps MuJoCo's fatal error.
-    let stack = variant(
+    let stack = pendulum_variant(
         d.path(),
         "stack.xml",
         &[(
@@ -189,7 +177,7 @@ fn mujoco_failures_are_reported_not_fatal() {
         "{line}"
     );
     // Contact so stiff it diverges: instability is the reason for "no plan".
-    let stiff = variant(
+    let stiff = pendulum_variant(
         d.path(),
         "stiff.xml",
         &[(

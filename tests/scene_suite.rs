@@ -3,7 +3,7 @@
 //! the obstacles; no verified plan has a robot-obstacle contact.
 mod common;
 use assert_cmd::Command;
-use common::repo;
+use common::{pendulum_variant, repo};
 use contact_rrt::geometry::{lerp, Point};
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, Method, Plan, PlanConfig};
@@ -353,22 +353,6 @@ fn a_zero_contact_buffer_is_refused_because_mujoco_would_skip_every_contact() {
         e.contains("nconmax=\"0\"") && e.contains("skip every contact"),
         "{e}"
     );
-}
-
-/// The default pendulum scene with text edits, written to a temporary file.
-fn pendulum_variant(
-    dir: &std::path::Path,
-    name: &str,
-    edits: &[(&str, &str)],
-) -> std::path::PathBuf {
-    let mut xml = std::fs::read_to_string(repo("models/pendulum_shelf.xml")).unwrap();
-    for (from, to) in edits {
-        assert!(xml.contains(from), "edit `{from}` matches nothing");
-        xml = xml.replace(from, to);
-    }
-    let p = dir.join(name);
-    std::fs::write(&p, xml).unwrap();
-    p
 }
 
 #[test]

@@ -604,12 +604,28 @@ impl Scene {
     /// X_a); for an arm, each leg slowed further so that its joints keep the scene's joint
     /// speed and acceleration limits.
     pub fn law(&self, points: Vec<Point>, v: f64, a: f64) -> mujoco::Result<Schedule> {
-        let limits = if self.actuation.is_arm() {
-            let mut data = Data::new(&self.model)?;
-            self.actuation
-                .leg_limits(&mut data, &points, v, a, self.max_joint)?
-        } else {
-            vec![(v, a); points.len().saturating_sub(1)]
+        if !self.actuation.is_arm() {
+            return self.law_in(None, points, v, a);
+        }
+        let mut data = Data::new(&self.model)?;
+        self.law_in(Some(&mut data), points, v, a)
+    }
+
+    /// [`Scene::law`], sampling an arm's joint path in `data` (which it resets) instead of
+    /// a Data of its own; `None` is fine for direct actuation.
+    pub fn law_in(
+        &self,
+        data: Option<&mut Data>,
+        points: Vec<Point>,
+        v: f64,
+        a: f64,
+    ) -> mujoco::Result<Schedule> {
+        let limits = match data {
+            Some(d) if self.actuation.is_arm() => {
+                self.actuation
+                    .leg_limits(d, &points, v, a, self.max_joint)?
+            }
+            _ => vec![(v, a); points.len().saturating_sub(1)],
         };
         Ok(Schedule::with_limits(points, &limits))
     }

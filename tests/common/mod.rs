@@ -12,3 +12,15 @@ pub fn repo(rel: &str) -> PathBuf {
 pub fn pendulum() -> Scene {
     Scene::load(repo("models/pendulum_shelf.xml"), &Overrides::default()).expect("pendulum scene")
 }
+
+/// The pendulum-and-shelf scene with text edits (each must match), written to `dir/name`.
+pub fn pendulum_variant(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut xml = std::fs::read_to_string(repo("models/pendulum_shelf.xml")).unwrap();
+    for (from, to) in edits {
+        assert!(xml.contains(from), "fixture edit `{from}` matches nothing");
+        xml = xml.replace(from, to);
+    }
+    let p = dir.join(name);
+    std::fs::write(&p, xml).unwrap();
+    p
+}
