@@ -169,3 +169,31 @@ int crrt_kinematics(const mjModel *m, mjData *d) {
     mj_comPos(m, d);
   });
 }
+
+/* A deep copy of a model (mj_copyModel allocates with mju_malloc, which can raise). */
+int crrt_copy_model(const mjModel *src, mjModel **out) {
+  *out = NULL;
+  GUARDED(*out = mj_copyModel(NULL, src));
+}
+
+/* Recomputes a model's derived constants (subtree masses, inverse weights, actuator
+ * lengths at qpos0) after its fields were edited, with a scratch Data of its own that is
+ * freed on every path. */
+int crrt_set_const(mjModel *m) {
+  mjData *volatile d = NULL;
+  jmp_buf env;
+  jmp_buf *volatile outer = crrt_jmp;
+  if (setjmp(env) != 0) {
+    crrt_jmp = outer;
+    if (d) {
+      mj_deleteData(d);
+    }
+    return -1;
+  }
+  crrt_jmp = &env;
+  d = mj_makeData(m);
+  mj_setConst(m, d);
+  crrt_jmp = outer;
+  mj_deleteData(d);
+  return 0;
+}

@@ -25,6 +25,16 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A fraction in (0, 1].
+pub fn fraction(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v > 0.0 && v <= 1.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` must be a fraction in (0, 1]"))
+    }
+}
+
 /// An integer >= 1.
 pub fn at_least_one(s: &str) -> Result<usize, String> {
     let v: usize = s
@@ -64,5 +74,7 @@ mod tests {
         assert!(positive("0").is_err());
         assert!(at_least_one("0").is_err());
         assert_eq!(at_least_one("2"), Ok(2));
+        assert!(fraction("0").is_err() && fraction("1.5").is_err());
+        assert_eq!(fraction("0.9"), Ok(0.9));
     }
 }

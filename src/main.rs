@@ -6,6 +6,7 @@ use anyhow::Context;
 use clap::{Parser, Subcommand, ValueEnum};
 use contact_rrt::geometry::Point;
 use contact_rrt::planner::{self, Method, PlanConfig};
+use contact_rrt::robust::RobustConfig;
 use contact_rrt::scene::{Overrides, Scene};
 use contact_rrt::{args, bench, plot, publish, report};
 use std::io::{IsTerminal, Write};
@@ -61,6 +62,23 @@ struct Common {
     /// (for comparison; plans differ).
     #[arg(long)]
     full_batches: bool,
+    /// Plan robustly over an ensemble of K perturbed copies of the model (drawn from the
+    /// seed and the scene's crrt_uncertainty): a candidate must land on every member, and
+    /// so must the whole plan. 0 plans on the nominal model alone.
+    #[arg(long, value_name = "K", default_value_t = 0)]
+    robust: usize,
+    /// Uncertainty ranges over the scene's crrt_uncertainty, e.g.
+    /// "friction 0.7 1.5 damping 0.2 2 obstacle_mm 5" (names: friction, mass, damping,
+    /// stiffness, gain: factors lo hi; obstacle_mm: largest shift).
+    #[arg(long, value_name = "SPEC")]
+    uncertainty: Option<String>,
+    /// Fraction of ensemble members that must land within tolerance (0 < F <= 1).
+    #[arg(long, value_name = "F", value_parser = args::fraction, default_value = "1", allow_negative_numbers = true)]
+    robust_pass: f64,
+    /// With --robust: a rollout's tip must be within this of the goal tip when the
+    /// commanded motion ends (m; default: the tolerance).
+    #[arg(long, value_name = "M", value_parser = args::positive, allow_negative_numbers = true)]
+    arrival_tolerance: Option<f64>,
     /// Wall-clock limit per plan (s).
     #[arg(long, value_parser = args::positive, default_value = "60", allow_negative_numbers = true)]
     time_limit: f64,
@@ -144,6 +162,7 @@ fn overrides(c: &Common) -> Overrides {
         tolerance_m: c.tolerance,
         start: None,
         max_dwell_s: c.max_dwell,
+        uncertainty: c.uncertainty.clone(),
     }
 }
 
@@ -169,7 +188,14 @@ fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(Scene, Pla
         check_writable(dir)?;
     }
     let scene = Scene::load(scene, &overrides(c))?;
-    Ok((scene, config(c, method)))
+    let mut cfg = config(c, method);
+    cfg.robust = RobustConfig {
+        members: c.robust,
+        uncertainty: scene.uncertainty,
+        pass_fraction: c.robust_pass,
+        arrival_tolerance_m: c.arrival_tolerance,
+    };
+    Ok((scene, cfg))
 }
 
 /// The scene files of the bench arguments: files as given, directories as their *.xml

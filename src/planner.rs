@@ -4,6 +4,7 @@ use crate::geometry::{dist, Point};
 use crate::mujoco::{self, Data};
 use crate::pseudo_goal::{Sampler, SamplerParams};
 use crate::region::{Keepout, Region};
+use crate::robust::{Ensemble, RobustConfig, RobustReport};
 use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status, Stop};
 use crate::rrt::{self, RrtParams, Tree};
 use crate::scene::Scene;
@@ -61,6 +62,8 @@ pub struct PlanConfig {
     /// Stop each batch at its first accepted candidate instead of rolling it out whole.
     /// Default true.
     pub early_exit: bool,
+    /// Robust planning over an ensemble of perturbed models (members 0: off).
+    pub robust: RobustConfig,
 }
 
 impl Default for PlanConfig {
@@ -77,6 +80,7 @@ impl Default for PlanConfig {
             initial_margin_fraction: 0.1,
             max_verifications: 8,
             early_exit: true,
+            robust: RobustConfig::default(),
         }
     }
 }
@@ -136,6 +140,8 @@ pub struct Plan {
     pub rrt_iterations: usize,
     /// Wall-clock time per phase.
     pub timings: Timings,
+    /// What the robust planner did (None without an ensemble).
+    pub robust: Option<RobustReport>,
 }
 
 /// The input made planning impossible before it started.
@@ -248,6 +254,7 @@ fn empty(cfg: &PlanConfig) -> Plan {
         verifications: 0,
         rrt_iterations: 0,
         timings: Timings::default(),
+        robust: None,
     }
 }
 
@@ -260,6 +267,7 @@ fn stream(seed: u64, id: u64) -> ChaCha8Rng {
 
 const SAMPLER_STREAM: u64 = 1;
 const RRT_STREAM: u64 = 2;
+const ENSEMBLE_STREAM: u64 = 3;
 
 fn underactuated(
     scene: &Scene,
@@ -281,6 +289,24 @@ fn underactuated(
     let mut last_problem = String::new();
     let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
     let rrt_start = scene.escape.unwrap_or(scene.start);
+    // Robust mode: an ensemble of perturbed models, drawn once from the seed, and the
+    // funnel rule (the tip within the arrival tolerance when the motion ends).
+    let robust = cfg.robust.members > 0;
+    let ensemble = if robust {
+        let mut rng = stream(cfg.seed, ENSEMBLE_STREAM);
+        Ensemble::draw(scene, &cfg.robust.uncertainty, cfg.robust.members, &mut rng)?
+    } else {
+        Ensemble::default()
+    };
+    if robust {
+        plan.robust = Some(RobustReport {
+            config: Some(cfg.robust.clone()),
+            ..RobustReport::default()
+        });
+    }
+    let arrival_tol = cfg.robust.arrival_tolerance_m.unwrap_or(tol);
+    let needed = cfg.robust.needed(ensemble.len());
+    let in_funnel = |o: &Outcome| !robust || o.arrival_tip_error_m <= arrival_tol;
 
     for _ in 0..cfg.sampler.max_batches {
         if Instant::now() >= deadline {
@@ -296,129 +322,206 @@ fn underactuated(
             return Ok(plan);
         }
         let t = Instant::now();
-        let Some(batch) = sampler.next_batch(region, &mut sample_rng) else {
+        let Some(whole_batch) = sampler.next_batch(region, &mut sample_rng) else {
             plan.failure = Some("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds, or every contact phase from it drives the robot into an obstacle".into());
             return Ok(plan);
         };
-        // With early exit the batch stops at its first accepted candidate (the same one at
-        // any thread count); what follows sees the finished prefix only.
-        let accept_now = tol - margin;
-        let accept = |o: &Outcome| cfg.early_exit && o.within(accept_now, tol);
-        let outcomes = rollout::rollout_batch_until(
-            scene,
-            &batch,
-            &cfg.rollout,
-            cfg.threads,
-            Some(deadline),
-            &accept,
-        )?;
-        let finished = outcomes.iter().take_while(|o| o.is_some()).count();
-        let batch: Vec<Candidate> = batch[..finished].to_vec();
-        let outcomes: Vec<Outcome> = outcomes.into_iter().flatten().collect();
-        plan.rollouts += batch.len();
-        plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
-        plan.rollouts_robot_contact += outcomes
-            .iter()
-            .filter(|o| matches!(o.status, Status::RobotContact(_)))
-            .count();
         plan.batches += 1;
         plan.timings.rollouts_s += t.elapsed().as_secs_f64();
-        for o in &outcomes {
-            best.see(o, tol);
-        }
-        if let Some(Status::Failed(first)) = outcomes.first().map(|o| &o.status) {
-            if outcomes
-                .iter()
-                .all(|o| matches!(o.status, Status::Failed(_)))
-            {
-                // MuJoCo itself fails on every candidate: more batches cannot help.
-                plan.failure = Some(format!(
-                    "every rollout of a batch of {} failed inside MuJoCo: {first}",
-                    batch.len()
-                ));
-                return Ok(plan);
-            }
-        }
-        if let Some(Status::Unstable(r)) = outcomes
-            .iter()
-            .map(|o| &o.status)
-            .find(|s| matches!(s, Status::Unstable(_)))
-        {
-            if outcomes
-                .iter()
-                .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
-            {
-                last_problem = format!("; every rollout of the last batch diverged: {r}");
-            }
-        }
-
-        // Successful candidates, best first (ties broken by index: thread-independent).
-        let mut ok: Vec<usize> = (0..batch.len())
-            .filter(|&i| outcomes[i].within(tol - margin, tol))
-            .collect();
-        ok.sort_by(|&a, &b| {
-            outcomes[a]
-                .tip_error_m
-                .total_cmp(&outcomes[b].tip_error_m)
-                .then(a.cmp(&b))
-        });
-        for &i in &ok {
-            if plan.verifications >= cfg.max_verifications {
-                break;
-            }
-            // A candidate that now falls outside the grown margin waits for a better one.
-            if !outcomes[i].within(tol - margin, tol) {
-                continue;
-            }
-            let c = batch[i].clone();
+        let (mut seen, mut seen_outcomes) = (Vec::new(), Vec::new());
+        // Without an ensemble a batch is rolled out once (stopping at its first accepted
+        // candidate); with one, a cut batch whose accepted candidate the ensemble rejects
+        // resumes after it.
+        let mut from = 0;
+        while from < whole_batch.len() {
             let t = Instant::now();
-            let path = rrt::plan(
-                rrt_start,
-                c.p,
-                &region.bounds,
-                &free,
-                &cfg.rrt,
-                &mut rrt_rng,
+            // With early exit the batch stops at its first accepted candidate (the same one
+            // at any thread count); what follows sees the finished prefix only.
+            let accept_now = tol - margin;
+            let accept = |o: &Outcome| cfg.early_exit && o.within(accept_now, tol) && in_funnel(o);
+            let outcomes = rollout::rollout_batch_until(
+                scene,
+                &whole_batch[from..],
+                &cfg.rollout,
+                cfg.threads,
                 Some(deadline),
-            );
-            plan.timings.rrt_s += t.elapsed().as_secs_f64();
-            let path = match path {
-                Ok(p) => p,
-                Err(e) => {
-                    last_problem = format!("; RRT to the pseudo goal failed: {e}");
-                    continue;
+                &accept,
+            )?;
+            let finished = outcomes.iter().take_while(|o| o.is_some()).count();
+            let batch: Vec<Candidate> = whole_batch[from..from + finished].to_vec();
+            let outcomes: Vec<Outcome> = outcomes.into_iter().flatten().collect();
+            from += finished.max(1);
+            plan.rollouts += batch.len();
+            plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
+            plan.rollouts_robot_contact += outcomes
+                .iter()
+                .filter(|o| matches!(o.status, Status::RobotContact(_)))
+                .count();
+            plan.timings.rollouts_s += t.elapsed().as_secs_f64();
+            for o in &outcomes {
+                best.see(o, tol);
+            }
+            if let Some(Status::Failed(first)) = outcomes.first().map(|o| &o.status) {
+                if outcomes
+                    .iter()
+                    .all(|o| matches!(o.status, Status::Failed(_)))
+                {
+                    // MuJoCo itself fails on every candidate: more batches cannot help.
+                    plan.failure = Some(format!(
+                        "every rollout of a batch of {} failed inside MuJoCo: {first}",
+                        batch.len()
+                    ));
+                    return Ok(plan);
+                }
+            }
+            if let Some(Status::Unstable(r)) = outcomes
+                .iter()
+                .map(|o| &o.status)
+                .find(|s| matches!(s, Status::Unstable(_)))
+            {
+                if outcomes
+                    .iter()
+                    .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
+                {
+                    last_problem = format!("; every rollout of the last batch diverged: {r}");
+                }
+            }
+
+            // Successful candidates, best first (ties broken by index: thread-independent):
+            // by final tip error, or with an ensemble by risk (arrival and settle).
+            let mut ok: Vec<usize> = (0..batch.len())
+                .filter(|&i| outcomes[i].within(tol - margin, tol))
+                .collect();
+            if let Some(r) = plan.robust.as_mut() {
+                let before = ok.len();
+                ok.retain(|&i| in_funnel(&outcomes[i]));
+                r.rejected_by_arrival += before - ok.len();
+            }
+            let key = |i: usize| {
+                if robust {
+                    outcomes[i].risk(tol, scene.max_settle_s)
+                } else {
+                    outcomes[i].tip_error_m
                 }
             };
-            plan.rrt_iterations += path.iterations;
-            let t = Instant::now();
-            let verified = verify(scene, &path.waypoints, Some(&c), deadline)?;
-            let mut waypoints = Vec::new();
-            if scene.escape.is_some() {
-                waypoints.push(scene.start);
+            ok.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+            for &i in &ok {
+                if plan.verifications >= cfg.max_verifications {
+                    break;
+                }
+                // A candidate that now falls outside the grown margin waits for a better one.
+                if !outcomes[i].within(tol - margin, tol) {
+                    continue;
+                }
+                let c = batch[i].clone();
+                if robust {
+                    let t = Instant::now();
+                    let law = rollout::transfer(scene, &c)?;
+                    let members = ensemble.rollouts(
+                        scene,
+                        &c,
+                        &law,
+                        outcomes[i].dwell_steps,
+                        &cfg.rollout,
+                        cfg.threads,
+                        Some(deadline),
+                    )?;
+                    plan.timings.rollouts_s += t.elapsed().as_secs_f64();
+                    let r = plan.robust.as_mut().expect("robust");
+                    r.member_rollouts += members.len();
+                    r.member_steps += members.iter().map(|o| o.steps).sum::<usize>();
+                    let pass = members.iter().filter(|o| o.within(tol, tol)).count();
+                    if pass < needed {
+                        r.rejected_by_rollouts += 1;
+                        last_problem = format!(
+                            "; the best candidate's rollout landed within tolerance on {pass} of {} perturbed models ({needed} needed)",
+                            members.len()
+                        );
+                        continue;
+                    }
+                }
+                let t = Instant::now();
+                let path = rrt::plan(
+                    rrt_start,
+                    c.p,
+                    &region.bounds,
+                    &free,
+                    &cfg.rrt,
+                    &mut rrt_rng,
+                    Some(deadline),
+                );
+                plan.timings.rrt_s += t.elapsed().as_secs_f64();
+                let path = match path {
+                    Ok(p) => p,
+                    Err(e) => {
+                        last_problem = format!("; RRT to the pseudo goal failed: {e}");
+                        continue;
+                    }
+                };
+                plan.rrt_iterations += path.iterations;
+                let t = Instant::now();
+                let verified = verify(scene, &path.waypoints, Some(&c), deadline)?;
+                let mut waypoints = Vec::new();
+                if scene.escape.is_some() {
+                    waypoints.push(scene.start);
+                }
+                waypoints.extend_from_slice(&path.waypoints);
+                waypoints.extend_from_slice(&c.via);
+                waypoints.push(c.g);
+                plan.timings.verify_s += t.elapsed().as_secs_f64();
+                // The margin is what rollout and whole-plan simulation were seen to drift
+                // apart by. A gap beyond the tolerance is not drift but a different outcome
+                // (a fragile candidate), which no margin fixes; the margin never exceeds
+                // half the tolerance.
+                let gap = dist(verified.outcome.tip, outcomes[i].tip);
+                if gap < tol {
+                    margin = margin.max(1.25 * gap).min(0.5 * tol);
+                }
+                plan.candidate = Some(c);
+                plan.accept_margin_m = margin;
+                if plan.record(waypoints, path.tree, verified, tol) {
+                    if !robust {
+                        return Ok(plan);
+                    }
+                    // The verified plan, replayed open loop on every member.
+                    let t = Instant::now();
+                    let replays =
+                        ensemble.replays(scene, &plan.trajectory, cfg.threads, Some(deadline))?;
+                    plan.timings.verify_s += t.elapsed().as_secs_f64();
+                    let r = plan.robust.as_mut().expect("robust");
+                    r.record(&ensemble, &replays, tol);
+                    let pass = replays.iter().filter(|o| o.within(tol, tol)).count();
+                    if pass >= needed {
+                        return Ok(plan);
+                    }
+                    r.rejected_whole_plans += 1;
+                    plan.success = false;
+                    let worst = ensemble
+                        .members
+                        .iter()
+                        .zip(&replays)
+                        .find(|(_, o)| !o.within(tol, tol))
+                        .map(|(m, o)| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
+                        .unwrap_or_default();
+                    last_problem = format!(
+                        "; the verified plan landed within tolerance on {pass} of {} perturbed models ({needed} needed; {worst})",
+                        replays.len()
+                    );
+                    continue;
+                }
+                let o = verified_outcome(&plan);
+                last_problem = format!("; the whole-plan simulation missed: {}", miss(&o, tol));
             }
-            waypoints.extend_from_slice(&path.waypoints);
-            waypoints.extend_from_slice(&c.via);
-            waypoints.push(c.g);
-            plan.timings.verify_s += t.elapsed().as_secs_f64();
-            // The margin is what rollout and whole-plan simulation were seen to drift apart
-            // by. A gap beyond the tolerance is not drift but a different outcome (a fragile
-            // candidate), which no margin fixes; the margin never exceeds half the tolerance.
-            let gap = dist(verified.outcome.tip, outcomes[i].tip);
-            if gap < tol {
-                margin = margin.max(1.25 * gap).min(0.5 * tol);
+            seen.extend(batch);
+            seen_outcomes.extend(outcomes);
+            if !robust || plan.verifications >= cfg.max_verifications {
+                break;
             }
-            plan.candidate = Some(c);
-            plan.accept_margin_m = margin;
-            if plan.record(waypoints, path.tree, verified, tol) {
-                return Ok(plan);
-            }
-            let o = verified_outcome(&plan);
-            last_problem = format!("; the whole-plan simulation missed: {}", miss(&o, tol));
         }
         if plan.verifications >= cfg.max_verifications {
             break;
         }
-        sampler.update(&batch, &outcomes, tol);
+        sampler.update(&seen, &seen_outcomes, tol, robust);
     }
     plan.accept_margin_m = margin;
     plan.failure = Some(format!(

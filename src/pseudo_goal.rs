@@ -207,7 +207,15 @@ impl Sampler {
 
     /// Learns from a batch: refits each kind's Gaussian to its elite (lowest tip + base
     /// error; an outcome that never came to rest scores a further `tolerance_m` worse).
-    pub fn update(&mut self, batch: &[Candidate], outcomes: &[Outcome], tolerance_m: f64) {
+    /// With `funnel`, the tip error counted is the worse of the final one and the one when
+    /// the motion ended, so the search moves towards contact phases that arrive in place.
+    pub fn update(
+        &mut self,
+        batch: &[Candidate],
+        outcomes: &[Outcome],
+        tolerance_m: f64,
+        funnel: bool,
+    ) {
         if !self.params.refine || batch.is_empty() {
             return;
         }
@@ -218,7 +226,12 @@ impl Sampler {
             } else {
                 tolerance_m
             };
-            o.tip_error_m + o.base_error_m + unsettled
+            let tip = if funnel {
+                o.tip_error_m.max(o.arrival_tip_error_m)
+            } else {
+                o.tip_error_m
+            };
+            tip + o.base_error_m + unsettled
         };
         for n_via in 0..3 {
             let mut order: Vec<usize> = (0..batch.len())

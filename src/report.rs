@@ -86,6 +86,11 @@ pub struct PlanJson<'a> {
     pub reach_m: f64,
     /// Obstacle geoms: name and MuJoCo shape.
     pub obstacles: Vec<ObstacleJson>,
+    /// Robust planning (`--robust K`): the ensemble settings, each member's parameters and
+    /// final tip error on the plan, the fraction within tolerance, the worst error. Absent
+    /// without an ensemble.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<&'a crate::robust::RobustReport>,
 }
 
 /// One obstacle in `plan.json`.
@@ -150,6 +155,7 @@ impl<'a> PlanJson<'a> {
                     shape: o.solid.kind,
                 })
                 .collect(),
+            robust: plan.robust.as_ref(),
         }
     }
 
@@ -283,6 +289,21 @@ pub fn summary(scene: &Scene, plan: &Plan) -> String {
         plan.verifications,
         plan.trajectory.len()
     );
+    if let Some(r) = &plan.robust {
+        let k = r.config.as_ref().map_or(0, |c| c.members);
+        if r.members.is_empty() {
+            s += &format!("  robust over {k} perturbed models: no plan reached the ensemble\n");
+        } else {
+            s += &format!(
+                "  robust over {k} perturbed models: {:.0}% within tolerance, worst tip error {:.4} m; rejected {} candidate(s) by rollouts, {} plan(s) whole, {} by arrival\n",
+                100.0 * r.fraction_within,
+                r.worst_tip_error_m,
+                r.rejected_by_rollouts,
+                r.rejected_whole_plans,
+                r.rejected_by_arrival
+            );
+        }
+    }
     let t = &plan.timings;
     s += &format!(
         "  time {:.1} ms (rollouts {:.1}, rrt {:.1}, verify {:.1})\n",

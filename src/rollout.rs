@@ -93,6 +93,13 @@ pub struct Outcome {
     pub steps: usize,
     /// The largest normal force between a robot geom and an obstacle, N (0: none touched).
     pub robot_contact_n: f64,
+    /// Tip error when the commanded motion ended, m: the top of the funnel (NaN where
+    /// there is no such moment, infinite if the run stopped before it).
+    pub arrival_tip_error_m: f64,
+    /// Time from the end of the commanded motion until at rest, s (NaN: not measured).
+    pub settle_s: f64,
+    /// Steps of the wait for rest at p before the motion (0 if none).
+    pub dwell_steps: usize,
 }
 
 impl Outcome {
@@ -109,7 +116,18 @@ impl Outcome {
             },
             status: failed_status(stop),
             steps,
+            arrival_tip_error_m: f64::INFINITY,
+            settle_s: f64::NAN,
+            dwell_steps: 0,
         }
+    }
+
+    /// A rollout's risk in [0, 2]: how close to the tolerance its tip was at arrival or at
+    /// the end, plus how much of the longest settle it needed to come to rest. Lower is
+    /// more robust: the part is already in the funnel when the motion ends.
+    pub fn risk(&self, tolerance_m: f64, max_settle_s: f64) -> f64 {
+        let worst = self.arrival_tip_error_m.max(self.tip_error_m);
+        (worst / tolerance_m).min(1.0) + (self.settle_s / max_settle_s).clamp(0.0, 1.0)
     }
 
     /// Tip and base both within `tolerance_m`, at rest, and stable.
@@ -253,9 +271,15 @@ impl<'a, 'm> Sim<'a, 'm> {
         max_s: f64,
         rest: &Rest,
     ) -> Result<bool, Stop> {
+        self.scene.actuation.command(self.data, target)?;
+        self.settle(max_s, rest)
+    }
+
+    /// Steps with the controls as they are until at rest, at most `max_s`; true if it
+    /// came to rest.
+    pub fn settle(&mut self, max_s: f64, rest: &Rest) -> Result<bool, Stop> {
         let dt = self.scene.model.timestep_s();
         let max = (max_s / dt).ceil() as usize;
-        self.scene.actuation.command(self.data, target)?;
         let mut watch = rest.watch(dt);
         for _ in 0..max {
             self.step()?;
@@ -264,6 +288,15 @@ impl<'a, 'm> Sim<'a, 'm> {
             }
         }
         Ok(false)
+    }
+
+    /// Holds `target` for exactly `steps` steps.
+    pub fn hold_for(&mut self, target: Point, steps: usize) -> Result<(), Stop> {
+        self.scene.actuation.command(self.data, target)?;
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
     }
 
     /// Like [`Sim::hold_until_rest`], but not coming to rest is a stop: the plan cannot go
@@ -320,7 +353,16 @@ impl<'a, 'm> Sim<'a, 'm> {
             status,
             steps: self.steps,
             robot_contact_n: 0.0,
+            arrival_tip_error_m: f64::NAN,
+            settle_s: f64::NAN,
+            dwell_steps: 0,
         }
+    }
+
+    /// The tip's distance from the goal tip now (poses recomputed first).
+    fn tip_error_now(&mut self) -> Result<f64, Stop> {
+        self.data.kinematics()?;
+        Ok(dist(self.scene.tip(self.data), self.scene.goal_tip))
     }
 }
 
@@ -374,14 +416,88 @@ pub fn rollout(
         Ok(law) => law,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
+    run_candidate(scene, data, c, &law, None, params, deadline)
+}
+
+/// Replays a candidate's rollout on another model (an ensemble member): the same wait at
+/// p, `dwell_steps` long as the nominal rollout's was, so that a part settling slower than
+/// nominal starts the motion still moving; then the same contact-phase law `law` and the
+/// settle. The controls equal the nominal rollout's step for step: the servos' commands
+/// (and an arm's IK, which runs on the commanded joint values) do not depend on the
+/// part's physics.
+pub fn rollout_member(
+    scene: &Scene,
+    data: &mut Data,
+    c: &Candidate,
+    law: &Schedule,
+    dwell_steps: usize,
+    params: &RolloutParams,
+    deadline: Option<Instant>,
+) -> Outcome {
+    run_candidate(scene, data, c, law, Some(dwell_steps), params, deadline)
+}
+
+fn run_candidate(
+    scene: &Scene,
+    data: &mut Data,
+    c: &Candidate,
+    law: &Schedule,
+    dwell_steps: Option<usize>,
+    params: &RolloutParams,
+    deadline: Option<Instant>,
+) -> Outcome {
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    let settled = sim
-        .hold_until_rest(c.p, scene.max_dwell_s, &params.rest)
-        .and_then(|_| sim.follow(&law))
-        .and_then(|_| sim.hold_until_rest(c.g, scene.max_settle_s, &params.rest));
+    let (mut dwell, mut arrival, mut settle_steps) = (0, f64::INFINITY, None);
+    let settled = (|| -> Result<bool, Stop> {
+        match dwell_steps {
+            Some(n) => sim.hold_for(c.p, n)?,
+            None => {
+                sim.hold_until_rest(c.p, scene.max_dwell_s, &params.rest)?;
+            }
+        }
+        dwell = sim.steps;
+        sim.follow(law)?;
+        arrival = sim.tip_error_now()?;
+        let before = sim.steps;
+        let r = sim.hold_until_rest(c.g, scene.max_settle_s, &params.rest);
+        settle_steps = Some(sim.steps - before);
+        r
+    })();
+    let mut o = sim.finish(settled);
+    o.dwell_steps = dwell;
+    o.arrival_tip_error_m = arrival;
+    o.settle_s = settle_steps.map_or(f64::NAN, |n| n as f64 * scene.model.timestep_s());
+    o
+}
+
+/// Replays a whole plan open loop on `data`'s model (a perturbed copy, say): from the
+/// scene's initial state, each row's controls for one step, then the last controls held
+/// until at rest (at most the scene's settle time). The first robot-obstacle contact
+/// stops it.
+pub fn replay(scene: &Scene, data: &mut Data, rows: &[Row], deadline: Option<Instant>) -> Outcome {
+    if let Err(e) = scene.start_initial(data) {
+        return Outcome::stopped(e.into(), 0);
+    }
+    let mut sim = Sim {
+        scene,
+        data,
+        record: None,
+        deadline,
+        steps: 0,
+        stop_on_touch: true,
+        worst_touch: None,
+    };
+    let rest = Rest::default();
+    let settled = (|| -> Result<bool, Stop> {
+        for r in rows {
+            sim.data.ctrl_mut().copy_from_slice(&r.ctrl);
+            sim.step()?;
+        }
+        sim.settle(scene.max_settle_s, &rest)
+    })();
     sim.finish(settled)
 }
 

@@ -391,6 +391,13 @@ impl<'m> Data<'m> {
         let a = self.array(self.d().xpos, 3 * self.model.nbody());
         [a[3 * body], a[3 * body + 1], a[3 * body + 2]]
     }
+    /// World orientation of a body's frame as a row-major 3x3 matrix.
+    pub fn body_xmat(&self, body: usize) -> [f64; 9] {
+        let a = self.array(self.d().xmat, 9 * self.model.nbody());
+        let mut m = [0.0; 9];
+        m.copy_from_slice(&a[9 * body..9 * body + 9]);
+        m
+    }
     /// Number of active contacts.
     pub fn ncon(&self) -> usize {
         self.d().ncon as usize

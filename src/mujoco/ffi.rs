@@ -25,6 +25,8 @@ extern "C" {
         jacr: *mut mjtNum,
         site: c_int,
     ) -> c_int;
+    pub fn crrt_copy_model(src: *const mjModel, out: *mut *mut mjModel) -> c_int;
+    pub fn crrt_set_const(m: *mut mjModel) -> c_int;
     pub fn crrt_load_xml(
         path: *const c_char,
         out: *mut *mut mjModel,

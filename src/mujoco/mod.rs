@@ -25,7 +25,7 @@ mod model;
 
 pub use data::{Contact, Data, Warning, Warnings};
 pub use error::{Error, Result};
-pub use model::{ActuatorLaw, GeomType, JointType, Model, ObjType};
+pub use model::{ActuatorLaw, Field, GeomType, JointType, Model, ObjType};
 
 use std::ffi::CStr;
 use std::sync::OnceLock;

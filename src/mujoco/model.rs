@@ -113,6 +113,29 @@ pub struct ActuatorLaw {
     pub gear: f64,
 }
 
+/// A numeric model array that a perturbation may edit (see [`Model::field_mut`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Field {
+    /// `geom_friction`: sliding, torsional, rolling per geom (3 per geom).
+    GeomFriction,
+    /// `pair_friction`: the 5 coefficients of each explicit `<pair>`.
+    PairFriction,
+    /// `geom_pos`: a geom's position in its body's frame (3 per geom).
+    GeomPos,
+    /// `body_mass` (1 per body).
+    BodyMass,
+    /// `body_inertia`: principal moments (3 per body).
+    BodyInertia,
+    /// `dof_damping` (1 per degree of freedom).
+    DofDamping,
+    /// `jnt_stiffness` (1 per joint).
+    JntStiffness,
+    /// `actuator_gainprm` (10 per actuator in 2.2).
+    ActuatorGainprm,
+    /// `actuator_biasprm` (10 per actuator in 2.2).
+    ActuatorBiasprm,
+}
+
 /// A compiled MuJoCo model. Read-only after loading, so it is shared by reference across
 /// threads, each with its own [`Data`](super::Data).
 pub struct Model {
@@ -187,6 +210,64 @@ impl Model {
     fn m(&self) -> &sys::mjModel {
         // SAFETY: raw is non-null, owned, and valid for our lifetime; we only read.
         unsafe { self.raw.as_ref() }
+    }
+
+    /// A deep copy (`mj_copyModel`), for editing without touching the original.
+    pub fn try_clone(&self) -> Result<Model> {
+        let mut raw: *mut sys::mjModel = std::ptr::null_mut();
+        // SAFETY: self.raw is a valid compiled model, raw a valid out-pointer; the guard
+        // traps an allocation error.
+        let rc = unsafe { ffi::crrt_copy_model(self.raw(), &mut raw) };
+        super::check(rc, "mj_copyModel")?;
+        let raw = NonNull::new(raw).ok_or(Error::Fatal {
+            call: "mj_copyModel",
+            message: "returned no model".into(),
+        })?;
+        Ok(Model { raw })
+    }
+
+    /// Recomputes the derived constants (`mj_setConst`: subtree masses, inverse weights,
+    /// actuator lengths at qpos0) after fields were edited with [`Model::field_mut`], as
+    /// compiling the edited MJCF would.
+    pub fn set_const(&mut self) -> Result<()> {
+        // SAFETY: &mut self proves no Data borrows this model; the guard frees its scratch
+        // Data on every path and traps engine errors.
+        let rc = unsafe { ffi::crrt_set_const(self.raw.as_ptr()) };
+        super::check(rc, "mj_setConst")
+    }
+
+    fn field_ptr(&self, f: Field) -> (*mut f64, usize) {
+        let m = self.m();
+        let (ngeom, nbody, nu) = (self.ngeom(), self.nbody(), self.nu());
+        match f {
+            Field::GeomFriction => (m.geom_friction, 3 * ngeom),
+            Field::PairFriction => (m.pair_friction, 5 * m.npair as usize),
+            Field::GeomPos => (m.geom_pos, 3 * ngeom),
+            Field::BodyMass => (m.body_mass, nbody),
+            Field::BodyInertia => (m.body_inertia, 3 * nbody),
+            Field::DofDamping => (m.dof_damping, self.nv()),
+            Field::JntStiffness => (m.jnt_stiffness, self.njnt()),
+            Field::ActuatorGainprm => (m.actuator_gainprm, 10 * nu),
+            Field::ActuatorBiasprm => (m.actuator_biasprm, 10 * nu),
+        }
+    }
+
+    /// A numeric model array, whole.
+    pub fn field(&self, f: Field) -> &[f64] {
+        let (p, n) = self.field_ptr(f);
+        self.array(p, n)
+    }
+
+    /// A numeric model array, for editing. Takes `&mut self`: no Data can be simulating
+    /// this model meanwhile. Call [`Model::set_const`] after editing masses or inertias.
+    pub fn field_mut(&mut self, f: Field) -> &mut [f64] {
+        let (p, n) = self.field_ptr(f);
+        if n == 0 || p.is_null() {
+            return &mut [];
+        }
+        // SAFETY: as in `array` (the length is the one mjmodel.h documents for the
+        // array); &mut self makes this the only live reference into the model.
+        unsafe { std::slice::from_raw_parts_mut(p, n) }
     }
 
     /// Borrows `len` elements of a model array. Callers pass the array's documented length

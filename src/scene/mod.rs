@@ -9,6 +9,7 @@ use crate::geometry::{Aabb, Point};
 use crate::mujoco::{self, Data, Model, ObjType};
 use crate::region::{Keepout, Region};
 use crate::rest::{Rest, RestWatch};
+use crate::robust::Uncertainty;
 use crate::schedule::Schedule;
 use crate::shape::Solid;
 use std::path::{Path, PathBuf};
@@ -216,6 +217,8 @@ pub struct Scene {
     pub plane_y: f64,
     /// Robot and obstacle geoms, for contact checks.
     pub contacts: ContactWatch,
+    /// What robust planning must tolerate (`crrt_uncertainty`).
+    pub uncertainty: Uncertainty,
 }
 
 /// One obstacle geom and its solid.
@@ -492,6 +495,7 @@ impl Scene {
             max_speed_mps: spec.max_speed_mps,
             max_accel_mps2: spec.max_accel_mps2,
             max_dwell_s: spec.max_dwell_s,
+            uncertainty: spec.uncertainty,
             max_settle_s: spec.max_settle_s,
             max_joint: (spec.max_joint_speed, spec.max_joint_accel),
             plane_y,

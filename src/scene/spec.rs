@@ -2,10 +2,11 @@
 //! [`SceneSpec`], with every count, sign and order checked. No MuJoCo here, so it can be
 //! fuzzed and a Rust caller can build a spec by hand.
 use crate::geometry::{Aabb, Point};
+use crate::robust::Uncertainty;
 use std::collections::BTreeMap;
 
 /// The planning keys [`Custom::of_model`] reads.
-pub const KEYS: [&str; 16] = [
+pub const KEYS: [&str; 17] = [
     "crrt_actuators",
     "crrt_tip_site",
     "crrt_obstacles",
@@ -22,6 +23,7 @@ pub const KEYS: [&str; 16] = [
     "crrt_max_settle",
     "crrt_max_joint_speed",
     "crrt_max_joint_accel",
+    "crrt_uncertainty",
 ];
 
 /// Metadata as MJCF's `<custom>` holds it: named texts and named number lists.
@@ -91,6 +93,8 @@ pub struct SceneSpec {
     pub max_joint_accel: f64,
     /// Arm actuation, if `crrt_ik_site` is given.
     pub arm: Option<ArmSpec>,
+    /// What robust planning must tolerate (`crrt_uncertainty` over the defaults).
+    pub uncertainty: Uncertainty,
 }
 
 /// Values the command line (or a caller) may put in place of the scene's own.
@@ -106,6 +110,8 @@ pub struct Overrides {
     pub start: Option<Point>,
     /// Longest dwell at a pseudo goal, s.
     pub max_dwell_s: Option<f64>,
+    /// Uncertainty entries over the scene's `crrt_uncertainty` (same syntax).
+    pub uncertainty: Option<String>,
 }
 
 /// What is wrong with the metadata.
@@ -196,6 +202,17 @@ impl SceneSpec {
             Some(v) => v,
             None => optional(c, "crrt_max_dwell", 20.0)?,
         };
+        let mut uncertainty = Uncertainty::default();
+        if let Some(t) = c.texts.get("crrt_uncertainty") {
+            uncertainty = uncertainty
+                .with(t, "crrt_uncertainty")
+                .map_err(SpecError::Invalid)?;
+        }
+        if let Some(t) = &over.uncertainty {
+            uncertainty = uncertainty
+                .with(t, "--uncertainty")
+                .map_err(SpecError::Invalid)?;
+        }
         Ok(SceneSpec {
             actuators,
             tip_site: one_name(c, "crrt_tip_site")?,
@@ -218,6 +235,7 @@ impl SceneSpec {
             max_joint_speed: optional(c, "crrt_max_joint_speed", std::f64::consts::PI)?,
             max_joint_accel: optional(c, "crrt_max_joint_accel", std::f64::consts::PI)?,
             arm,
+            uncertainty,
         })
     }
 }

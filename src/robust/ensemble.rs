@@ -1,0 +1,172 @@
+//! Perturbed copies of a scene's model: `mj_copyModel`, then the fields a [`Perturbation`]
+//! names edited in place, then `mj_setConst`. No reload: every id, name and index of the
+//! scene stays valid for the copy.
+use super::{Perturbation, Uncertainty};
+use crate::mujoco::{self, Data, Field, Model};
+use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row};
+use crate::scene::Scene;
+use crate::schedule::Schedule;
+use rand::Rng;
+use std::time::Instant;
+
+/// One ensemble member: its parameters and its model.
+#[derive(Debug)]
+pub struct Member {
+    /// The parameters.
+    pub perturbation: Perturbation,
+    /// The perturbed copy of the scene's model.
+    pub model: Model,
+}
+
+/// K perturbed models, drawn once per plan and kept for all of it.
+#[derive(Debug, Default)]
+pub struct Ensemble {
+    /// The members, in draw order.
+    pub members: Vec<Member>,
+}
+
+impl Ensemble {
+    /// `k` members drawn from `uncertainty` with `rng`.
+    pub fn draw<R: Rng>(
+        scene: &Scene,
+        uncertainty: &Uncertainty,
+        k: usize,
+        rng: &mut R,
+    ) -> mujoco::Result<Ensemble> {
+        let members = uncertainty
+            .draw(k, rng)
+            .into_iter()
+            .map(|p| {
+                Ok(Member {
+                    model: perturbed_model(scene, &p)?,
+                    perturbation: p,
+                })
+            })
+            .collect::<mujoco::Result<_>>()?;
+        Ok(Ensemble { members })
+    }
+
+    /// Number of members.
+    pub fn len(&self) -> usize {
+        self.members.len()
+    }
+
+    /// True if there are none.
+    pub fn is_empty(&self) -> bool {
+        self.members.is_empty()
+    }
+}
+
+/// The scene's model with `p` applied: friction of every geom and `<pair>` scaled; mass and
+/// inertia of the part's bodies scaled; damping and stiffness of the part's joints scaled;
+/// every actuator's gain scaled (kp of a position servo: gainprm\[0\] and -biasprm\[1\]);
+/// every obstacle geom moved by the shift in world x and z.
+pub fn perturbed_model(scene: &Scene, p: &Perturbation) -> mujoco::Result<Model> {
+    let nominal = &scene.model;
+    let mut m = nominal.try_clone()?;
+    let part_bodies: Vec<usize> = (1..nominal.nbody())
+        .filter(|&b| scene.actuation.in_part(nominal, b))
+        .collect();
+    for f in m.field_mut(Field::GeomFriction) {
+        *f *= p.friction;
+    }
+    for f in m.field_mut(Field::PairFriction) {
+        *f *= p.friction;
+    }
+    for &b in &part_bodies {
+        m.field_mut(Field::BodyMass)[b] *= p.mass;
+        for i in m.field_mut(Field::BodyInertia)[3 * b..3 * b + 3].iter_mut() {
+            *i *= p.mass;
+        }
+        for j in nominal.body_joints(b) {
+            m.field_mut(Field::JntStiffness)[j] *= p.stiffness;
+            let dofs = match nominal.joint_type(j) {
+                mujoco::JointType::Free => 6,
+                mujoco::JointType::Ball => 3,
+                _ => 1,
+            };
+            let adr = nominal.joint_dof_adr(j);
+            for d in m.field_mut(Field::DofDamping)[adr..adr + dofs].iter_mut() {
+                *d *= p.damping;
+            }
+        }
+    }
+    for a in 0..nominal.nu() {
+        m.field_mut(Field::ActuatorGainprm)[10 * a] *= p.gain;
+        m.field_mut(Field::ActuatorBiasprm)[10 * a + 1] *= p.gain;
+    }
+    if p.obstacle_shift_m != [0.0, 0.0] {
+        // geom_pos is in the body's frame: rotate the world shift into it.
+        let mut data = Data::new(nominal)?;
+        data.kinematics()?;
+        let [dx, dz] = p.obstacle_shift_m;
+        for o in &scene.obstacles {
+            let r = data.body_xmat(nominal.geom_body(o.geom));
+            let local = [0, 1, 2].map(|c| r[c] * dx + r[6 + c] * dz);
+            for (k, v) in local.iter().enumerate() {
+                m.field_mut(Field::GeomPos)[3 * o.geom + k] += v;
+            }
+        }
+    }
+    m.set_const()?;
+    Ok(m)
+}
+
+impl Ensemble {
+    /// A candidate's rollout replayed on every member (see [`rollout::rollout_member`]),
+    /// over `threads` workers; one outcome per member, in member order.
+    #[allow(clippy::too_many_arguments)]
+    pub fn rollouts(
+        &self,
+        scene: &Scene,
+        c: &Candidate,
+        law: &Schedule,
+        dwell_steps: usize,
+        params: &RolloutParams,
+        threads: usize,
+        deadline: Option<Instant>,
+    ) -> mujoco::Result<Vec<Outcome>> {
+        crate::pool::map(self.len(), threads, |i| {
+            let mut data = Data::new(&self.members[i].model)?;
+            Ok(rollout::rollout_member(
+                scene,
+                &mut data,
+                c,
+                law,
+                dwell_steps,
+                params,
+                deadline,
+            ))
+        })
+        .into_iter()
+        .collect()
+    }
+
+    /// A whole plan's controls replayed open loop on every member (see
+    /// [`rollout::replay`]); one outcome per member, in member order.
+    pub fn replays(
+        &self,
+        scene: &Scene,
+        rows: &[Row],
+        threads: usize,
+        deadline: Option<Instant>,
+    ) -> mujoco::Result<Vec<Outcome>> {
+        replay_on(scene, &self.members, rows, threads, deadline)
+    }
+}
+
+/// `rows` replayed open loop on each member's model, over `threads` workers.
+pub fn replay_on(
+    scene: &Scene,
+    members: &[Member],
+    rows: &[Row],
+    threads: usize,
+    deadline: Option<Instant>,
+) -> mujoco::Result<Vec<Outcome>> {
+    crate::pool::map(members.len(), threads, |i| {
+        let mut data = Data::new(&members[i].model)?;
+        Ok(rollout::replay(scene, &mut data, rows, deadline))
+    })
+    .into_iter()
+    .collect()
+}

@@ -1,0 +1,111 @@
+//! Plans that survive model error. A plan is an open-loop control sequence found in one
+//! nominal model; the real world differs from it. This module holds the uncertainty model
+//! ([`Uncertainty`], drawn into [`Perturbation`]s), the perturbed model copies they make
+//! ([`Ensemble`]), and what the planner reports about them.
+mod ensemble;
+mod uncertainty;
+
+pub use ensemble::{perturbed_model, replay_on, Ensemble, Member};
+pub use uncertainty::{Perturbation, Uncertainty, NAMES};
+
+/// Robust planning settings.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct RobustConfig {
+    /// Ensemble size K; 0 plans on the nominal model alone (bit for bit as before).
+    pub members: usize,
+    /// The ranges members are drawn from.
+    pub uncertainty: Uncertainty,
+    /// The fraction of members (rollouts, then whole plans) that must land within
+    /// tolerance. Default 1: every member.
+    pub pass_fraction: f64,
+    /// A rollout's tip must be within this of the goal tip when the commanded motion ends
+    /// (the part may not reach the goal by a late creep or snap), m. `None`: the
+    /// tolerance.
+    pub arrival_tolerance_m: Option<f64>,
+}
+
+impl Default for RobustConfig {
+    fn default() -> Self {
+        RobustConfig {
+            members: 0,
+            uncertainty: Uncertainty::default(),
+            pass_fraction: 1.0,
+            arrival_tolerance_m: None,
+        }
+    }
+}
+
+impl RobustConfig {
+    /// Members that must pass out of `k`.
+    pub fn needed(&self, k: usize) -> usize {
+        ((self.pass_fraction * k as f64) - 1e-9).ceil().max(0.0) as usize
+    }
+}
+
+/// One member's result on the whole plan.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct MemberResult {
+    /// The member's parameters.
+    pub perturbation: Perturbation,
+    /// Its final tip error, m (infinite if it stopped early).
+    pub tip_error_m: f64,
+    /// Its final base error, m.
+    pub base_error_m: f64,
+    /// Settled within tolerance.
+    pub within: bool,
+    /// How its replay ended.
+    pub status: crate::rollout::Status,
+}
+
+/// What the robust planner did, for `plan.json`.
+#[derive(Debug, Clone, Default, serde::Serialize)]
+pub struct RobustReport {
+    /// The ensemble settings.
+    pub config: Option<RobustConfig>,
+    /// The plan replayed open loop on each member (empty if no plan got that far).
+    pub members: Vec<MemberResult>,
+    /// Fraction of members within tolerance.
+    pub fraction_within: f64,
+    /// The worst member's final tip error, m.
+    pub worst_tip_error_m: f64,
+    /// Candidates the ensemble rollouts rejected.
+    pub rejected_by_rollouts: usize,
+    /// Verified plans the ensemble rejected.
+    pub rejected_whole_plans: usize,
+    /// Candidates the arrival (funnel) rule rejected although their final tip was within
+    /// tolerance.
+    pub rejected_by_arrival: usize,
+    /// Member rollouts simulated.
+    pub member_rollouts: usize,
+    /// Member whole-plan replays simulated.
+    pub member_replays: usize,
+    /// MuJoCo steps over all member simulations.
+    pub member_steps: usize,
+}
+
+impl RobustReport {
+    /// Keeps the members' results of a whole-plan replay.
+    pub fn record(&mut self, ensemble: &Ensemble, replays: &[crate::rollout::Outcome], tol: f64) {
+        self.member_replays += replays.len();
+        self.member_steps += replays.iter().map(|o| o.steps).sum::<usize>();
+        self.members = ensemble
+            .members
+            .iter()
+            .zip(replays)
+            .map(|(m, o)| MemberResult {
+                perturbation: m.perturbation,
+                tip_error_m: o.tip_error_m,
+                base_error_m: o.base_error_m,
+                within: o.within(tol, tol),
+                status: o.status.clone(),
+            })
+            .collect();
+        let n = self.members.len().max(1) as f64;
+        self.fraction_within = self.members.iter().filter(|m| m.within).count() as f64 / n;
+        self.worst_tip_error_m = self
+            .members
+            .iter()
+            .map(|m| m.tip_error_m)
+            .fold(0.0, f64::max);
+    }
+}

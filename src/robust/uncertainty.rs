@@ -1,0 +1,278 @@
+//! The uncertainty model: how far the real world may differ from the nominal MJCF, as
+//! ranges of physical parameters (`crrt_uncertainty`, `--uncertainty`), and the
+//! perturbations drawn from it. Pure: no MuJoCo here.
+use rand::seq::SliceRandom;
+use rand::Rng;
+use serde::Serialize;
+
+/// Ranges of the physical parameters a plan must tolerate. Factors multiply the nominal
+/// value and are drawn log-uniformly in `[lo, hi]`; the obstacle shift is drawn uniformly
+/// in `[-obstacle_mm, obstacle_mm]`, in x and in z separately.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Uncertainty {
+    /// Friction of every geom and explicit contact pair. Default 0.5 .. 2.
+    pub friction: [f64; 2],
+    /// Mass and inertia of the part's bodies. Default 0.8 .. 1.25.
+    pub mass: [f64; 2],
+    /// Damping of the part's joints. Default 0.1 .. 2.
+    pub damping: [f64; 2],
+    /// Stiffness of the part's joints. Default 0.5 .. 2.
+    pub stiffness: [f64; 2],
+    /// Gain (kp) of every actuator. Default 0.9 .. 1.1.
+    pub gain: [f64; 2],
+    /// Largest shift of the obstacles in x and in z, mm. Default 10.
+    pub obstacle_mm: f64,
+}
+
+impl Default for Uncertainty {
+    fn default() -> Self {
+        Uncertainty {
+            friction: [0.5, 2.0],
+            mass: [0.8, 1.25],
+            damping: [0.1, 2.0],
+            stiffness: [0.5, 2.0],
+            gain: [0.9, 1.1],
+            obstacle_mm: 10.0,
+        }
+    }
+}
+
+/// The names `crrt_uncertainty` accepts, each followed by `lo hi` (`obstacle_mm`: one
+/// number).
+pub const NAMES: [&str; 6] = [
+    "friction",
+    "mass",
+    "damping",
+    "stiffness",
+    "gain",
+    "obstacle_mm",
+];
+
+impl Uncertainty {
+    /// `self` with the entries written in `text` replaced, e.g.
+    /// `"friction 0.7 1.5 damping 0.2 1 obstacle_mm 5"`. `source` names the text in
+    /// errors (`crrt_uncertainty` or `--uncertainty`).
+    pub fn with(mut self, text: &str, source: &str) -> Result<Uncertainty, String> {
+        let mut tokens = text.split_whitespace().peekable();
+        let number = |t: Option<&str>, name: &str| -> Result<f64, String> {
+            let t = t.ok_or_else(|| format!("`{source}`: `{name}` needs its value(s)"))?;
+            t.parse::<f64>()
+                .ok()
+                .filter(|v| v.is_finite())
+                .ok_or_else(|| format!("`{source}`: `{t}` after `{name}` is not a finite number"))
+        };
+        while let Some(name) = tokens.next() {
+            if name == "obstacle_mm" {
+                let v = number(tokens.next(), name)?;
+                if v < 0.0 {
+                    return Err(format!("`{source}`: obstacle_mm must be >= 0, got {v}"));
+                }
+                self.obstacle_mm = v;
+                continue;
+            }
+            let slot = match name {
+                "friction" => &mut self.friction,
+                "mass" => &mut self.mass,
+                "damping" => &mut self.damping,
+                "stiffness" => &mut self.stiffness,
+                "gain" => &mut self.gain,
+                _ => {
+                    return Err(format!(
+                        "`{source}`: unknown parameter `{name}`; known: {}",
+                        NAMES.join(", ")
+                    ))
+                }
+            };
+            let lo = number(tokens.next(), name)?;
+            let hi = number(tokens.next(), name)?;
+            if !(lo > 0.0 && lo <= hi) {
+                return Err(format!(
+                    "`{source}`: `{name} {lo} {hi}` must be factors with 0 < lo <= hi"
+                ));
+            }
+            *slot = [lo, hi];
+        }
+        Ok(self)
+    }
+
+    /// `k` perturbations by Latin hypercube sampling: each parameter's range is cut into
+    /// `k` strata (log-spaced for factors) and every stratum holds exactly one member, so
+    /// even a small ensemble reaches both ends of every range.
+    pub fn draw<R: Rng>(&self, k: usize, rng: &mut R) -> Vec<Perturbation> {
+        let strata = |rng: &mut R| -> Vec<f64> {
+            let mut order: Vec<usize> = (0..k).collect();
+            order.shuffle(rng);
+            order
+                .into_iter()
+                .map(|s| (s as f64 + rng.gen::<f64>()) / k as f64)
+                .collect()
+        };
+        let factor = |[lo, hi]: [f64; 2], u: f64| (lo.ln() + u * (hi.ln() - lo.ln())).exp();
+        let shift = |u: f64| (2.0 * u - 1.0) * self.obstacle_mm * 1e-3;
+        let columns: Vec<Vec<f64>> = (0..7).map(|_| strata(rng)).collect();
+        (0..k)
+            .map(|i| Perturbation {
+                friction: factor(self.friction, columns[0][i]),
+                mass: factor(self.mass, columns[1][i]),
+                damping: factor(self.damping, columns[2][i]),
+                stiffness: factor(self.stiffness, columns[3][i]),
+                gain: factor(self.gain, columns[4][i]),
+                obstacle_shift_m: [shift(columns[5][i]), shift(columns[6][i])],
+            })
+            .collect()
+    }
+}
+
+/// One perturbed world: factors on the nominal parameters and a shift of the obstacles.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+pub struct Perturbation {
+    /// Friction factor (every geom and pair).
+    pub friction: f64,
+    /// Mass and inertia factor of the part's bodies.
+    pub mass: f64,
+    /// Damping factor of the part's joints.
+    pub damping: f64,
+    /// Stiffness factor of the part's joints.
+    pub stiffness: f64,
+    /// Gain factor of every actuator (kp of a position servo).
+    pub gain: f64,
+    /// Shift of every obstacle in world x and z, m.
+    pub obstacle_shift_m: [f64; 2],
+}
+
+impl Default for Perturbation {
+    fn default() -> Self {
+        Perturbation {
+            friction: 1.0,
+            mass: 1.0,
+            damping: 1.0,
+            stiffness: 1.0,
+            gain: 1.0,
+            obstacle_shift_m: [0.0, 0.0],
+        }
+    }
+}
+
+impl Perturbation {
+    /// "friction x0.5", "obstacle z +10 mm", or the factors that differ from nominal.
+    pub fn label(&self) -> String {
+        let mut parts = Vec::new();
+        for (name, v) in [
+            ("friction", self.friction),
+            ("mass", self.mass),
+            ("damping", self.damping),
+            ("stiffness", self.stiffness),
+            ("gain", self.gain),
+        ] {
+            if v != 1.0 {
+                let v = format!("{v:.3}");
+                parts.push(format!(
+                    "{name} x{}",
+                    v.trim_end_matches('0').trim_end_matches('.')
+                ));
+            }
+        }
+        for (axis, v) in ["x", "z"].iter().zip(self.obstacle_shift_m) {
+            if v != 0.0 {
+                parts.push(format!("obstacle {axis} {:+.0} mm", v * 1e3));
+            }
+        }
+        if parts.is_empty() {
+            "nominal".into()
+        } else {
+            parts.join(", ")
+        }
+    }
+
+    /// The held-out grid of the robustness benchmark: one parameter changed at a time.
+    /// None of these is drawn for planning (draws are continuous).
+    pub fn held_out_grid() -> Vec<Perturbation> {
+        let one = |f: &dyn Fn(&mut Perturbation)| {
+            let mut p = Perturbation::default();
+            f(&mut p);
+            p
+        };
+        let mut grid = Vec::new();
+        for v in [0.5, 0.7, 1.3, 2.0] {
+            grid.push(one(&|p| p.friction = v));
+        }
+        for v in [0.8, 1.2] {
+            grid.push(one(&|p| p.mass = v));
+        }
+        for v in [0.1, 0.5, 2.0] {
+            grid.push(one(&|p| p.damping = v));
+        }
+        for v in [0.5, 0.8, 1.25, 2.0] {
+            grid.push(one(&|p| p.stiffness = v));
+        }
+        for axis in 0..2 {
+            for v in [-0.01, 0.01] {
+                grid.push(one(&|p| p.obstacle_shift_m[axis] = v));
+            }
+        }
+        grid
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+
+    #[test]
+    fn parses_and_rejects() {
+        let u = Uncertainty::default()
+            .with("friction 0.7 1.5 obstacle_mm 5", "t")
+            .unwrap();
+        assert_eq!(u.friction, [0.7, 1.5]);
+        assert_eq!(u.obstacle_mm, 5.0);
+        assert_eq!(u.mass, Uncertainty::default().mass);
+        for bad in [
+            "friction 2 1",
+            "friction 0 1",
+            "friction 1",
+            "mass nan 2",
+            "speed 1 2",
+            "obstacle_mm -1",
+        ] {
+            let e = Uncertainty::default()
+                .with(bad, "crrt_uncertainty")
+                .unwrap_err();
+            assert!(e.starts_with("`crrt_uncertainty`"), "{bad}: {e}");
+        }
+    }
+
+    #[test]
+    fn latin_hypercube_fills_every_stratum() {
+        let u = Uncertainty::default();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let k = 5;
+        let members = u.draw(k, &mut rng);
+        assert_eq!(members.len(), k);
+        let mut strata: Vec<usize> = members
+            .iter()
+            .map(|m| {
+                let [lo, hi] = u.damping;
+                let s = (m.damping.ln() - lo.ln()) / (hi.ln() - lo.ln());
+                (s * k as f64) as usize
+            })
+            .collect();
+        strata.sort();
+        assert_eq!(strata, (0..k).collect::<Vec<_>>());
+        for m in &members {
+            assert!(m.obstacle_shift_m.iter().all(|s| s.abs() <= 0.01));
+            assert!((0.9..=1.1).contains(&m.gain));
+        }
+    }
+
+    #[test]
+    fn grid_changes_one_parameter_per_cell() {
+        let g = Perturbation::held_out_grid();
+        assert_eq!(g.len(), 17);
+        assert!(g
+            .iter()
+            .all(|p| p.label() != "nominal" && !p.label().contains(", ")));
+        assert_eq!(g[0].label(), "friction x0.5");
+        assert_eq!(g[16].label(), "obstacle z +10 mm");
+    }
+}
