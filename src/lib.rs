@@ -19,6 +19,7 @@ pub mod region;
 pub mod report;
 pub mod rest;
 pub mod robust;
+pub mod robustness;
 pub mod rollout;
 pub mod rrt;
 pub mod scene;

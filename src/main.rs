@@ -8,7 +8,7 @@ use contact_rrt::geometry::Point;
 use contact_rrt::planner::{self, Method, PlanConfig};
 use contact_rrt::robust::RobustConfig;
 use contact_rrt::scene::{Overrides, Scene};
-use contact_rrt::{args, bench, plot, publish, report};
+use contact_rrt::{args, bench, plot, publish, report, robustness};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -31,6 +31,9 @@ enum Command {
     Plan(PlanArgs),
     /// Runs seeded trials of each method and prints the paper's Table I.
     Bench(BenchArgs),
+    /// Plans seeds nominally and robustly (--robust K, default 4), then replays every
+    /// verified plan on a held-out grid of perturbed models and counts what still lands.
+    Robustness(RobustnessArgs),
 }
 
 /// Options both commands share.
@@ -123,6 +126,18 @@ struct BenchArgs {
     method: Methods,
 }
 
+#[derive(clap::Args)]
+struct RobustnessArgs {
+    /// MJCF scenes, or directories whose *.xml files are scenes.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+    /// Seeds per scene (each planned nominally and robustly).
+    #[arg(long, value_parser = args::at_least_one, default_value = "20", allow_negative_numbers = true)]
+    seeds: usize,
+}
+
 fn main() -> ExitCode {
     let started = Instant::now();
     let cli = match Cli::try_parse() {
@@ -147,6 +162,7 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(a) => plan(a, started),
         Command::Bench(a) => run_bench(a),
+        Command::Robustness(a) => run_robustness(a),
     };
     result.unwrap_or_else(|e| {
         eprintln!("error: {e:#}");
@@ -265,17 +281,7 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         .map(|f| Scene::load(f, &over))
         .collect::<Result<Vec<_>, _>>()?;
     let cfg = config(&a.common, methods[0]);
-    let bar = indicatif::ProgressBar::new((a.trials * methods.len() * scenes.len()) as u64);
-    if std::io::stderr().is_terminal() {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} trials, {elapsed} elapsed, eta {eta}",
-            )
-            .expect("the template is valid"),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
+    let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
     for scene in &scenes {
         reports.push(bench::run(
@@ -332,6 +338,79 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
             }
         }
         let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
+        publish::publish(dir, &files)
+            .with_context(|| format!("cannot write into {}", dir.display()))?;
+    }
+    emit(&if a.common.json { json + "\n" } else { table })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// A progress bar on stderr, drawn only on a terminal.
+fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    if std::io::stderr().is_terminal() {
+        bar.set_style(
+            indicatif::ProgressStyle::with_template(&format!(
+                "{{bar:40}} {{pos}}/{{len}} {what}, {{elapsed}} elapsed, eta {{eta}}"
+            ))
+            .expect("the template is valid"),
+        );
+    } else {
+        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
+    }
+    bar
+}
+
+fn run_robustness(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
+    if let Some(dir) = &a.common.out {
+        check_writable(dir)?;
+    }
+    let files = scene_files(&a.scenes)?;
+    let over = overrides(&a.common);
+    let scenes = files
+        .iter()
+        .map(|f| Scene::load(f, &over))
+        .collect::<Result<Vec<_>, _>>()?;
+    let k = if a.common.robust == 0 {
+        4
+    } else {
+        a.common.robust
+    };
+    let bar = progress_bar((a.seeds * scenes.len()) as u64, "seeds");
+    let mut reports = Vec::new();
+    for scene in &scenes {
+        let mut cfg = config(&a.common, Method::Underactuated);
+        cfg.robust = RobustConfig {
+            members: k,
+            uncertainty: scene.uncertainty,
+            pass_fraction: a.common.robust_pass,
+            arrival_tolerance_m: a.common.arrival_tolerance,
+        };
+        reports.extend(robustness::run(
+            scene,
+            &cfg,
+            a.seeds,
+            a.common.seed,
+            k,
+            || bar.inc(1),
+        )?);
+    }
+    bar.finish_and_clear();
+    let threads = config(&a.common, Method::Underactuated).threads;
+    let table = format!(
+        "{}\n{} seeds per scene and mode, seeds {}..{}, {} threads; held-out grid: one parameter per cell, replayed open loop\n",
+        robustness::markdown(&reports),
+        a.seeds,
+        a.common.seed,
+        a.common.seed + a.seeds as u64 - 1,
+        threads
+    );
+    let json = serde_json::to_string_pretty(&reports).expect("robustness reports serialize");
+    if let Some(dir) = &a.common.out {
+        let files: [(&str, &[u8]); 2] = [
+            ("table.md", table.as_bytes()),
+            ("robustness.json", json.as_bytes()),
+        ];
         publish::publish(dir, &files)
             .with_context(|| format!("cannot write into {}", dir.display()))?;
     }

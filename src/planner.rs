@@ -4,7 +4,7 @@ use crate::geometry::{dist, Point};
 use crate::mujoco::{self, Data};
 use crate::pseudo_goal::{Sampler, SamplerParams};
 use crate::region::{Keepout, Region};
-use crate::robust::{Ensemble, RobustConfig, RobustReport};
+use crate::robust::{Ensemble, RobustConfig, RobustReport, Screen};
 use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status, Stop};
 use crate::rrt::{self, RrtParams, Tree};
 use crate::scene::Scene;
@@ -307,6 +307,8 @@ fn underactuated(
     let arrival_tol = cfg.robust.arrival_tolerance_m.unwrap_or(tol);
     let needed = cfg.robust.needed(ensemble.len());
     let in_funnel = |o: &Outcome| !robust || o.arrival_tip_error_m <= arrival_tol;
+    // Misses per member so far: checks run the likeliest to fail first.
+    let mut misses = vec![0usize; ensemble.len()];
 
     for _ in 0..cfg.sampler.max_batches {
         if Instant::now() >= deadline {
@@ -349,7 +351,7 @@ fn underactuated(
             )?;
             let finished = outcomes.iter().take_while(|o| o.is_some()).count();
             let batch: Vec<Candidate> = whole_batch[from..from + finished].to_vec();
-            let outcomes: Vec<Outcome> = outcomes.into_iter().flatten().collect();
+            let mut outcomes: Vec<Outcome> = outcomes.into_iter().flatten().collect();
             from += finished.max(1);
             plan.rollouts += batch.len();
             plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
@@ -414,32 +416,6 @@ fn underactuated(
                     continue;
                 }
                 let c = batch[i].clone();
-                if robust {
-                    let t = Instant::now();
-                    let law = rollout::transfer(scene, &c)?;
-                    let members = ensemble.rollouts(
-                        scene,
-                        &c,
-                        &law,
-                        outcomes[i].dwell_steps,
-                        &cfg.rollout,
-                        cfg.threads,
-                        Some(deadline),
-                    )?;
-                    plan.timings.rollouts_s += t.elapsed().as_secs_f64();
-                    let r = plan.robust.as_mut().expect("robust");
-                    r.member_rollouts += members.len();
-                    r.member_steps += members.iter().map(|o| o.steps).sum::<usize>();
-                    let pass = members.iter().filter(|o| o.within(tol, tol)).count();
-                    if pass < needed {
-                        r.rejected_by_rollouts += 1;
-                        last_problem = format!(
-                            "; the best candidate's rollout landed within tolerance on {pass} of {} perturbed models ({needed} needed)",
-                            members.len()
-                        );
-                        continue;
-                    }
-                }
                 let t = Instant::now();
                 let path = rrt::plan(
                     rrt_start,
@@ -460,7 +436,88 @@ fn underactuated(
                 };
                 plan.rrt_iterations += path.iterations;
                 let t = Instant::now();
-                let verified = verify(scene, &path.waypoints, Some(&c), deadline)?;
+                let verified = if robust {
+                    // The candidate's rollout on the members, alongside the whole-plan
+                    // simulation (which is wasted only if the members reject it).
+                    let law = rollout::transfer(scene, &c)?;
+                    let order = likeliest_misses_first(&misses);
+                    let screen = Screen {
+                        order: &order,
+                        allowed_misses: ensemble.len() - needed,
+                        tolerance_m: tol,
+                        threads: cfg.threads,
+                    };
+                    let job = MemberRollout {
+                        candidate: &c,
+                        law: &law,
+                        dwell_steps: outcomes[i].dwell_steps,
+                        params: &cfg.rollout,
+                    };
+                    let (verified, members) = verify_beside_members(
+                        scene,
+                        &ensemble,
+                        &path.waypoints,
+                        job,
+                        screen,
+                        deadline,
+                    )?;
+                    plan.timings.verify_s += t.elapsed().as_secs_f64();
+                    let r = plan.robust.as_mut().expect("robust");
+                    if r.member_rollout_passes.is_empty() {
+                        r.member_rollout_passes = ensemble
+                            .members
+                            .iter()
+                            .map(|m| (m.perturbation, 0))
+                            .collect();
+                    }
+                    let mut worst = outcomes[i].clone();
+                    for (k, o) in members.iter().enumerate() {
+                        let Some(o) = o else { continue };
+                        r.member_rollouts += 1;
+                        r.member_steps += o.steps;
+                        if o.within(tol, tol) {
+                            r.member_rollout_passes[k].1 += 1;
+                        } else {
+                            misses[k] += 1;
+                        }
+                        worst.tip_error_m = worst.tip_error_m.max(o.tip_error_m);
+                        worst.base_error_m = worst.base_error_m.max(o.base_error_m);
+                        if o.status != Status::Settled {
+                            worst.status = o.status.clone();
+                        }
+                    }
+                    // The sampler learns from the worst member, not from the nominal luck.
+                    outcomes[i] = worst;
+                    let ran = members.iter().flatten().count();
+                    let pass = members
+                        .iter()
+                        .flatten()
+                        .filter(|o| o.within(tol, tol))
+                        .count();
+                    if pass < needed {
+                        r.rejected_by_rollouts += 1;
+                        let first_miss = ensemble
+                            .members
+                            .iter()
+                            .zip(&members)
+                            .find_map(|(m, o)| {
+                                o.as_ref().filter(|o| !o.within(tol, tol)).map(|o| {
+                                    format!("{}: {}", m.perturbation.label(), miss(o, tol))
+                                })
+                            })
+                            .unwrap_or_default();
+                        last_problem = format!(
+                            "; the last candidate's rollout landed within tolerance on {pass} of the {ran} perturbed models tried ({needed} of {} needed; {first_miss})",
+                            ensemble.len()
+                        );
+                        continue;
+                    }
+                    verified
+                } else {
+                    let v = verify(scene, &path.waypoints, Some(&c), deadline)?;
+                    plan.timings.verify_s += t.elapsed().as_secs_f64();
+                    v
+                };
                 let mut waypoints = Vec::new();
                 if scene.escape.is_some() {
                     waypoints.push(scene.start);
@@ -468,7 +525,6 @@ fn underactuated(
                 waypoints.extend_from_slice(&path.waypoints);
                 waypoints.extend_from_slice(&c.via);
                 waypoints.push(c.g);
-                plan.timings.verify_s += t.elapsed().as_secs_f64();
                 // The margin is what rollout and whole-plan simulation were seen to drift
                 // apart by. A gap beyond the tolerance is not drift but a different outcome
                 // (a fragile candidate), which no margin fixes; the margin never exceeds
@@ -485,14 +541,30 @@ fn underactuated(
                     }
                     // The verified plan, replayed open loop on every member.
                     let t = Instant::now();
+                    let order = likeliest_misses_first(&misses);
+                    let screen = Screen {
+                        order: &order,
+                        allowed_misses: ensemble.len() - needed,
+                        tolerance_m: tol,
+                        threads: cfg.threads,
+                    };
                     let replays =
-                        ensemble.replays(scene, &plan.trajectory, cfg.threads, Some(deadline))?;
+                        ensemble.replays(scene, &plan.trajectory, screen, Some(deadline))?;
                     plan.timings.verify_s += t.elapsed().as_secs_f64();
                     let r = plan.robust.as_mut().expect("robust");
                     r.record(&ensemble, &replays, tol);
-                    let pass = replays.iter().filter(|o| o.within(tol, tol)).count();
+                    let pass = replays
+                        .iter()
+                        .flatten()
+                        .filter(|o| o.within(tol, tol))
+                        .count();
                     if pass >= needed {
                         return Ok(plan);
+                    }
+                    for (k, o) in replays.iter().enumerate() {
+                        if o.as_ref().is_some_and(|o| !o.within(tol, tol)) {
+                            misses[k] += 1;
+                        }
                     }
                     r.rejected_whole_plans += 1;
                     plan.success = false;
@@ -500,12 +572,16 @@ fn underactuated(
                         .members
                         .iter()
                         .zip(&replays)
-                        .find(|(_, o)| !o.within(tol, tol))
-                        .map(|(m, o)| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
+                        .find_map(|(m, o)| {
+                            o.as_ref()
+                                .filter(|o| !o.within(tol, tol))
+                                .map(|o| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
+                        })
                         .unwrap_or_default();
                     last_problem = format!(
-                        "; the verified plan landed within tolerance on {pass} of {} perturbed models ({needed} needed; {worst})",
-                        replays.len()
+                        "; the verified plan landed within tolerance on {pass} of the {} perturbed models tried ({needed} of {} needed; {worst})",
+                        r.members.len(),
+                        ensemble.len()
                     );
                     continue;
                 }
@@ -529,6 +605,81 @@ fn underactuated(
         plan.rollouts, plan.batches, plan.verifications, best.describe(), tol, last_problem
     ));
     Ok(plan)
+}
+
+/// A candidate's rollout as the ensemble members replay it.
+#[derive(Clone, Copy)]
+struct MemberRollout<'a> {
+    candidate: &'a Candidate,
+    law: &'a crate::schedule::Schedule,
+    dwell_steps: usize,
+    params: &'a RolloutParams,
+}
+
+/// One job of [`verify_beside_members`].
+enum Job {
+    Verify(Result<Verified, PlanError>),
+    Member(mujoco::Result<Outcome>),
+}
+
+/// The whole-plan simulation and the candidate's member rollouts in one worker pool (the
+/// simulation first, then members in `screen.order`, stopping at too many misses as
+/// [`Ensemble::rollouts`] does). Returns the simulation and the member outcomes by member
+/// index (`None`: not simulated).
+fn verify_beside_members(
+    scene: &Scene,
+    ensemble: &Ensemble,
+    path: &[Point],
+    job: MemberRollout,
+    screen: Screen,
+    deadline: Instant,
+) -> Result<(Verified, Vec<Option<Outcome>>), PlanError> {
+    let tol = screen.tolerance_m;
+    let misses = |j: &Job| match j {
+        Job::Member(Ok(o)) => !o.within(tol, tol),
+        Job::Member(Err(_)) => true,
+        Job::Verify(_) => false,
+    };
+    let ran = crate::pool::map_until(
+        1 + screen.order.len(),
+        screen.threads,
+        |k| {
+            if k == 0 {
+                return Job::Verify(verify(scene, path, Some(job.candidate), deadline));
+            }
+            let m = &ensemble.members[screen.order[k - 1]];
+            Job::Member(Data::new(&m.model).map(|mut data| {
+                rollout::rollout_member(
+                    scene,
+                    &mut data,
+                    job.candidate,
+                    job.law,
+                    job.dwell_steps,
+                    job.params,
+                    Some(deadline),
+                )
+            }))
+        },
+        |prefix: &[Job]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
+    );
+    let mut members: Vec<Option<Outcome>> = vec![None; ensemble.len()];
+    let mut verified = None;
+    for (k, j) in ran.into_iter().enumerate() {
+        match j {
+            Some(Job::Verify(v)) => verified = Some(v?),
+            Some(Job::Member(o)) => members[screen.order[k - 1]] = Some(o?),
+            None => {}
+        }
+    }
+    let verified = verified.expect("the simulation is job 0 and never cut");
+    Ok((verified, members))
+}
+
+/// Member indices by misses so far, most first (ties by index).
+fn likeliest_misses_first(misses: &[usize]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..misses.len()).collect();
+    order.sort_by(|&a, &b| misses[b].cmp(&misses[a]).then(a.cmp(&b)));
+    order
 }
 
 /// What the best rollouts got to, for a failure message.

@@ -462,7 +462,12 @@ fn run_candidate(
         sim.follow(law)?;
         arrival = sim.tip_error_now()?;
         let before = sim.steps;
-        let r = sim.hold_until_rest(c.g, scene.max_settle_s, &params.rest);
+        // A perturbed world may settle slower than the nominal one; it gets twice as long.
+        let max_settle = match dwell_steps {
+            Some(_) => MEMBER_SETTLE_FACTOR * scene.max_settle_s,
+            None => scene.max_settle_s,
+        };
+        let r = sim.hold_until_rest(c.g, max_settle, &params.rest);
         settle_steps = Some(sim.steps - before);
         r
     })();
@@ -496,10 +501,14 @@ pub fn replay(scene: &Scene, data: &mut Data, rows: &[Row], deadline: Option<Ins
             sim.data.ctrl_mut().copy_from_slice(&r.ctrl);
             sim.step()?;
         }
-        sim.settle(scene.max_settle_s, &rest)
+        sim.settle(MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
     })();
     sim.finish(settled)
 }
+
+/// How much longer than `crrt_max_settle` a perturbed model may take to come to rest:
+/// the robot holds X_a(g) as long as it takes; what counts is where the part stops.
+pub const MEMBER_SETTLE_FACTOR: f64 = 2.0;
 
 /// Rolls out every candidate over `threads` workers, each with its own `Data` (stopping
 /// each at `deadline`, if given). The result has one outcome per candidate, in candidate

@@ -112,9 +112,52 @@ pub fn perturbed_model(scene: &Scene, p: &Perturbation) -> mujoco::Result<Model>
     Ok(m)
 }
 
+/// How to run a check on the members: in which order, and when to stop.
+#[derive(Debug, Clone, Copy)]
+pub struct Screen<'o> {
+    /// Member indices in the order to simulate them (the likeliest to fail first).
+    pub order: &'o [usize],
+    /// Stop once more members than this have missed.
+    pub allowed_misses: usize,
+    /// Tip and base tolerance, m.
+    pub tolerance_m: f64,
+    /// Worker threads.
+    pub threads: usize,
+}
+
 impl Ensemble {
-    /// A candidate's rollout replayed on every member (see [`rollout::rollout_member`]),
-    /// over `threads` workers; one outcome per member, in member order.
+    /// Runs `sim` on members in `screen.order` over its workers, stopping once too many
+    /// missed (decided on the finished prefix: the same members run at any thread count).
+    /// One entry per member, by member index; `None` for members not simulated.
+    fn screen(
+        &self,
+        screen: Screen,
+        sim: impl Fn(&Member) -> mujoco::Result<Outcome> + Sync,
+    ) -> mujoco::Result<Vec<Option<Outcome>>> {
+        let tol = screen.tolerance_m;
+        let ran = crate::pool::map_until(
+            screen.order.len(),
+            screen.threads,
+            |k| sim(&self.members[screen.order[k]]),
+            |prefix: &[mujoco::Result<Outcome>]| {
+                prefix.iter().any(|r| r.is_err())
+                    || prefix
+                        .iter()
+                        .filter(|r| r.as_ref().is_ok_and(|o| !o.within(tol, tol)))
+                        .count()
+                        > screen.allowed_misses
+            },
+        );
+        let mut out: Vec<Option<Outcome>> = vec![None; self.len()];
+        for (k, r) in ran.into_iter().enumerate() {
+            if let Some(r) = r {
+                out[screen.order[k]] = Some(r?);
+            }
+        }
+        Ok(out)
+    }
+
+    /// A candidate's rollout replayed on the members (see [`rollout::rollout_member`]).
     #[allow(clippy::too_many_arguments)]
     pub fn rollouts(
         &self,
@@ -123,11 +166,11 @@ impl Ensemble {
         law: &Schedule,
         dwell_steps: usize,
         params: &RolloutParams,
-        threads: usize,
+        screen: Screen,
         deadline: Option<Instant>,
-    ) -> mujoco::Result<Vec<Outcome>> {
-        crate::pool::map(self.len(), threads, |i| {
-            let mut data = Data::new(&self.members[i].model)?;
+    ) -> mujoco::Result<Vec<Option<Outcome>>> {
+        self.screen(screen, |m| {
+            let mut data = Data::new(&m.model)?;
             Ok(rollout::rollout_member(
                 scene,
                 &mut data,
@@ -138,20 +181,20 @@ impl Ensemble {
                 deadline,
             ))
         })
-        .into_iter()
-        .collect()
     }
 
-    /// A whole plan's controls replayed open loop on every member (see
-    /// [`rollout::replay`]); one outcome per member, in member order.
+    /// A whole plan's controls replayed open loop on the members (see [`rollout::replay`]).
     pub fn replays(
         &self,
         scene: &Scene,
         rows: &[Row],
-        threads: usize,
+        screen: Screen,
         deadline: Option<Instant>,
-    ) -> mujoco::Result<Vec<Outcome>> {
-        replay_on(scene, &self.members, rows, threads, deadline)
+    ) -> mujoco::Result<Vec<Option<Outcome>>> {
+        self.screen(screen, |m| {
+            let mut data = Data::new(&m.model)?;
+            Ok(rollout::replay(scene, &mut data, rows, deadline))
+        })
     }
 }
 

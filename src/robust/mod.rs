@@ -5,7 +5,7 @@
 mod ensemble;
 mod uncertainty;
 
-pub use ensemble::{perturbed_model, replay_on, Ensemble, Member};
+pub use ensemble::{perturbed_model, replay_on, Ensemble, Member, Screen};
 pub use uncertainty::{Perturbation, Uncertainty, NAMES};
 
 /// Robust planning settings.
@@ -45,6 +45,8 @@ impl RobustConfig {
 /// One member's result on the whole plan.
 #[derive(Debug, Clone, serde::Serialize)]
 pub struct MemberResult {
+    /// Its index in the ensemble.
+    pub member: usize,
     /// The member's parameters.
     pub perturbation: Perturbation,
     /// Its final tip error, m (infinite if it stopped early).
@@ -62,9 +64,10 @@ pub struct MemberResult {
 pub struct RobustReport {
     /// The ensemble settings.
     pub config: Option<RobustConfig>,
-    /// The plan replayed open loop on each member (empty if no plan got that far).
+    /// The last verified plan replayed open loop on the members (empty if no plan got that
+    /// far; only those simulated before the check stopped, if it failed).
     pub members: Vec<MemberResult>,
-    /// Fraction of members within tolerance.
+    /// Fraction of those members within tolerance.
     pub fraction_within: f64,
     /// The worst member's final tip error, m.
     pub worst_tip_error_m: f64,
@@ -77,6 +80,10 @@ pub struct RobustReport {
     pub rejected_by_arrival: usize,
     /// Member rollouts simulated.
     pub member_rollouts: usize,
+    /// Per member (in draw order): its parameters, and of the candidates rolled out on
+    /// the ensemble, how many landed within tolerance on it. A member that never lands
+    /// names a world the uncertainty model allows but no contact phase found serves.
+    pub member_rollout_passes: Vec<(Perturbation, usize)>,
     /// Member whole-plan replays simulated.
     pub member_replays: usize,
     /// MuJoCo steps over all member simulations.
@@ -84,22 +91,32 @@ pub struct RobustReport {
 }
 
 impl RobustReport {
-    /// Keeps the members' results of a whole-plan replay.
-    pub fn record(&mut self, ensemble: &Ensemble, replays: &[crate::rollout::Outcome], tol: f64) {
-        self.member_replays += replays.len();
-        self.member_steps += replays.iter().map(|o| o.steps).sum::<usize>();
+    /// Keeps the members' results of a whole-plan replay (`None`: not simulated, the
+    /// check having stopped at too many misses).
+    pub fn record(
+        &mut self,
+        ensemble: &Ensemble,
+        replays: &[Option<crate::rollout::Outcome>],
+        tol: f64,
+    ) {
         self.members = ensemble
             .members
             .iter()
             .zip(replays)
-            .map(|(m, o)| MemberResult {
-                perturbation: m.perturbation,
-                tip_error_m: o.tip_error_m,
-                base_error_m: o.base_error_m,
-                within: o.within(tol, tol),
-                status: o.status.clone(),
+            .enumerate()
+            .filter_map(|(i, (m, o))| {
+                o.as_ref().map(|o| MemberResult {
+                    member: i,
+                    perturbation: m.perturbation,
+                    tip_error_m: o.tip_error_m,
+                    base_error_m: o.base_error_m,
+                    within: o.within(tol, tol),
+                    status: o.status.clone(),
+                })
             })
             .collect();
+        self.member_replays += self.members.len();
+        self.member_steps += replays.iter().flatten().map(|o| o.steps).sum::<usize>();
         let n = self.members.len().max(1) as f64;
         self.fraction_within = self.members.iter().filter(|m| m.within).count() as f64 / n;
         self.worst_tip_error_m = self
