@@ -29,6 +29,9 @@ pub struct Trial {
     pub via_points: usize,
     /// Why it failed.
     pub failure: Option<String>,
+    /// With `--robust K`: the fraction of ensemble members on which the final plan landed
+    /// within tolerance.
+    pub ensemble_within: Option<f64>,
 }
 
 /// Table I row for one method.
@@ -58,6 +61,9 @@ pub struct Summary {
     pub max_contact_verified_n: f64,
     /// Largest robot-obstacle contact force of any whole-plan simulation, verified or not, N.
     pub max_contact_any_n: f64,
+    /// With `--robust K`: the mean fraction of ensemble members within tolerance over the
+    /// trials whose plan reached the ensemble (NaN: none did, or no ensemble).
+    pub ensemble_within: f64,
 }
 
 /// Everything a bench measured.
@@ -108,6 +114,11 @@ pub fn run(
                 robot_contact_n: p.max_robot_contact_n(),
                 via_points: p.candidate.as_ref().map_or(0, |c| c.via.len()),
                 failure: p.failure.clone(),
+                ensemble_within: p
+                    .robust
+                    .as_ref()
+                    .filter(|r| !r.members.is_empty())
+                    .map(|r| r.fraction_within),
             });
             progress();
         }
@@ -165,6 +176,14 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
             .map(|t| t.robot_contact_n)
             .fold(0.0, f64::max),
         max_contact_any_n: t.iter().map(|t| t.robot_contact_n).fold(0.0, f64::max),
+        ensemble_within: {
+            let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        },
         rollout_steps_per_s: {
             let secs: f64 = t.iter().map(|t| t.timings.rollouts_s).sum();
             let steps: usize = t.iter().map(|t| t.rollout_steps).sum();
@@ -181,12 +200,12 @@ impl BenchReport {
     /// The Markdown table: Table I's columns, then the extra measurements.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s |\n\
-             |---|---|---|---|---|---|---|---|---|---|\n",
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} |\n",
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
@@ -199,6 +218,7 @@ impl BenchReport {
                 1e3 * r.median_phase_s[1],
                 1e3 * r.median_phase_s[2],
                 num(r.rollout_steps_per_s, 0),
+                percent(r.ensemble_within),
             );
         }
         s
@@ -214,11 +234,20 @@ fn num(v: f64, digits: usize) -> String {
     }
 }
 
+/// A fraction as a percentage, or "-".
+fn percent(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.1}%", 100.0 * v)
+    } else {
+        "-".into()
+    }
+}
+
 /// One row per scene and method: the suite table.
 pub fn suite_markdown(reports: &[BenchReport]) -> String {
     let mut s = String::from(
-        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) |\n\
-         |---|---|---|---|---|---|---|---|\n",
+        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
     );
     for rep in reports {
         let name = std::path::Path::new(&rep.scene)
@@ -227,7 +256,7 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
             .unwrap_or_else(|| rep.scene.clone());
         for r in &rep.summary {
             s += &format!(
-                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} |\n",
+                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} |\n",
                 r.method.label(),
                 r.successes,
                 r.total,
@@ -237,6 +266,7 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
                 num(r.mean_tip_error_m, 4),
                 r.max_contact_verified_n,
                 r.max_contact_any_n,
+                percent(r.ensemble_within),
             );
         }
     }

@@ -205,13 +205,18 @@ fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(Scene, Pla
     }
     let scene = Scene::load(scene, &overrides(c))?;
     let mut cfg = config(c, method);
-    cfg.robust = RobustConfig {
-        members: c.robust,
+    cfg.robust = robust_config(c, &scene, c.robust);
+    Ok((scene, cfg))
+}
+
+/// The robust-planning settings the shared options give for `scene`, with `members`.
+fn robust_config(c: &Common, scene: &Scene, members: usize) -> RobustConfig {
+    RobustConfig {
+        members,
         uncertainty: scene.uncertainty,
         pass_fraction: c.robust_pass,
         arrival_tolerance_m: c.arrival_tolerance,
-    };
-    Ok((scene, cfg))
+    }
 }
 
 /// The scene files of the bench arguments: files as given, directories as their *.xml
@@ -284,6 +289,10 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
     for scene in &scenes {
+        let cfg = PlanConfig {
+            robust: robust_config(&a.common, scene, a.common.robust),
+            ..cfg.clone()
+        };
         reports.push(bench::run(
             scene,
             methods,
@@ -380,12 +389,7 @@ fn run_robustness(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
     let mut reports = Vec::new();
     for scene in &scenes {
         let mut cfg = config(&a.common, Method::Underactuated);
-        cfg.robust = RobustConfig {
-            members: k,
-            uncertainty: scene.uncertainty,
-            pass_fraction: a.common.robust_pass,
-            arrival_tolerance_m: a.common.arrival_tolerance,
-        };
+        cfg.robust = robust_config(&a.common, scene, k);
         reports.extend(robustness::run(
             scene,
             &cfg,
