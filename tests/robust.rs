@@ -360,3 +360,17 @@ fn the_robustness_benchmark_replays_plans_on_the_held_out_grid() {
     assert_eq!(v[0]["pairs"].as_u64(), Some(2 * 17));
     assert_eq!(v[1]["cells"].as_array().unwrap().len(), 17);
 }
+
+#[test]
+fn a_robust_ur5_plan_does_not_depend_on_the_thread_count() {
+    let scene = Scene::load(repo("models/ur5_paper_shelf.xml"), &Default::default()).unwrap();
+    let cfg = |threads| PlanConfig {
+        seed: 1,
+        threads,
+        robust: robust(2),
+        ..PlanConfig::default()
+    };
+    let one = json(&scene, &cfg(1));
+    assert!(one.contains("\"success\": true"), "{one}");
+    assert_eq!(one, json(&scene, &cfg(2)));
+}
