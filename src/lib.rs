@@ -25,3 +25,4 @@ pub mod rrt;
 pub mod scene;
 pub mod schedule;
 pub mod shape;
+pub mod verify;

@@ -1,13 +1,14 @@
 //! RRT-underactuated (Algorithm 1 of the paper) and the RRT baseline, each ending in one
 //! simulation of the whole plan from the start: success is decided by that simulation only.
 use crate::geometry::{dist, Point};
-use crate::mujoco::{self, Data};
+use crate::mujoco;
 use crate::pseudo_goal::{Sampler, SamplerParams};
 use crate::region::{Keepout, Region};
 use crate::robust::{Ensemble, RobustConfig, RobustReport, Screen};
-use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Status, Stop};
+use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Status};
 use crate::rrt::{self, RrtParams, Tree};
 use crate::scene::Scene;
+use crate::verify::{verify, MemberRollout, RobustVerdict, Verified};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use std::time::{Duration, Instant};
@@ -436,9 +437,10 @@ fn underactuated(
                 };
                 plan.rrt_iterations += path.iterations;
                 let t = Instant::now();
+                let mut replays = None;
                 let verified = if robust {
-                    // The candidate's rollout on the members, alongside the whole-plan
-                    // simulation (which is wasted only if the members reject it).
+                    // The candidate's rollout on the members, beside the whole-plan
+                    // simulation, whose wait at p is timed for the slowest member.
                     let law = rollout::transfer(scene, &c)?;
                     let order = likeliest_misses_first(&misses);
                     let screen = Screen {
@@ -453,15 +455,32 @@ fn underactuated(
                         dwell_steps: outcomes[i].dwell_steps,
                         params: &cfg.rollout,
                     };
-                    let (verified, members) = verify_beside_members(
+                    let verdict = crate::verify::verify_robust(
                         scene,
                         &ensemble,
                         &path.waypoints,
                         job,
                         screen,
+                        needed,
                         deadline,
                     )?;
                     plan.timings.verify_s += t.elapsed().as_secs_f64();
+                    let (members, verified) = match verdict {
+                        RobustVerdict::Rejected { member_rollouts } => (member_rollouts, None),
+                        RobustVerdict::Simulated {
+                            verified,
+                            member_rollouts,
+                            replays: r,
+                            nominal_dwell_s,
+                            dwell_s,
+                        } => {
+                            replays = r;
+                            let report = plan.robust.as_mut().expect("robust");
+                            report.nominal_dwell_s = nominal_dwell_s;
+                            report.dwell_s = dwell_s;
+                            (member_rollouts, Some(*verified))
+                        }
+                    };
                     let r = plan.robust.as_mut().expect("robust");
                     if r.member_rollout_passes.is_empty() {
                         r.member_rollout_passes = ensemble
@@ -488,14 +507,14 @@ fn underactuated(
                     }
                     // The sampler learns from the worst member, not from the nominal luck.
                     outcomes[i] = worst;
-                    let ran = members.iter().flatten().count();
-                    let pass = members
-                        .iter()
-                        .flatten()
-                        .filter(|o| o.within(tol, tol))
-                        .count();
-                    if pass < needed {
+                    let Some(verified) = verified else {
                         r.rejected_by_rollouts += 1;
+                        let ran = members.iter().flatten().count();
+                        let pass = members
+                            .iter()
+                            .flatten()
+                            .filter(|o| o.within(tol, tol))
+                            .count();
                         let first_miss = ensemble
                             .members
                             .iter()
@@ -511,7 +530,7 @@ fn underactuated(
                             ensemble.len()
                         );
                         continue;
-                    }
+                    };
                     verified
                 } else {
                     let v = verify(scene, &path.waypoints, Some(&c), deadline)?;
@@ -540,17 +559,11 @@ fn underactuated(
                         return Ok(plan);
                     }
                     // The verified plan, replayed open loop on every member.
-                    let t = Instant::now();
-                    let order = likeliest_misses_first(&misses);
-                    let screen = Screen {
-                        order: &order,
-                        allowed_misses: ensemble.len() - needed,
-                        tolerance_m: tol,
-                        threads: cfg.threads,
-                    };
-                    let replays =
-                        ensemble.replays(scene, &plan.trajectory, screen, Some(deadline))?;
-                    plan.timings.verify_s += t.elapsed().as_secs_f64();
+                    let replays: Vec<Option<Outcome>> = replays
+                        .expect("a nominal success is replayed")
+                        .into_iter()
+                        .map(Some)
+                        .collect();
                     let r = plan.robust.as_mut().expect("robust");
                     r.record(&ensemble, &replays, tol);
                     let pass = replays
@@ -605,74 +618,6 @@ fn underactuated(
         plan.rollouts, plan.batches, plan.verifications, best.describe(), tol, last_problem
     ));
     Ok(plan)
-}
-
-/// A candidate's rollout as the ensemble members replay it.
-#[derive(Clone, Copy)]
-struct MemberRollout<'a> {
-    candidate: &'a Candidate,
-    law: &'a crate::schedule::Schedule,
-    dwell_steps: usize,
-    params: &'a RolloutParams,
-}
-
-/// One job of [`verify_beside_members`].
-enum Job {
-    Verify(Result<Verified, PlanError>),
-    Member(mujoco::Result<Outcome>),
-}
-
-/// The whole-plan simulation and the candidate's member rollouts in one worker pool (the
-/// simulation first, then members in `screen.order`, stopping at too many misses as
-/// [`Ensemble::rollouts`] does). Returns the simulation and the member outcomes by member
-/// index (`None`: not simulated).
-fn verify_beside_members(
-    scene: &Scene,
-    ensemble: &Ensemble,
-    path: &[Point],
-    job: MemberRollout,
-    screen: Screen,
-    deadline: Instant,
-) -> Result<(Verified, Vec<Option<Outcome>>), PlanError> {
-    let tol = screen.tolerance_m;
-    let misses = |j: &Job| match j {
-        Job::Member(Ok(o)) => !o.within(tol, tol),
-        Job::Member(Err(_)) => true,
-        Job::Verify(_) => false,
-    };
-    let ran = crate::pool::map_until(
-        1 + screen.order.len(),
-        screen.threads,
-        |k| {
-            if k == 0 {
-                return Job::Verify(verify(scene, path, Some(job.candidate), deadline));
-            }
-            let m = &ensemble.members[screen.order[k - 1]];
-            Job::Member(Data::new(&m.model).map(|mut data| {
-                rollout::rollout_member(
-                    scene,
-                    &mut data,
-                    job.candidate,
-                    job.law,
-                    job.dwell_steps,
-                    job.params,
-                    Some(deadline),
-                )
-            }))
-        },
-        |prefix: &[Job]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
-    );
-    let mut members: Vec<Option<Outcome>> = vec![None; ensemble.len()];
-    let mut verified = None;
-    for (k, j) in ran.into_iter().enumerate() {
-        match j {
-            Some(Job::Verify(v)) => verified = Some(v?),
-            Some(Job::Member(o)) => members[screen.order[k - 1]] = Some(o?),
-            None => {}
-        }
-    }
-    let verified = verified.expect("the simulation is job 0 and never cut");
-    Ok((verified, members))
 }
 
 /// Member indices by misses so far, most first (ties by index).
@@ -826,53 +771,4 @@ impl Plan {
 /// The outcome [`Plan::record`] just stored.
 fn verified_outcome(plan: &Plan) -> Outcome {
     plan.outcome.clone().expect("set by Plan::record")
-}
-
-struct Verified {
-    outcome: Outcome,
-    rows: Vec<Row>,
-    initial_qpos: Vec<f64>,
-    final_part: Vec<[Point; 2]>,
-}
-
-/// Simulates the whole plan from the initial state: the move out of C (if the start is in
-/// it) and the wait for rest there, the RRT path, then (with a candidate) the wait at p
-/// until at rest and the contact phase, then the settle at the goal. Any robot-obstacle
-/// contact fails it; a part still moving where the plan waits for rest fails it too.
-fn verify(
-    scene: &Scene,
-    path: &[Point],
-    c: Option<&Candidate>,
-    deadline: Instant,
-) -> Result<Verified, PlanError> {
-    let mut data = Data::new(&scene.model)?;
-    let rest = crate::rest::Rest::default();
-    let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
-    let initial_qpos = sim.data.qpos().to_vec();
-    let law = |points: Vec<Point>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
-    let settled = (|| -> Result<bool, Stop> {
-        if let Some(e) = scene.escape {
-            sim.follow(&law(vec![scene.start, e])?)?;
-            sim.wait_for_rest(
-                e,
-                scene.max_dwell_s,
-                &rest,
-                "the point outside C the start moves to",
-            )?;
-        }
-        sim.follow(&law(path.to_vec())?)?;
-        if let Some(c) = c {
-            sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, "the pseudo goal")?;
-            sim.follow(&rollout::transfer(scene, c)?)?;
-        }
-        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
-    })();
-    let outcome = sim.finish(settled);
-    let final_part = scene.part_segments(sim.data);
-    Ok(Verified {
-        outcome,
-        rows: sim.into_rows(),
-        initial_qpos,
-        final_part,
-    })
 }

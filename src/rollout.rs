@@ -318,6 +318,52 @@ impl<'a, 'm> Sim<'a, 'm> {
         }
     }
 
+    /// Starts from the scene's initial state to replay a plan's controls open loop,
+    /// stopping at the first robot-obstacle contact (see [`replay`]).
+    pub fn start_replay(
+        scene: &'a Scene,
+        data: &'a mut Data<'m>,
+        deadline: Option<Instant>,
+    ) -> mujoco::Result<Self> {
+        scene.start_initial(data)?;
+        Ok(Sim {
+            scene,
+            data,
+            record: None,
+            deadline,
+            steps: 0,
+            stop_on_touch: true,
+            worst_touch: None,
+        })
+    }
+
+    /// Sets the controls that drive X_a towards `target` (they stay until changed).
+    pub fn command(&mut self, target: Point) -> mujoco::Result<()> {
+        self.scene.actuation.command(self.data, target)
+    }
+
+    /// One step per row with that row's controls.
+    pub fn replay_rows(&mut self, rows: &[Row]) -> Result<(), Stop> {
+        for r in rows {
+            self.data.ctrl_mut().copy_from_slice(&r.ctrl);
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// `steps` steps with the controls as they are.
+    pub fn hold_steps(&mut self, steps: usize) -> Result<(), Stop> {
+        for _ in 0..steps {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// The rows recorded so far (empty if not recording).
+    pub fn rows(&self) -> &[Row] {
+        self.record.as_deref().unwrap_or_default()
+    }
+
     /// The recorded rows (empty if not recording).
     pub fn into_rows(self) -> Vec<Row> {
         self.record.unwrap_or_default()
@@ -483,26 +529,13 @@ fn run_candidate(
 /// until at rest (at most the scene's settle time). The first robot-obstacle contact
 /// stops it.
 pub fn replay(scene: &Scene, data: &mut Data, rows: &[Row], deadline: Option<Instant>) -> Outcome {
-    if let Err(e) = scene.start_initial(data) {
-        return Outcome::stopped(e.into(), 0);
-    }
-    let mut sim = Sim {
-        scene,
-        data,
-        record: None,
-        deadline,
-        steps: 0,
-        stop_on_touch: true,
-        worst_touch: None,
+    let mut sim = match Sim::start_replay(scene, data, deadline) {
+        Ok(sim) => sim,
+        Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    let rest = Rest::default();
-    let settled = (|| -> Result<bool, Stop> {
-        for r in rows {
-            sim.data.ctrl_mut().copy_from_slice(&r.ctrl);
-            sim.step()?;
-        }
-        sim.settle(MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
-    })();
+    let settled = sim
+        .replay_rows(rows)
+        .and_then(|_| sim.settle(MEMBER_SETTLE_FACTOR * scene.max_settle_s, &Rest::default()));
     sim.finish(settled)
 }
 

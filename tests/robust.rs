@@ -264,6 +264,12 @@ fn robust_reports_its_ensemble_in_plan_json() {
         assert!(m["perturbation"]["friction"].as_f64().is_some());
     }
     assert_eq!(r["fraction_within"].as_f64(), Some(1.0));
+    // The wait at p is timed for the slowest member, never shorter than the nominal one.
+    let (nominal, dwell) = (
+        r["nominal_dwell_s"].as_f64().unwrap(),
+        r["dwell_s"].as_f64().unwrap(),
+    );
+    assert!(nominal > 0.0 && dwell >= nominal, "{nominal} {dwell}");
     assert_eq!(r["config"]["members"].as_u64(), Some(3));
 }
 

@@ -78,6 +78,11 @@ pub struct RobustReport {
     /// Candidates the arrival (funnel) rule rejected although their final tip was within
     /// tolerance.
     pub rejected_by_arrival: usize,
+    /// How long the last verified plan's nominal part took to come to rest at p, s.
+    pub nominal_dwell_s: f64,
+    /// How long that plan waits at p: the longest any member needed to come to rest there
+    /// (replaying the plan's controls up to p), s.
+    pub dwell_s: f64,
     /// Member rollouts simulated.
     pub member_rollouts: usize,
     /// Per member (in draw order): its parameters, and of the candidates rolled out on

@@ -1,0 +1,327 @@
+//! The whole-plan simulation that decides success, and its robust form: the same
+//! simulation beside the ensemble's rollouts of the candidate, with the wait at p timed for
+//! the slowest-settling member, then the plan's controls replayed on every member.
+use crate::geometry::Point;
+use crate::mujoco::{self, Data};
+use crate::rest::Rest;
+use crate::robust::{Ensemble, Screen};
+use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Stop};
+use crate::scene::Scene;
+use crate::schedule::Schedule;
+use std::sync::{Mutex, MutexGuard};
+use std::time::Instant;
+
+/// A simulated plan.
+#[derive(Debug, Clone)]
+pub struct Verified {
+    /// How it ended.
+    pub outcome: Outcome,
+    /// Every step.
+    pub rows: Vec<Row>,
+    /// qpos before the first step.
+    pub initial_qpos: Vec<f64>,
+    /// The part's final pose as x-z segments.
+    pub final_part: Vec<[Point; 2]>,
+}
+
+/// Simulates the whole plan from the initial state: the move out of C (if the start is in
+/// it) and the wait for rest there, the RRT path, then (with a candidate) the wait at p
+/// until at rest and the contact phase, then the settle at the goal. Any robot-obstacle
+/// contact fails it; a part still moving where the plan waits for rest fails it too.
+pub fn verify(
+    scene: &Scene,
+    path: &[Point],
+    c: Option<&Candidate>,
+    deadline: Instant,
+) -> mujoco::Result<Verified> {
+    let mut data = Data::new(&scene.model)?;
+    let rest = Rest::default();
+    let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
+    let initial_qpos = sim.data.qpos().to_vec();
+    let settled = (|| -> Result<bool, Stop> {
+        to_start_of_path_end(scene, &mut sim, path)?;
+        if let Some(c) = c {
+            sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, "the pseudo goal")?;
+            sim.follow(&rollout::transfer(scene, c)?)?;
+        }
+        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
+    })();
+    let outcome = sim.finish(settled);
+    let final_part = scene.part_segments(sim.data);
+    Ok(Verified {
+        outcome,
+        rows: sim.into_rows(),
+        initial_qpos,
+        final_part,
+    })
+}
+
+/// The move out of C (and the wait there) if the start is in C, then the path.
+fn to_start_of_path_end(scene: &Scene, sim: &mut Sim, path: &[Point]) -> Result<(), Stop> {
+    let law = |points: Vec<Point>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
+    if let Some(e) = scene.escape {
+        sim.follow(&law(vec![scene.start, e])?)?;
+        sim.wait_for_rest(
+            e,
+            scene.max_dwell_s,
+            &Rest::default(),
+            "the point outside C the start moves to",
+        )?;
+    }
+    sim.follow(&law(path.to_vec())?)
+}
+
+/// A candidate's rollout as the ensemble members replay it.
+#[derive(Debug, Clone, Copy)]
+pub struct MemberRollout<'a> {
+    /// The candidate.
+    pub candidate: &'a Candidate,
+    /// Its contact-phase law.
+    pub law: &'a Schedule,
+    /// The nominal rollout's wait at p, steps.
+    pub dwell_steps: usize,
+    /// Rollout parameters.
+    pub params: &'a RolloutParams,
+}
+
+/// What [`verify_robust`] found.
+#[derive(Debug)]
+pub enum RobustVerdict {
+    /// Too many members missed the candidate's rollout; the whole-plan simulation was cut
+    /// short and is not reported.
+    Rejected {
+        /// Member rollouts by member index (`None`: not simulated).
+        member_rollouts: Vec<Option<Outcome>>,
+    },
+    /// The plan was simulated whole.
+    Simulated {
+        /// The nominal whole-plan simulation.
+        verified: Box<Verified>,
+        /// Member rollouts by member index (`None`: not simulated).
+        member_rollouts: Vec<Option<Outcome>>,
+        /// The plan replayed on every member (None: the nominal simulation failed).
+        replays: Option<Vec<Outcome>>,
+        /// How long the nominal part took to come to rest at p, s.
+        nominal_dwell_s: f64,
+        /// How long the plan waits at p: the longest any member (or the nominal) needed
+        /// to come to rest there, at most `crrt_max_dwell`, s.
+        dwell_s: f64,
+    },
+}
+
+/// Members need only be calm at p, every |qvel| below this (rad/s or m/s) for the rest
+/// hold time, before the plan goes on: for the pendulum that is a swing under 3 degrees.
+/// Waiting for full rest (0.01) in the slowest member measured 1.5x the robust plan time
+/// for the same held-out robustness (100 pendulum seeds, all cells within tolerance).
+pub const CALM_SPEED: f64 = 0.2;
+
+fn lock<'g, T>(m: &'g Mutex<T>) -> MutexGuard<'g, T> {
+    m.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+/// The robust whole-plan check of `c` reached along `path`:
+/// 1. the nominal simulation up to p, beside the candidate's member rollouts (stopping, as
+///    [`Ensemble`] checks do, at too many misses: then `Rejected`);
+/// 2. the nominal waits at p until at rest and every member (replaying the nominal
+///    controls so far) until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
+///    so that a part settling slower than nominal does not start the contact phase
+///    swinging;
+/// 3. the nominal simulation waits that long and runs the contact phase and the settle;
+/// 4. every member replays the plan's remaining controls and settles.
+///
+/// Members' controls are the nominal simulation's, step for step: open loop.
+pub fn verify_robust(
+    scene: &Scene,
+    ensemble: &Ensemble,
+    path: &[Point],
+    job: MemberRollout,
+    screen: Screen,
+    needed: usize,
+    deadline: Instant,
+) -> mujoco::Result<RobustVerdict> {
+    let c = job.candidate;
+    let tol = screen.tolerance_m;
+    let rest = Rest::default();
+    let dt = scene.model.timestep_s();
+    let mut data = Data::new(&scene.model)?;
+    let nominal = Mutex::new(Sim::start_recording(scene, &mut data, Some(deadline))?);
+    let initial_qpos = lock(&nominal).data.qpos().to_vec();
+
+    // 1. The nominal simulation to p beside the member rollouts.
+    enum Job {
+        Nominal(Result<(), Stop>),
+        Member(mujoco::Result<Outcome>),
+    }
+    let misses = |j: &Job| match j {
+        Job::Member(Ok(o)) => !o.within(tol, tol),
+        Job::Member(Err(_)) => true,
+        Job::Nominal(_) => false,
+    };
+    let ran = crate::pool::map_until(
+        1 + screen.order.len(),
+        screen.threads,
+        |k| {
+            if k == 0 {
+                let mut sim = lock(&nominal);
+                let r = to_start_of_path_end(scene, &mut sim, path)
+                    .and_then(|_| sim.command(c.p).map_err(Stop::from));
+                return Job::Nominal(r);
+            }
+            let m = &ensemble.members[screen.order[k - 1]];
+            Job::Member(Data::new(&m.model).map(|mut d| {
+                rollout::rollout_member(
+                    scene,
+                    &mut d,
+                    c,
+                    job.law,
+                    job.dwell_steps,
+                    job.params,
+                    Some(deadline),
+                )
+            }))
+        },
+        |prefix: &[Job]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
+    );
+    let mut member_rollouts: Vec<Option<Outcome>> = vec![None; ensemble.len()];
+    let mut to_p = Ok(());
+    for (k, j) in ran.into_iter().enumerate() {
+        match j {
+            Some(Job::Nominal(r)) => to_p = r,
+            Some(Job::Member(o)) => member_rollouts[screen.order[k - 1]] = Some(o?),
+            None => {}
+        }
+    }
+    let pass = member_rollouts
+        .iter()
+        .flatten()
+        .filter(|o| o.within(tol, tol))
+        .count();
+    if pass < needed {
+        return Ok(RobustVerdict::Rejected { member_rollouts });
+    }
+    let nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
+    let finish = |mut sim: Sim, settled: Result<bool, Stop>, initial_qpos: Vec<f64>| {
+        let outcome = sim.finish(settled);
+        let final_part = scene.part_segments(sim.data);
+        Verified {
+            outcome,
+            rows: sim.into_rows(),
+            initial_qpos,
+            final_part,
+        }
+    };
+    if let Err(stop) = to_p {
+        return Ok(RobustVerdict::Simulated {
+            verified: Box::new(finish(nominal, Err(stop), initial_qpos)),
+            member_rollouts,
+            replays: None,
+            nominal_dwell_s: 0.0,
+            dwell_s: 0.0,
+        });
+    }
+
+    // 2. Everyone waits at p until at rest.
+    let rows_to_p = nominal.rows().to_vec();
+    let hold_ctrl = nominal.data.ctrl().to_vec();
+    let mut datas: Vec<Data> = ensemble
+        .members
+        .iter()
+        .map(|m| Data::new(&m.model))
+        .collect::<mujoco::Result<_>>()?;
+    let mut members: Vec<Mutex<Sim>> = Vec::with_capacity(datas.len());
+    for d in datas.iter_mut() {
+        members.push(Mutex::new(Sim::start_replay(scene, d, Some(deadline))?));
+    }
+    let nominal = Mutex::new(nominal);
+    let calm = Rest {
+        speed: CALM_SPEED,
+        ..rest
+    };
+    let wait = |sim: &mut Sim, rest: &Rest| -> Result<(bool, usize), Stop> {
+        let before = sim.steps;
+        let at_rest = sim.settle(scene.max_dwell_s, rest)?;
+        Ok((at_rest, sim.steps - before))
+    };
+    let waits: Vec<Result<(bool, usize), Stop>> =
+        crate::pool::map(1 + members.len(), screen.threads, |k| {
+            if k == 0 {
+                return wait(&mut lock(&nominal), &rest);
+            }
+            let mut sim = lock(&members[k - 1]);
+            sim.replay_rows(&rows_to_p)?;
+            sim.data.ctrl_mut().copy_from_slice(&hold_ctrl);
+            wait(&mut sim, &calm)
+        });
+    let mut nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
+    let nominal_dwell = match &waits[0] {
+        Ok((true, n)) => *n,
+        Ok((false, _)) => {
+            let why = Stop::NotAtRest(format!(
+                "the part was still moving ({:.3} rad/s or m/s) after waiting the longest dwell of {} s at the pseudo goal; raise crrt_max_dwell or --max-dwell",
+                crate::rest::RestWatch::fastest(nominal.data.qvel()),
+                scene.max_dwell_s
+            ));
+            return Ok(RobustVerdict::Simulated {
+                verified: Box::new(finish(nominal, Err(why), initial_qpos)),
+                member_rollouts,
+                replays: None,
+                nominal_dwell_s: 0.0,
+                dwell_s: 0.0,
+            });
+        }
+        Err(stop) => {
+            return Ok(RobustVerdict::Simulated {
+                verified: Box::new(finish(nominal, Err(stop.clone()), initial_qpos)),
+                member_rollouts,
+                replays: None,
+                nominal_dwell_s: 0.0,
+                dwell_s: 0.0,
+            });
+        }
+    };
+    let dwell = waits[1..]
+        .iter()
+        .filter_map(|w| w.as_ref().ok().map(|(_, n)| *n))
+        .fold(nominal_dwell, usize::max);
+
+    // 3. The nominal simulation waits that long, then the contact phase and the settle.
+    let settled = (|| -> Result<bool, Stop> {
+        nominal.hold_steps(dwell - nominal_dwell)?;
+        nominal.follow(&rollout::transfer(scene, c)?)?;
+        nominal.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
+    })();
+    let verified = finish(nominal, settled, initial_qpos);
+    let (nominal_dwell_s, dwell_s) = (nominal_dwell as f64 * dt, dwell as f64 * dt);
+    if !verified.outcome.within(tol, tol) {
+        return Ok(RobustVerdict::Simulated {
+            verified: Box::new(verified),
+            member_rollouts,
+            replays: None,
+            nominal_dwell_s,
+            dwell_s,
+        });
+    }
+
+    // 4. Every member replays the rest of the plan.
+    let rest_of_plan = &verified.rows[rows_to_p.len() + dwell..];
+    let replays: Vec<Outcome> = crate::pool::map(members.len(), screen.threads, |k| {
+        let mut sim = lock(&members[k]);
+        let settled = match &waits[k + 1] {
+            Err(stop) => Err(stop.clone()),
+            Ok((_, waited)) => sim
+                .hold_steps(dwell - waited)
+                .and_then(|_| sim.replay_rows(rest_of_plan))
+                .and_then(|_| {
+                    sim.settle(rollout::MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
+                }),
+        };
+        sim.finish(settled)
+    });
+    Ok(RobustVerdict::Simulated {
+        verified: Box::new(verified),
+        member_rollouts,
+        replays: Some(replays),
+        nominal_dwell_s,
+        dwell_s,
+    })
+}
