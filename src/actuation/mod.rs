@@ -13,12 +13,6 @@ pub mod direct;
 pub mod ik;
 use direct::{Axis, Servo};
 use ik::solve_ik;
-
-/// Residual (task-space error norm: m and rad) at which the per-step IK stops iterating. The
-/// servos track their targets within about a millimetre, so 10 µm is two orders below
-/// anything the simulation can tell; at 1e-8, 80% of solves ran all their iterations for
-/// nothing (0.85-0.9x UR5 plan time at 1e-5 in one interleaved run, same tip errors).
-const TRACKING_IK_TOLERANCE: f64 = 1e-5;
 pub use ik::Ik;
 
 /// One actuated joint: its position actuator and where it sits in qpos and qvel.
@@ -269,7 +263,7 @@ impl Actuation {
                 }
                 Ok(())
             }
-            Kind::Ik(ik) => solve_ik(ik, data, target, 4, TRACKING_IK_TOLERANCE).map(|_| ()),
+            Kind::Ik(ik) => solve_ik(ik, data, target, 4, 1e-8).map(|_| ()),
         }
     }
 
