@@ -50,13 +50,18 @@ fn every_verified_plan_keeps_speed_acceleration_and_ctrl_limits() {
     let mut checked = 0;
     for f in files {
         let scene = Scene::load(&f, &Overrides::default()).unwrap();
-        for seed in 0..2 {
+        // Seed 2 plans robustly (its wait at p is timed for the slowest member).
+        for seed in 0..3 {
             let p = plan(
                 &scene,
                 &PlanConfig {
                     method: Method::Underactuated,
                     seed,
                     threads: 2,
+                    robust: contact_rrt::robust::RobustConfig {
+                        members: if seed == 2 { 2 } else { 0 },
+                        ..Default::default()
+                    },
                     ..PlanConfig::default()
                 },
             )
