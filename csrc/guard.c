@@ -169,3 +169,31 @@ int crrt_kinematics(const mjModel *m, mjData *d) {
     mj_comPos(m, d);
   });
 }
+
+/* Rendering (src/mujoco/render.rs). mjr_* and mjv_* are C too (src/render/, src/engine/),
+ * so the same guard applies; the caller makes its GL context current first. */
+int crrt_mjv_make_scene(const mjModel *m, mjvScene *scn, int maxgeom) {
+  GUARDED(mjv_makeScene(m, scn, maxgeom));
+}
+
+int crrt_mjr_make_context(const mjModel *m, mjrContext *con, int fontscale) {
+  GUARDED(mjr_makeContext(m, con, fontscale));
+}
+
+int crrt_mjr_set_buffer(int framebuffer, mjrContext *con) {
+  GUARDED(mjr_setBuffer(framebuffer, con));
+}
+
+int crrt_mjv_update_scene(const mjModel *m, mjData *d, const mjvOption *opt,
+                          const mjvPerturb *pert, mjvCamera *cam, int catmask,
+                          mjvScene *scn) {
+  GUARDED(mjv_updateScene(m, d, opt, pert, cam, catmask, scn));
+}
+
+int crrt_mjr_render(mjrRect viewport, mjvScene *scn, const mjrContext *con) {
+  GUARDED(mjr_render(viewport, scn, con));
+}
+
+int crrt_mjr_read_pixels(unsigned char *rgb, mjrRect viewport, const mjrContext *con) {
+  GUARDED(mjr_readPixels(rgb, NULL, viewport, con));
+}

@@ -15,6 +15,7 @@ pub mod plot;
 pub mod pseudo_goal;
 pub mod publish;
 pub mod region;
+pub mod render;
 pub mod report;
 pub mod rest;
 pub mod rollout;

@@ -7,7 +7,7 @@ use clap::{Parser, Subcommand, ValueEnum};
 use contact_rrt::geometry::Point;
 use contact_rrt::planner::{self, Method, PlanConfig};
 use contact_rrt::scene::{Overrides, Scene};
-use contact_rrt::{args, bench, plot, publish, report};
+use contact_rrt::{args, bench, plot, publish, render, report};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -30,6 +30,10 @@ enum Command {
     Plan(PlanArgs),
     /// Runs seeded trials of each method and prints the paper's Table I.
     Bench(BenchArgs),
+    /// Renders a saved plan to a GIF, PNG frames or an MP4 (headless MuJoCo on EGL).
+    Render(render::cli::RenderArgs),
+    /// Writes a copy of the scene with <keyframe> entries of a saved plan, and its qpos.csv.
+    Keyframes(render::cli::KeyframesArgs),
 }
 
 /// Options both commands share.
@@ -81,6 +85,9 @@ struct PlanArgs {
     /// Planner.
     #[arg(long, value_enum, default_value = "underactuated")]
     method: Method,
+    /// Also render the plan to DIR/plan.gif (needs --out; see `render`).
+    #[arg(long, requires = "out")]
+    video: bool,
 }
 
 #[derive(Clone, Copy, ValueEnum)]
@@ -129,6 +136,8 @@ fn main() -> ExitCode {
     let result = match cli.command {
         Command::Plan(a) => plan(a, started),
         Command::Bench(a) => run_bench(a),
+        Command::Render(a) => render::cli::run_render(&a).and_then(|l| done(&l)),
+        Command::Keyframes(a) => render::cli::run_keyframes(&a).and_then(|l| done(&l)),
     };
     result.unwrap_or_else(|e| {
         eprintln!("error: {e:#}");
@@ -196,7 +205,7 @@ fn scene_files(args: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
-    let (scene, mut cfg) = setup(&a.scene, &a.common, a.method)?;
+    let (mut scene, mut cfg) = setup(&a.scene, &a.common, a.method)?;
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let plan = planner::plan(&scene, &cfg)?;
@@ -205,6 +214,9 @@ fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
             plot::plan_svg(&scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
         report::write_plan_set(dir, &scene, &plan, &svg)
             .with_context(|| format!("cannot write into {}", dir.display()))?;
+        if a.video {
+            eprintln!("{}", render::cli::video_after_plan(&mut scene, dir)?);
+        }
     }
     if a.common.json {
         emit(&(report::PlanJson::new(&scene, &plan).to_string_pretty() + "\n"))?;
@@ -310,6 +322,12 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
             .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// Prints a command's result line; exit code 0.
+fn done(line: &str) -> anyhow::Result<ExitCode> {
+    emit(&format!("{line}\n"))?;
     Ok(ExitCode::SUCCESS)
 }
 

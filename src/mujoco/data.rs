@@ -106,6 +106,11 @@ impl<'m> Data<'m> {
         self.model
     }
 
+    /// The raw mjData, for the renderer (`mjv_updateScene` takes it mutably).
+    pub(super) fn raw_mut(&mut self) -> *mut sys::mjData {
+        self.raw.as_ptr()
+    }
+
     fn d(&self) -> &sys::mjData {
         // SAFETY: raw is non-null, owned, valid while self lives.
         unsafe { self.raw.as_ref() }

@@ -1,5 +1,5 @@
 //! Declarations of the C guard in `csrc/guard.c` (compiled by `build.rs`).
-use mujoco_sys::{mjData, mjModel, mjtNum};
+use mujoco_sys::{mjData, mjModel, mjrContext, mjrRect, mjtNum, mjvCamera, mjvOption, mjvPerturb, mjvScene};
 use std::os::raw::{c_char, c_int};
 
 extern "C" {
@@ -31,4 +31,18 @@ extern "C" {
         err: *mut c_char,
         err_len: c_int,
     );
+    pub fn crrt_mjv_make_scene(m: *const mjModel, scn: *mut mjvScene, maxgeom: c_int) -> c_int;
+    pub fn crrt_mjr_make_context(m: *const mjModel, con: *mut mjrContext, fontscale: c_int) -> c_int;
+    pub fn crrt_mjr_set_buffer(framebuffer: c_int, con: *mut mjrContext) -> c_int;
+    pub fn crrt_mjv_update_scene(
+        m: *const mjModel,
+        d: *mut mjData,
+        opt: *const mjvOption,
+        pert: *const mjvPerturb,
+        cam: *mut mjvCamera,
+        catmask: c_int,
+        scn: *mut mjvScene,
+    ) -> c_int;
+    pub fn crrt_mjr_render(viewport: mjrRect, scn: *mut mjvScene, con: *const mjrContext) -> c_int;
+    pub fn crrt_mjr_read_pixels(rgb: *mut u8, viewport: mjrRect, con: *const mjrContext) -> c_int;
 }

@@ -19,11 +19,16 @@
 #![allow(unsafe_code)]
 
 mod data;
+mod egl;
 mod error;
 mod ffi;
+mod keys;
 mod model;
+mod render;
 
 pub use data::{Contact, Data, Warning, Warnings};
+pub use egl::GlLibraries;
+pub use render::{Camera, Marker, RenderError, Renderer};
 pub use error::{Error, Result};
 pub use model::{ActuatorLaw, GeomType, JointType, Model, ObjType};
 

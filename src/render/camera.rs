@@ -1,0 +1,144 @@
+//! The camera of a rendered plan: a model camera by name, or `auto`, which frames the
+//! workspace bounds (grown downwards by the part's reach), the obstacles and the robot,
+//! from the side of the x-z plane of motion.
+use crate::geometry::{Aabb, Point};
+use crate::mujoco::{Camera, Data, GeomType, Renderer};
+use crate::scene::Scene;
+
+/// Which camera renders the plan.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum CameraChoice {
+    /// Frame the plan from the side (see the module documentation).
+    Auto,
+    /// A `<camera>` of the scene, by name.
+    Named(String),
+}
+
+impl std::str::FromStr for CameraChoice {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s.trim() {
+            "" => Err("the camera name is empty (use `auto` or a <camera> name)".into()),
+            "auto" => Ok(CameraChoice::Auto),
+            name => Ok(CameraChoice::Named(name.to_string())),
+        }
+    }
+}
+
+/// Azimuth of the auto camera: MuJoCo's free camera at azimuth 90 looks along +y, so it
+/// stands on the -y side of the plane of motion with world x to the right and z up.
+pub const AUTO_AZIMUTH_DEG: f64 = 90.0;
+/// Elevation of the auto camera: slightly from above, so that tops of shelves show.
+pub const AUTO_ELEVATION_DEG: f64 = -8.0;
+
+/// The camera for `choice`; `data` holds the plan's initial state (for the robot's pose).
+pub fn resolve(
+    choice: &CameraChoice,
+    scene: &Scene,
+    data: &Data,
+    size: (usize, usize),
+) -> Result<(Camera, Aabb), String> {
+    let frame = framed_region(scene, data);
+    match choice {
+        CameraChoice::Auto => Ok((auto(scene, &frame, size), frame)),
+        CameraChoice::Named(name) => Renderer::camera_id(&scene.model, name)
+            .map(|id| (Camera::Fixed(id), frame))
+            .ok_or_else(|| {
+                format!(
+                    "the scene has no camera `{name}`; use --camera auto or the name of one of its <camera> elements"
+                )
+            }),
+    }
+}
+
+/// The x-z region the auto camera frames: the bounds of X_a, grown below by the reach,
+/// the obstacles' extents (clipped to the bounds grown by the reach on every side; planes
+/// are left out) and the robot's bodies at the start.
+pub fn framed_region(scene: &Scene, data: &Data) -> Aabb {
+    let b = scene.bounds();
+    let r = scene.reach_m();
+    let mut lo = [b.min[0], b.min[1] - r];
+    let mut hi = b.max;
+    let clip_lo = [b.min[0] - r, b.min[1] - r];
+    let clip_hi = [b.max[0] + r, b.max[1] + r];
+    let mut grow = |p: Point| {
+        let p = [
+            p[0].clamp(clip_lo[0], clip_hi[0]),
+            p[1].clamp(clip_lo[1], clip_hi[1]),
+        ];
+        for i in 0..2 {
+            lo[i] = lo[i].min(p[i]);
+            hi[i] = hi[i].max(p[i]);
+        }
+    };
+    let m = &scene.model;
+    for o in &scene.obstacles {
+        for p in geom_extent(scene, data, o.geom) {
+            grow(p);
+        }
+    }
+    for g in 0..m.ngeom() {
+        let body = m.geom_body(g);
+        if body != 0 && m.geom_type(g) != GeomType::Plane {
+            let p = data.geom_xpos(g);
+            grow([p[0], p[2]]);
+        }
+    }
+    Aabb { min: lo, max: hi }
+}
+
+/// The x-z corners of a geom's extent (boxes exactly, other shapes by their bounding
+/// sphere); none for a plane.
+fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point> {
+    let m = &scene.model;
+    let c = data.geom_xpos(geom);
+    match m.geom_type(geom) {
+        GeomType::Plane => vec![],
+        GeomType::Box => {
+            let s = m.geom_size(geom);
+            let r = data.geom_xmat(geom);
+            let mut v = Vec::new();
+            for sx in [-1.0, 1.0] {
+                for sy in [-1.0, 1.0] {
+                    for sz in [-1.0, 1.0] {
+                        let l = [sx * s[0], sy * s[1], sz * s[2]];
+                        let w = |i: usize| c[i] + r[3 * i] * l[0] + r[3 * i + 1] * l[1] + r[3 * i + 2] * l[2];
+                        v.push([w(0), w(2)]);
+                    }
+                }
+            }
+            v
+        }
+        _ => {
+            let r = m.geom_rbound(geom);
+            vec![[c[0] - r, c[2] - r], [c[0] + r, c[2] + r]]
+        }
+    }
+}
+
+/// The free camera that shows `frame` whole (with a margin) in a `size` frame.
+fn auto(scene: &Scene, frame: &Aabb, size: (usize, usize)) -> Camera {
+    let margin = 1.08;
+    let half_w = 0.5 * (frame.max[0] - frame.min[0]) * margin;
+    let half_h = 0.5 * (frame.max[1] - frame.min[1]) * margin;
+    let aspect = size.0 as f64 / size.1 as f64;
+    let t = (0.5 * Renderer::fovy_deg(&scene.model)).to_radians().tan();
+    // The nearest obstacle faces stand in front of the plane: step back by their depth.
+    let depth = scene
+        .obstacles
+        .iter()
+        .filter(|o| scene.model.geom_type(o.geom) != GeomType::Plane)
+        .map(|o| scene.model.geom_rbound(o.geom).min(1.0))
+        .fold(0.0, f64::max);
+    let distance = (half_h / t).max(half_w / (t * aspect)) + 0.5 * depth;
+    Camera::Free {
+        lookat: [
+            0.5 * (frame.min[0] + frame.max[0]),
+            scene.plane_y,
+            0.5 * (frame.min[1] + frame.max[1]),
+        ],
+        distance,
+        azimuth_deg: AUTO_AZIMUTH_DEG,
+        elevation_deg: AUTO_ELEVATION_DEG,
+    }
+}

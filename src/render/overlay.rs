@@ -1,0 +1,113 @@
+//! What a rendered plan shows besides the scene: the goal tip (a green disc of the
+//! tolerance's radius), the pseudo goal X_a(p) (an orange disc), the planned path of X_a
+//! (cyan), the tip's trace so far (magenta) and the tip now (a yellow ball). Discs and
+//! lines stand a little behind the plane of motion (the robot passes in front of them);
+//! the tip ball a little in front of it (it is never hidden).
+use super::replay::PlanFiles;
+use crate::geometry::{Aabb, Point};
+use crate::mujoco::Marker;
+
+/// Goal tip colour (translucent green).
+pub const GOAL_RGBA: [f32; 4] = [0.1, 0.85, 0.2, 0.55];
+/// Pseudo goal colour (translucent orange).
+pub const PSEUDO_GOAL_RGBA: [f32; 4] = [1.0, 0.55, 0.0, 0.6];
+/// Planned X_a path colour (cyan).
+pub const PATH_RGBA: [f32; 4] = [0.0, 0.75, 0.95, 1.0];
+/// Tip trace colour (magenta).
+pub const TRACE_RGBA: [f32; 4] = [0.9, 0.1, 0.85, 1.0];
+/// Current tip colour (yellow).
+pub const TIP_RGBA: [f32; 4] = [1.0, 0.9, 0.0, 1.0];
+
+/// The overlays of one plan, in world coordinates.
+#[derive(Debug, Clone)]
+pub struct Overlay {
+    goal: [f64; 3],
+    goal_radius: f64,
+    pseudo_goal: Option<[f64; 3]>,
+    path: Vec<[f64; 3]>,
+    /// Tip after each step (trajectory.csv), with the index of the step.
+    trace: Vec<(usize, [f64; 3])>,
+    /// Size unit: 1% of the framed height, m.
+    unit: f64,
+}
+
+impl Overlay {
+    /// The overlays of `plan`: X_a points at `plane_y`, the tip at `tip_y`; `frame` is the
+    /// region the camera shows (sizes scale with it).
+    pub fn new(plan: &PlanFiles, plane_y: f64, tip_y: f64, frame: &Aabb) -> Overlay {
+        let unit = 0.01 * (frame.max[1] - frame.min[1]).max(frame.max[0] - frame.min[0]) * 0.75;
+        let at = |p: Point, y: f64| [p[0], y, p[1]];
+        // The trace as a polyline whose points are at least half a unit apart.
+        let mut trace: Vec<(usize, [f64; 3])> = Vec::new();
+        for (i, &p) in plan.tip.iter().enumerate() {
+            let q = at(p, tip_y);
+            let far = trace
+                .last()
+                .is_none_or(|(_, l)| dist3(*l, q) >= 0.5 * unit);
+            if far || i + 1 == plan.tip.len() {
+                trace.push((i, q));
+            }
+        }
+        Overlay {
+            goal: at(plan.info.goal_tip, tip_y),
+            goal_radius: plan.info.tolerance_m.max(1.5 * unit),
+            pseudo_goal: plan.info.pseudo_goal.map(|p| at(p, plane_y)),
+            path: plan.info.waypoints.iter().map(|&p| at(p, plane_y)).collect(),
+            trace,
+            unit,
+        }
+    }
+
+    /// The markers after `steps` rows of trajectory.csv, the tip now at `tip`, the camera
+    /// looking along `forward` (unit vector).
+    pub fn markers(&self, steps: usize, tip: [f64; 3], forward: [f64; 3]) -> Vec<Marker> {
+        let shift = |p: [f64; 3], d: f64| [0, 1, 2].map(|i| p[i] + d * forward[i]);
+        let back = 3.0 * self.unit;
+        let facing = forward.map(|x| -x);
+        let mut v = vec![Marker::Disc {
+            center: shift(self.goal, back),
+            normal: facing,
+            radius: self.goal_radius,
+            rgba: GOAL_RGBA,
+        }];
+        if let Some(p) = self.pseudo_goal {
+            v.push(Marker::Disc {
+                center: shift(p, back),
+                normal: facing,
+                radius: 2.5 * self.unit,
+                rgba: PSEUDO_GOAL_RGBA,
+            });
+        }
+        for w in self.path.windows(2) {
+            v.push(Marker::Line {
+                from: shift(w[0], 0.8 * back),
+                to: shift(w[1], 0.8 * back),
+                rgba: PATH_RGBA,
+            });
+        }
+        let shown: Vec<[f64; 3]> = self
+            .trace
+            .iter()
+            .take_while(|(i, _)| *i < steps)
+            .map(|(_, p)| *p)
+            .chain(std::iter::once(tip))
+            .collect();
+        for w in shown.windows(2) {
+            v.push(Marker::Line {
+                from: shift(w[0], 0.3 * back),
+                to: shift(w[1], 0.3 * back),
+                rgba: TRACE_RGBA,
+            });
+        }
+        v.push(Marker::Sphere {
+            center: shift(tip, -back),
+            radius: 1.1 * self.unit,
+            rgba: TIP_RGBA,
+        });
+        v
+    }
+}
+
+fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
