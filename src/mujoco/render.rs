@@ -71,7 +71,7 @@ pub enum RenderError {
 
 /// A decoration drawn into the scene after the model's own geoms (`mjvGeom`, category
 /// decor). Positions in world coordinates (m); colours RGBA in 0..1.
-#[derive(Debug, Clone, Copy, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub enum Marker {
     /// A sphere.
     Sphere {
@@ -91,6 +91,13 @@ pub enum Marker {
         to: [f64; 3],
         /// Colour.
         rgba: [f32; 4],
+    },
+    /// A text label (white, drawn over everything), at most 99 bytes.
+    Label {
+        /// Where the text starts.
+        at: [f64; 3],
+        /// The text.
+        text: String,
     },
     /// A thin disc (a flat cylinder) facing along `normal`.
     Disc {
@@ -365,16 +372,23 @@ impl<'m> Renderer<'m> {
             }
             // SAFETY: geoms has maxgeom entries (mjv_makeScene) and 0 <= n < maxgeom.
             let g = unsafe { &mut *self.scene.geoms.add(n as usize) };
-            let (rgba, kind, size, pos, mat) = match *m {
+            let (rgba, kind, size, pos, mat) = match m {
                 Marker::Sphere {
                     center,
                     radius,
                     rgba,
                 } => (
-                    rgba,
+                    *rgba,
                     sys::mjtGeom__mjGEOM_SPHERE,
-                    [radius; 3],
-                    center,
+                    [*radius; 3],
+                    *center,
+                    identity(),
+                ),
+                Marker::Label { at, .. } => (
+                    [1.0; 4],
+                    sys::mjtGeom__mjGEOM_LABEL,
+                    [0.0; 3],
+                    *at,
                     identity(),
                 ),
                 Marker::Disc {
@@ -383,14 +397,14 @@ impl<'m> Renderer<'m> {
                     radius,
                     rgba,
                 } => (
-                    rgba,
+                    *rgba,
                     sys::mjtGeom__mjGEOM_CYLINDER,
-                    [radius, radius, 0.001],
-                    center,
-                    frame_with_z(normal),
+                    [*radius, *radius, 0.001],
+                    *center,
+                    frame_with_z(*normal),
                 ),
                 Marker::Line { rgba, .. } => (
-                    rgba,
+                    *rgba,
                     sys::mjtGeom__mjGEOM_LINE,
                     [0.0; 3],
                     [0.0; 3],
@@ -409,6 +423,13 @@ impl<'m> Renderer<'m> {
                     rgba.as_ptr(),
                 )
             };
+            if let Marker::Label { text, .. } = m {
+                let n = text.len().min(g.label.len() - 1);
+                for (dst, &b) in g.label.iter_mut().zip(&text.as_bytes()[..n]) {
+                    *dst = b as std::os::raw::c_char;
+                }
+                g.label[n] = 0;
+            }
             if let Marker::Line { from, to, .. } = *m {
                 // SAFETY: g was initialised just above, as mjv_makeConnector requires.
                 unsafe {

@@ -31,6 +31,10 @@ pub const AUTO_AZIMUTH_DEG: f64 = 90.0;
 /// Elevation of the auto camera: slightly from above, so that tops of shelves show.
 pub const AUTO_ELEVATION_DEG: f64 = -8.0;
 
+/// How far beyond the bounds (grown by the reach) the robot's own geoms still widen the
+/// auto camera's view, m: an arm's links stand outside the workspace of X_a.
+const ROBOT_SLACK_M: f64 = 0.5;
+
 /// The camera for `choice`; `data` holds the plan's initial state (for the robot's pose).
 pub fn resolve(
     choice: &CameraChoice,
@@ -53,7 +57,7 @@ pub fn resolve(
 
 /// The x-z region the auto camera frames: the bounds of X_a, grown below by the reach,
 /// the obstacles' extents (clipped to the bounds grown by the reach on every side; planes
-/// are left out) and the robot's bodies at the start.
+/// are left out) and the robot's geoms at the start (see [`ROBOT_SLACK_M`]).
 pub fn framed_region(scene: &Scene, data: &Data) -> Aabb {
     let b = scene.bounds();
     let r = scene.reach_m();
@@ -61,10 +65,10 @@ pub fn framed_region(scene: &Scene, data: &Data) -> Aabb {
     let mut hi = b.max;
     let clip_lo = [b.min[0] - r, b.min[1] - r];
     let clip_hi = [b.max[0] + r, b.max[1] + r];
-    let mut grow = |p: Point| {
+    let mut grow = |p: Point, slack: f64| {
         let p = [
-            p[0].clamp(clip_lo[0], clip_hi[0]),
-            p[1].clamp(clip_lo[1], clip_hi[1]),
+            p[0].clamp(clip_lo[0] - slack, clip_hi[0] + slack),
+            p[1].clamp(clip_lo[1] - slack, clip_hi[1] + slack),
         ];
         for i in 0..2 {
             lo[i] = lo[i].min(p[i]);
@@ -74,14 +78,16 @@ pub fn framed_region(scene: &Scene, data: &Data) -> Aabb {
     let m = &scene.model;
     for o in &scene.obstacles {
         for p in geom_extent(scene, data, o.geom) {
-            grow(p);
+            grow(p, 0.0);
         }
     }
+    // The robot (every geom that moves), by bounding spheres, within half a metre more.
     for g in 0..m.ngeom() {
-        let body = m.geom_body(g);
-        if body != 0 && m.geom_type(g) != GeomType::Plane {
+        if m.geom_body(g) != 0 && m.geom_type(g) != GeomType::Plane {
             let p = data.geom_xpos(g);
-            grow([p[0], p[2]]);
+            let rb = m.geom_rbound(g).min(1.0);
+            grow([p[0] - rb, p[2] - rb], ROBOT_SLACK_M);
+            grow([p[0] + rb, p[2] + rb], ROBOT_SLACK_M);
         }
     }
     Aabb { min: lo, max: hi }

@@ -8,7 +8,7 @@ use crate::geometry::{Aabb, Point};
 use crate::mujoco::Marker;
 
 /// Goal tip colour (translucent green).
-pub const GOAL_RGBA: [f32; 4] = [0.1, 0.85, 0.2, 0.55];
+pub const GOAL_RGBA: [f32; 4] = [0.1, 0.85, 0.2, 0.7];
 /// Pseudo goal colour (translucent orange).
 pub const PSEUDO_GOAL_RGBA: [f32; 4] = [1.0, 0.55, 0.0, 0.6];
 /// Planned X_a path colour (cyan).
@@ -50,7 +50,7 @@ impl Overlay {
         }
         Overlay {
             goal: at(plan.info.goal_tip, tip_y),
-            goal_radius: plan.info.tolerance_m.max(1.5 * unit),
+            goal_radius: plan.info.tolerance_m.max(2.2 * unit),
             pseudo_goal: plan.info.pseudo_goal.map(|p| at(p, plane_y)),
             path: plan.info.waypoints.iter().map(|&p| at(p, plane_y)).collect(),
             trace,
@@ -64,18 +64,29 @@ impl Overlay {
         let shift = |p: [f64; 3], d: f64| [0, 1, 2].map(|i| p[i] + d * forward[i]);
         let back = 3.0 * self.unit;
         let facing = forward.map(|x| -x);
-        let mut v = vec![Marker::Disc {
-            center: shift(self.goal, back),
-            normal: facing,
-            radius: self.goal_radius,
-            rgba: GOAL_RGBA,
-        }];
+        let above = |p: [f64; 3], d: f64| [p[0] + 0.5 * d, p[1], p[2] + d];
+        let mut v = vec![
+            Marker::Disc {
+                center: shift(self.goal, back),
+                normal: facing,
+                radius: self.goal_radius,
+                rgba: GOAL_RGBA,
+            },
+            Marker::Label {
+                at: above(self.goal, 2.0 * self.goal_radius),
+                text: "goal".into(),
+            },
+        ];
         if let Some(p) = self.pseudo_goal {
             v.push(Marker::Disc {
                 center: shift(p, back),
                 normal: facing,
                 radius: 2.5 * self.unit,
                 rgba: PSEUDO_GOAL_RGBA,
+            });
+            v.push(Marker::Label {
+                at: above(p, 4.0 * self.unit),
+                text: "pseudo goal".into(),
             });
         }
         for w in self.path.windows(2) {
@@ -101,7 +112,7 @@ impl Overlay {
         }
         v.push(Marker::Sphere {
             center: shift(tip, -back),
-            radius: 1.1 * self.unit,
+            radius: 0.8 * self.unit,
             rgba: TIP_RGBA,
         });
         v

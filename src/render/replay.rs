@@ -48,6 +48,11 @@ impl PlanFiles {
     /// one (the reader's rule of [`crate::publish`]), else the files as they are.
     pub fn read(dir: &Path) -> Result<PlanFiles, String> {
         let shown = dir.display();
+        if !dir.is_dir() {
+            return Err(format!(
+                "{shown} is not a directory; give the --out DIR of a `plan` run (it holds plan.json and trajectory.csv)"
+            ));
+        }
         let (json, csv) = match crate::publish::read_set(dir) {
             Ok(Some((m, contents))) => {
                 let get = |name: &str| {
