@@ -76,7 +76,10 @@ fn three_frames_differ_and_the_shelf_and_final_tip_are_where_they_project() {
         let [x, y] = pr.renderer().project(shelf).unwrap();
         assert!((0.0..320.0).contains(&x) && (0.0..240.0).contains(&y));
         let p = pixel(&rgb, 320, x, y);
-        assert!(shelf_red(p), "step {s}: pixel {p:?} at the shelf's projection ({x:.0}, {y:.0})");
+        assert!(
+            shelf_red(p),
+            "step {s}: pixel {p:?} at the shelf's projection ({x:.0}, {y:.0})"
+        );
         frames.push(rgb);
     }
     for (i, j) in [(0, 1), (1, 2), (0, 2)] {
@@ -149,7 +152,14 @@ fn keyframe_scene_loads_and_its_last_key_is_the_final_state() {
     let csv = keyframes::qpos_csv(&scene.model, &states);
     let mut lines = csv.lines();
     assert_eq!(lines.next(), Some("step,t,x,z,theta"));
-    let last: Vec<f64> = csv.lines().last().unwrap().split(',').skip(2).map(|v| v.parse().unwrap()).collect();
+    let last: Vec<f64> = csv
+        .lines()
+        .last()
+        .unwrap()
+        .split(',')
+        .skip(2)
+        .map(|v| v.parse().unwrap())
+        .collect();
     assert_eq!(last, d.qpos());
     assert_eq!(csv.lines().count(), files.ctrl.len() + 1);
 }
@@ -164,7 +174,10 @@ fn missing_egl_and_too_large_frames_are_clear_errors() {
     match Renderer::with_libraries(&m, 64, 48, &libs) {
         Err(e @ RenderError::NoEgl { .. }) => {
             let msg = e.to_string();
-            assert!(msg.contains("libegl1") && msg.contains("libegl-mesa0"), "{msg}");
+            assert!(
+                msg.contains("libegl1") && msg.contains("libegl-mesa0"),
+                "{msg}"
+            );
         }
         Err(e) => panic!("expected NoEgl, got {e}"),
         Ok(_) => panic!("a renderer without EGL"),
@@ -181,7 +194,10 @@ fn missing_egl_and_too_large_frames_are_clear_errors() {
     match Renderer::new(&m, 1281, 720) {
         Err(e @ RenderError::BufferTooLarge { .. }) => {
             let msg = e.to_string();
-            assert!(msg.contains("<visual><global offwidth=\"1281\" offheight=\"720\"/>"), "{msg}");
+            assert!(
+                msg.contains("<visual><global offwidth=\"1281\" offheight=\"720\"/>"),
+                "{msg}"
+            );
         }
         Err(e) => panic!("expected BufferTooLarge, got {e}"),
         Ok(_) => panic!("a frame larger than the offscreen buffer"),
@@ -207,8 +223,15 @@ fn render_command_writes_gif_and_frames_and_refuses_clearly() {
             .output()
             .unwrap()
     };
-    let out = run("96x72", &["--out", gif_path.to_str().unwrap(), "--threads", "1"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(
+        "96x72",
+        &["--out", gif_path.to_str().unwrap(), "--threads", "1"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let decoder = gif::DecodeOptions::new()
         .read_info(std::fs::File::open(&gif_path).unwrap())
         .unwrap();
@@ -221,8 +244,15 @@ fn render_command_writes_gif_and_frames_and_refuses_clearly() {
     assert_eq!(n, frame_steps(&files, 4.0, 1.0).len());
 
     let frames = tmp.path().join("frames");
-    let out = run("96x72", &["--out", frames.to_str().unwrap(), "--speed", "4"]);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let out = run(
+        "96x72",
+        &["--out", frames.to_str().unwrap(), "--speed", "4"],
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let (manifest, _) = contact_rrt::publish::read_set(&frames).unwrap().unwrap();
     assert_eq!(manifest.files.len(), frame_steps(&files, 4.0, 4.0).len());
     assert_eq!(manifest.files[0].name, "frame_00000.png");

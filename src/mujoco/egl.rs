@@ -154,7 +154,12 @@ impl GlContext {
         let config = egl
             .choose_first_config(display, &attributes)
             .map_err(|_| failed("eglChooseConfig", HINT_DRI))?
-            .ok_or_else(|| failed("eglChooseConfig (no RGBA8, depth 24 OpenGL config)", HINT_DRI))?;
+            .ok_or_else(|| {
+                failed(
+                    "eglChooseConfig (no RGBA8, depth 24 OpenGL config)",
+                    HINT_DRI,
+                )
+            })?;
         let context = egl
             .create_context(display, config, None, &[egl::NONE])
             .map_err(|_| failed("eglCreateContext", HINT_DRI))?;
@@ -222,7 +227,13 @@ fn get_surfaceless_display(egl: &Egl) -> Option<egl::Display> {
     let none = [egl::NONE];
     // SAFETY: null native display (EGL_DEFAULT_DISPLAY) and a terminated attribute list,
     // as the surfaceless platform requires.
-    let d = unsafe { f(PLATFORM_SURFACELESS_MESA, std::ptr::null_mut(), none.as_ptr()) };
+    let d = unsafe {
+        f(
+            PLATFORM_SURFACELESS_MESA,
+            std::ptr::null_mut(),
+            none.as_ptr(),
+        )
+    };
     // SAFETY: a non-null EGLDisplay returned by EGL.
     (!d.is_null()).then(|| unsafe { egl::Display::from_ptr(d) })
 }

@@ -1,5 +1,7 @@
 //! Declarations of the C guard in `csrc/guard.c` (compiled by `build.rs`).
-use mujoco_sys::{mjData, mjModel, mjrContext, mjrRect, mjtNum, mjvCamera, mjvOption, mjvPerturb, mjvScene};
+use mujoco_sys::{
+    mjData, mjModel, mjrContext, mjrRect, mjtNum, mjvCamera, mjvOption, mjvPerturb, mjvScene,
+};
 use std::os::raw::{c_char, c_int};
 
 extern "C" {
@@ -32,7 +34,11 @@ extern "C" {
         err_len: c_int,
     );
     pub fn crrt_mjv_make_scene(m: *const mjModel, scn: *mut mjvScene, maxgeom: c_int) -> c_int;
-    pub fn crrt_mjr_make_context(m: *const mjModel, con: *mut mjrContext, fontscale: c_int) -> c_int;
+    pub fn crrt_mjr_make_context(
+        m: *const mjModel,
+        con: *mut mjrContext,
+        fontscale: c_int,
+    ) -> c_int;
     pub fn crrt_mjr_set_buffer(framebuffer: c_int, con: *mut mjrContext) -> c_int;
     pub fn crrt_mjv_update_scene(
         m: *const mjModel,

@@ -28,9 +28,9 @@ mod render;
 
 pub use data::{Contact, Data, Warning, Warnings};
 pub use egl::GlLibraries;
-pub use render::{Camera, Marker, RenderError, Renderer};
 pub use error::{Error, Result};
 pub use model::{ActuatorLaw, GeomType, JointType, Model, ObjType};
+pub use render::{Camera, Marker, RenderError, Renderer};
 
 use std::ffi::CStr;
 use std::sync::OnceLock;

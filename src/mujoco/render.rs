@@ -195,9 +195,8 @@ impl<'m> Renderer<'m> {
     pub fn camera_id(model: &Model, name: &str) -> Option<usize> {
         let c = CString::new(name).ok()?;
         // SAFETY: valid model, NUL-terminated name; mj_name2id only reads.
-        let id = unsafe {
-            sys::mj_name2id(model.raw(), sys::mjtObj__mjOBJ_CAMERA as c_int, c.as_ptr())
-        };
+        let id =
+            unsafe { sys::mj_name2id(model.raw(), sys::mjtObj__mjOBJ_CAMERA as c_int, c.as_ptr()) };
         (id >= 0).then_some(id as usize)
     }
 
@@ -249,29 +248,23 @@ impl<'m> Renderer<'m> {
         // Room for every model geom and site, MuJoCo's decorations and our markers.
         let maxgeom = (2 * (model.ngeom() + model.nsite()) + 4000).min(i32::MAX as usize) as c_int;
         // SAFETY: valid model; scene defaulted above; guarded (allocation failure).
-        check(
-            unsafe { ffi::crrt_mjv_make_scene(model.raw(), &mut *r.scene, maxgeom) },
-            "mjv_makeScene",
-        )?;
+        let rc = unsafe { ffi::crrt_mjv_make_scene(model.raw(), &mut *r.scene, maxgeom) };
+        check(rc, "mjv_makeScene")?;
         // SAFETY: our GL context is current (GlContext::new made it so); con defaulted;
         // guarded: a missing GL feature or a failed allocation is mju_error.
-        check(
-            unsafe {
-                ffi::crrt_mjr_make_context(
-                    model.raw(),
-                    &mut *r.con,
-                    sys::mjtFontScale__mjFONTSCALE_100 as c_int,
-                )
-            },
-            "mjr_makeContext",
-        )?;
+        let rc = unsafe {
+            ffi::crrt_mjr_make_context(
+                model.raw(),
+                &mut *r.con,
+                sys::mjtFontScale__mjFONTSCALE_100 as c_int,
+            )
+        };
+        check(rc, "mjr_makeContext")?;
         // SAFETY: con was made above with the current context; guarded.
-        check(
-            unsafe {
-                ffi::crrt_mjr_set_buffer(sys::mjtFramebuffer__mjFB_OFFSCREEN as c_int, &mut *r.con)
-            },
-            "mjr_setBuffer",
-        )?;
+        let rc = unsafe {
+            ffi::crrt_mjr_set_buffer(sys::mjtFramebuffer__mjFB_OFFSCREEN as c_int, &mut *r.con)
+        };
+        check(rc, "mjr_setBuffer")?;
         if r.con.currentBuffer != sys::mjtFramebuffer__mjFB_OFFSCREEN as c_int {
             return Err(Error::Fatal {
                 call: "mjr_setBuffer",
@@ -467,16 +460,13 @@ impl<'m> Renderer<'m> {
         // SAFETY: our context is current; scene made and updated; con made with this
         // context and set to the offscreen buffer, whose size covers the viewport (checked
         // in with_libraries); guarded.
-        check(
-            unsafe { ffi::crrt_mjr_render(viewport, &mut *self.scene, &*self.con) },
-            "mjr_render",
-        )?;
+        let rc = unsafe { ffi::crrt_mjr_render(viewport, &mut *self.scene, &*self.con) };
+        check(rc, "mjr_render")?;
         // SAFETY: raw_rgb holds 3 * width * height bytes, what mjr_readPixels writes for
         // this viewport; guarded.
-        check(
-            unsafe { ffi::crrt_mjr_read_pixels(self.raw_rgb.as_mut_ptr(), viewport, &*self.con) },
-            "mjr_readPixels",
-        )?;
+        let rc =
+            unsafe { ffi::crrt_mjr_read_pixels(self.raw_rgb.as_mut_ptr(), viewport, &*self.con) };
+        check(rc, "mjr_readPixels")?;
         let row = 3 * self.width;
         for (y, dst) in self.rgb.chunks_exact_mut(row).enumerate() {
             let src = (self.height - 1 - y) * row;
@@ -489,9 +479,8 @@ impl<'m> Renderer<'m> {
     /// cameras, as `mjr_render` uses): position, forward and up directions.
     pub fn camera_frame(&self) -> ([f64; 3], [f64; 3], [f64; 3]) {
         let (a, b) = (&self.scene.camera[0], &self.scene.camera[1]);
-        let avg = |x: [f32; 3], y: [f32; 3]| {
-            [0, 1, 2].map(|i| 0.5 * (f64::from(x[i]) + f64::from(y[i])))
-        };
+        let avg =
+            |x: [f32; 3], y: [f32; 3]| [0, 1, 2].map(|i| 0.5 * (f64::from(x[i]) + f64::from(y[i])));
         (
             avg(a.pos, b.pos),
             normalize(avg(a.forward, b.forward)),

@@ -108,7 +108,9 @@ fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point> {
                 for sy in [-1.0, 1.0] {
                     for sz in [-1.0, 1.0] {
                         let l = [sx * s[0], sy * s[1], sz * s[2]];
-                        let w = |i: usize| c[i] + r[3 * i] * l[0] + r[3 * i + 1] * l[1] + r[3 * i + 2] * l[2];
+                        let w = |i: usize| {
+                            c[i] + r[3 * i] * l[0] + r[3 * i + 1] * l[1] + r[3 * i + 2] * l[2]
+                        };
                         v.push([w(0), w(2)]);
                     }
                 }

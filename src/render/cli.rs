@@ -181,15 +181,24 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
     let (scene, plan) = load(&a.scene, &a.plan_dir)?;
     let xml = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("cannot read {}", a.scene.display()))?;
-    let out = a.out.clone().unwrap_or_else(|| keyframes::default_path(&a.scene));
+    let out = a
+        .out
+        .clone()
+        .unwrap_or_else(|| keyframes::default_path(&a.scene));
     keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
     let (states, stopped) = keyframes::replay_states(&scene.model, &plan)?;
     let keys = keyframes::every(&states, a.every);
     let text = keyframes::with_keyframes(&xml, &keys).map_err(anyhow::Error::msg)?;
-    let qpos_path = a.qpos.clone().unwrap_or_else(|| a.plan_dir.join("qpos.csv"));
+    let qpos_path = a
+        .qpos
+        .clone()
+        .unwrap_or_else(|| a.plan_dir.join("qpos.csv"));
     for (path, bytes) in [
         (&out, text.into_bytes()),
-        (&qpos_path, keyframes::qpos_csv(&scene.model, &states).into_bytes()),
+        (
+            &qpos_path,
+            keyframes::qpos_csv(&scene.model, &states).into_bytes(),
+        ),
     ] {
         write(path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;
     }
@@ -213,8 +222,9 @@ fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name")
-    })?;
+    let name = path
+        .file_name()
+        .and_then(|n| n.to_str())
+        .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
     crate::report::write_atomic(dir, name, bytes)
 }

@@ -20,7 +20,11 @@ pub enum Output {
 impl Output {
     /// The output a path names: by its extension, else a directory of PNG frames.
     pub fn from_path(p: &Path) -> Output {
-        match p.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase) {
+        match p
+            .extension()
+            .and_then(|e| e.to_str())
+            .map(str::to_ascii_lowercase)
+        {
             Some(e) if e == "gif" => Output::Gif(p.to_path_buf()),
             Some(e) if e == "mp4" => Output::Mp4(p.to_path_buf()),
             _ => Output::Frames(p.to_path_buf()),
@@ -192,10 +196,9 @@ fn write_file(path: &Path, bytes: &[u8]) -> io::Result<()> {
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let name = path
-        .file_name()
-        .and_then(|n| n.to_str())
-        .ok_or_else(|| io::Error::new(io::ErrorKind::InvalidInput, "the output needs a file name"))?;
+    let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
+        io::Error::new(io::ErrorKind::InvalidInput, "the output needs a file name")
+    })?;
     crate::report::write_atomic(dir, name, bytes)
 }
 
@@ -224,7 +227,8 @@ pub fn png_bytes(rgb: &[u8], width: usize, height: usize) -> io::Result<Vec<u8>>
 impl FrameSink for PngSink {
     fn push(&mut self, rgb: &[u8]) -> io::Result<()> {
         let name = format!("frame_{:05}.png", self.files.len());
-        self.files.push((name, png_bytes(rgb, self.width, self.height)?));
+        self.files
+            .push((name, png_bytes(rgb, self.width, self.height)?));
         Ok(())
     }
 
@@ -246,7 +250,13 @@ struct Mp4Sink {
 }
 
 impl Mp4Sink {
-    fn spawn(path: &Path, dir: &Path, width: usize, height: usize, fps: f64) -> io::Result<Mp4Sink> {
+    fn spawn(
+        path: &Path,
+        dir: &Path,
+        width: usize,
+        height: usize,
+        fps: f64,
+    ) -> io::Result<Mp4Sink> {
         let tmp = dir.join(crate::publish::temp_name("video") + ".mp4");
         let child = Command::new("ffmpeg")
             .args(["-y", "-loglevel", "error", "-f", "rawvideo", "-pix_fmt", "rgb24"])

@@ -28,7 +28,11 @@ pub fn replay_states(
     plan: &PlanFiles,
 ) -> mujoco::Result<(Vec<State>, Option<String>)> {
     let mut r = Replay::new(model, plan)?;
-    let first = plan.ctrl.first().cloned().unwrap_or_else(|| vec![0.0; model.nu()]);
+    let first = plan
+        .ctrl
+        .first()
+        .cloned()
+        .unwrap_or_else(|| vec![0.0; model.nu()]);
     let snap = |r: &Replay, ctrl: Vec<f64>| State {
         steps: r.steps(),
         t: r.data.time_s(),
@@ -110,7 +114,10 @@ pub fn every(states: &[State], every_s: f64) -> Vec<&State> {
 }
 
 fn numbers(v: &[f64]) -> String {
-    v.iter().map(|x| format!("{x:?}")).collect::<Vec<_>>().join(" ")
+    v.iter()
+        .map(|x| format!("{x:?}"))
+        .collect::<Vec<_>>()
+        .join(" ")
 }
 
 /// The scene's XML with `keys` appended as `<key>` entries: inside its `<keyframe>`
@@ -160,7 +167,10 @@ fn blank_comments(xml: &str) -> String {
     let mut rest = xml;
     while let Some(i) = rest.find("<!--") {
         out += &rest[..i];
-        let end = rest[i..].find("-->").map(|e| i + e + 3).unwrap_or(rest.len());
+        let end = rest[i..]
+            .find("-->")
+            .map(|e| i + e + 3)
+            .unwrap_or(rest.len());
         for c in rest[i..end].chars() {
             if c == '\n' {
                 out.push('\n');
@@ -188,7 +198,10 @@ pub fn default_path(scene: &Path) -> PathBuf {
 /// other files (`file="..."`: meshes, textures, includes), which would no longer resolve.
 pub fn check_output_dir(scene: &Path, xml: &str, out: &Path) -> Result<(), String> {
     let dir = |p: &Path| {
-        let d = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        let d = p
+            .parent()
+            .filter(|d| !d.as_os_str().is_empty())
+            .unwrap_or(Path::new("."));
         std::fs::canonicalize(d).unwrap_or_else(|_| d.to_path_buf())
     };
     let refers = blank_comments(xml).contains("file=");

@@ -233,9 +233,9 @@ pub fn render_video(
                 let _ = tx.send(None);
             }
             drop(tx);
-            let encoded = encoder.join().unwrap_or_else(|_| {
-                Err(std::io::Error::other("the encoder thread panicked"))
-            });
+            let encoded = encoder
+                .join()
+                .unwrap_or_else(|_| Err(std::io::Error::other("the encoder thread panicked")));
             rendered?;
             encoded.map_err(out_err)
         })?;

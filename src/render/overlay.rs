@@ -41,9 +41,7 @@ impl Overlay {
         let mut trace: Vec<(usize, [f64; 3])> = Vec::new();
         for (i, &p) in plan.tip.iter().enumerate() {
             let q = at(p, tip_y);
-            let far = trace
-                .last()
-                .is_none_or(|(_, l)| dist3(*l, q) >= 0.5 * unit);
+            let far = trace.last().is_none_or(|(_, l)| dist3(*l, q) >= 0.5 * unit);
             if far || i + 1 == plan.tip.len() {
                 trace.push((i, q));
             }
@@ -52,7 +50,12 @@ impl Overlay {
             goal: at(plan.info.goal_tip, tip_y),
             goal_radius: plan.info.tolerance_m.max(2.2 * unit),
             pseudo_goal: plan.info.pseudo_goal.map(|p| at(p, plane_y)),
-            path: plan.info.waypoints.iter().map(|&p| at(p, plane_y)).collect(),
+            path: plan
+                .info
+                .waypoints
+                .iter()
+                .map(|&p| at(p, plane_y))
+                .collect(),
             trace,
             unit,
         }

@@ -114,17 +114,21 @@ impl PlanFiles {
     }
 }
 
+/// The ctrl rows, times and tips of trajectory.csv.
+type Columns = (Vec<Vec<f64>>, Vec<f64>, Vec<Point>);
+
 /// Parses trajectory.csv: `step,t,<actuators>,tip_x,tip_z`.
-fn parse_trajectory(
-    text: &str,
-    actuators: &[String],
-) -> Result<(Vec<Vec<f64>>, Vec<f64>, Vec<Point>), String> {
+fn parse_trajectory(text: &str, actuators: &[String]) -> Result<Columns, String> {
     let mut lines = text.lines();
     let header = lines.next().ok_or("empty file")?;
     let mut want = vec!["step".to_string(), "t".to_string()];
     want.extend(actuators.iter().cloned());
     want.extend(["tip_x".to_string(), "tip_z".to_string()]);
-    if header.split(',').map(str::trim).ne(want.iter().map(String::as_str)) {
+    if header
+        .split(',')
+        .map(str::trim)
+        .ne(want.iter().map(String::as_str))
+    {
         return Err(format!(
             "header `{header}` is not `{}` (the actuators of plan.json)",
             want.join(",")
