@@ -197,3 +197,8 @@ int crrt_mjr_render(mjrRect viewport, mjvScene *scn, const mjrContext *con) {
 int crrt_mjr_read_pixels(unsigned char *rgb, mjrRect viewport, const mjrContext *con) {
   GUARDED(mjr_readPixels(rgb, NULL, viewport, con));
 }
+
+/* Camera and light poses from the body poses (mj_kinematics and mj_comPos leave them
+ * alone): what mjv_updateScene reads. mj_step recomputes them, so this changes no
+ * simulation. */
+int crrt_camlight(const mjModel *m, mjData *d) { GUARDED(mj_camlight(m, d)); }

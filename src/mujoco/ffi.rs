@@ -33,6 +33,7 @@ extern "C" {
         err: *mut c_char,
         err_len: c_int,
     );
+    pub fn crrt_camlight(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_mjv_make_scene(m: *const mjModel, scn: *mut mjvScene, maxgeom: c_int) -> c_int;
     pub fn crrt_mjr_make_context(
         m: *const mjModel,

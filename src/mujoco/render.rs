@@ -309,7 +309,8 @@ impl<'m> Renderer<'m> {
     }
 
     /// Builds the scene from `data`'s poses (call [`Data::kinematics`] or
-    /// [`Data::forward`] after a step first) and clears the markers.
+    /// [`Data::forward`] after a step first; camera and light poses are computed here,
+    /// `mj_camlight`) and clears the markers.
     pub fn update(&mut self, data: &mut Data<'_>) -> Result<(), RenderError> {
         if !std::ptr::eq(data.model(), self.model) {
             return Err(Error::Mismatch("Renderer::update: the Data is of another model").into());
@@ -319,6 +320,10 @@ impl<'m> Renderer<'m> {
                 return Err(Error::Mismatch("Renderer: camera id out of range").into());
             }
         }
+        // SAFETY: valid model and a Data of it (checked); mj_camlight writes only the
+        // camera and light poses, which every mj_step recomputes; guarded.
+        let rc = unsafe { ffi::crrt_camlight(self.model.raw(), data.raw_mut()) };
+        check(rc, "mj_camlight")?;
         // SAFETY: valid model and a Data of it (checked); opt, pert, cam initialised; scene
         // made by mjv_makeScene; guarded (a bad camera id is mju_error).
         let rc = unsafe {

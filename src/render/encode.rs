@@ -132,14 +132,33 @@ impl GifSink {
     }
 }
 
-/// The palette (256 RGB entries) of a frame, and a table from 15-bit RGB to its index.
+/// Colours every palette holds besides the first frame's: the overlays (the tip trace
+/// first appears later), white labels, black.
+fn fixed_colours() -> Vec<[u8; 3]> {
+    use super::overlay::*;
+    let c = |rgba: [f32; 4]| rgba.map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8);
+    let mut v: Vec<[u8; 3]> = [TRACE_RGBA, PATH_RGBA, TIP_RGBA, GOAL_RGBA, PSEUDO_GOAL_RGBA]
+        .iter()
+        .map(|&x| {
+            let [r, g, b, _] = c(x);
+            [r, g, b]
+        })
+        .collect();
+    v.extend([[255, 255, 255], [0, 0, 0]]);
+    v
+}
+
+/// The palette (256 RGB entries: NeuQuant over a frame plus [`fixed_colours`]), and a
+/// table from 15-bit RGB to its nearest entry.
 fn palette_of(rgb: &[u8]) -> (Vec<u8>, Vec<u8>) {
     let rgba: Vec<u8> = rgb
         .chunks_exact(3)
         .flat_map(|p| [p[0], p[1], p[2], 255])
         .collect();
-    let nq = color_quant::NeuQuant::new(10, 256, &rgba);
-    let palette = nq.color_map_rgb();
+    let fixed = fixed_colours();
+    let nq = color_quant::NeuQuant::new(10, 256 - fixed.len(), &rgba);
+    let mut palette = nq.color_map_rgb();
+    palette.extend(fixed.iter().flatten());
     let mut lut = vec![0u8; 1 << 15];
     for (k, slot) in lut.iter_mut().enumerate() {
         let c = [(k >> 10) & 31, (k >> 5) & 31, k & 31].map(|v| ((v << 3) | (v >> 2)) as i32);

@@ -29,6 +29,8 @@ pub struct Overlay {
     trace: Vec<(usize, [f64; 3])>,
     /// Size unit: 1% of the framed height, m.
     unit: f64,
+    /// The framed region (x, z).
+    frame: Aabb,
 }
 
 impl Overlay {
@@ -58,6 +60,7 @@ impl Overlay {
                 .collect(),
             trace,
             unit,
+            frame: *frame,
         }
     }
 
@@ -67,7 +70,16 @@ impl Overlay {
         let shift = |p: [f64; 3], d: f64| [0, 1, 2].map(|i| p[i] + d * forward[i]);
         let back = 3.0 * self.unit;
         let facing = forward.map(|x| -x);
-        let above = |p: [f64; 3], d: f64| [p[0] + 0.5 * d, p[1], p[2] + d];
+        // Labels start right of their point, or left of it near the frame's right edge.
+        let width = self.frame.max[0] - self.frame.min[0];
+        let above = |p: [f64; 3], d: f64| {
+            let dx = if p[0] > self.frame.max[0] - 0.2 * width {
+                -0.2 * width
+            } else {
+                0.5 * d
+            };
+            [p[0] + dx, p[1], p[2] + d]
+        };
         let mut v = vec![
             Marker::Disc {
                 center: shift(self.goal, back),
