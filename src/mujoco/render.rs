@@ -571,3 +571,14 @@ impl Model {
         unsafe { (*(self.raw() as *mut sys::mjModel)).vis.quality.shadowsize = px };
     }
 }
+
+impl Model {
+    /// Sets the offscreen buffer's multisampling (`<visual><quality offsamples>`;
+    /// MuJoCo's default 4), read when a [`Renderer`] is made. Takes `&mut self`, as
+    /// [`Model::set_shadow_size`].
+    pub fn set_offscreen_samples(&mut self, samples: usize) {
+        let n = samples.min(16) as c_int;
+        // SAFETY: &mut self proves that nothing else borrows the model; a plain field write.
+        unsafe { (*(self.raw() as *mut sys::mjModel)).vis.quality.offsamples = n };
+    }
+}

@@ -35,9 +35,13 @@ pub struct RenderArgs {
     /// threads, LP_NUM_THREADS, unless set).
     #[arg(long, value_parser = crate::args::at_least_one, default_value = "2", allow_negative_numbers = true)]
     pub threads: usize,
-    /// No shadows (faster).
+    /// No shadows (about twice as fast on llvmpipe).
     #[arg(long)]
     pub no_shadows: bool,
+    /// Multisampling of the offscreen buffer, 0 to 16 [default: the scene's
+    /// <visual><quality offsamples>, MuJoCo's default 4]; 0 is about twice as fast.
+    #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
+    pub samples: Option<u8>,
 }
 
 /// `contact-rrt keyframes`.
@@ -150,7 +154,10 @@ fn describe(out: &Output, s: &VideoStats) -> String {
 /// Runs `render`: prints one line about the video written.
 pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
     set_llvmpipe_threads(a.threads);
-    let (scene, plan) = load(&a.scene, &a.plan_dir)?;
+    let (mut scene, plan) = load(&a.scene, &a.plan_dir)?;
+    if let Some(n) = a.samples {
+        scene.model.set_offscreen_samples(n.into());
+    }
     let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
     let opts = VideoOptions {
         width: a.size.0,
