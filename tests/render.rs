@@ -5,7 +5,7 @@ mod common;
 use assert_cmd::Command;
 use common::repo;
 use contact_rrt::mujoco::{Data, GlLibraries, Model, RenderError, Renderer};
-use contact_rrt::planner::{plan, PlanConfig};
+use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::render::replay::PlanFiles;
 use contact_rrt::render::{frame_steps, keyframes, PlanRenderer, VideoOptions};
 use contact_rrt::report;
@@ -109,6 +109,40 @@ fn three_frames_differ_and_the_shelf_and_final_tip_are_where_they_project() {
         "tip overlay centred at ({cx:.1}, {cy:.1}), final tip projects to ({px:.1}, {py:.1})"
     );
     // ... and nowhere near the start's tip.
+    assert!(pr.note().is_none(), "{:?}", pr.note());
+}
+
+#[test]
+fn a_failed_plan_renders_to_its_final_state() {
+    let tmp = tempfile::tempdir().unwrap();
+    let scene = common::pendulum();
+    let p = plan(
+        &scene,
+        &PlanConfig {
+            method: Method::Baseline,
+            threads: 1,
+            ..PlanConfig::default()
+        },
+    )
+    .unwrap();
+    assert!(
+        !p.success,
+        "the baseline reaches the goal on the pendulum scene"
+    );
+    report::write_plan_files(tmp.path(), &scene, &p).unwrap();
+    let files = PlanFiles::read(tmp.path()).unwrap();
+    assert!(!files.info.success);
+    let opts = VideoOptions {
+        width: 96,
+        height: 72,
+        ..VideoOptions::default()
+    };
+    let mut pr = PlanRenderer::new(&scene, &files, &opts, &GlLibraries::from_env())
+        .unwrap_or_else(|e| panic!("{e}"));
+    let last = *frame_steps(&files, opts.fps, opts.speed).last().unwrap();
+    pr.frame(last).unwrap();
+    assert_eq!(pr.replay().steps(), files.ctrl.len());
+    // The replay ends exactly where the verifying simulation did.
     assert!(pr.note().is_none(), "{:?}", pr.note());
 }
 

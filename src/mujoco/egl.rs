@@ -127,10 +127,15 @@ impl GlContext {
         }
         let display = get_surfaceless_display(egl)
             .ok_or_else(|| failed("eglGetPlatformDisplay", HINT_MESA))?;
+        let call_failed = |call: &'static str, e: egl::Error| RenderError::Egl {
+            call,
+            error: format!("{e:?}"),
+            hint: HINT_DRI,
+        };
         egl.initialize(display)
-            .map_err(|_| failed("eglInitialize", HINT_DRI))?;
+            .map_err(|e| call_failed("eglInitialize", e))?;
         egl.bind_api(egl::OPENGL_API)
-            .map_err(|_| failed("eglBindAPI(EGL_OPENGL_API)", HINT_DRI))?;
+            .map_err(|e| call_failed("eglBindAPI(EGL_OPENGL_API)", e))?;
         let attributes = [
             egl::RED_SIZE,
             8,
@@ -153,7 +158,7 @@ impl GlContext {
         ];
         let config = egl
             .choose_first_config(display, &attributes)
-            .map_err(|_| failed("eglChooseConfig", HINT_DRI))?
+            .map_err(|e| call_failed("eglChooseConfig", e))?
             .ok_or_else(|| {
                 failed(
                     "eglChooseConfig (no RGBA8, depth 24 OpenGL config)",
@@ -162,7 +167,7 @@ impl GlContext {
             })?;
         let context = egl
             .create_context(display, config, None, &[egl::NONE])
-            .map_err(|_| failed("eglCreateContext", HINT_DRI))?;
+            .map_err(|e| call_failed("eglCreateContext", e))?;
         let gl = GlContext {
             egl,
             display,
