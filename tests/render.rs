@@ -309,6 +309,29 @@ fn render_command_writes_gif_and_frames_and_refuses_clearly() {
     one_line_exit_2(run("2000x100", &[]), "offwidth");
     one_line_exit_2(run("64", &[]), "WxH");
     one_line_exit_2(run("96x72", &["--camera", "nope"]), "no camera `nope`");
+    // A camera of the scene, by name (the same model otherwise, so the plan fits it).
+    let with_camera = common::pendulum_variant(
+        tmp.path(),
+        "with_camera.xml",
+        &[(
+            "    <light pos",
+            "    <camera name=\"side\" pos=\"0.3 -3.5 1.1\" xyaxes=\"1 0 0 0 0 1\"/>\n    <light pos",
+        )],
+    );
+    let out = Command::cargo_bin("contact-rrt")
+        .unwrap()
+        .arg("render")
+        .arg(&with_camera)
+        .arg(tmp.path())
+        .args(["--size", "96x72", "--fps", "2", "--camera", "side", "--out"])
+        .arg(tmp.path().join("side.gif"))
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let out = Command::cargo_bin("contact-rrt")
         .unwrap()
         .args(["render", "models/pendulum_shelf.xml"])
@@ -317,4 +340,54 @@ fn render_command_writes_gif_and_frames_and_refuses_clearly() {
         .output()
         .unwrap();
     one_line_exit_2(out, "plan.json");
+}
+
+/// MP4 goes through ffmpeg when it is on the PATH; without it, one line says to install it.
+#[test]
+fn mp4_goes_through_ffmpeg_or_says_to_install_it() {
+    let tmp = tempfile::tempdir().unwrap();
+    planned(&repo("models/pendulum_shelf.xml"), tmp.path());
+    let mp4 = tmp.path().join("plan.mp4");
+    let render = |path: Option<&Path>| {
+        let mut c = Command::cargo_bin("contact-rrt").unwrap();
+        if let Some(p) = path {
+            c.env("PATH", p);
+        }
+        c.arg("render")
+            .arg(repo("models/pendulum_shelf.xml"))
+            .arg(tmp.path())
+            .args(["--size", "96x72", "--fps", "4", "--out"])
+            .arg(&mp4)
+            .output()
+            .unwrap()
+    };
+    let empty = tmp.path().join("no_programs");
+    std::fs::create_dir(&empty).unwrap();
+    let out = render(Some(&empty));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains("ffmpeg is not on the PATH") && err.trim().lines().count() == 1,
+        "{err}"
+    );
+    assert!(!mp4.exists());
+    if std::process::Command::new("ffmpeg")
+        .arg("-version")
+        .output()
+        .is_err()
+    {
+        eprintln!("ffmpeg is not installed here: MP4 output itself not exercised");
+        return;
+    }
+    let out = render(None);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let bytes = std::fs::read(&mp4).unwrap();
+    assert_eq!(&bytes[4..8], b"ftyp", "not an MP4 file");
+    assert!(contact_rrt::publish::temporaries(tmp.path())
+        .unwrap()
+        .is_empty());
 }

@@ -131,7 +131,12 @@ pub enum Camera {
     Fixed(usize),
 }
 
-/// Headless offscreen renderer of one model (see the module documentation).
+/// Headless offscreen renderer of one model (see the module documentation). Not `Send`:
+///
+/// ```compile_fail
+/// fn send<T: Send>() {}
+/// send::<contact_rrt::mujoco::Renderer<'static>>();
+/// ```
 pub struct Renderer<'m> {
     model: &'m Model,
     width: usize,
