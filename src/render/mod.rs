@@ -64,12 +64,12 @@ pub enum VideoError {
     #[error(transparent)]
     MuJoCo(#[from] mujoco::Error),
     /// The output could not be written.
-    #[error("cannot write {}: {source}", path.display())]
+    #[error("cannot write {}: {io}", path.display())]
     Output {
         /// The output path.
         path: PathBuf,
         /// What failed.
-        source: std::io::Error,
+        io: std::io::Error,
     },
 }
 
@@ -176,6 +176,9 @@ impl<'s> PlanRenderer<'s> {
     }
 }
 
+/// The most frames one video may have (an hour at 30 fps).
+pub const MAX_FRAMES: usize = 108_000;
+
 /// Renders the whole plan into `out`; `progress(done, total)` after each frame.
 pub fn render_video(
     scene: &Scene,
@@ -185,9 +188,18 @@ pub fn render_video(
     progress: &dyn Fn(usize, usize),
 ) -> Result<VideoStats, VideoError> {
     let started = Instant::now();
-    let out_err = |source| VideoError::Output {
+    let expected = plan.duration_s() * opts.fps / opts.speed;
+    if !(expected <= MAX_FRAMES as f64) {
+        return Err(VideoError::Plan(format!(
+            "a {:.1} s plan at {} fps and speed {} would be {expected:.0} frames, more than {MAX_FRAMES}; raise --speed or lower --fps",
+            plan.duration_s(),
+            opts.fps,
+            opts.speed
+        )));
+    }
+    let out_err = |io| VideoError::Output {
         path: out.path().to_path_buf(),
-        source,
+        io,
     };
     let mut pr = PlanRenderer::new(scene, plan, opts, &GlLibraries::from_env())?;
     let mut sink = encode::open(out, opts.width, opts.height, opts.fps).map_err(out_err)?;
