@@ -189,7 +189,7 @@ pub fn render_video(
 ) -> Result<VideoStats, VideoError> {
     let started = Instant::now();
     let expected = plan.duration_s() * opts.fps / opts.speed;
-    if !(expected <= MAX_FRAMES as f64) {
+    if expected.is_nan() || expected > MAX_FRAMES as f64 {
         return Err(VideoError::Plan(format!(
             "a {:.1} s plan at {} fps and speed {} would be {expected:.0} frames, more than {MAX_FRAMES}; raise --speed or lower --fps",
             plan.duration_s(),
