@@ -16,6 +16,7 @@ pub mod pool;
 pub mod pseudo_goal;
 pub mod publish;
 pub mod region;
+pub mod render;
 pub mod report;
 pub mod rest;
 pub mod robust;

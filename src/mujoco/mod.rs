@@ -19,13 +19,18 @@
 #![allow(unsafe_code)]
 
 mod data;
+mod egl;
 mod error;
 mod ffi;
+mod keys;
 mod model;
+mod render;
 
 pub use data::{Contact, Data, Warning, Warnings};
+pub use egl::GlLibraries;
 pub use error::{Error, Result};
 pub use model::{ActuatorLaw, Field, GeomType, JointType, Model, ObjType};
+pub use render::{Camera, Marker, RenderError, Renderer};
 
 use std::ffi::CStr;
 use std::sync::OnceLock;
