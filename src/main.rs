@@ -79,8 +79,9 @@ struct Common {
     /// stiffness, gain: factors lo hi; obstacle_mm: largest shift).
     #[arg(long, value_name = "SPEC")]
     uncertainty: Option<String>,
-    /// Fraction of ensemble members that must land within tolerance (0 < F <= 1).
-    #[arg(long, value_name = "F", value_parser = args::fraction, default_value = "1", allow_negative_numbers = true)]
+    /// Fraction of ensemble members that must land within tolerance, rounded up
+    /// (0 < F <= 1; default: all but one of 4, every member of 3 or fewer).
+    #[arg(long, value_name = "F", value_parser = args::fraction, default_value = "0.75", allow_negative_numbers = true)]
     robust_pass: f64,
     /// With --robust: a rollout's tip must be within this of the goal tip when the
     /// commanded motion ends (m; default: the tolerance).

@@ -16,7 +16,11 @@ pub struct RobustConfig {
     /// The ranges members are drawn from.
     pub uncertainty: Uncertainty,
     /// The fraction of members (rollouts, then whole plans) that must land within
-    /// tolerance. Default 1: every member.
+    /// tolerance, rounded up: a quantile of the ensemble. Default 0.75: all but one of 4,
+    /// every member of 3 or fewer. (Every range end is some member's, and a few corner
+    /// worlds, friction x0.5 with damping x2 say, no contact phase of the UR5's serves:
+    /// with all 4 required, 4 of 20 UR5 seeds found no plan; with 3 of 4, all 20 did, and
+    /// none failed a held-out cell.)
     pub pass_fraction: f64,
     /// A rollout's tip must be within this of the goal tip when the commanded motion ends
     /// (the part may not reach the goal by a late creep or snap), m. `None`: the
@@ -29,7 +33,7 @@ impl Default for RobustConfig {
         RobustConfig {
             members: 0,
             uncertainty: Uncertainty::default(),
-            pass_fraction: 1.0,
+            pass_fraction: 0.75,
             arrival_tolerance_m: None,
         }
     }

@@ -95,16 +95,26 @@ impl Uncertainty {
         Ok(self)
     }
 
-    /// `k` perturbations by Latin hypercube sampling: each parameter's range is cut into
-    /// `k` strata (log-spaced for factors) and every stratum holds exactly one member, so
-    /// even a small ensemble reaches both ends of every range.
+    /// `k` perturbations by a Latin hypercube on the range ends: each parameter takes `k`
+    /// evenly spaced values from its low to its high end (log-spaced for factors), both
+    /// ends included, and the seed decides which member gets which value, independently
+    /// per parameter. Every end of every range is then some member's (the demanding worlds
+    /// are usually there: the UR5's plans that passed four members drawn inside the
+    /// strata still failed friction x2), combined with the other parameters at random.
+    /// One member (`k` = 1) gets the middle of every range.
     pub fn draw<R: Rng>(&self, k: usize, rng: &mut R) -> Vec<Perturbation> {
         let strata = |rng: &mut R| -> Vec<f64> {
             let mut order: Vec<usize> = (0..k).collect();
             order.shuffle(rng);
             order
                 .into_iter()
-                .map(|s| (s as f64 + rng.gen::<f64>()) / k as f64)
+                .map(|s| {
+                    if k == 1 {
+                        0.5
+                    } else {
+                        s as f64 / (k - 1) as f64
+                    }
+                })
                 .collect()
         };
         let factor = |[lo, hi]: [f64; 2], u: f64| (lo.ln() + u * (hi.ln() - lo.ln())).exp();
@@ -243,22 +253,34 @@ mod tests {
     }
 
     #[test]
-    fn latin_hypercube_fills_every_stratum() {
+    fn the_hypercube_holds_both_ends_of_every_range() {
         let u = Uncertainty::default();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let k = 5;
         let members = u.draw(k, &mut rng);
         assert_eq!(members.len(), k);
-        let mut strata: Vec<usize> = members
+        let mut steps: Vec<usize> = members
             .iter()
             .map(|m| {
                 let [lo, hi] = u.damping;
                 let s = (m.damping.ln() - lo.ln()) / (hi.ln() - lo.ln());
-                (s * k as f64) as usize
+                (s * (k - 1) as f64).round() as usize
             })
             .collect();
-        strata.sort();
-        assert_eq!(strata, (0..k).collect::<Vec<_>>());
+        steps.sort();
+        assert_eq!(steps, (0..k).collect::<Vec<_>>());
+        let frictions: Vec<f64> = members.iter().map(|m| m.friction).collect();
+        assert!(frictions.iter().any(|&f| (f - 0.5).abs() < 1e-12));
+        assert!(frictions.iter().any(|&f| (f - 2.0).abs() < 1e-12));
+        // The seed decides the pairing: parameters are not all low together.
+        assert!(
+            members
+                .iter()
+                .any(|m| (m.friction - 0.5).abs() < 1e-12 && m.damping > 0.1 + 1e-9)
+                || members
+                    .iter()
+                    .any(|m| (m.friction - 2.0).abs() < 1e-12 && m.damping < 2.0 - 1e-9)
+        );
         for m in &members {
             assert!(m.obstacle_shift_m.iter().all(|s| s.abs() <= 0.01));
             assert!((0.9..=1.1).contains(&m.gain));
