@@ -308,6 +308,8 @@ fn underactuated(
     let arrival_tol = cfg.robust.arrival_tolerance_m.unwrap_or(tol);
     let needed = cfg.robust.needed(ensemble.len());
     let in_funnel = |o: &Outcome| !robust || o.arrival_tip_error_m <= arrival_tol;
+    // A member landed: settled within tolerance, in the funnel at arrival (NaN: unmeasured).
+    let lands = |o: &Outcome| o.within(tol, tol) && !(o.arrival_tip_error_m > arrival_tol);
     // Misses per member so far: checks run the likeliest to fail first.
     let mut misses = vec![0usize; ensemble.len()];
 
@@ -447,6 +449,7 @@ fn underactuated(
                         order: &order,
                         allowed_misses: ensemble.len() - needed,
                         tolerance_m: tol,
+                        arrival_tolerance_m: arrival_tol,
                         threads: cfg.threads,
                     };
                     let job = MemberRollout {
@@ -494,7 +497,7 @@ fn underactuated(
                         let Some(o) = o else { continue };
                         r.member_rollouts += 1;
                         r.member_steps += o.steps;
-                        if o.within(tol, tol) {
+                        if lands(o) {
                             r.member_rollout_passes[k].1 += 1;
                         } else {
                             misses[k] += 1;
@@ -510,17 +513,13 @@ fn underactuated(
                     let Some(verified) = verified else {
                         r.rejected_by_rollouts += 1;
                         let ran = members.iter().flatten().count();
-                        let pass = members
-                            .iter()
-                            .flatten()
-                            .filter(|o| o.within(tol, tol))
-                            .count();
+                        let pass = members.iter().flatten().filter(|o| lands(o)).count();
                         let first_miss = ensemble
                             .members
                             .iter()
                             .zip(&members)
                             .find_map(|(m, o)| {
-                                o.as_ref().filter(|o| !o.within(tol, tol)).map(|o| {
+                                o.as_ref().filter(|o| !lands(o)).map(|o| {
                                     format!("{}: {}", m.perturbation.label(), miss(o, tol))
                                 })
                             })
@@ -565,17 +564,13 @@ fn underactuated(
                         .map(Some)
                         .collect();
                     let r = plan.robust.as_mut().expect("robust");
-                    r.record(&ensemble, &replays, tol);
-                    let pass = replays
-                        .iter()
-                        .flatten()
-                        .filter(|o| o.within(tol, tol))
-                        .count();
+                    r.record(&ensemble, &replays, &lands);
+                    let pass = replays.iter().flatten().filter(|o| lands(o)).count();
                     if pass >= needed {
                         return Ok(plan);
                     }
                     for (k, o) in replays.iter().enumerate() {
-                        if o.as_ref().is_some_and(|o| !o.within(tol, tol)) {
+                        if o.as_ref().is_some_and(|o| !lands(o)) {
                             misses[k] += 1;
                         }
                     }
@@ -587,7 +582,7 @@ fn underactuated(
                         .zip(&replays)
                         .find_map(|(m, o)| {
                             o.as_ref()
-                                .filter(|o| !o.within(tol, tol))
+                                .filter(|o| !lands(o))
                                 .map(|o| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
                         })
                         .unwrap_or_default();

@@ -406,7 +406,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// The tip's distance from the goal tip now (poses recomputed first).
-    fn tip_error_now(&mut self) -> Result<f64, Stop> {
+    pub fn tip_error_now(&mut self) -> Result<f64, Stop> {
         self.data.kinematics()?;
         Ok(dist(self.scene.tip(self.data), self.scene.goal_tip))
     }

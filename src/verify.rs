@@ -153,7 +153,7 @@ pub fn verify_robust(
         Member(mujoco::Result<Outcome>),
     }
     let misses = |j: &Job| match j {
-        Job::Member(Ok(o)) => !o.within(tol, tol),
+        Job::Member(Ok(o)) => !screen.lands(o),
         Job::Member(Err(_)) => true,
         Job::Nominal(_) => false,
     };
@@ -194,7 +194,7 @@ pub fn verify_robust(
     let pass = member_rollouts
         .iter()
         .flatten()
-        .filter(|o| o.within(tol, tol))
+        .filter(|o| screen.lands(o))
         .count();
     if pass < needed {
         return Ok(RobustVerdict::Rejected { member_rollouts });
@@ -291,6 +291,7 @@ pub fn verify_robust(
         nominal.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
     })();
     let verified = finish(nominal, settled, initial_qpos);
+    let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
     let (nominal_dwell_s, dwell_s) = (nominal_dwell as f64 * dt, dwell as f64 * dt);
     if !verified.outcome.within(tol, tol) {
         return Ok(RobustVerdict::Simulated {
@@ -302,20 +303,27 @@ pub fn verify_robust(
         });
     }
 
-    // 4. Every member replays the rest of the plan.
-    let rest_of_plan = &verified.rows[rows_to_p.len() + dwell..];
+    // 4. Every member replays the rest of the plan: the contact phase (where its tip is
+    // when that ends is its arrival), then the settle.
+    let motion_end = (rows_to_p.len() + dwell + transfer_steps).min(verified.rows.len());
+    let contact_phase = &verified.rows[rows_to_p.len() + dwell..motion_end];
+    let settle = &verified.rows[motion_end..];
     let replays: Vec<Outcome> = crate::pool::map(members.len(), screen.threads, |k| {
         let mut sim = lock(&members[k]);
+        let mut arrival = f64::NAN;
         let settled = match &waits[k + 1] {
             Err(stop) => Err(stop.clone()),
-            Ok((_, waited)) => sim
-                .hold_steps(dwell - waited)
-                .and_then(|_| sim.replay_rows(rest_of_plan))
-                .and_then(|_| {
-                    sim.settle(rollout::MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
-                }),
+            Ok((_, waited)) => (|| {
+                sim.hold_steps(dwell - waited)?;
+                sim.replay_rows(contact_phase)?;
+                arrival = sim.tip_error_now()?;
+                sim.replay_rows(settle)?;
+                sim.settle(rollout::MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
+            })(),
         };
-        sim.finish(settled)
+        let mut o = sim.finish(settled);
+        o.arrival_tip_error_m = arrival;
+        o
     });
     Ok(RobustVerdict::Simulated {
         verified: Box::new(verified),

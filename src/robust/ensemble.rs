@@ -121,8 +121,20 @@ pub struct Screen<'o> {
     pub allowed_misses: usize,
     /// Tip and base tolerance, m.
     pub tolerance_m: f64,
+    /// A member's tip must be within this when the commanded motion ends, m (the funnel
+    /// rule holds in every world, not just the nominal one).
+    pub arrival_tolerance_m: f64,
     /// Worker threads.
     pub threads: usize,
+}
+
+impl Screen<'_> {
+    /// A member landed: settled within tolerance, and in the funnel when the motion ended
+    /// (NaN: not measured, as for a replay stopped early).
+    pub fn lands(&self, o: &Outcome) -> bool {
+        let tol = self.tolerance_m;
+        o.within(tol, tol) && !(o.arrival_tip_error_m > self.arrival_tolerance_m)
+    }
 }
 
 impl Ensemble {
@@ -134,7 +146,6 @@ impl Ensemble {
         screen: Screen,
         sim: impl Fn(&Member) -> mujoco::Result<Outcome> + Sync,
     ) -> mujoco::Result<Vec<Option<Outcome>>> {
-        let tol = screen.tolerance_m;
         let ran = crate::pool::map_until(
             screen.order.len(),
             screen.threads,
@@ -143,7 +154,7 @@ impl Ensemble {
                 prefix.iter().any(|r| r.is_err())
                     || prefix
                         .iter()
-                        .filter(|r| r.as_ref().is_ok_and(|o| !o.within(tol, tol)))
+                        .filter(|r| r.as_ref().is_ok_and(|o| !screen.lands(o)))
                         .count()
                         > screen.allowed_misses
             },

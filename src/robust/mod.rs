@@ -57,8 +57,11 @@ pub struct MemberResult {
     pub tip_error_m: f64,
     /// Its final base error, m.
     pub base_error_m: f64,
-    /// Settled within tolerance.
+    /// Landed: settled within tolerance, and within the arrival tolerance when the
+    /// commanded motion ended.
     pub within: bool,
+    /// Its tip error when the commanded motion ended, m.
+    pub arrival_tip_error_m: f64,
     /// How its replay ended.
     pub status: crate::rollout::Status,
 }
@@ -106,7 +109,7 @@ impl RobustReport {
         &mut self,
         ensemble: &Ensemble,
         replays: &[Option<crate::rollout::Outcome>],
-        tol: f64,
+        lands: &dyn Fn(&crate::rollout::Outcome) -> bool,
     ) {
         self.members = ensemble
             .members
@@ -119,7 +122,8 @@ impl RobustReport {
                     perturbation: m.perturbation,
                     tip_error_m: o.tip_error_m,
                     base_error_m: o.base_error_m,
-                    within: o.within(tol, tol),
+                    within: lands(o),
+                    arrival_tip_error_m: o.arrival_tip_error_m,
                     status: o.status.clone(),
                 })
             })
