@@ -309,7 +309,10 @@ fn underactuated(
     let needed = cfg.robust.needed(ensemble.len());
     let in_funnel = |o: &Outcome| !robust || o.arrival_tip_error_m <= arrival_tol;
     // A member landed: settled within tolerance, in the funnel at arrival (NaN: unmeasured).
-    let lands = |o: &Outcome| o.within(tol, tol) && !(o.arrival_tip_error_m > arrival_tol);
+    let lands = |o: &Outcome| {
+        o.within(tol, tol)
+            && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= arrival_tol)
+    };
     // Misses per member so far: checks run the likeliest to fail first.
     let mut misses = vec![0usize; ensemble.len()];
 

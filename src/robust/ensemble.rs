@@ -133,7 +133,8 @@ impl Screen<'_> {
     /// (NaN: not measured, as for a replay stopped early).
     pub fn lands(&self, o: &Outcome) -> bool {
         let tol = self.tolerance_m;
-        o.within(tol, tol) && !(o.arrival_tip_error_m > self.arrival_tolerance_m)
+        o.within(tol, tol)
+            && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= self.arrival_tolerance_m)
     }
 }
 
