@@ -252,6 +252,15 @@ fn scene_files(args: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
     Ok(out)
 }
 
+/// Every scene of the arguments, loaded (or the first error) before any trial runs.
+fn load_scenes(args: &[PathBuf], c: &Common) -> anyhow::Result<Vec<Scene>> {
+    let over = overrides(c);
+    Ok(scene_files(args)?
+        .iter()
+        .map(|f| Scene::load(f, &over))
+        .collect::<Result<Vec<_>, _>>()?)
+}
+
 fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     let (mut scene, mut cfg) = setup(&a.scene, &a.common, a.method)?;
     // The limit covers the whole command, scene loading included.
@@ -291,13 +300,7 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.common.out {
         check_writable(dir)?;
     }
-    // Every scene loads (or the bench stops with its error) before any trial runs.
-    let files = scene_files(&a.scenes)?;
-    let over = overrides(&a.common);
-    let scenes = files
-        .iter()
-        .map(|f| Scene::load(f, &over))
-        .collect::<Result<Vec<_>, _>>()?;
+    let scenes = load_scenes(&a.scenes, &a.common)?;
     let cfg = config(&a.common, methods[0]);
     let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
@@ -387,12 +390,7 @@ fn run_robustness(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.common.out {
         check_writable(dir)?;
     }
-    let files = scene_files(&a.scenes)?;
-    let over = overrides(&a.common);
-    let scenes = files
-        .iter()
-        .map(|f| Scene::load(f, &over))
-        .collect::<Result<Vec<_>, _>>()?;
+    let scenes = load_scenes(&a.scenes, &a.common)?;
     let k = if a.common.robust == 0 {
         4
     } else {

@@ -178,15 +178,25 @@ impl<'a, 'm> Sim<'a, 'm> {
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
         scene.actuation.place(data, at)?;
-        Ok(Sim {
+        Ok(Sim::new(scene, data, deadline, None, true))
+    }
+
+    fn new(
+        scene: &'a Scene,
+        data: &'a mut Data<'m>,
+        deadline: Option<Instant>,
+        record: Option<Vec<Row>>,
+        stop_on_touch: bool,
+    ) -> Self {
+        Sim {
             scene,
             data,
-            record: None,
+            record,
             deadline,
             steps: 0,
-            stop_on_touch: true,
+            stop_on_touch,
             worst_touch: None,
-        })
+        }
     }
 
     /// Records every step from now on (as the whole-plan simulation does).
@@ -203,15 +213,7 @@ impl<'a, 'm> Sim<'a, 'm> {
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
         scene.start_initial(data)?;
-        Ok(Sim {
-            scene,
-            data,
-            record: Some(Vec::new()),
-            deadline,
-            steps: 0,
-            stop_on_touch: false,
-            worst_touch: None,
-        })
+        Ok(Sim::new(scene, data, deadline, Some(Vec::new()), false))
     }
 
     fn step(&mut self) -> Result<(), Stop> {
@@ -326,15 +328,7 @@ impl<'a, 'm> Sim<'a, 'm> {
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
         scene.start_initial(data)?;
-        Ok(Sim {
-            scene,
-            data,
-            record: None,
-            deadline,
-            steps: 0,
-            stop_on_touch: true,
-            worst_touch: None,
-        })
+        Ok(Sim::new(scene, data, deadline, None, true))
     }
 
     /// Sets the controls that drive X_a towards `target` (they stay until changed).
