@@ -21,6 +21,9 @@ pub struct Trial {
     pub rollouts: usize,
     /// MuJoCo steps over all rollouts.
     pub rollout_steps: usize,
+    /// MuJoCo steps by phase: rollouts waiting at p, rollouts moving, rollouts settling,
+    /// whole-plan simulations, ensemble members (rollouts and replays).
+    pub phase_steps: [usize; 5],
     /// Final tip error of the verifying simulation, m (None if nothing was simulated).
     pub tip_error_m: Option<f64>,
     /// Largest robot-obstacle contact force of the verifying simulation, N.
@@ -64,6 +67,8 @@ pub struct Summary {
     /// With `--robust K`: the mean fraction of ensemble members within tolerance over the
     /// trials whose plan reached the ensemble (NaN: none did, or no ensemble).
     pub ensemble_within: f64,
+    /// Mean MuJoCo steps per plan by phase (see [`Trial::phase_steps`]).
+    pub mean_phase_steps: [f64; 5],
 }
 
 /// Everything a bench measured.
@@ -106,6 +111,13 @@ pub fn run(
                 timings: p.timings.clone(),
                 rollouts: p.rollouts,
                 rollout_steps: p.rollout_steps,
+                phase_steps: [
+                    p.rollout_phase_steps[0],
+                    p.rollout_phase_steps[1],
+                    p.rollout_phase_steps[2],
+                    p.verify_steps,
+                    p.robust.as_ref().map_or(0, |r| r.member_steps),
+                ],
                 tip_error_m: p
                     .outcome
                     .as_ref()
@@ -176,6 +188,9 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
             .map(|t| t.robot_contact_n)
             .fold(0.0, f64::max),
         max_contact_any_n: t.iter().map(|t| t.robot_contact_n).fold(0.0, f64::max),
+        mean_phase_steps: std::array::from_fn(|k| {
+            t.iter().map(|t| t.phase_steps[k] as f64).sum::<f64>() / n
+        }),
         ensemble_within: {
             let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
             if v.is_empty() {
@@ -219,6 +234,23 @@ impl BenchReport {
                 1e3 * r.median_phase_s[2],
                 num(r.rollout_steps_per_s, 0),
                 percent(r.ensemble_within),
+            );
+        }
+        s += "\nMuJoCo steps per plan (mean), where the time goes:\n\n\
+              | method | rollouts: wait at p | rollouts: contact phase | rollouts: settle | whole-plan simulations | ensemble members |\n\
+              |---|---|---|---|---|---|\n";
+        for r in &self.summary {
+            let p = r.mean_phase_steps;
+            let total: f64 = p.iter().sum();
+            let cell = |v: f64| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0));
+            s += &format!(
+                "| {} | {} | {} | {} | {} | {} |\n",
+                r.method.label(),
+                cell(p[0]),
+                cell(p[1]),
+                cell(p[2]),
+                cell(p[3]),
+                cell(p[4])
             );
         }
         s

@@ -465,7 +465,7 @@ fn check_writable(dir: &Path) -> anyhow::Result<()> {
             existing.display()
         );
     }
-    let probe = existing.join(publish::temp_name("write-test"));
+    let probe = existing.join(publish::probe_name());
     std::fs::File::create_new(&probe).with_context(|| {
         format!(
             "--out {}: {} is not writable",

@@ -131,6 +131,10 @@ pub struct Plan {
     pub rollouts_robot_contact: usize,
     /// MuJoCo steps over all rollouts.
     pub rollout_steps: usize,
+    /// Those steps by phase: waiting at p, the contact phase, the settle.
+    pub rollout_phase_steps: [usize; 3],
+    /// MuJoCo steps over all whole-plan simulations kept (the nominal ones).
+    pub verify_steps: usize,
     /// The acceptance margin in force at the end, m (see `initial_margin_fraction`).
     pub accept_margin_m: f64,
     /// Rollout batches simulated.
@@ -250,6 +254,8 @@ fn empty(cfg: &PlanConfig) -> Plan {
         rollouts: 0,
         rollouts_robot_contact: 0,
         rollout_steps: 0,
+        rollout_phase_steps: [0; 3],
+        verify_steps: 0,
         accept_margin_m: 0.0,
         batches: 0,
         verifications: 0,
@@ -361,6 +367,11 @@ fn underactuated(
             from += finished.max(1);
             plan.rollouts += batch.len();
             plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
+            for o in &outcomes {
+                for (sum, n) in plan.rollout_phase_steps.iter_mut().zip(o.phase_steps) {
+                    *sum += n;
+                }
+            }
             plan.rollouts_robot_contact += outcomes
                 .iter()
                 .filter(|o| matches!(o.status, Status::RobotContact(_)))
@@ -749,6 +760,7 @@ impl Plan {
     /// latest; returns whether that simulation met the tolerance.
     fn record(&mut self, waypoints: Vec<Point>, tree: Tree, v: Verified, tolerance_m: f64) -> bool {
         self.verifications += 1;
+        self.verify_steps += v.rows.len();
         self.success = v.outcome.within(tolerance_m, tolerance_m);
         self.waypoints = waypoints;
         self.tree = tree;

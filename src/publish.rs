@@ -91,6 +91,15 @@ pub fn temp_name(tag: &str) -> String {
     format!("{PREFIX}{tag}-{}{SUFFIX}", unique_id())
 }
 
+/// The name of a write probe: an empty file created and removed at once to test that a
+/// directory is writable. One left by a run killed in between is removed by the next
+/// publish into that directory.
+pub fn probe_name() -> String {
+    temp_name(PROBE_TAG)
+}
+
+const PROBE_TAG: &str = "probe";
+
 /// fsyncs a directory, so that the renames and removals in it are durable.
 pub fn sync_dir(dir: &Path) -> io::Result<()> {
     File::open(dir)?.sync_all()
@@ -213,8 +222,9 @@ fn stage_and_publish(
     result.map(|_| manifest)
 }
 
-/// Removes the staging directories in `dir` (other than `own`) whose run died: nobody
-/// holds their lock. Called under the exclusive lock of `dir`; best effort.
+/// Removes the staging directories in `dir` (other than `own`) whose run died (nobody
+/// holds their lock), and write probes left behind. Called under the exclusive lock of
+/// `dir`; best effort.
 fn collect_dead_stages(dir: &Path, own: &Path) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
@@ -223,11 +233,18 @@ fn collect_dead_stages(dir: &Path, own: &Path) {
         let name = e.file_name();
         let name = name.to_string_lossy();
         let path = e.path();
-        if !name.starts_with(PREFIX)
-            || !name.ends_with(SUFFIX)
-            || path == own
-            || !e.file_type().is_ok_and(|t| t.is_dir())
+        if !name.starts_with(PREFIX) || !name.ends_with(SUFFIX) || path == own {
+            continue;
+        }
+        if name.starts_with(&format!("{PREFIX}{PROBE_TAG}-"))
+            && e.file_type().is_ok_and(|t| t.is_file())
         {
+            // A probe lives for microseconds; removing a live one only makes its own
+            // (ignored) removal fail.
+            let _ = fs::remove_file(&path);
+            continue;
+        }
+        if !e.file_type().is_ok_and(|t| t.is_dir()) {
             continue;
         }
         let free = File::open(&path).is_ok_and(|f| f.try_lock().is_ok());
@@ -384,8 +401,12 @@ mod tests {
         let dead = dir.join(temp_name("dead"));
         fs::create_dir(&dead).unwrap();
         fs::write(dead.join("a.json"), "partial").unwrap();
+        // And a run killed between creating and removing its write probe.
+        let probe = dir.join(probe_name());
+        fs::write(&probe, "").unwrap();
         publish_set(dir, &set("live"));
         assert!(!dead.exists());
+        assert!(!probe.exists());
         assert!(temporaries(dir).unwrap().is_empty());
         for bad in [MANIFEST, ".hidden", "x/y", ""] {
             let e = publish(dir, &[(bad, b"x")]).unwrap_err();

@@ -100,6 +100,9 @@ pub struct Outcome {
     pub settle_s: f64,
     /// Steps of the wait for rest at p before the motion (0 if none).
     pub dwell_steps: usize,
+    /// Steps spent waiting at p, moving, and settling (a run stopped early counts its
+    /// steps in the phase it stopped in; whole-plan runs count everything as settle).
+    pub phase_steps: [usize; 3],
 }
 
 impl Outcome {
@@ -119,6 +122,7 @@ impl Outcome {
             arrival_tip_error_m: f64::INFINITY,
             settle_s: f64::NAN,
             dwell_steps: 0,
+            phase_steps: [0, 0, steps],
         }
     }
 
@@ -396,6 +400,7 @@ impl<'a, 'm> Sim<'a, 'm> {
             arrival_tip_error_m: f64::NAN,
             settle_s: f64::NAN,
             dwell_steps: 0,
+            phase_steps: [0, 0, self.steps],
         }
     }
 
@@ -491,6 +496,7 @@ fn run_candidate(
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
     let (mut dwell, mut arrival, mut settle_steps) = (0, f64::INFINITY, None);
+    let (mut dwell_end, mut motion_end) = (None, None);
     let settled = (|| -> Result<bool, Stop> {
         match dwell_steps {
             Some(n) => sim.hold_for(c.p, n)?,
@@ -499,7 +505,9 @@ fn run_candidate(
             }
         }
         dwell = sim.steps;
+        dwell_end = Some(sim.steps);
         sim.follow(law)?;
+        motion_end = Some(sim.steps);
         arrival = sim.tip_error_now()?;
         let before = sim.steps;
         // A perturbed world may settle slower than the nominal one; it gets twice as long.
@@ -512,6 +520,9 @@ fn run_candidate(
         r
     })();
     let mut o = sim.finish(settled);
+    let total = o.steps;
+    let (d, m) = (dwell_end.unwrap_or(total), motion_end.unwrap_or(total));
+    o.phase_steps = [d, m - d, total - m];
     o.dwell_steps = dwell;
     o.arrival_tip_error_m = arrival;
     o.settle_s = settle_steps.map_or(f64::NAN, |n| n as f64 * scene.model.timestep_s());
