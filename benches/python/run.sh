@@ -78,12 +78,16 @@ one() { # one FILE CMD...: runs a plan; exit 1 (no plan) is a result, anything e
     fi
 }
 for ((s = 0; s < N; s++)); do
-    printf '\rseed %d/%d' "$((s + 1))" "$N" >&2
+    if [ -t 2 ]; then
+        printf '\rseed %d/%d' "$((s + 1))" "$N" >&2
+    elif (((s + 1) % 10 == 0 || s + 1 == N)); then
+        echo "seed $((s + 1))/$N" >&2
+    fi
     one "$OUT/rust2-$s.json" "$BIN" plan "$SCENE" --seed "$s" --threads 2 --json
     one "$OUT/rust1-$s.json" "$BIN" plan "$SCENE" --seed "$s" --threads 1 --json
     one "$OUT/python-$s.json" "$PY" "$HERE/baseline.py" "$SCENE" --seed "$s" --rrt "$RRT"
 done
-echo >&2
+[ -t 2 ] && echo >&2
 
 # 5. The table.
 RUST_MJ=$("$PY" -c 'import json,sys; print(json.load(open(sys.argv[1]))["mujoco_version"])' "$OUT/rust1-0.json")
