@@ -163,6 +163,9 @@ pub struct Sim<'a, 'm> {
     pub data: &'a mut Data<'m>,
     record: Option<Vec<Row>>,
     deadline: Option<Instant>,
+    /// In a batch with early exit: the batch's cut and this candidate's index. Once the cut
+    /// falls below the index, the result would be dropped, so the run stops.
+    cancel: Option<(&'a AtomicUsize, usize)>,
     /// Steps taken.
     pub steps: usize,
     /// Stop at the first robot-obstacle contact (rollouts) or keep going and report the
@@ -197,6 +200,7 @@ impl<'a, 'm> Sim<'a, 'm> {
             data,
             record,
             deadline,
+            cancel: None,
             steps: 0,
             stop_on_touch,
             worst_touch: None,
@@ -221,10 +225,17 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     fn step(&mut self) -> Result<(), Stop> {
-        if self.steps.is_multiple_of(CLOCK_EVERY)
-            && self.deadline.is_some_and(|d| Instant::now() >= d)
-        {
-            return Err(Stop::TimeLimit);
+        if self.steps.is_multiple_of(CLOCK_EVERY) {
+            if self.deadline.is_some_and(|d| Instant::now() >= d) {
+                return Err(Stop::TimeLimit);
+            }
+            // Never reported: a cancelled candidate's result is dropped with the cut.
+            if self
+                .cancel
+                .is_some_and(|(cut, i)| cut.load(Ordering::SeqCst) < i)
+            {
+                return Err(Stop::TimeLimit);
+            }
         }
         self.data.step()?;
         self.steps += 1;
@@ -450,6 +461,20 @@ pub fn rollout(
     params: &RolloutParams,
     deadline: Option<Instant>,
 ) -> Outcome {
+    rollout_cancellable(scene, data, c, params, deadline, None)
+}
+
+/// [`rollout`], as candidate `i` of a batch whose cut is `cut` when `cancel` is
+/// `Some((cut, i))`: stopped early once the cut falls below `i` (the result is then
+/// dropped anyway).
+fn rollout_cancellable(
+    scene: &Scene,
+    data: &mut Data,
+    c: &Candidate,
+    params: &RolloutParams,
+    deadline: Option<Instant>,
+    cancel: Option<(&AtomicUsize, usize)>,
+) -> Outcome {
     // The contact phase's law first, in this worker's own Data (an arm samples its joint
     // path there; Sim::start resets it): no allocation per rollout.
     let law = match scene.law_in(
@@ -461,7 +486,7 @@ pub fn rollout(
         Ok(law) => law,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    run_candidate(scene, data, c, &law, None, params, deadline)
+    run_candidate(scene, data, c, &law, None, params, deadline, cancel)
 }
 
 /// Replays a candidate's rollout on another model (an ensemble member): the same wait at
@@ -479,22 +504,34 @@ pub fn rollout_member(
     params: &RolloutParams,
     deadline: Option<Instant>,
 ) -> Outcome {
-    run_candidate(scene, data, c, law, Some(dwell_steps), params, deadline)
+    run_candidate(
+        scene,
+        data,
+        c,
+        law,
+        Some(dwell_steps),
+        params,
+        deadline,
+        None,
+    )
 }
 
-fn run_candidate(
-    scene: &Scene,
-    data: &mut Data,
+#[allow(clippy::too_many_arguments)]
+fn run_candidate<'a>(
+    scene: &'a Scene,
+    data: &'a mut Data,
     c: &Candidate,
     law: &Schedule,
     dwell_steps: Option<usize>,
     params: &RolloutParams,
     deadline: Option<Instant>,
+    cancel: Option<(&'a AtomicUsize, usize)>,
 ) -> Outcome {
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
+    sim.cancel = cancel;
     let (mut dwell, mut arrival, mut settle_steps) = (0, f64::INFINITY, None);
     let (mut dwell_end, mut motion_end) = (None, None);
     let settled = (|| -> Result<bool, Stop> {
@@ -607,7 +644,14 @@ pub fn rollout_batch_until(
                         if i >= n || i > cut.load(Ordering::SeqCst) {
                             break;
                         }
-                        let o = rollout(scene, &mut data, &candidates[i], params, deadline);
+                        let o = rollout_cancellable(
+                            scene,
+                            &mut data,
+                            &candidates[i],
+                            params,
+                            deadline,
+                            Some((&cut, i)),
+                        );
                         let mut r = results.lock().unwrap_or_else(|e| e.into_inner());
                         r[i] = Some(o);
                         // Scan the finished prefix for its first accepted candidate.
