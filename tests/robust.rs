@@ -380,3 +380,30 @@ fn a_robust_ur5_plan_does_not_depend_on_the_thread_count() {
     assert!(one.contains("\"success\": true"), "{one}");
     assert_eq!(one, json(&scene, &cfg(2)));
 }
+
+#[test]
+fn an_ensemble_no_plan_serves_is_named_with_what_to_change() {
+    // Obstacles 6 cm off, with a 3 cm tolerance: no open-loop plan lands in both worlds.
+    let out = Command::cargo_bin("contact-rrt")
+        .unwrap()
+        .args([
+            "plan",
+            repo("models/pendulum_shelf.xml").to_str().unwrap(),
+            "--robust",
+            "2",
+            "--uncertainty",
+            "obstacle_mm 60",
+            "--threads",
+            "2",
+        ])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(err.trim().lines().count(), 1, "{err}");
+    assert!(
+        err.contains("no candidate landed on: ") && err.contains("obstacle x -60 mm"),
+        "{err}"
+    );
+    assert!(err.contains("narrow crrt_uncertainty"), "{err}");
+}
