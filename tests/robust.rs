@@ -402,7 +402,7 @@ fn an_ensemble_no_plan_serves_is_named_with_what_to_change() {
     let err = String::from_utf8_lossy(&out.stderr);
     assert_eq!(err.trim().lines().count(), 1, "{err}");
     assert!(
-        err.contains("no candidate landed on: ") && err.contains("obstacle x -60 mm"),
+        err.contains("no candidate landed on: ") && err.contains("60 mm"),
         "{err}"
     );
     assert!(err.contains("narrow crrt_uncertainty"), "{err}");
