@@ -622,8 +622,28 @@ fn underactuated(
         sampler.update(&seen, &seen_outcomes, tol, robust);
     }
     plan.accept_margin_m = margin;
+    // With an ensemble, name the worlds no candidate served, and what to change.
+    let hint = match &plan.robust {
+        Some(r) if r.rejected_by_rollouts + r.rejected_whole_plans > 0 => {
+            let never: Vec<String> = r
+                .member_rollout_passes
+                .iter()
+                .filter(|(_, n)| *n == 0)
+                .map(|(p, _)| p.label())
+                .collect();
+            let never = if never.is_empty() {
+                String::new()
+            } else {
+                format!(" no candidate landed on: {};", never.join(" | "))
+            };
+            format!(
+                ";{never} narrow crrt_uncertainty (or --uncertainty), lower --robust-pass, or plan with --robust 0"
+            )
+        }
+        _ => String::new(),
+    };
     plan.failure = Some(format!(
-        "no verified plan after {} rollouts in {} batches and {} whole-plan simulations ({}, tolerance {} m){}",
+        "no verified plan after {} rollouts in {} batches and {} whole-plan simulations ({}, tolerance {} m){}{hint}",
         plan.rollouts, plan.batches, plan.verifications, best.describe(), tol, last_problem
     ));
     Ok(plan)
