@@ -15,7 +15,11 @@
      numerical aid that stops the lightest segments from chattering while they lie on the
      shelf (it is under 1% of the chain's inertia about its root). The integrator is Euler:
      MuJoCo's Euler treats joint damping implicitly, which is all the stiff strip needs, and
-     the implicit integrator's velocity derivatives cost half the plan time. -->
+     the implicit integrator's velocity derivatives cost half the plan time. Evidence (10
+     segments, one run each): at 1.5x the timestep (0.003 s) 20 of 20 seeds still plan, with
+     the same rollouts per plan and mean tip error (bench --trials 20); the 20 verified plans
+     replayed open loop with integrator="implicit" all land, their final tips within 0.08 mm
+     of Euler's (cargo run --release --example integrator_evidence -- SCENE implicit 20). -->
 <mujoco model="ur5_paper_shelf">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
