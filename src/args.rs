@@ -35,6 +35,22 @@ pub fn fraction(s: &str) -> Result<f64, String> {
     }
 }
 
+/// An ensemble size: 0 (off) to 64 (each member is a model copy in memory, and each is
+/// simulated for every candidate that reaches the ensemble).
+pub fn ensemble_size(s: &str) -> Result<usize, String> {
+    let v: usize = s
+        .trim()
+        .parse()
+        .map_err(|_| format!("`{s}` is not a whole number"))?;
+    if v <= 64 {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}` members is more than the 64 an ensemble may have"
+        ))
+    }
+}
+
 /// An integer >= 1.
 pub fn at_least_one(s: &str) -> Result<usize, String> {
     let v: usize = s
@@ -76,5 +92,7 @@ mod tests {
         assert_eq!(at_least_one("2"), Ok(2));
         assert!(fraction("0").is_err() && fraction("1.5").is_err());
         assert_eq!(fraction("0.9"), Ok(0.9));
+        assert_eq!(ensemble_size("0"), Ok(0));
+        assert!(ensemble_size("65").is_err() && ensemble_size("-1").is_err());
     }
 }

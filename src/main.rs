@@ -72,7 +72,7 @@ struct Common {
     /// Plan robustly over an ensemble of K perturbed copies of the model (drawn from the
     /// seed and the scene's crrt_uncertainty): a candidate must land on every member, and
     /// so must the whole plan. 0 plans on the nominal model alone.
-    #[arg(long, value_name = "K", default_value_t = 0)]
+    #[arg(long, value_name = "K", default_value = "0", value_parser = args::ensemble_size, allow_negative_numbers = true)]
     robust: usize,
     /// Uncertainty ranges over the scene's crrt_uncertainty, e.g.
     /// "friction 0.7 1.5 damping 0.2 2 obstacle_mm 5" (names: friction, mass, damping,

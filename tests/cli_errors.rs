@@ -132,7 +132,7 @@ fn impossible_starts_and_goals_say_which() {
 fn bad_cli_values_are_rejected_by_name() {
     let s = repo("models/pendulum_shelf.xml");
     let s = s.to_str().unwrap();
-    let cases: [(&[&str], &str); 9] = [
+    let cases: [(&[&str], &str); 11] = [
         (&["plan", s, "--tolerance", "nan"], "not finite"),
         (&["plan", s, "--tolerance", "inf"], "not finite"),
         (&["plan", s, "--time-limit", "-1"], "must be positive"),
@@ -142,6 +142,11 @@ fn bad_cli_values_are_rejected_by_name() {
         (&["plan", s, "--goal", "0.7"], "is not X,Z"),
         (&["plan", s, "--goal", "0.7,abc"], "is not a number"),
         (&["plan", s, "--method", "magic"], "magic"),
+        (&["plan", s, "--robust", "100"], "64"),
+        (
+            &["plan", s, "--robust", "4", "--robust-pass", "0"],
+            "fraction",
+        ),
     ];
     for (args, want) in cases {
         let (line, _) = run(args, 2);
