@@ -308,6 +308,11 @@ fn underactuated(
     if robust {
         plan.robust = Some(RobustReport {
             config: Some(cfg.robust.clone()),
+            member_rollout_passes: ensemble
+                .members
+                .iter()
+                .map(|m| (m.perturbation, 0))
+                .collect(),
             ..RobustReport::default()
         });
     }
@@ -499,13 +504,6 @@ fn underactuated(
                         }
                     };
                     let r = plan.robust.as_mut().expect("robust");
-                    if r.member_rollout_passes.is_empty() {
-                        r.member_rollout_passes = ensemble
-                            .members
-                            .iter()
-                            .map(|m| (m.perturbation, 0))
-                            .collect();
-                    }
                     let mut worst = outcomes[i].clone();
                     for (k, o) in members.iter().enumerate() {
                         let Some(o) = o else { continue };
@@ -528,16 +526,8 @@ fn underactuated(
                         r.rejected_by_rollouts += 1;
                         let ran = members.iter().flatten().count();
                         let pass = members.iter().flatten().filter(|o| lands(o)).count();
-                        let first_miss = ensemble
-                            .members
-                            .iter()
-                            .zip(&members)
-                            .find_map(|(m, o)| {
-                                o.as_ref().filter(|o| !lands(o)).map(|o| {
-                                    format!("{}: {}", m.perturbation.label(), miss(o, tol))
-                                })
-                            })
-                            .unwrap_or_default();
+                        let first_miss =
+                            first_miss(&ensemble, members.iter().map(Option::as_ref), &lands, tol);
                         last_problem = format!(
                             "; the last candidate's rollout landed within tolerance on {pass} of the {ran} perturbed models tried ({needed} of {} needed; {first_miss})",
                             ensemble.len()
@@ -572,34 +562,21 @@ fn underactuated(
                         return Ok(plan);
                     }
                     // The verified plan, replayed open loop on every member.
-                    let replays: Vec<Option<Outcome>> = replays
-                        .expect("a nominal success is replayed")
-                        .into_iter()
-                        .map(Some)
-                        .collect();
+                    let replays = replays.expect("a nominal success is replayed");
                     let r = plan.robust.as_mut().expect("robust");
                     r.record(&ensemble, &replays, &lands);
-                    let pass = replays.iter().flatten().filter(|o| lands(o)).count();
+                    let pass = replays.iter().filter(|o| lands(o)).count();
                     if pass >= needed {
                         return Ok(plan);
                     }
                     for (k, o) in replays.iter().enumerate() {
-                        if o.as_ref().is_some_and(|o| !lands(o)) {
+                        if !lands(o) {
                             misses[k] += 1;
                         }
                     }
                     r.rejected_whole_plans += 1;
                     plan.success = false;
-                    let worst = ensemble
-                        .members
-                        .iter()
-                        .zip(&replays)
-                        .find_map(|(m, o)| {
-                            o.as_ref()
-                                .filter(|o| !lands(o))
-                                .map(|o| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
-                        })
-                        .unwrap_or_default();
+                    let worst = first_miss(&ensemble, replays.iter().map(Some), &lands, tol);
                     last_problem = format!(
                         "; the verified plan landed within tolerance on {pass} of the {} perturbed models tried ({needed} of {} needed; {worst})",
                         r.members.len(),
@@ -647,6 +624,25 @@ fn underactuated(
         plan.rollouts, plan.batches, plan.verifications, best.describe(), tol, last_problem
     ));
     Ok(plan)
+}
+
+/// "<member's parameters>: <why it missed>" for the first member in `outcomes` (by
+/// member index; `None`: not simulated) that did not land.
+fn first_miss<'o>(
+    ensemble: &Ensemble,
+    outcomes: impl Iterator<Item = Option<&'o Outcome>>,
+    lands: &dyn Fn(&Outcome) -> bool,
+    tol: f64,
+) -> String {
+    ensemble
+        .members
+        .iter()
+        .zip(outcomes)
+        .find_map(|(m, o)| {
+            o.filter(|o| !lands(o))
+                .map(|o| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
+        })
+        .unwrap_or_default()
 }
 
 /// Member indices by misses so far, most first (ties by index).

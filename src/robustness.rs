@@ -4,7 +4,7 @@
 //! cell) pairs that still land within tolerance.
 use crate::bench::quantile;
 use crate::planner::{self, PlanConfig, PlanError};
-use crate::robust::{perturbed_model, replay_on, Member, Perturbation};
+use crate::robust::{replay_on, Member, Perturbation};
 use crate::scene::Scene;
 use serde::Serialize;
 
@@ -82,12 +82,7 @@ pub fn run(
 ) -> Result<Vec<ModeReport>, PlanError> {
     let grid: Vec<Member> = Perturbation::held_out_grid()
         .into_iter()
-        .map(|p| {
-            Ok(Member {
-                model: perturbed_model(scene, &p)?,
-                perturbation: p,
-            })
-        })
+        .map(|p| Member::new(scene, p))
         .collect::<Result<_, crate::mujoco::Error>>()?;
     let tol = scene.tolerance_m;
     let mut modes: Vec<(usize, Vec<PlanRecord>)> = vec![(0, Vec::new()), (k, Vec::new())];

@@ -310,10 +310,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     /// Holds `target` for exactly `steps` steps.
     pub fn hold_for(&mut self, target: Point, steps: usize) -> Result<(), Stop> {
         self.scene.actuation.command(self.data, target)?;
-        for _ in 0..steps {
-            self.step()?;
-        }
-        Ok(())
+        self.hold_steps(steps)
     }
 
     /// Like [`Sim::hold_until_rest`], but not coming to rest is a stop: the plan cannot go
@@ -328,11 +325,16 @@ impl<'a, 'm> Sim<'a, 'm> {
         if self.hold_until_rest(target, max_s, rest)? {
             Ok(())
         } else {
-            Err(Stop::NotAtRest(format!(
-                "the part was still moving ({:.3} rad/s or m/s) after waiting the longest dwell of {max_s} s at {place}; raise crrt_max_dwell or --max-dwell",
-                RestWatch::fastest(self.data.qvel())
-            )))
+            Err(self.not_at_rest(max_s, place))
         }
+    }
+
+    /// The stop of a part still moving after the longest wait, `max_s`, at `place`.
+    pub fn not_at_rest(&self, max_s: f64, place: &str) -> Stop {
+        Stop::NotAtRest(format!(
+            "the part was still moving ({:.3} rad/s or m/s) after waiting the longest dwell of {max_s} s at {place}; raise crrt_max_dwell or --max-dwell",
+            RestWatch::fastest(self.data.qvel())
+        ))
     }
 
     /// Starts from the scene's initial state to replay a plan's controls open loop,

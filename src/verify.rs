@@ -39,25 +39,38 @@ pub fn verify(
     let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
     let initial_qpos = sim.data.qpos().to_vec();
     let settled = (|| -> Result<bool, Stop> {
-        to_start_of_path_end(scene, &mut sim, path)?;
+        to_path_end(scene, &mut sim, path)?;
         if let Some(c) = c {
-            sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, "the pseudo goal")?;
+            sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, PSEUDO_GOAL)?;
             sim.follow(&rollout::transfer(scene, c)?)?;
         }
         sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
     })();
+    Ok(into_verified(scene, sim, settled, initial_qpos))
+}
+
+/// Where the plan waits before the contact phase, in messages.
+const PSEUDO_GOAL: &str = "the pseudo goal";
+
+/// A finished whole-plan simulation: its outcome, rows and the part's final pose.
+fn into_verified(
+    scene: &Scene,
+    mut sim: Sim,
+    settled: Result<bool, Stop>,
+    initial_qpos: Vec<f64>,
+) -> Verified {
     let outcome = sim.finish(settled);
     let final_part = scene.part_segments(sim.data);
-    Ok(Verified {
+    Verified {
         outcome,
         rows: sim.into_rows(),
         initial_qpos,
         final_part,
-    })
+    }
 }
 
 /// The move out of C (and the wait there) if the start is in C, then the path.
-fn to_start_of_path_end(scene: &Scene, sim: &mut Sim, path: &[Point]) -> Result<(), Stop> {
+fn to_path_end(scene: &Scene, sim: &mut Sim, path: &[Point]) -> Result<(), Stop> {
     let law = |points: Vec<Point>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
     if let Some(e) = scene.escape {
         sim.follow(&law(vec![scene.start, e])?)?;
@@ -76,7 +89,7 @@ fn to_start_of_path_end(scene: &Scene, sim: &mut Sim, path: &[Point]) -> Result<
 pub struct MemberRollout<'a> {
     /// The candidate.
     pub candidate: &'a Candidate,
-    /// Its contact-phase law.
+    /// Its contact-phase law (the nominal simulation follows it too).
     pub law: &'a Schedule,
     /// The nominal rollout's wait at p, steps.
     pub dwell_steps: usize,
@@ -120,8 +133,8 @@ fn lock<'g, T>(m: &'g Mutex<T>) -> MutexGuard<'g, T> {
 }
 
 /// The robust whole-plan check of `c` reached along `path`:
-/// 1. the nominal simulation up to p, beside the candidate's member rollouts (stopping, as
-///    [`Ensemble`] checks do, at too many misses: then `Rejected`);
+/// 1. the nominal simulation up to p, beside the candidate's member rollouts (the likeliest
+///    to miss first, stopping at too many misses: then `Rejected`);
 /// 2. the nominal waits at p until at rest and every member (replaying the nominal
 ///    controls so far) until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
 ///    so that a part settling slower than nominal does not start the contact phase
@@ -163,7 +176,7 @@ pub fn verify_robust(
         |k| {
             if k == 0 {
                 let mut sim = lock(&nominal);
-                let r = to_start_of_path_end(scene, &mut sim, path)
+                let r = to_path_end(scene, &mut sim, path)
                     .and_then(|_| sim.command(c.p).map_err(Stop::from));
                 return Job::Nominal(r);
             }
@@ -200,24 +213,19 @@ pub fn verify_robust(
         return Ok(RobustVerdict::Rejected { member_rollouts });
     }
     let nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
-    let finish = |mut sim: Sim, settled: Result<bool, Stop>, initial_qpos: Vec<f64>| {
-        let outcome = sim.finish(settled);
-        let final_part = scene.part_segments(sim.data);
-        Verified {
-            outcome,
-            rows: sim.into_rows(),
-            initial_qpos,
-            final_part,
-        }
-    };
-    if let Err(stop) = to_p {
-        return Ok(RobustVerdict::Simulated {
-            verified: Box::new(finish(nominal, Err(stop), initial_qpos)),
+    // The nominal simulation failed: nothing to replay on the members.
+    let failed = |verified: Verified, member_rollouts, nominal_dwell_s, dwell_s| {
+        Ok(RobustVerdict::Simulated {
+            verified: Box::new(verified),
             member_rollouts,
             replays: None,
-            nominal_dwell_s: 0.0,
-            dwell_s: 0.0,
-        });
+            nominal_dwell_s,
+            dwell_s,
+        })
+    };
+    if let Err(stop) = to_p {
+        let verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+        return failed(verified, member_rollouts, 0.0, 0.0);
     }
 
     // 2. Everyone waits at p until at rest.
@@ -255,28 +263,13 @@ pub fn verify_robust(
     let mut nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
     let nominal_dwell = match &waits[0] {
         Ok((true, n)) => *n,
-        Ok((false, _)) => {
-            let why = Stop::NotAtRest(format!(
-                "the part was still moving ({:.3} rad/s or m/s) after waiting the longest dwell of {} s at the pseudo goal; raise crrt_max_dwell or --max-dwell",
-                crate::rest::RestWatch::fastest(nominal.data.qvel()),
-                scene.max_dwell_s
-            ));
-            return Ok(RobustVerdict::Simulated {
-                verified: Box::new(finish(nominal, Err(why), initial_qpos)),
-                member_rollouts,
-                replays: None,
-                nominal_dwell_s: 0.0,
-                dwell_s: 0.0,
-            });
-        }
-        Err(stop) => {
-            return Ok(RobustVerdict::Simulated {
-                verified: Box::new(finish(nominal, Err(stop.clone()), initial_qpos)),
-                member_rollouts,
-                replays: None,
-                nominal_dwell_s: 0.0,
-                dwell_s: 0.0,
-            });
+        not_at_rest => {
+            let stop = match not_at_rest {
+                Err(stop) => stop.clone(),
+                Ok(_) => nominal.not_at_rest(scene.max_dwell_s, PSEUDO_GOAL),
+            };
+            let verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+            return failed(verified, member_rollouts, 0.0, 0.0);
         }
     };
     let dwell = waits[1..]
@@ -287,20 +280,14 @@ pub fn verify_robust(
     // 3. The nominal simulation waits that long, then the contact phase and the settle.
     let settled = (|| -> Result<bool, Stop> {
         nominal.hold_steps(dwell - nominal_dwell)?;
-        nominal.follow(&rollout::transfer(scene, c)?)?;
+        nominal.follow(job.law)?;
         nominal.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
     })();
-    let verified = finish(nominal, settled, initial_qpos);
+    let verified = into_verified(scene, nominal, settled, initial_qpos);
     let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
     let (nominal_dwell_s, dwell_s) = (nominal_dwell as f64 * dt, dwell as f64 * dt);
     if !verified.outcome.within(tol, tol) {
-        return Ok(RobustVerdict::Simulated {
-            verified: Box::new(verified),
-            member_rollouts,
-            replays: None,
-            nominal_dwell_s,
-            dwell_s,
-        });
+        return failed(verified, member_rollouts, nominal_dwell_s, dwell_s);
     }
 
     // 4. Every member replays the rest of the plan: the contact phase (where its tip is

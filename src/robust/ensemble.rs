@@ -3,9 +3,8 @@
 //! scene stays valid for the copy.
 use super::{Perturbation, Uncertainty};
 use crate::mujoco::{self, Data, Field, Model};
-use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row};
+use crate::rollout::{self, Outcome, Row};
 use crate::scene::Scene;
-use crate::schedule::Schedule;
 use rand::Rng;
 use std::time::Instant;
 
@@ -16,6 +15,16 @@ pub struct Member {
     pub perturbation: Perturbation,
     /// The perturbed copy of the scene's model.
     pub model: Model,
+}
+
+impl Member {
+    /// The scene's model with `perturbation` applied (see [`perturbed_model`]).
+    pub fn new(scene: &Scene, perturbation: Perturbation) -> mujoco::Result<Member> {
+        Ok(Member {
+            model: perturbed_model(scene, &perturbation)?,
+            perturbation,
+        })
+    }
 }
 
 /// K perturbed models, drawn once per plan and kept for all of it.
@@ -36,12 +45,7 @@ impl Ensemble {
         let members = uncertainty
             .draw(k, rng)
             .into_iter()
-            .map(|p| {
-                Ok(Member {
-                    model: perturbed_model(scene, &p)?,
-                    perturbation: p,
-                })
-            })
+            .map(|p| Member::new(scene, p))
             .collect::<mujoco::Result<_>>()?;
         Ok(Ensemble { members })
     }
@@ -135,78 +139,6 @@ impl Screen<'_> {
         let tol = self.tolerance_m;
         o.within(tol, tol)
             && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= self.arrival_tolerance_m)
-    }
-}
-
-impl Ensemble {
-    /// Runs `sim` on members in `screen.order` over its workers, stopping once too many
-    /// missed (decided on the finished prefix: the same members run at any thread count).
-    /// One entry per member, by member index; `None` for members not simulated.
-    fn screen(
-        &self,
-        screen: Screen,
-        sim: impl Fn(&Member) -> mujoco::Result<Outcome> + Sync,
-    ) -> mujoco::Result<Vec<Option<Outcome>>> {
-        let ran = crate::pool::map_until(
-            screen.order.len(),
-            screen.threads,
-            |k| sim(&self.members[screen.order[k]]),
-            |prefix: &[mujoco::Result<Outcome>]| {
-                prefix.iter().any(|r| r.is_err())
-                    || prefix
-                        .iter()
-                        .filter(|r| r.as_ref().is_ok_and(|o| !screen.lands(o)))
-                        .count()
-                        > screen.allowed_misses
-            },
-        );
-        let mut out: Vec<Option<Outcome>> = vec![None; self.len()];
-        for (k, r) in ran.into_iter().enumerate() {
-            if let Some(r) = r {
-                out[screen.order[k]] = Some(r?);
-            }
-        }
-        Ok(out)
-    }
-
-    /// A candidate's rollout replayed on the members (see [`rollout::rollout_member`]).
-    #[allow(clippy::too_many_arguments)]
-    pub fn rollouts(
-        &self,
-        scene: &Scene,
-        c: &Candidate,
-        law: &Schedule,
-        dwell_steps: usize,
-        params: &RolloutParams,
-        screen: Screen,
-        deadline: Option<Instant>,
-    ) -> mujoco::Result<Vec<Option<Outcome>>> {
-        self.screen(screen, |m| {
-            let mut data = Data::new(&m.model)?;
-            Ok(rollout::rollout_member(
-                scene,
-                &mut data,
-                c,
-                law,
-                dwell_steps,
-                params,
-                deadline,
-            ))
-        })
-    }
-
-    /// A whole plan's controls replayed open loop on the members (see [`rollout::replay`]).
-    pub fn replays(
-        &self,
-        scene: &Scene,
-        rows: &[Row],
-        screen: Screen,
-        deadline: Option<Instant>,
-    ) -> mujoco::Result<Vec<Option<Outcome>>> {
-        self.screen(screen, |m| {
-            let mut data = Data::new(&m.model)?;
-            Ok(rollout::replay(scene, &mut data, rows, deadline))
-        })
     }
 }
 

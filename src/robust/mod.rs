@@ -72,7 +72,7 @@ pub struct RobustReport {
     /// The ensemble settings.
     pub config: Option<RobustConfig>,
     /// The last verified plan replayed open loop on the members (empty if no plan got that
-    /// far; only those simulated before the check stopped, if it failed).
+    /// far).
     pub members: Vec<MemberResult>,
     /// Fraction of those members within tolerance.
     pub fraction_within: f64,
@@ -103,12 +103,11 @@ pub struct RobustReport {
 }
 
 impl RobustReport {
-    /// Keeps the members' results of a whole-plan replay (`None`: not simulated, the
-    /// check having stopped at too many misses).
+    /// Keeps the members' results of a whole-plan replay.
     pub fn record(
         &mut self,
         ensemble: &Ensemble,
-        replays: &[Option<crate::rollout::Outcome>],
+        replays: &[crate::rollout::Outcome],
         lands: &dyn Fn(&crate::rollout::Outcome) -> bool,
     ) {
         self.members = ensemble
@@ -116,20 +115,18 @@ impl RobustReport {
             .iter()
             .zip(replays)
             .enumerate()
-            .filter_map(|(i, (m, o))| {
-                o.as_ref().map(|o| MemberResult {
-                    member: i,
-                    perturbation: m.perturbation,
-                    tip_error_m: o.tip_error_m,
-                    base_error_m: o.base_error_m,
-                    within: lands(o),
-                    arrival_tip_error_m: o.arrival_tip_error_m,
-                    status: o.status.clone(),
-                })
+            .map(|(i, (m, o))| MemberResult {
+                member: i,
+                perturbation: m.perturbation,
+                tip_error_m: o.tip_error_m,
+                base_error_m: o.base_error_m,
+                within: lands(o),
+                arrival_tip_error_m: o.arrival_tip_error_m,
+                status: o.status.clone(),
             })
             .collect();
         self.member_replays += self.members.len();
-        self.member_steps += replays.iter().flatten().map(|o| o.steps).sum::<usize>();
+        self.member_steps += replays.iter().map(|o| o.steps).sum::<usize>();
         let n = self.members.len().max(1) as f64;
         self.fraction_within = self.members.iter().filter(|m| m.within).count() as f64 / n;
         self.worst_tip_error_m = self
