@@ -22,7 +22,11 @@ fn main() -> Result<(), String> {
     };
     let points = path
         .split(';')
-        .map(|p| contact_rrt::args::point(p).map_err(|e| format!("point `{p}`: {e}")))
+        .map(|p| {
+            contact_rrt::args::point(p)
+                .and_then(|v| <[f64; 2]>::try_from(v).map_err(|_| "needs X,Z".to_string()))
+                .map_err(|e| format!("point `{p}`: {e}"))
+        })
         .collect::<Result<Vec<_>, _>>()?;
     let scene = Scene::load(scene, &Overrides::default()).map_err(|e| e.to_string())?;
     let mut data = Data::new(&scene.model).map_err(|e| e.to_string())?;
@@ -40,7 +44,7 @@ fn main() -> Result<(), String> {
     let at_rest = matches!(rested, Ok(true));
     let t = sim.data.time_s();
     let tip = scene.tip(sim.data);
-    let base = scene.actuation.measure(sim.data);
+    let base: [f64; 2] = scene.actuation.measure(sim.data);
     println!(
         "t {t:.3} s, {}: tip ({:.4}, {:.4}), X_a ({:.4}, {:.4})",
         if at_rest { "at rest" } else { "NOT at rest" },

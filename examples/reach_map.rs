@@ -9,12 +9,13 @@ fn main() {
         println!("direct actuation: everything in bounds is reachable");
         return;
     };
-    for iz in (0..g.nz).rev().step_by(2) {
-        let row: String = (0..g.nx)
+    let [nx, nz] = g.n;
+    for iz in (0..nz).rev().step_by(2) {
+        let row: String = (0..nx)
             .step_by(2)
-            .map(|ix| if g.ok[iz * g.nx + ix] { '#' } else { '.' })
+            .map(|ix| if g.ok[g.index([ix, iz])] { '#' } else { '.' })
             .collect();
-        println!("{:6.2} {row}", g.center(0, iz)[1]);
+        println!("{:6.2} {row}", g.center([0, iz])[1]);
     }
     println!(
         "reachable: {}/{}",

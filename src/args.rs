@@ -1,6 +1,5 @@
 //! Parsers for command-line values: each rejects NaN, infinities and out-of-range numbers
 //! with a message naming the problem.
-use crate::geometry::Point;
 
 /// A finite number.
 pub fn finite(s: &str) -> Result<f64, String> {
@@ -64,15 +63,25 @@ pub fn at_least_one(s: &str) -> Result<usize, String> {
     }
 }
 
-/// A point written `X,Z` (metres).
-pub fn point(s: &str) -> Result<Point, String> {
+/// A point written `X,Z` (a planar scene) or `X,Y,Z` (metres); the scene checks that it
+/// has its dimension.
+pub fn point(s: &str) -> Result<Vec<f64>, String> {
     let parts: Vec<&str> = s.split(',').collect();
-    if parts.len() != 2 {
+    if !(2..=3).contains(&parts.len()) {
         return Err(format!(
-            "`{s}` is not X,Z (two numbers separated by a comma)"
+            "`{s}` is not X,Z or X,Y,Z (numbers separated by commas)"
         ));
     }
-    Ok([finite(parts[0])?, finite(parts[1])?])
+    parts.iter().map(|p| finite(p)).collect()
+}
+
+/// A point's coordinates as clap keeps them (one value, not a list of values).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Coords(pub Vec<f64>);
+
+/// [`point`] for clap.
+pub fn coords(s: &str) -> Result<Coords, String> {
+    point(s).map(Coords)
 }
 
 #[cfg(test)]
@@ -81,9 +90,10 @@ mod tests {
 
     #[test]
     fn rejects_what_it_must() {
-        assert_eq!(point("0.5,1"), Ok([0.5, 1.0]));
+        assert_eq!(point("0.5,1"), Ok(vec![0.5, 1.0]));
+        assert_eq!(point("1,2,3"), Ok(vec![1.0, 2.0, 3.0]));
         assert!(point("0.5").is_err());
-        assert!(point("1,2,3").is_err());
+        assert!(point("1,2,3,4").is_err());
         assert!(point("nan,1").is_err());
         assert!(positive("-1").is_err());
         assert!(positive("inf").is_err());

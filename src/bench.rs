@@ -86,8 +86,8 @@ pub struct BenchReport {
 
 /// Runs `trials` seeds (seed, seed+1, ...) of each method; `progress` is called after
 /// each trial.
-pub fn run(
-    scene: &Scene,
+pub fn run<const D: usize>(
+    scene: &Scene<D>,
     methods: &[Method],
     trials: usize,
     seed: u64,

@@ -1,67 +1,117 @@
-//! Plane geometry in the actuated (x, z) space: points, segments, axis-aligned boxes, the
-//! actuated body's balls and the reachability grid. Obstacles are in [`crate::shape`].
+//! Geometry of the actuated space X_a, generic in its dimension D: points, segments,
+//! axis-aligned boxes, the actuated body's balls and the reachability grid. A planar scene
+//! (D = 2) moves in world (x, z) at a fixed y; a spatial one (D = 3) in world (x, y, z).
+//! Obstacles are in [`crate::shape`].
 
-/// A point of the actuated space (x, z), metres.
-pub type Point = [f64; 2];
+/// A point of the actuated space, metres: (x, z) for D = 2, (x, y, z) for D = 3.
+pub type Point<const D: usize> = [f64; D];
+
+/// The world axis (0 = x, 1 = y, 2 = z) of coordinate `i` of a D-dimensional point.
+pub const fn world_axis<const D: usize>(i: usize) -> usize {
+    if D == 2 {
+        2 * i
+    } else {
+        i
+    }
+}
+
+/// The name of coordinate `i` ("x", "y" or "z").
+pub const fn axis_name<const D: usize>(i: usize) -> &'static str {
+    ["x", "y", "z"][world_axis::<D>(i)]
+}
+
+/// The world point of `p`; a planar point is lifted to world y = `plane_y`.
+pub fn lift<const D: usize>(p: Point<D>, plane_y: f64) -> [f64; 3] {
+    let mut w = [0.0, plane_y, 0.0];
+    for (i, &v) in p.iter().enumerate() {
+        w[world_axis::<D>(i)] = v;
+    }
+    w
+}
+
+/// The point of the actuated space at world point `w` (a planar scene drops y).
+pub fn project<const D: usize>(w: [f64; 3]) -> Point<D> {
+    std::array::from_fn(|i| w[world_axis::<D>(i)])
+}
+
+/// Euclidean length of a vector.
+pub fn norm<const D: usize>(v: Point<D>) -> f64 {
+    if D == 2 {
+        // hypot, as planar plans have always been measured (bit for bit).
+        v[0].hypot(v[1])
+    } else {
+        v.iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+}
 
 /// Euclidean distance between two points.
-pub fn dist(a: Point, b: Point) -> f64 {
-    (a[0] - b[0]).hypot(a[1] - b[1])
+pub fn dist<const D: usize>(a: Point<D>, b: Point<D>) -> f64 {
+    norm(sub(a, b))
+}
+
+/// `a - b`.
+pub fn sub<const D: usize>(a: Point<D>, b: Point<D>) -> Point<D> {
+    std::array::from_fn(|i| a[i] - b[i])
 }
 
 /// `a + t (b - a)`.
-pub fn lerp(a: Point, b: Point, t: f64) -> Point {
-    [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
+pub fn lerp<const D: usize>(a: Point<D>, b: Point<D>, t: f64) -> Point<D> {
+    std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
 }
 
-/// An axis-aligned box in the x-z plane.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct Aabb {
-    /// Lower corner (x, z).
-    pub min: Point,
-    /// Upper corner (x, z).
-    pub max: Point,
+/// "(0.300, 1.180)": a point for messages, three decimals.
+pub fn fmt_point<const D: usize>(p: Point<D>) -> String {
+    let c: Vec<String> = p.iter().map(|v| format!("{v:.3}")).collect();
+    format!("({})", c.join(", "))
 }
 
-impl Aabb {
+/// An axis-aligned box in the actuated space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb<const D: usize> {
+    /// Lower corner.
+    pub min: Point<D>,
+    /// Upper corner.
+    pub max: Point<D>,
+}
+
+impl<const D: usize> serde::Serialize for Aabb<D> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Aabb", 2)?;
+        st.serialize_field("min", &self.min[..])?;
+        st.serialize_field("max", &self.max[..])?;
+        st.end()
+    }
+}
+
+impl<const D: usize> Aabb<D> {
     /// True if `p` lies inside or on the box.
-    pub fn contains(&self, p: Point) -> bool {
-        (0..2).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])
+    pub fn contains(&self, p: Point<D>) -> bool {
+        (0..D).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])
     }
 
     /// Distance from a point to the box (0 inside).
-    pub fn dist_point(&self, p: Point) -> f64 {
-        let dx = (self.min[0] - p[0]).max(0.0).max(p[0] - self.max[0]);
-        let dz = (self.min[1] - p[1]).max(0.0).max(p[1] - self.max[1]);
-        dx.hypot(dz)
+    pub fn dist_point(&self, p: Point<D>) -> f64 {
+        norm::<D>(std::array::from_fn(|i| {
+            (self.min[i] - p[i]).max(0.0).max(p[i] - self.max[i])
+        }))
     }
 
     /// Signed distance to the box's boundary: positive outside, negative inside.
-    pub fn signed_distance(&self, p: Point) -> f64 {
+    pub fn signed_distance(&self, p: Point<D>) -> f64 {
         if self.contains(p) {
-            -(p[0] - self.min[0])
-                .min(self.max[0] - p[0])
-                .min(p[1] - self.min[1])
-                .min(self.max[1] - p[1])
+            -(0..D)
+                .map(|i| (p[i] - self.min[i]).min(self.max[i] - p[i]))
+                .fold(f64::INFINITY, f64::min)
         } else {
             self.dist_point(p)
         }
     }
 
-    /// The four corners.
-    pub fn corners(&self) -> [Point; 4] {
-        [
-            self.min,
-            [self.max[0], self.min[1]],
-            self.max,
-            [self.min[0], self.max[1]],
-        ]
-    }
-
     /// True if segment ab meets the box (Liang-Barsky clipping).
-    pub fn intersects_segment(&self, a: Point, b: Point) -> bool {
+    pub fn intersects_segment(&self, a: Point<D>, b: Point<D>) -> bool {
         let (mut t0, mut t1) = (0.0f64, 1.0f64);
-        for i in 0..2 {
+        for i in 0..D {
             let d = b[i] - a[i];
             if d.abs() < 1e-15 {
                 if a[i] < self.min[i] || a[i] > self.max[i] {
@@ -81,29 +131,16 @@ impl Aabb {
         }
         true
     }
-
-    /// Exact distance from segment ab to the box: 0 if they meet, else the least of the
-    /// endpoint-to-box and corner-to-segment distances (exact for a convex box in 2-D).
-    pub fn dist_segment(&self, a: Point, b: Point) -> f64 {
-        if self.intersects_segment(a, b) {
-            return 0.0;
-        }
-        let ends = self.dist_point(a).min(self.dist_point(b));
-        self.corners()
-            .iter()
-            .map(|&c| dist_point_segment(c, a, b))
-            .fold(ends, f64::min)
-    }
 }
 
 /// Distance from point p to segment ab.
-pub fn dist_point_segment(p: Point, a: Point, b: Point) -> f64 {
-    let ab = [b[0] - a[0], b[1] - a[1]];
-    let len2 = ab[0] * ab[0] + ab[1] * ab[1];
+pub fn dist_point_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> f64 {
+    let ab = sub(b, a);
+    let len2: f64 = ab.iter().map(|x| x * x).sum();
     let t = if len2 == 0.0 {
         0.0
     } else {
-        (((p[0] - a[0]) * ab[0] + (p[1] - a[1]) * ab[1]) / len2).clamp(0.0, 1.0)
+        ((0..D).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
     };
     dist(p, lerp(a, b, t))
 }
@@ -121,40 +158,69 @@ pub struct Ball {
 /// Which cells of the workspace the actuation can reach (an arm's IK); see
 /// `crate::actuation::Actuation::reachability`.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Grid {
-    /// Lower corner of cell (0, 0).
-    pub min: Point,
+pub struct Grid<const D: usize> {
+    /// Lower corner of cell (0, ..., 0).
+    pub min: Point<D>,
     /// Cell size, m.
     pub cell_m: f64,
-    /// Cells along x.
-    pub nx: usize,
-    /// Cells along z.
-    pub nz: usize,
-    /// Reachable, row-major (z rows of x cells).
+    /// Cells along each axis.
+    pub n: [usize; D],
+    /// Reachable, by [`Grid::index`] (the first axis varies fastest).
     pub ok: Vec<bool>,
 }
 
-impl Grid {
+impl<const D: usize> Grid<D> {
+    /// An all-unreachable grid of `cell_m` cells covering `bounds`.
+    pub fn covering(bounds: &Aabb<D>, cell_m: f64) -> Grid<D> {
+        let n = std::array::from_fn(|i| {
+            ((bounds.max[i] - bounds.min[i]) / cell_m).ceil().max(1.0) as usize
+        });
+        Grid {
+            min: bounds.min,
+            cell_m,
+            n,
+            ok: vec![false; n.iter().product()],
+        }
+    }
+
+    /// The flat index of a cell.
+    pub fn index(&self, cell: [usize; D]) -> usize {
+        let mut k = 0;
+        for i in (0..D).rev() {
+            k = k * self.n[i] + cell[i];
+        }
+        k
+    }
+
+    /// The cell of a flat index.
+    pub fn cell(&self, mut k: usize) -> [usize; D] {
+        std::array::from_fn(|i| {
+            let c = k % self.n[i];
+            k /= self.n[i];
+            c
+        })
+    }
+
     /// Centre of a cell.
-    pub fn center(&self, ix: usize, iz: usize) -> Point {
-        [
-            self.min[0] + (ix as f64 + 0.5) * self.cell_m,
-            self.min[1] + (iz as f64 + 0.5) * self.cell_m,
-        ]
+    pub fn center(&self, cell: [usize; D]) -> Point<D> {
+        std::array::from_fn(|i| self.min[i] + (cell[i] as f64 + 0.5) * self.cell_m)
     }
 
     /// True if the cell holding p is reachable (false outside the grid).
-    pub fn reachable(&self, p: Point) -> bool {
-        let ix = ((p[0] - self.min[0]) / self.cell_m).floor();
-        let iz = ((p[1] - self.min[1]) / self.cell_m).floor();
-        if ix < 0.0 || iz < 0.0 || ix >= self.nx as f64 || iz >= self.nz as f64 {
-            return false;
+    pub fn reachable(&self, p: Point<D>) -> bool {
+        let mut cell = [0; D];
+        for i in 0..D {
+            let c = ((p[i] - self.min[i]) / self.cell_m).floor();
+            if c < 0.0 || c >= self.n[i] as f64 {
+                return false;
+            }
+            cell[i] = c as usize;
         }
-        self.ok[iz as usize * self.nx + ix as usize]
+        self.ok[self.index(cell)]
     }
 
     /// True if every point of segment ab (sampled at a quarter cell) is reachable.
-    pub fn segment_reachable(&self, a: Point, b: Point) -> bool {
+    pub fn segment_reachable(&self, a: Point<D>, b: Point<D>) -> bool {
         let n = (dist(a, b) / (0.25 * self.cell_m)).ceil() as usize;
         (0..=n).all(|k| self.reachable(lerp(a, b, k as f64 / n.max(1) as f64)))
     }
@@ -165,16 +231,83 @@ mod tests {
     use super::*;
 
     #[test]
-    fn segment_distance_is_exact_for_a_unit_box() {
+    fn segments_clip_boxes_in_two_and_three_dimensions() {
         let b = Aabb {
             min: [0.0, 0.0],
             max: [1.0, 1.0],
         };
-        assert_eq!(b.dist_segment([-1.0, 0.5], [2.0, 0.5]), 0.0);
-        assert!((b.dist_segment([-1.0, 2.0], [2.0, 2.0]) - 1.0).abs() < 1e-12);
-        // Passing a corner diagonally: the corner is the nearest point.
-        let d = b.dist_segment([2.5, 0.0], [1.0, 1.5]);
-        assert!((d - 0.5 / 2f64.sqrt()).abs() < 1e-12, "{d}");
+        assert!(b.intersects_segment([-1.0, 0.5], [2.0, 0.5]));
         assert!(!b.intersects_segment([1.1, -1.0], [1.1, 2.0]));
+        assert!((b.dist_point([2.0, 2.0]) - 2f64.sqrt()).abs() < 1e-12);
+        let c = Aabb {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        };
+        assert!(c.intersects_segment([-1.0, 0.5, 0.5], [2.0, 0.5, 0.5]));
+        assert!(!c.intersects_segment([-1.0, 1.5, 0.5], [2.0, 1.5, 0.5]));
+        assert!((c.dist_point([2.0, 2.0, 2.0]) - 3f64.sqrt()).abs() < 1e-12);
+        assert_eq!(c.signed_distance([0.5, 0.25, 0.5]), -0.25);
+    }
+
+    #[test]
+    fn planar_points_live_in_world_x_and_z() {
+        assert_eq!(lift([1.0, 2.0], 0.5), [1.0, 0.5, 2.0]);
+        assert_eq!(project::<2>([1.0, 0.5, 2.0]), [1.0, 2.0]);
+        assert_eq!(lift([1.0, 2.0, 3.0], 0.5), [1.0, 2.0, 3.0]);
+        assert_eq!(axis_name::<2>(1), "z");
+        assert_eq!(axis_name::<3>(1), "y");
+    }
+
+    #[test]
+    fn grid_indices_round_trip() {
+        let g = Grid::covering(
+            &Aabb {
+                min: [0.0; 3],
+                max: [0.3, 0.2, 0.1],
+            },
+            0.1,
+        );
+        assert_eq!(g.n, [3, 2, 1]);
+        for k in 0..g.ok.len() {
+            assert_eq!(g.index(g.cell(k)), k);
+        }
+        // The first axis varies fastest, as the planar grid's rows of x cells always did.
+        assert_eq!(g.index([1, 1, 0]), 4);
+    }
+}
+
+/// Serializers for points, whatever D (serde implements arrays only for fixed lengths): a
+/// point is a JSON array of its D coordinates.
+pub mod ser {
+    use super::Point;
+    use serde::Serializer;
+
+    /// One point.
+    pub fn point<S: Serializer, const D: usize>(p: &Point<D>, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(p.iter())
+    }
+
+    /// A list of points.
+    pub fn points<S: Serializer, const D: usize>(v: &[Point<D>], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|p| &p[..]))
+    }
+
+    /// An optional point (`null` if absent).
+    pub fn opt_point<S: Serializer, const D: usize>(
+        p: &Option<Point<D>>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match p {
+            Some(p) => s.collect_seq(p.iter()),
+            None => s.serialize_none(),
+        }
+    }
+
+    /// A list of segments (pairs of points).
+    pub fn segments<S: Serializer, const D: usize>(
+        v: &[[Point<D>; 2]],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|[a, b]| [&a[..], &b[..]]))
     }
 }

@@ -4,10 +4,10 @@
 //! 2 bad input.
 use anyhow::Context;
 use clap::{Parser, Subcommand, ValueEnum};
-use contact_rrt::geometry::Point;
 use contact_rrt::planner::{self, Method, PlanConfig};
 use contact_rrt::robust::RobustConfig;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::scene::{AnyScene, Overrides, Scene};
+use contact_rrt::with_scene;
 use contact_rrt::{args, bench, plot, publish, render, report, robustness};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -49,12 +49,12 @@ struct Common {
     /// Rollout threads (default: all cores); plans do not depend on it.
     #[arg(long, value_parser = args::at_least_one, allow_negative_numbers = true)]
     threads: Option<usize>,
-    /// Goal tip X,Z (m), instead of the scene's crrt_goal_tip.
-    #[arg(long, value_parser = args::point, allow_hyphen_values = true)]
-    goal: Option<Point>,
-    /// Actuated goal X,Z (m), instead of the scene's crrt_goal_base.
-    #[arg(long, value_parser = args::point, allow_hyphen_values = true)]
-    goal_base: Option<Point>,
+    /// Goal tip X,Z (X,Y,Z in a 3-D scene; m), instead of the scene's crrt_goal_tip.
+    #[arg(long, value_parser = args::coords, allow_hyphen_values = true)]
+    goal: Option<args::Coords>,
+    /// Actuated goal X,Z (X,Y,Z in a 3-D scene; m), instead of the scene's crrt_goal_base.
+    #[arg(long, value_parser = args::coords, allow_hyphen_values = true)]
+    goal_base: Option<args::Coords>,
     /// Tolerance on tip and base (m), instead of the scene's crrt_tolerance.
     #[arg(long, value_parser = args::positive, allow_negative_numbers = true)]
     tolerance: Option<f64>,
@@ -183,8 +183,8 @@ fn main() -> ExitCode {
 /// The scene overrides the shared options give.
 fn overrides(c: &Common) -> Overrides {
     Overrides {
-        goal_tip: c.goal,
-        goal_base: c.goal_base,
+        goal_tip: c.goal.clone().map(|c| c.0),
+        goal_base: c.goal_base.clone().map(|c| c.0),
         tolerance_m: c.tolerance,
         start: None,
         max_dwell_s: c.max_dwell,
@@ -209,18 +209,18 @@ fn config(c: &Common, method: Method) -> PlanConfig {
 }
 
 /// Validates the shared options and loads the scene; errors here are bad input.
-fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(Scene, PlanConfig)> {
+fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(AnyScene, PlanConfig)> {
     if let Some(dir) = &c.out {
         check_writable(dir)?;
     }
-    let scene = Scene::load(scene, &overrides(c))?;
+    let scene = AnyScene::load(scene, &overrides(c))?;
     let mut cfg = config(c, method);
-    cfg.robust = robust_config(c, &scene, c.robust);
+    cfg.robust = with_scene!(&scene, s => robust_config(c, s, c.robust));
     Ok((scene, cfg))
 }
 
 /// The robust-planning settings the shared options give for `scene`, with `members`.
-fn robust_config(c: &Common, scene: &Scene, members: usize) -> RobustConfig {
+fn robust_config<const D: usize>(c: &Common, scene: &Scene<D>, members: usize) -> RobustConfig {
     RobustConfig {
         members,
         uncertainty: scene.uncertainty,
@@ -253,42 +253,59 @@ fn scene_files(args: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
 }
 
 /// Every scene of the arguments, loaded (or the first error) before any trial runs.
-fn load_scenes(args: &[PathBuf], c: &Common) -> anyhow::Result<Vec<Scene>> {
+fn load_scenes(args: &[PathBuf], c: &Common) -> anyhow::Result<Vec<AnyScene>> {
     let over = overrides(c);
     Ok(scene_files(args)?
         .iter()
-        .map(|f| Scene::load(f, &over))
+        .map(|f| AnyScene::load(f, &over))
         .collect::<Result<Vec<_>, _>>()?)
 }
 
 fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     let (mut scene, mut cfg) = setup(&a.scene, &a.common, a.method)?;
+    if a.video && scene.dims() != 2 {
+        anyhow::bail!("--video renders planar scenes only; this scene's X_a is 3-D (plan.svg shows it from the top and the side)");
+    }
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
-    let plan = planner::plan(&scene, &cfg)?;
-    if let Some(dir) = &a.common.out {
-        let svg =
-            plot::plan_svg(&scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-        report::write_plan_set(dir, &scene, &plan, &svg)
-            .with_context(|| format!("cannot write into {}", dir.display()))?;
-        if a.video {
-            eprintln!("{}", render::cli::video_after_plan(&mut scene, dir)?);
+    let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
+    if let (Some(dir), true, AnyScene::Planar(s)) = (&a.common.out, a.video, &mut scene) {
+        eprintln!("{}", render::cli::video_after_plan(s, dir)?);
+    }
+    emit(&text)?;
+    match failure {
+        None => Ok(ExitCode::SUCCESS),
+        Some(why) => {
+            eprintln!("no plan: {why}");
+            Ok(ExitCode::from(1))
         }
     }
-    if a.common.json {
-        emit(&(report::PlanJson::new(&scene, &plan).to_string_pretty() + "\n"))?;
-    } else {
-        emit(&report::summary(&scene, &plan))?;
+}
+
+/// Plans, writes `--out`'s files, and returns the text to print and, without a plan, why.
+fn plan_in<const D: usize>(
+    scene: &Scene<D>,
+    a: &PlanArgs,
+    cfg: &PlanConfig,
+) -> anyhow::Result<(String, Option<String>)> {
+    let plan = planner::plan(scene, cfg)?;
+    if let Some(dir) = &a.common.out {
+        let svg =
+            plot::plan_svg(scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
+        report::write_plan_set(dir, scene, &plan, &svg)
+            .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
-    if plan.success {
-        Ok(ExitCode::SUCCESS)
+    let text = if a.common.json {
+        report::PlanJson::new(scene, &plan).to_string_pretty() + "\n"
     } else {
-        eprintln!(
-            "no plan: {}",
-            plan.failure.as_deref().unwrap_or("unknown reason")
-        );
-        Ok(ExitCode::from(1))
-    }
+        report::summary(scene, &plan)
+    };
+    let failure = (!plan.success).then(|| {
+        plan.failure
+            .clone()
+            .unwrap_or_else(|| "unknown reason".into())
+    });
+    Ok((text, failure))
 }
 
 fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
@@ -305,18 +322,13 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
     for scene in &scenes {
-        let cfg = PlanConfig {
-            robust: robust_config(&a.common, scene, a.common.robust),
-            ..cfg.clone()
-        };
-        reports.push(bench::run(
-            scene,
-            methods,
-            a.trials,
-            a.common.seed,
-            &cfg,
-            || bar.inc(1),
-        )?);
+        reports.push(with_scene!(scene, scene => {
+            let cfg = PlanConfig {
+                robust: robust_config(&a.common, scene, a.common.robust),
+                ..cfg.clone()
+            };
+            bench::run(scene, methods, a.trials, a.common.seed, &cfg, || bar.inc(1))
+        })?);
     }
     bar.finish_and_clear();
     let footer = format!(
@@ -399,16 +411,11 @@ fn run_robustness(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
     let bar = progress_bar((a.seeds * scenes.len()) as u64, "seeds");
     let mut reports = Vec::new();
     for scene in &scenes {
-        let mut cfg = config(&a.common, Method::Underactuated);
-        cfg.robust = robust_config(&a.common, scene, k);
-        reports.extend(robustness::run(
-            scene,
-            &cfg,
-            a.seeds,
-            a.common.seed,
-            k,
-            || bar.inc(1),
-        )?);
+        reports.extend(with_scene!(scene, scene => {
+            let mut cfg = config(&a.common, Method::Underactuated);
+            cfg.robust = robust_config(&a.common, scene, k);
+            robustness::run(scene, &cfg, a.seeds, a.common.seed, k, || bar.inc(1))
+        })?);
     }
     bar.finish_and_clear();
     let threads = config(&a.common, Method::Underactuated).threads;

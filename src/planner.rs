@@ -101,7 +101,7 @@ pub struct Timings {
 
 /// What a planner did and how it ended.
 #[derive(Debug, Clone)]
-pub struct Plan {
+pub struct Plan<const D: usize = 2> {
     /// Planner used.
     pub method: Method,
     /// Seed used.
@@ -111,18 +111,18 @@ pub struct Plan {
     /// Why there is no plan (None on success).
     pub failure: Option<String>,
     /// The chosen pseudo goal, via points and contact-phase speed (RRT-underactuated).
-    pub candidate: Option<Candidate>,
+    pub candidate: Option<Candidate<D>>,
     /// The actuated path: the start, the escape point out of C (if the start is in C),
     /// the RRT waypoints, then (RRT-underactuated) the via points and g.
-    pub waypoints: Vec<Point>,
+    pub waypoints: Vec<Point<D>>,
     /// The part's final pose in the verifying simulation, as x-z segments.
-    pub final_part: Vec<[Point; 2]>,
+    pub final_part: Vec<[Point<D>; 2]>,
     /// The RRT tree that found the path.
-    pub tree: Tree,
+    pub tree: Tree<D>,
     /// The verifying simulation's result.
-    pub outcome: Option<Outcome>,
+    pub outcome: Option<Outcome<D>>,
     /// Every step of the verifying simulation.
-    pub trajectory: Vec<Row>,
+    pub trajectory: Vec<Row<D>>,
     /// qpos before the first step of the verifying simulation.
     pub initial_qpos: Vec<f64>,
     /// Rollouts simulated.
@@ -153,8 +153,8 @@ pub struct Plan {
 #[derive(Debug, thiserror::Error)]
 pub enum PlanError {
     /// The start is not usable.
-    #[error("the start X_a = ({x:.3}, {z:.3}) is {why}; move it (crrt_start) out of there", x = .0[0], z = .0[1], why = .1)]
-    BadStart(Point, &'static str),
+    #[error("the start X_a = {0} is {1}; move it (crrt_start) out of there")]
+    BadStart(String, &'static str),
     /// The goal is impossible as given.
     #[error("{0}")]
     BadGoal(String),
@@ -164,7 +164,7 @@ pub enum PlanError {
 }
 
 /// Plans on `scene` with `cfg`.
-pub fn plan(scene: &Scene, cfg: &PlanConfig) -> Result<Plan, PlanError> {
+pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D>, PlanError> {
     let region = &scene.region;
     validate(scene, region, cfg.method)?;
     let t0 = Instant::now();
@@ -181,9 +181,13 @@ pub fn plan(scene: &Scene, cfg: &PlanConfig) -> Result<Plan, PlanError> {
 
 /// Rejects goals no plan can serve, saying which and why. (Starts are checked when the
 /// scene loads; a start inside C gets a move out of it there.)
-pub fn validate(scene: &Scene, region: &Region, _method: Method) -> Result<(), PlanError> {
+pub fn validate<const D: usize>(
+    scene: &Scene<D>,
+    region: &Region<D>,
+    _method: Method,
+) -> Result<(), PlanError> {
     let (tip, base, reach) = (scene.goal_tip, scene.goal_base, region.reach_m);
-    let fmt = |p: Point| format!("({:.3}, {:.3})", p[0], p[1]);
+    let fmt = crate::geometry::fmt_point::<D>;
     let far = region.distance_to_workspace(tip);
     if far > reach {
         return Err(PlanError::BadGoal(format!(
@@ -207,7 +211,7 @@ pub fn validate(scene: &Scene, region: &Region, _method: Method) -> Result<(), P
     }
     scene
         .actuation
-        .check_holds(&scene.model, base, ["X_a(g) x", "X_a(g) z"])
+        .check_holds(&scene.model, base, "X_a(g)", "")
         .map_err(|e| PlanError::BadGoal(format!("{e} (crrt_goal_base / --goal-base)")))?;
     if !region.bounds.contains(base) {
         return Err(PlanError::BadGoal(format!(
@@ -238,7 +242,7 @@ pub fn validate(scene: &Scene, region: &Region, _method: Method) -> Result<(), P
     Ok(())
 }
 
-fn empty(cfg: &PlanConfig) -> Plan {
+fn empty<const D: usize>(cfg: &PlanConfig) -> Plan<D> {
     Plan {
         method: cfg.method,
         seed: cfg.seed,
@@ -276,12 +280,12 @@ const SAMPLER_STREAM: u64 = 1;
 const RRT_STREAM: u64 = 2;
 const ENSEMBLE_STREAM: u64 = 3;
 
-fn underactuated(
-    scene: &Scene,
-    region: &Region,
+fn underactuated<const D: usize>(
+    scene: &Scene<D>,
+    region: &Region<D>,
     cfg: &PlanConfig,
     deadline: Instant,
-) -> Result<Plan, PlanError> {
+) -> Result<Plan<D>, PlanError> {
     let mut plan = empty(cfg);
     // The contact phase obeys the scene's speed limit like every other motion.
     let mut sampler_params = cfg.sampler.clone();
@@ -318,9 +322,9 @@ fn underactuated(
     }
     let arrival_tol = cfg.robust.arrival_tolerance_m.unwrap_or(tol);
     let needed = cfg.robust.needed(ensemble.len());
-    let in_funnel = |o: &Outcome| !robust || o.arrival_tip_error_m <= arrival_tol;
+    let in_funnel = |o: &Outcome<D>| !robust || o.arrival_tip_error_m <= arrival_tol;
     // A member landed: settled within tolerance, in the funnel at arrival (NaN: unmeasured).
-    let lands = |o: &Outcome| {
+    let lands = |o: &Outcome<D>| {
         o.within(tol, tol)
             && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= arrival_tol)
     };
@@ -357,7 +361,8 @@ fn underactuated(
             // With early exit the batch stops at its first accepted candidate (the same one
             // at any thread count); what follows sees the finished prefix only.
             let accept_now = tol - margin;
-            let accept = |o: &Outcome| cfg.early_exit && o.within(accept_now, tol) && in_funnel(o);
+            let accept =
+                |o: &Outcome<D>| cfg.early_exit && o.within(accept_now, tol) && in_funnel(o);
             let outcomes = rollout::rollout_batch_until(
                 scene,
                 &whole_batch[from..],
@@ -367,8 +372,8 @@ fn underactuated(
                 &accept,
             )?;
             let finished = outcomes.iter().take_while(|o| o.is_some()).count();
-            let batch: Vec<Candidate> = whole_batch[from..from + finished].to_vec();
-            let mut outcomes: Vec<Outcome> = outcomes.into_iter().flatten().collect();
+            let batch: Vec<Candidate<D>> = whole_batch[from..from + finished].to_vec();
+            let mut outcomes: Vec<Outcome<D>> = outcomes.into_iter().flatten().collect();
             from += finished.max(1);
             plan.rollouts += batch.len();
             plan.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
@@ -628,10 +633,10 @@ fn underactuated(
 
 /// "<member's parameters>: <why it missed>" for the first member in `outcomes` (by
 /// member index; `None`: not simulated) that did not land.
-fn first_miss<'o>(
+fn first_miss<'o, const D: usize>(
     ensemble: &Ensemble,
-    outcomes: impl Iterator<Item = Option<&'o Outcome>>,
-    lands: &dyn Fn(&Outcome) -> bool,
+    outcomes: impl Iterator<Item = Option<&'o Outcome<D>>>,
+    lands: &dyn Fn(&Outcome<D>) -> bool,
     tol: f64,
 ) -> String {
     ensemble
@@ -666,7 +671,7 @@ struct Best {
 }
 
 impl Best {
-    fn see(&mut self, o: &Outcome, tol: f64) {
+    fn see<const D: usize>(&mut self, o: &Outcome<D>, tol: f64) {
         self.seen += 1;
         if matches!(o.status, Status::RobotContact(_)) {
             self.touched += 1;
@@ -702,7 +707,7 @@ impl Best {
 }
 
 /// Why a simulated plan missed, in words.
-fn miss(o: &Outcome, tol: f64) -> String {
+fn miss<const D: usize>(o: &Outcome<D>, tol: f64) -> String {
     match &o.status {
         Status::RobotContact(why) => why.clone(),
         Status::NotAtRest(why) => why.clone(),
@@ -723,12 +728,12 @@ fn miss(o: &Outcome, tol: f64) -> String {
     }
 }
 
-fn baseline(
-    scene: &Scene,
-    region: &Region,
+fn baseline<const D: usize>(
+    scene: &Scene<D>,
+    region: &Region<D>,
     cfg: &PlanConfig,
     deadline: Instant,
-) -> Result<Plan, PlanError> {
+) -> Result<Plan<D>, PlanError> {
     let mut plan = empty(cfg);
     let mut rng = stream(cfg.seed, RRT_STREAM);
     let free = |a, b| region.segment_free(a, b, Keepout::Obstacles);
@@ -771,10 +776,16 @@ fn baseline(
     Ok(plan)
 }
 
-impl Plan {
+impl<const D: usize> Plan<D> {
     /// Keeps one simulated attempt (its path, tree and verifying simulation) as the plan's
     /// latest; returns whether that simulation met the tolerance.
-    fn record(&mut self, waypoints: Vec<Point>, tree: Tree, v: Verified, tolerance_m: f64) -> bool {
+    fn record(
+        &mut self,
+        waypoints: Vec<Point<D>>,
+        tree: Tree<D>,
+        v: Verified<D>,
+        tolerance_m: f64,
+    ) -> bool {
         self.verifications += 1;
         self.verify_steps += v.rows.len();
         self.success = v.outcome.within(tolerance_m, tolerance_m);
@@ -795,6 +806,6 @@ impl Plan {
 }
 
 /// The outcome [`Plan::record`] just stored.
-fn verified_outcome(plan: &Plan) -> Outcome {
+fn verified_outcome<const D: usize>(plan: &Plan<D>) -> Outcome<D> {
     plan.outcome.clone().expect("set by Plan::record")
 }

@@ -1,7 +1,7 @@
-//! SVG figures with plotters: the plan in the x-z plane (the paper's Fig. 7) and the
-//! plan-time distribution of a bench.
+//! SVG figures with plotters: the plan in its plane (the paper's Fig. 7) or, for a 3-D
+//! scene, from the top and the side, and the plan-time distribution of a bench.
 use crate::bench::BenchReport;
-use crate::geometry::{Aabb, Point};
+use crate::geometry::{axis_name, Aabb, Point};
 use crate::planner::{Method, Plan};
 use crate::region::Region;
 use crate::scene::Scene;
@@ -9,8 +9,61 @@ use plotters::prelude::*;
 
 type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
 
-fn pt(p: Point) -> (f64, f64) {
-    (p[0], p[1])
+/// One 2-D view of the actuated space: the coordinates drawn across and up, and where the
+/// sections of C and the obstacles are cut (the other coordinate of a 3-D scene).
+struct View<const D: usize> {
+    across: usize,
+    up: usize,
+    /// A point of the section's plane (only its other coordinate matters).
+    cut: Point<D>,
+}
+
+impl<const D: usize> View<D> {
+    /// The views of a scene: its plane, or a top view (x-y) cut at `at`'s z and a side
+    /// view (x-z) cut at its y.
+    fn of(at: Point<D>) -> Vec<View<D>> {
+        if D == 2 {
+            vec![View {
+                across: 0,
+                up: 1,
+                cut: at,
+            }]
+        } else {
+            vec![
+                View {
+                    across: 0,
+                    up: 1,
+                    cut: at,
+                },
+                View {
+                    across: 0,
+                    up: 2,
+                    cut: at,
+                },
+            ]
+        }
+    }
+
+    fn pt(&self, p: Point<D>) -> (f64, f64) {
+        (p[self.across], p[self.up])
+    }
+
+    /// The point of the section's plane drawn at (u, v).
+    fn point(&self, u: f64, v: f64) -> Point<D> {
+        let mut p = self.cut;
+        p[self.across] = u;
+        p[self.up] = v;
+        p
+    }
+
+    /// The coordinate the section cuts (3-D only).
+    fn other(&self) -> Option<usize> {
+        (0..D).find(|&i| i != self.across && i != self.up)
+    }
+
+    fn name(&self, i: usize) -> &'static str {
+        axis_name::<D>(i)
+    }
 }
 
 /// A legend entry: how to draw its swatch, and its text.
@@ -21,20 +74,29 @@ enum Swatch {
     Triangle(RGBAColor),
 }
 
+/// A rectangle of the view: corners (across, up).
+type Run = ((f64, f64), (f64, f64), u8);
+
 /// Cells of the view, row by row, merged into runs of one class: the true section of the
-/// obstacles and of C in the plane of motion, at the figure's resolution.
-fn section_runs(region: &Region, view: &Aabb, cols: usize) -> (f64, Vec<(Point, Point, u8)>) {
-    let cell = (view.max[0] - view.min[0]) / cols as f64;
-    let rows = ((view.max[1] - view.min[1]) / cell).ceil() as usize;
+/// obstacles and of C in the view's plane, at the figure's resolution.
+fn section_runs<const D: usize>(
+    region: &Region<D>,
+    view: &View<D>,
+    lo: (f64, f64),
+    hi: (f64, f64),
+    cols: usize,
+) -> Vec<Run> {
+    let cell = (hi.0 - lo.0) / cols as f64;
+    let rows = ((hi.1 - lo.1) / cell).ceil() as usize;
     let mut runs = Vec::new();
     for r in 0..rows {
-        let z0 = view.min[1] + r as f64 * cell;
+        let z0 = lo.1 + r as f64 * cell;
         let mut run: Option<(usize, u8)> = None;
         for c in 0..=cols {
             let class = if c == cols {
                 0
             } else {
-                let p = [view.min[0] + (c as f64 + 0.5) * cell, z0 + 0.5 * cell];
+                let p = view.point(lo.0 + (c as f64 + 0.5) * cell, z0 + 0.5 * cell);
                 let d = region.obstacle_distance(p);
                 if d <= 0.0 {
                     2
@@ -45,15 +107,13 @@ fn section_runs(region: &Region, view: &Aabb, cols: usize) -> (f64, Vec<(Point, 
                 }
             };
             match run {
-                Some((start, k)) if k == class => {
-                    let _ = start;
-                }
+                Some((_, k)) if k == class => {}
                 _ => {
                     if let Some((start, k)) = run {
                         if k > 0 {
-                            let x0 = view.min[0] + start as f64 * cell;
-                            let x1 = view.min[0] + c as f64 * cell;
-                            runs.push(([x0, z0], [x1, z0 + cell], k));
+                            let x0 = lo.0 + start as f64 * cell;
+                            let x1 = lo.0 + c as f64 * cell;
+                            runs.push(((x0, z0), (x1, z0 + cell), k));
                         }
                     }
                     run = Some((c, class));
@@ -61,14 +121,16 @@ fn section_runs(region: &Region, view: &Aabb, cols: usize) -> (f64, Vec<(Point, 
             }
         }
     }
-    (cell, runs)
+    runs
 }
 
-/// The plan figure: the true sections of the obstacles and of region C in the plane of
-/// motion, the RRT tree (light) and the chosen path (bold), start, pseudo goal, via points,
-/// actuated goal, goal tip, the simulated tip and base traces, and the part's final pose.
-/// The legend sits beside the chart, never over it.
-pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
+/// The plan figure: the true sections of the obstacles and of region C, the RRT tree
+/// (light) and the chosen path (bold), start, pseudo goal, via points, actuated goal, goal
+/// tip, the simulated tip and base traces, and the part's final pose. A planar scene is
+/// drawn in its plane (the paper's Fig. 7); a 3-D scene twice, from the top (x-y, sections
+/// cut at the pseudo goal's height) and from the side (x-z, cut at its y). The legend sits
+/// beside the charts, never over them.
+pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<String> {
     let mut svg = String::new();
     {
         let region = &scene.region;
@@ -85,21 +147,36 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
                 view.max[k] = view.max[k].max(*v);
             }
         }
-        let (w, h) = (view.max[0] - view.min[0], view.max[1] - view.min[1]);
-        let pad = 0.04 * w.max(h);
+        let extent = (0..D)
+            .map(|k| view.max[k] - view.min[k])
+            .fold(0.0, f64::max);
+        let pad = 0.04 * extent;
         let view = Aabb {
-            min: [view.min[0] - pad, view.min[1] - pad],
-            max: [view.max[0] + pad, view.max[1] + pad],
+            min: view.min.map(|v| v - pad),
+            max: view.max.map(|v| v + pad),
         };
+        // Sections through the pseudo goal (else the goal) in 3-D.
+        let cut = plan.candidate.as_ref().map_or(scene.goal_base, |c| c.p);
+        let views = View::of(cut);
         // Equal metres per pixel on both axes; a column on the right for the legend.
-        let (plot_w, legend_w) = (760.0f64, 230u32);
-        let py = (plot_w * (view.max[1] - view.min[1]) / (view.max[0] - view.min[0]) + 100.0)
-            .round()
-            .max(440.0) as u32;
-        let root = SVGBackend::with_string(&mut svg, (plot_w as u32 + 70 + legend_w, py))
+        let (plot_w, legend_w) = (if D == 2 { 760.0f64 } else { 560.0 }, 230u32);
+        let py = views
+            .iter()
+            .map(|v| {
+                (plot_w * (view.max[v.up] - view.min[v.up])
+                    / (view.max[v.across] - view.min[v.across])
+                    + 100.0)
+                    .round()
+                    .max(440.0) as u32
+            })
+            .max()
+            .unwrap_or(440);
+        let panel_w = plot_w as u32 + 70;
+        let root = SVGBackend::with_string(&mut svg, (panel_w * views.len() as u32 + legend_w, py))
             .into_drawing_area();
         root.fill(&WHITE)?;
-        let (left, right) = root.split_horizontally(plot_w as u32 + 70);
+        let (charts, right) = root.split_horizontally(panel_w * views.len() as u32);
+        let panels = charts.split_evenly((1, views.len()));
         let verdict = match &plan.outcome {
             Some(o) if plan.success => format!("verified, tip error {:.1} mm", 1e3 * o.tip_error_m),
             Some(o) if o.tip_error_m.is_finite() => {
@@ -121,159 +198,25 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
                 .unwrap_or_default(),
             plan.seed,
         );
-        let mut chart = ChartBuilder::on(&left)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(55)
-            .build_cartesian_2d(view.min[0]..view.max[0], view.min[1]..view.max[1])?;
-        chart
-            .configure_mesh()
-            .x_desc("x (m)")
-            .y_desc("z (m)")
-            .light_line_style(WHITE.mix(0.0))
-            .bold_line_style(BLACK.mix(0.08))
-            .draw()?;
         let mut legend: Vec<(Swatch, String)> = Vec::new();
-
-        // Where an arm cannot reach (IK), in grey.
-        if let Some(g) = &region.reachable {
-            for iz in 0..g.nz {
-                for ix in 0..g.nx {
-                    if g.ok[iz * g.nx + ix] {
-                        continue;
-                    }
-                    let c = g.center(ix, iz);
-                    let h = 0.5 * g.cell_m;
-                    chart.draw_series(std::iter::once(Rectangle::new(
-                        [(c[0] - h, c[1] - h), (c[0] + h, c[1] + h)],
-                        BLACK.mix(0.12).filled(),
-                    )))?;
+        for (i, (v, area)) in views.iter().zip(&panels).enumerate() {
+            let caption = match v.other() {
+                None => title.clone(),
+                Some(o) if i == 0 => {
+                    format!("{title}; top, cut at {} = {:.2} m", v.name(o), v.cut[o])
                 }
-            }
-            legend.push((Swatch::Fill(BLACK.mix(0.12)), "unreachable (IK)".into()));
-        }
-        // Region C and the obstacles: their true sections in the plane of motion.
-        let (_, runs) = section_runs(region, &view, 320);
-        chart.draw_series(runs.iter().map(|&(a, c, k)| {
-            let color = if k == 2 { RED.mix(0.55) } else { RED.mix(0.09) };
-            Rectangle::new([pt(a), pt(c)], color.filled())
-        }))?;
-        legend.push((Swatch::Fill(RED.mix(0.12)), "contact region C".into()));
-        legend.push((Swatch::Fill(RED.mix(0.55)), "obstacle (section)".into()));
-        // Workspace bounds.
-        let bounds = [
-            pt(b.min),
-            (b.max[0], b.min[1]),
-            pt(b.max),
-            (b.min[0], b.max[1]),
-            pt(b.min),
-        ];
-        chart.draw_series(std::iter::once(PathElement::new(
-            bounds.to_vec(),
-            BLACK.mix(0.3).stroke_width(1),
-        )))?;
-        legend.push((Swatch::Line(BLACK.mix(0.3), 1), "workspace bounds".into()));
-        // The RRT tree, light.
-        let tree_color = RGBColor(230, 180, 40);
-        chart.draw_series(plan.tree.edges().map(|(a, c)| {
-            PathElement::new(vec![pt(a), pt(c)], tree_color.mix(0.45).stroke_width(1))
-        }))?;
-        legend.push((Swatch::Line(tree_color.to_rgba(), 2), "RRT tree".into()));
-        // The chosen path, bold.
-        let green = RGBColor(20, 150, 60);
-        chart.draw_series(std::iter::once(PathElement::new(
-            plan.waypoints.iter().map(|&p| pt(p)).collect::<Vec<_>>(),
-            green.stroke_width(3),
-        )))?;
-        legend.push((
-            Swatch::Line(green.to_rgba(), 3),
-            "planned path (X_a)".into(),
-        ));
-        // Simulated traces.
-        let every = (plan.trajectory.len() / 600).max(1);
-        let purple = RGBColor(140, 60, 170);
-        chart.draw_series(std::iter::once(PathElement::new(
-            plan.trajectory
-                .iter()
-                .step_by(every)
-                .map(|r| pt(r.base))
-                .collect::<Vec<_>>(),
-            purple.stroke_width(2),
-        )))?;
-        legend.push((Swatch::Line(purple.to_rgba(), 2), "simulated base".into()));
-        chart.draw_series(std::iter::once(PathElement::new(
-            plan.trajectory
-                .iter()
-                .step_by(every)
-                .map(|r| pt(r.tip))
-                .collect::<Vec<_>>(),
-            BLACK.mix(0.6).stroke_width(1),
-        )))?;
-        legend.push((Swatch::Line(BLACK.mix(0.6), 1), "simulated tip".into()));
-        // The part's final pose, as the simulation left it (a rope bends, a rod does not).
-        let blue = RGBColor(40, 80, 200);
-        let segs: Vec<_> = plan
-            .final_part
-            .iter()
-            .filter(|s| s.iter().flatten().all(|v| v.is_finite()))
-            .collect();
-        if !segs.is_empty() {
-            chart.draw_series(
-                segs.iter()
-                    .map(|s| PathElement::new(vec![pt(s[0]), pt(s[1])], blue.stroke_width(3))),
+                Some(o) => format!("side view, cut at {} = {:.2} m", v.name(o), v.cut[o]),
+            };
+            let first = i == 0;
+            draw_view(
+                area,
+                scene,
+                plan,
+                v,
+                &view,
+                caption,
+                if first { Some(&mut legend) } else { None },
             )?;
-            legend.push((
-                Swatch::Line(blue.to_rgba(), 3),
-                "final pose of the part".into(),
-            ));
-        }
-        // Markers.
-        chart.draw_series(std::iter::once(Circle::new(
-            pt(scene.start),
-            6,
-            BLACK.filled(),
-        )))?;
-        legend.push((Swatch::Dot(BLACK.to_rgba()), "start".into()));
-        if let Some(e) = scene.escape {
-            chart.draw_series(std::iter::once(Circle::new(
-                pt(e),
-                5,
-                BLACK.mix(0.5).filled(),
-            )))?;
-            legend.push((Swatch::Dot(BLACK.mix(0.5)), "move out of C".into()));
-        }
-        let yellow = RGBColor(250, 200, 0);
-        if let Some(c) = &plan.candidate {
-            chart.draw_series(std::iter::once(Circle::new(pt(c.p), 7, yellow.filled())))?;
-            legend.push((Swatch::Dot(yellow.to_rgba()), "pseudo goal X_a(p)".into()));
-            if !c.via.is_empty() {
-                let orange = RGBColor(240, 120, 20);
-                chart.draw_series(
-                    c.via
-                        .iter()
-                        .map(|&w| Circle::new(pt(w), 5, orange.filled())),
-                )?;
-                legend.push((Swatch::Dot(orange.to_rgba()), "via point".into()));
-            }
-        }
-        chart.draw_series(std::iter::once(Circle::new(
-            pt(scene.goal_base),
-            7,
-            green.filled(),
-        )))?;
-        legend.push((Swatch::Dot(green.to_rgba()), "actuated goal X_a(g)".into()));
-        chart.draw_series(std::iter::once(TriangleMarker::new(
-            pt(scene.goal_tip),
-            9,
-            BLUE.filled(),
-        )))?;
-        legend.push((Swatch::Triangle(BLUE.to_rgba()), "goal tip".into()));
-        if let Some(o) = &plan.outcome {
-            if o.tip.iter().all(|v| v.is_finite()) {
-                chart.draw_series(std::iter::once(Circle::new(pt(o.tip), 4, BLACK.filled())))?;
-                legend.push((Swatch::Dot(BLACK.to_rgba()), "simulated final tip".into()));
-            }
         }
 
         // The legend, in its own column.
@@ -299,6 +242,182 @@ pub fn plan_svg(scene: &Scene, plan: &Plan) -> DrawResult<String> {
         root.present()?;
     }
     Ok(svg)
+}
+
+/// One chart of the plan figure in `area`, seen through `v`; adds the legend's entries if
+/// `legend` is given.
+fn draw_view<const D: usize, DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+    v: &View<D>,
+    view: &Aabb<D>,
+    caption: String,
+    mut legend: Option<&mut Vec<(Swatch, String)>>,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let region = &scene.region;
+    let b = region.bounds;
+    let (a, u) = (v.across, v.up);
+    let mut chart = ChartBuilder::on(area)
+        .caption(caption, ("sans-serif", 18))
+        .margin(12)
+        .x_label_area_size(40)
+        .y_label_area_size(55)
+        .build_cartesian_2d(view.min[a]..view.max[a], view.min[u]..view.max[u])?;
+    chart
+        .configure_mesh()
+        .x_desc(format!("{} (m)", v.name(a)))
+        .y_desc(format!("{} (m)", v.name(u)))
+        .light_line_style(WHITE.mix(0.0))
+        .bold_line_style(BLACK.mix(0.08))
+        .draw()?;
+    let mut add = |s: Swatch, t: &str| {
+        if let Some(l) = legend.as_mut() {
+            l.push((s, t.into()));
+        }
+    };
+
+    // Where an arm cannot reach (IK), in grey: the cells the section cuts.
+    if let Some(g) = &region.reachable {
+        let h = 0.5 * g.cell_m;
+        for k in (0..g.ok.len()).filter(|&k| !g.ok[k]) {
+            let c = g.center(g.cell(k));
+            if v.other().is_some_and(|o| (c[o] - v.cut[o]).abs() > h) {
+                continue;
+            }
+            chart.draw_series(std::iter::once(Rectangle::new(
+                [(c[a] - h, c[u] - h), (c[a] + h, c[u] + h)],
+                BLACK.mix(0.12).filled(),
+            )))?;
+        }
+        add(Swatch::Fill(BLACK.mix(0.12)), "unreachable (IK)");
+    }
+    // Region C and the obstacles: their true sections in the view's plane.
+    let runs = section_runs(
+        region,
+        v,
+        (view.min[a], view.min[u]),
+        (view.max[a], view.max[u]),
+        if D == 2 { 320 } else { 240 },
+    );
+    chart.draw_series(runs.iter().map(|&(p, q, k)| {
+        let color = if k == 2 { RED.mix(0.55) } else { RED.mix(0.09) };
+        Rectangle::new([p, q], color.filled())
+    }))?;
+    add(Swatch::Fill(RED.mix(0.12)), "contact region C");
+    add(Swatch::Fill(RED.mix(0.55)), "obstacle (section)");
+    // Workspace bounds.
+    let bounds = [
+        (b.min[a], b.min[u]),
+        (b.max[a], b.min[u]),
+        (b.max[a], b.max[u]),
+        (b.min[a], b.max[u]),
+        (b.min[a], b.min[u]),
+    ];
+    chart.draw_series(std::iter::once(PathElement::new(
+        bounds.to_vec(),
+        BLACK.mix(0.3).stroke_width(1),
+    )))?;
+    add(Swatch::Line(BLACK.mix(0.3), 1), "workspace bounds");
+    // The RRT tree, light.
+    let tree_color = RGBColor(230, 180, 40);
+    chart.draw_series(plan.tree.edges().map(|(p, q)| {
+        PathElement::new(vec![v.pt(p), v.pt(q)], tree_color.mix(0.45).stroke_width(1))
+    }))?;
+    add(Swatch::Line(tree_color.to_rgba(), 2), "RRT tree");
+    // The chosen path, bold.
+    let green = RGBColor(20, 150, 60);
+    chart.draw_series(std::iter::once(PathElement::new(
+        plan.waypoints.iter().map(|&p| v.pt(p)).collect::<Vec<_>>(),
+        green.stroke_width(3),
+    )))?;
+    add(Swatch::Line(green.to_rgba(), 3), "planned path (X_a)");
+    // Simulated traces.
+    let every = (plan.trajectory.len() / 600).max(1);
+    let purple = RGBColor(140, 60, 170);
+    chart.draw_series(std::iter::once(PathElement::new(
+        plan.trajectory
+            .iter()
+            .step_by(every)
+            .map(|r| v.pt(r.base))
+            .collect::<Vec<_>>(),
+        purple.stroke_width(2),
+    )))?;
+    add(Swatch::Line(purple.to_rgba(), 2), "simulated base");
+    chart.draw_series(std::iter::once(PathElement::new(
+        plan.trajectory
+            .iter()
+            .step_by(every)
+            .map(|r| v.pt(r.tip))
+            .collect::<Vec<_>>(),
+        BLACK.mix(0.6).stroke_width(1),
+    )))?;
+    add(Swatch::Line(BLACK.mix(0.6), 1), "simulated tip");
+    // The part's final pose, as the simulation left it (a rope bends, a rod does not).
+    let blue = RGBColor(40, 80, 200);
+    let segs: Vec<_> = plan
+        .final_part
+        .iter()
+        .filter(|s| s.iter().flatten().all(|v| v.is_finite()))
+        .collect();
+    if !segs.is_empty() {
+        chart.draw_series(
+            segs.iter()
+                .map(|s| PathElement::new(vec![v.pt(s[0]), v.pt(s[1])], blue.stroke_width(3))),
+        )?;
+        add(Swatch::Line(blue.to_rgba(), 3), "final pose of the part");
+    }
+    // Markers.
+    chart.draw_series(std::iter::once(Circle::new(
+        v.pt(scene.start),
+        6,
+        BLACK.filled(),
+    )))?;
+    add(Swatch::Dot(BLACK.to_rgba()), "start");
+    if let Some(e) = scene.escape {
+        chart.draw_series(std::iter::once(Circle::new(
+            v.pt(e),
+            5,
+            BLACK.mix(0.5).filled(),
+        )))?;
+        add(Swatch::Dot(BLACK.mix(0.5)), "move out of C");
+    }
+    let yellow = RGBColor(250, 200, 0);
+    if let Some(c) = &plan.candidate {
+        chart.draw_series(std::iter::once(Circle::new(v.pt(c.p), 7, yellow.filled())))?;
+        add(Swatch::Dot(yellow.to_rgba()), "pseudo goal X_a(p)");
+        if !c.via.is_empty() {
+            let orange = RGBColor(240, 120, 20);
+            chart.draw_series(
+                c.via
+                    .iter()
+                    .map(|&w| Circle::new(v.pt(w), 5, orange.filled())),
+            )?;
+            add(Swatch::Dot(orange.to_rgba()), "via point");
+        }
+    }
+    chart.draw_series(std::iter::once(Circle::new(
+        v.pt(scene.goal_base),
+        7,
+        green.filled(),
+    )))?;
+    add(Swatch::Dot(green.to_rgba()), "actuated goal X_a(g)");
+    chart.draw_series(std::iter::once(TriangleMarker::new(
+        v.pt(scene.goal_tip),
+        9,
+        BLUE.filled(),
+    )))?;
+    add(Swatch::Triangle(BLUE.to_rgba()), "goal tip");
+    if let Some(o) = &plan.outcome {
+        if o.tip.iter().all(|v| v.is_finite()) {
+            chart.draw_series(std::iter::once(Circle::new(v.pt(o.tip), 4, BLACK.filled())))?;
+            add(Swatch::Dot(BLACK.to_rgba()), "simulated final tip");
+        }
+    }
+    Ok(())
 }
 
 /// Plan-time distribution of a bench: the empirical CDF of plan time per method.

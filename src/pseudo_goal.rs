@@ -10,6 +10,7 @@
 use crate::geometry::{dist, Point};
 use crate::region::{Keepout, Region};
 use crate::rollout::{Candidate, Outcome, Status};
+use crate::rrt::uniform_in;
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -49,22 +50,22 @@ impl Default for SamplerParams {
     }
 }
 
-/// Mean and standard deviation of (p_x, p_z, speed, via_1x, via_1z, ...).
+/// Mean and standard deviation of (p, speed, via_1, ...), each point's D coordinates.
 type Gaussian = (Vec<f64>, Vec<f64>);
 
 /// Draws batches of candidates and refines its distribution from their outcomes.
 #[derive(Debug, Clone)]
-pub struct Sampler {
+pub struct Sampler<const D: usize = 2> {
     params: SamplerParams,
-    goal: Point,
+    goal: Point<D>,
     /// One Gaussian per number of via points, once refined.
     gaussians: [Option<Gaussian>; 3],
     batches: usize,
 }
 
-impl Sampler {
+impl<const D: usize> Sampler<D> {
     /// A sampler aiming at the actuated goal `goal`.
-    pub fn new(params: SamplerParams, goal: Point) -> Sampler {
+    pub fn new(params: SamplerParams, goal: Point<D>) -> Sampler<D> {
         Sampler {
             params,
             goal,
@@ -75,7 +76,7 @@ impl Sampler {
 
     /// True if p is in the band just outside C and the contact phase through `via` keeps
     /// the carrier off the obstacles (the part may enter C; the robot may not).
-    fn admissible(&self, region: &Region, p: Point, via: &[Point]) -> bool {
+    fn admissible(&self, region: &Region<D>, p: Point<D>, via: &[Point<D>]) -> bool {
         let d = region.obstacle_distance(p);
         if !(region.in_bounds(p) && d > region.reach_m && d <= region.reach_m + self.params.band_m)
         {
@@ -88,15 +89,17 @@ impl Sampler {
     }
 
     /// Via points drawn uniformly in the bounds, each closer to g than the point before.
-    fn uniform_via<R: Rng>(&self, region: &Region, p: Point, n: usize, rng: &mut R) -> Vec<Point> {
-        let b = &region.bounds;
+    fn uniform_via<R: Rng>(
+        &self,
+        region: &Region<D>,
+        p: Point<D>,
+        n: usize,
+        rng: &mut R,
+    ) -> Vec<Point<D>> {
         let mut via = Vec::with_capacity(n);
         let mut from = p;
         for _ in 0..n {
-            let w = [
-                rng.gen_range(b.min[0]..=b.max[0]),
-                rng.gen_range(b.min[1]..=b.max[1]),
-            ];
+            let w = uniform_in(&region.bounds, rng);
             via.push(w);
             if dist(w, self.goal) > dist(from, self.goal) {
                 break; // rejected below: the list is then short
@@ -106,14 +109,15 @@ impl Sampler {
         via
     }
 
-    fn uniform<R: Rng>(&self, region: &Region, n_via: usize, rng: &mut R) -> Option<Candidate> {
-        let b = &region.bounds;
+    fn uniform<R: Rng>(
+        &self,
+        region: &Region<D>,
+        n_via: usize,
+        rng: &mut R,
+    ) -> Option<Candidate<D>> {
         let [lo, hi] = self.params.speed_range_mps;
         for _ in 0..10_000 {
-            let p = [
-                rng.gen_range(b.min[0]..=b.max[0]),
-                rng.gen_range(b.min[1]..=b.max[1]),
-            ];
+            let p = uniform_in(&region.bounds, rng);
             let via = if n_via > 0 {
                 let v = self.uniform_via(region, p, n_via, rng);
                 if v.len() != n_via
@@ -139,11 +143,11 @@ impl Sampler {
 
     fn gaussian<R: Rng>(
         &self,
-        region: &Region,
+        region: &Region<D>,
         g: &Gaussian,
         n_via: usize,
         rng: &mut R,
-    ) -> Option<Candidate> {
+    ) -> Option<Candidate<D>> {
         let [lo, hi] = self.params.speed_range_mps;
         let (mean, std) = g;
         for _ in 0..200 {
@@ -153,14 +157,17 @@ impl Sampler {
                     mean[k] + std[k] * n
                 })
                 .collect();
-            let p = [x[0], x[1]];
-            let via: Vec<Point> = (0..n_via).map(|i| [x[3 + 2 * i], x[4 + 2 * i]]).collect();
+            // (p, speed, via 1, via 2): D, 1, D, D numbers.
+            let p: Point<D> = std::array::from_fn(|k| x[k]);
+            let via: Vec<Point<D>> = (0..n_via)
+                .map(|i| std::array::from_fn(|k| x[D + 1 + D * i + k]))
+                .collect();
             if self.admissible(region, p, &via) {
                 return Some(Candidate {
                     p,
                     via,
                     g: self.goal,
-                    speed_mps: x[2].clamp(lo, hi),
+                    speed_mps: x[D].clamp(lo, hi),
                 });
             }
         }
@@ -183,10 +190,14 @@ impl Sampler {
     /// The next batch. `None` if the band just outside C holds no admissible point (C
     /// covers the whole workspace). Once refined, a quarter of each batch is still drawn
     /// uniformly, so a misleading elite cannot trap the search.
-    pub fn next_batch<R: Rng>(&mut self, region: &Region, rng: &mut R) -> Option<Vec<Candidate>> {
+    pub fn next_batch<R: Rng>(
+        &mut self,
+        region: &Region<D>,
+        rng: &mut R,
+    ) -> Option<Vec<Candidate<D>>> {
         let explore = self.params.batch_size / 4;
         // A slot that finds no admissible candidate (a via-point kind, say) is dropped.
-        let batch: Vec<Candidate> = (0..self.params.batch_size)
+        let batch: Vec<Candidate<D>> = (0..self.params.batch_size)
             .filter_map(|i| {
                 let n_via = self.via_count(i);
                 match &self.gaussians[n_via] {
@@ -211,8 +222,8 @@ impl Sampler {
     /// the motion ended, so the search moves towards contact phases that arrive in place.
     pub fn update(
         &mut self,
-        batch: &[Candidate],
-        outcomes: &[Outcome],
+        batch: &[Candidate<D>],
+        outcomes: &[Outcome<D>],
         tolerance_m: f64,
         funnel: bool,
     ) {
@@ -249,7 +260,8 @@ impl Sampler {
                 .filter(|&&i| score(i).is_finite())
                 .map(|&i| {
                     let c = &batch[i];
-                    let mut v = vec![c.p[0], c.p[1], c.speed_mps];
+                    let mut v = c.p.to_vec();
+                    v.push(c.speed_mps);
                     v.extend(c.via.iter().flatten());
                     v
                 })
@@ -272,7 +284,7 @@ impl Sampler {
                 }
             }
             // Floors keep the search alive; smoothing keeps one lucky batch from collapsing it.
-            let floor = |j: usize| if j == 2 { 0.03 } else { 0.02 };
+            let floor = |j: usize| if j == D { 0.03 } else { 0.02 };
             let (old_m, old_s) = self.gaussians[n_via]
                 .clone()
                 .unwrap_or((mean.clone(), vec![0.15; dim]));

@@ -16,9 +16,9 @@ pub enum Keepout {
 
 /// The actuated space of one scene.
 #[derive(Debug, Clone)]
-pub struct Region {
+pub struct Region<const D: usize = 2> {
     /// Workspace bounds of X_a.
-    pub bounds: Aabb,
+    pub bounds: Aabb<D>,
     /// Obstacle solids.
     pub obstacles: Vec<Solid>,
     /// Reach of the underactuated part from the X_a point: C is every X_a within this
@@ -27,10 +27,10 @@ pub struct Region {
     /// The actuated body as balls around the X_a point: O is where one meets an obstacle.
     pub carrier: Vec<Ball>,
     /// Where the actuation can reach (None: everywhere in bounds).
-    pub reachable: Option<Grid>,
+    pub reachable: Option<Grid<D>>,
 }
 
-impl Region {
+impl<const D: usize> Region<D> {
     /// The balls that must stay off the obstacles for a keep-out set.
     fn balls(&self, k: Keepout) -> Vec<Ball> {
         match k {
@@ -47,8 +47,8 @@ impl Region {
         }
     }
 
-    /// Distance from the X_a point p to the nearest obstacle (3-D, in the plane of motion).
-    pub fn obstacle_distance(&self, p: Point) -> f64 {
+    /// Distance from the X_a point p to the nearest obstacle (in 3-D).
+    pub fn obstacle_distance(&self, p: Point<D>) -> f64 {
         self.obstacles
             .iter()
             .map(|o| o.distance(p))
@@ -56,24 +56,23 @@ impl Region {
     }
 
     /// True if p is inside the workspace bounds and reachable.
-    pub fn in_bounds(&self, p: Point) -> bool {
+    pub fn in_bounds(&self, p: Point<D>) -> bool {
         self.bounds.contains(p) && self.reachable.as_ref().is_none_or(|g| g.reachable(p))
     }
 
     /// The least distance from p to any actuated state the actuation can reach.
-    pub fn distance_to_workspace(&self, p: Point) -> f64 {
+    pub fn distance_to_workspace(&self, p: Point<D>) -> f64 {
         match &self.reachable {
             None => self.bounds.dist_point(p),
             Some(g) => {
                 let half = 0.5 * g.cell_m;
-                (0..g.nz)
-                    .flat_map(|iz| (0..g.nx).map(move |ix| (ix, iz)))
-                    .filter(|&(ix, iz)| g.ok[iz * g.nx + ix])
-                    .map(|(ix, iz)| {
-                        let c = g.center(ix, iz);
+                (0..g.ok.len())
+                    .filter(|&k| g.ok[k])
+                    .map(|k| {
+                        let c = g.center(g.cell(k));
                         Aabb {
-                            min: [c[0] - half, c[1] - half],
-                            max: [c[0] + half, c[1] + half],
+                            min: c.map(|v| v - half),
+                            max: c.map(|v| v + half),
                         }
                         .dist_point(p)
                     })
@@ -83,25 +82,25 @@ impl Region {
     }
 
     /// True if every point of segment ab is reachable by the actuation.
-    pub fn segment_reachable(&self, a: Point, b: Point) -> bool {
+    pub fn segment_reachable(&self, a: Point<D>, b: Point<D>) -> bool {
         self.reachable
             .as_ref()
             .is_none_or(|g| g.segment_reachable(a, b))
     }
 
     /// True if p is inside C.
-    pub fn in_contact_region(&self, p: Point) -> bool {
+    pub fn in_contact_region(&self, p: Point<D>) -> bool {
         self.obstacle_distance(p) <= self.reach_m
     }
 
     /// True if p is inside O (the actuated body itself would touch an obstacle).
-    pub fn in_obstacle(&self, p: Point) -> bool {
+    pub fn in_obstacle(&self, p: Point<D>) -> bool {
         !self.clear(p, p, Keepout::Obstacles)
     }
 
     /// True if no ball of the keep-out set, swept along ab, meets an obstacle (exact:
     /// segment-to-solid distances).
-    fn clear(&self, a: Point, b: Point, k: Keepout) -> bool {
+    fn clear(&self, a: Point<D>, b: Point<D>, k: Keepout) -> bool {
         self.balls(k).iter().all(|ball| {
             self.obstacles
                 .iter()
@@ -112,7 +111,7 @@ impl Region {
     /// True if the whole segment ab is in bounds (a box is convex, so the ends suffice),
     /// reachable, and keeps out of the set: the edge is checked exactly against the
     /// obstacles, not just at its end points.
-    pub fn segment_free(&self, a: Point, b: Point, k: Keepout) -> bool {
+    pub fn segment_free(&self, a: Point<D>, b: Point<D>, k: Keepout) -> bool {
         self.in_bounds(a)
             && self.in_bounds(b)
             && self.segment_reachable(a, b)
@@ -120,7 +119,7 @@ impl Region {
     }
 
     /// True if every leg of the polyline is free for the keep-out set.
-    pub fn path_free(&self, points: &[Point], k: Keepout) -> bool {
+    pub fn path_free(&self, points: &[Point<D>], k: Keepout) -> bool {
         points.windows(2).all(|w| self.segment_free(w[0], w[1], k))
     }
 }

@@ -1,6 +1,6 @@
 //! Plan -> `plan.json`, `trajectory.csv` (formats in README.md, "Outputs"), and
 //! the writers of `--out` files.
-use crate::geometry::Point;
+use crate::geometry::{axis_name, fmt_point, Point};
 use crate::planner::{Method, Plan, Timings};
 use crate::rollout::Status;
 use crate::scene::Scene;
@@ -21,37 +21,37 @@ pub struct PlanJson<'a> {
     pub success: bool,
     /// Why there is no plan.
     pub failure: Option<&'a str>,
-    /// Goal tip (x, z).
-    pub goal_tip: Point,
+    /// Goal tip ((x, z), or (x, y, z) in a 3-D scene).
+    pub goal_tip: Vec<f64>,
     /// X_a(g).
-    pub actuated_goal: Point,
+    pub actuated_goal: Vec<f64>,
     /// Tolerance on tip and base, m.
     pub tolerance_m: f64,
     /// Tip at the end of the verifying simulation.
-    pub final_tip: Option<Point>,
+    pub final_tip: Option<Vec<f64>>,
     /// Its distance from the goal tip, m.
     pub tip_error_m: Option<f64>,
     /// X_a at the end of the verifying simulation.
-    pub final_base: Option<Point>,
+    pub final_base: Option<Vec<f64>>,
     /// Its distance from X_a(g), m.
     pub base_error_m: Option<f64>,
     /// How the verifying simulation ended.
     pub final_status: Option<&'a Status>,
     /// X_a(p).
-    pub pseudo_goal: Option<Point>,
+    pub pseudo_goal: Option<Vec<f64>>,
     /// Via points of the contact phase p -> ... -> g (empty: straight).
-    pub via_points: Vec<Point>,
+    pub via_points: Vec<Vec<f64>>,
     /// Speed of the contact phase, m/s.
     pub transfer_speed_mps: Option<f64>,
     /// For a start inside C: the point outside C the plan first moves to.
-    pub escape_point: Option<Point>,
+    pub escape_point: Option<Vec<f64>>,
     /// The largest normal force between a robot geom and an obstacle in the verifying
     /// simulation, N (0 for a verified plan).
     pub max_robot_contact_force_n: f64,
     /// Longest wait for rest at a pseudo goal (or the escape point), s.
     pub max_dwell_s: f64,
     /// The actuated path.
-    pub waypoints: &'a [Point],
+    pub waypoints: Vec<Vec<f64>>,
     /// Rollouts simulated.
     pub rollouts: usize,
     /// Rollouts discarded because a robot geom touched an obstacle.
@@ -104,7 +104,8 @@ pub struct ObstacleJson {
 
 impl<'a> PlanJson<'a> {
     /// The JSON view of a plan.
-    pub fn new(scene: &'a Scene, plan: &'a Plan) -> PlanJson<'a> {
+    pub fn new<const D: usize>(scene: &'a Scene<D>, plan: &'a Plan<D>) -> PlanJson<'a> {
+        let v = |p: &Point<D>| p.to_vec();
         let o = plan.outcome.as_ref();
         PlanJson {
             scene: scene.path.display().to_string(),
@@ -112,25 +113,25 @@ impl<'a> PlanJson<'a> {
             seed: plan.seed,
             success: plan.success,
             failure: plan.failure.as_deref(),
-            goal_tip: scene.goal_tip,
-            actuated_goal: scene.goal_base,
+            goal_tip: v(&scene.goal_tip),
+            actuated_goal: v(&scene.goal_base),
             tolerance_m: scene.tolerance_m,
-            final_tip: o.map(|o| o.tip),
+            final_tip: o.map(|o| v(&o.tip)),
             tip_error_m: o.map(|o| o.tip_error_m),
-            final_base: o.map(|o| o.base),
+            final_base: o.map(|o| v(&o.base)),
             base_error_m: o.map(|o| o.base_error_m),
             final_status: o.map(|o| &o.status),
-            pseudo_goal: plan.candidate.as_ref().map(|c| c.p),
+            pseudo_goal: plan.candidate.as_ref().map(|c| v(&c.p)),
             via_points: plan
                 .candidate
                 .as_ref()
-                .map(|c| c.via.clone())
+                .map(|c| c.via.iter().map(v).collect())
                 .unwrap_or_default(),
             transfer_speed_mps: plan.candidate.as_ref().map(|c| c.speed_mps),
-            escape_point: scene.escape,
+            escape_point: scene.escape.as_ref().map(v),
             max_robot_contact_force_n: plan.max_robot_contact_n(),
             max_dwell_s: scene.max_dwell_s,
-            waypoints: &plan.waypoints,
+            waypoints: plan.waypoints.iter().map(v).collect(),
             rollouts: plan.rollouts,
             rollouts_robot_contact: plan.rollouts_robot_contact,
             accept_margin_m: plan.accept_margin_m,
@@ -165,18 +166,29 @@ impl<'a> PlanJson<'a> {
     }
 }
 
-/// Writes trajectory.csv: `step,t,<one column per actuator>,tip_x,tip_z`, one row per
-/// step of the verifying simulation (t after the step, ctrl applied before it, tip after it).
-pub fn write_trajectory_csv(w: &mut impl Write, scene: &Scene, plan: &Plan) -> io::Result<()> {
+/// Writes trajectory.csv: `step,t,<one column per actuator>,tip_x,tip_z` (`tip_x,tip_y,
+/// tip_z` in a 3-D scene), one row per step of the verifying simulation (t after the step,
+/// ctrl applied before it, tip after it).
+pub fn write_trajectory_csv<const D: usize>(
+    w: &mut impl Write,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+) -> io::Result<()> {
     let names = scene.actuator_names();
-    writeln!(w, "step,t,{},tip_x,tip_z", names.join(","))?;
+    let tips: Vec<String> = (0..D)
+        .map(|i| format!("tip_{}", axis_name::<D>(i)))
+        .collect();
+    writeln!(w, "step,t,{},{}", names.join(","), tips.join(","))?;
     for (i, r) in plan.trajectory.iter().enumerate() {
         write!(w, "{i},{:?}", r.t)?;
         for c in &r.ctrl {
             // {:?} prints the shortest text that parses back to the same f64: replay is exact.
             write!(w, ",{c:?}")?;
         }
-        writeln!(w, ",{:?},{:?}", r.tip[0], r.tip[1])?;
+        for c in &r.tip {
+            write!(w, ",{c:?}")?;
+        }
+        writeln!(w)?;
     }
     Ok(())
 }
@@ -205,10 +217,10 @@ pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
 
 /// Publishes plan.json, trajectory.csv and plan.svg into `dir` (created if needed) as one
 /// set with its `manifest.json` ([`crate::publish`]); `svg` is [`crate::plot::plan_svg`]'s.
-pub fn write_plan_set(
+pub fn write_plan_set<const D: usize>(
     dir: &Path,
-    scene: &Scene,
-    plan: &Plan,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
     svg: &str,
 ) -> io::Result<crate::publish::Manifest> {
     let json = PlanJson::new(scene, plan).to_string_pretty();
@@ -225,10 +237,10 @@ pub fn write_plan_set(
 }
 
 /// Draws plan.svg and publishes it with plan.json and trajectory.csv ([`write_plan_set`]).
-pub fn write_plan_files(
+pub fn write_plan_files<const D: usize>(
     dir: &Path,
-    scene: &Scene,
-    plan: &Plan,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
 ) -> io::Result<crate::publish::Manifest> {
     let svg = crate::plot::plan_svg(scene, plan)
         .map_err(|e| io::Error::other(format!("drawing plan.svg: {e}")))?;
@@ -236,7 +248,7 @@ pub fn write_plan_files(
 }
 
 /// The human summary printed by `plan`.
-pub fn summary(scene: &Scene, plan: &Plan) -> String {
+pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     let mut s = format!(
         "{} on {} (seed {}): {}\n",
         plan.method.label(),
@@ -251,8 +263,11 @@ pub fn summary(scene: &Scene, plan: &Plan) -> String {
     if let Some(o) = &plan.outcome {
         if o.tip_error_m.is_finite() {
             s += &format!(
-                "  simulated tip ({:.3}, {:.3}), error {:.4} m; base error {:.4} m; tolerance {} m\n",
-                o.tip[0], o.tip[1], o.tip_error_m, o.base_error_m, scene.tolerance_m
+                "  simulated tip {}, error {:.4} m; base error {:.4} m; tolerance {} m\n",
+                fmt_point(o.tip),
+                o.tip_error_m,
+                o.base_error_m,
+                scene.tolerance_m
             );
         } else {
             s += "  the whole-plan simulation stopped before the end (see the reason)\n";
@@ -265,20 +280,18 @@ pub fn summary(scene: &Scene, plan: &Plan) -> String {
         }
     }
     if let Some(e) = scene.escape {
-        s += &format!(
-            "  start inside C: first moves out to ({:.3}, {:.3})\n",
-            e[0], e[1]
-        );
+        s += &format!("  start inside C: first moves out to {}\n", fmt_point(e));
     }
     if let Some(c) = &plan.candidate {
         let via: String = c
             .via
             .iter()
-            .map(|w| format!(" -> ({:.3}, {:.3})", w[0], w[1]))
+            .map(|&w| format!(" -> {}", fmt_point(w)))
             .collect();
         s += &format!(
-            "  pseudo goal ({:.3}, {:.3}){via} -> g at {:.2} m/s\n",
-            c.p[0], c.p[1], c.speed_mps
+            "  pseudo goal {}{via} -> g at {:.2} m/s\n",
+            fmt_point(c.p),
+            c.speed_mps
         );
     }
     s += &format!(

@@ -72,8 +72,8 @@ pub struct ModeReport {
 /// Plans `seeds` seeds from `seed` with `base` nominally and with an ensemble of `k`
 /// members, and replays each verified plan on the held-out grid; `progress` is called
 /// after each seed.
-pub fn run(
-    scene: &Scene,
+pub fn run<const D: usize>(
+    scene: &Scene<D>,
     base: &PlanConfig,
     seeds: usize,
     seed: u64,
@@ -123,7 +123,12 @@ pub fn run(
         .collect())
 }
 
-fn summarise(scene: &Scene, grid: &[Member], members: usize, plans: Vec<PlanRecord>) -> ModeReport {
+fn summarise<const D: usize>(
+    scene: &Scene<D>,
+    grid: &[Member],
+    members: usize,
+    plans: Vec<PlanRecord>,
+) -> ModeReport {
     let times: Vec<f64> = plans.iter().map(|p| p.time_s).collect();
     let verified: Vec<&PlanRecord> = plans.iter().filter(|p| p.success).collect();
     let n = plans.len().max(1) as f64;

@@ -4,7 +4,7 @@
 //!
 //! Results never depend on the thread count: each candidate is simulated from scratch by a
 //! deterministic MuJoCo, and results are stored by candidate index.
-use crate::geometry::{dist, Point};
+use crate::geometry::{dist, ser, Point};
 use crate::mujoco::{self, Data};
 use crate::rest::{Rest, RestWatch};
 use crate::scene::{Scene, Touch};
@@ -45,13 +45,16 @@ pub struct RolloutParams {
 /// A pseudo-goal candidate: rest at `p`, then move to `g` through the via points (none: a
 /// straight line) at `speed_mps`.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Candidate {
+pub struct Candidate<const D: usize = 2> {
     /// X_a(p).
-    pub p: Point,
+    #[serde(serialize_with = "ser::point")]
+    pub p: Point<D>,
     /// Via points of the contact phase, in order (at most two).
-    pub via: Vec<Point>,
+    #[serde(serialize_with = "ser::points")]
+    pub via: Vec<Point<D>>,
     /// X_a(g) commanded at the end.
-    pub g: Point,
+    #[serde(serialize_with = "ser::point")]
+    pub g: Point<D>,
     /// Cruise speed of the p -> g motion, m/s.
     pub speed_mps: f64,
 }
@@ -78,11 +81,13 @@ pub enum Status {
 
 /// The result of one rollout.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
-pub struct Outcome {
-    /// Final tip (x, z).
-    pub tip: Point,
+pub struct Outcome<const D: usize = 2> {
+    /// Final tip.
+    #[serde(serialize_with = "ser::point")]
+    pub tip: Point<D>,
     /// Final X_a.
-    pub base: Point,
+    #[serde(serialize_with = "ser::point")]
+    pub base: Point<D>,
     /// Distance of the tip from the goal tip, m.
     pub tip_error_m: f64,
     /// Distance of X_a from X_a(g), m.
@@ -105,12 +110,12 @@ pub struct Outcome {
     pub phase_steps: [usize; 3],
 }
 
-impl Outcome {
+impl<const D: usize> Outcome<D> {
     /// A run that stopped early: no final state to measure.
-    pub fn stopped(stop: Stop, steps: usize) -> Outcome {
+    pub fn stopped(stop: Stop, steps: usize) -> Outcome<D> {
         Outcome {
-            tip: [f64::NAN; 2],
-            base: [f64::NAN; 2],
+            tip: [f64::NAN; D],
+            base: [f64::NAN; D],
             tip_error_m: f64::INFINITY,
             base_error_m: f64::INFINITY,
             robot_contact_n: match &stop {
@@ -145,23 +150,23 @@ impl Outcome {
 /// One row of the verifying simulation: the controls applied before a step, and the
 /// state after it.
 #[derive(Debug, Clone, PartialEq)]
-pub struct Row {
+pub struct Row<const D: usize = 2> {
     /// Simulated time after the step, s.
     pub t: f64,
     /// ctrl applied for this step (one value per actuator).
     pub ctrl: Vec<f64>,
-    /// Tip (x, z) of the state after the step (poses recomputed by mj_kinematics).
-    pub tip: Point,
+    /// Tip of the state after the step (poses recomputed by mj_kinematics).
+    pub tip: Point<D>,
     /// X_a of the state after the step.
-    pub base: Point,
+    pub base: Point<D>,
 }
 
 /// Steps a Data through motion phases, optionally recording every step.
-pub struct Sim<'a, 'm> {
-    scene: &'a Scene,
+pub struct Sim<'a, 'm, const D: usize> {
+    scene: &'a Scene<D>,
     /// The simulated state.
     pub data: &'a mut Data<'m>,
-    record: Option<Vec<Row>>,
+    record: Option<Vec<Row<D>>>,
     deadline: Option<Instant>,
     /// In a batch with early exit: the batch's cut and this candidate's index. Once the cut
     /// falls below the index, the result would be dropped, so the run stops.
@@ -175,13 +180,13 @@ pub struct Sim<'a, 'm> {
     pub worst_touch: Option<Touch>,
 }
 
-impl<'a, 'm> Sim<'a, 'm> {
+impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     /// Places the scene at rest with X_a at `at` (the part in its rest posture) and starts
     /// simulating it, stopping at the first robot-obstacle contact.
     pub fn start(
-        scene: &'a Scene,
+        scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
-        at: Point,
+        at: Point<D>,
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
         scene.actuation.place(data, at)?;
@@ -189,10 +194,10 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     fn new(
-        scene: &'a Scene,
+        scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
         deadline: Option<Instant>,
-        record: Option<Vec<Row>>,
+        record: Option<Vec<Row<D>>>,
         stop_on_touch: bool,
     ) -> Self {
         Sim {
@@ -216,7 +221,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     /// Starts from the scene's initial state, recording every step and running through
     /// robot-obstacle contacts (to report the strongest): the whole-plan simulation.
     pub fn start_recording(
-        scene: &'a Scene,
+        scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
@@ -269,7 +274,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// Commands the schedule's target at every step until it ends.
-    pub fn follow(&mut self, schedule: &Schedule) -> Result<(), Stop> {
+    pub fn follow(&mut self, schedule: &Schedule<D>) -> Result<(), Stop> {
         let dt = self.scene.model.timestep_s();
         let n = (schedule.duration_s() / dt).ceil() as usize;
         for k in 0..n {
@@ -284,7 +289,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     /// Returns true if it came to rest.
     pub fn hold_until_rest(
         &mut self,
-        target: Point,
+        target: Point<D>,
         max_s: f64,
         rest: &Rest,
     ) -> Result<bool, Stop> {
@@ -308,7 +313,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// Holds `target` for exactly `steps` steps.
-    pub fn hold_for(&mut self, target: Point, steps: usize) -> Result<(), Stop> {
+    pub fn hold_for(&mut self, target: Point<D>, steps: usize) -> Result<(), Stop> {
         self.scene.actuation.command(self.data, target)?;
         self.hold_steps(steps)
     }
@@ -317,7 +322,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     /// on from a state its rollout never saw. `place` names the point for the message.
     pub fn wait_for_rest(
         &mut self,
-        target: Point,
+        target: Point<D>,
         max_s: f64,
         rest: &Rest,
         place: &str,
@@ -340,7 +345,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     /// Starts from the scene's initial state to replay a plan's controls open loop,
     /// stopping at the first robot-obstacle contact (see [`replay`]).
     pub fn start_replay(
-        scene: &'a Scene,
+        scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
         deadline: Option<Instant>,
     ) -> mujoco::Result<Self> {
@@ -349,12 +354,12 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// Sets the controls that drive X_a towards `target` (they stay until changed).
-    pub fn command(&mut self, target: Point) -> mujoco::Result<()> {
+    pub fn command(&mut self, target: Point<D>) -> mujoco::Result<()> {
         self.scene.actuation.command(self.data, target)
     }
 
     /// One step per row with that row's controls.
-    pub fn replay_rows(&mut self, rows: &[Row]) -> Result<(), Stop> {
+    pub fn replay_rows(&mut self, rows: &[Row<D>]) -> Result<(), Stop> {
         for r in rows {
             self.data.ctrl_mut().copy_from_slice(&r.ctrl);
             self.step()?;
@@ -371,17 +376,17 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// The rows recorded so far (empty if not recording).
-    pub fn rows(&self) -> &[Row] {
+    pub fn rows(&self) -> &[Row<D>] {
         self.record.as_deref().unwrap_or_default()
     }
 
     /// The recorded rows (empty if not recording).
-    pub fn into_rows(self) -> Vec<Row> {
+    pub fn into_rows(self) -> Vec<Row<D>> {
         self.record.unwrap_or_default()
     }
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
-    pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome {
+    pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome<D> {
         // The final state's own poses (after mj_step they lag one step).
         let settled = settled.and_then(|s| self.data.kinematics().map(|_| s).map_err(Stop::from));
         let mut o = match settled {
@@ -399,7 +404,7 @@ impl<'a, 'm> Sim<'a, 'm> {
     }
 
     /// The outcome of the state now against the scene's goal.
-    fn outcome(&self, status: Status) -> Outcome {
+    fn outcome(&self, status: Status) -> Outcome<D> {
         let tip = self.scene.tip(self.data);
         let base = self.scene.actuation.measure(self.data);
         Outcome {
@@ -440,13 +445,13 @@ pub fn failed_status(e: Stop) -> Status {
 }
 
 /// The contact phase of a candidate: p, its via points, g.
-pub fn transfer(scene: &Scene, c: &Candidate) -> mujoco::Result<Schedule> {
+pub fn transfer<const D: usize>(scene: &Scene<D>, c: &Candidate<D>) -> mujoco::Result<Schedule<D>> {
     scene.law(c.polyline(), c.speed_mps, scene.max_accel_mps2)
 }
 
-impl Candidate {
+impl<const D: usize> Candidate<D> {
     /// p, the via points, g.
-    pub fn polyline(&self) -> Vec<Point> {
+    pub fn polyline(&self) -> Vec<Point<D>> {
         let mut v = vec![self.p];
         v.extend_from_slice(&self.via);
         v.push(self.g);
@@ -456,27 +461,27 @@ impl Candidate {
 
 /// Rolls one candidate out: rest at p, move p -> g, settle, measure the tip; stops at
 /// `deadline` if one is given.
-pub fn rollout(
-    scene: &Scene,
+pub fn rollout<const D: usize>(
+    scene: &Scene<D>,
     data: &mut Data,
-    c: &Candidate,
+    c: &Candidate<D>,
     params: &RolloutParams,
     deadline: Option<Instant>,
-) -> Outcome {
+) -> Outcome<D> {
     rollout_cancellable(scene, data, c, params, deadline, None)
 }
 
 /// [`rollout`], as candidate `i` of a batch whose cut is `cut` when `cancel` is
 /// `Some((cut, i))`: stopped early once the cut falls below `i` (the result is then
 /// dropped anyway).
-fn rollout_cancellable(
-    scene: &Scene,
+fn rollout_cancellable<const D: usize>(
+    scene: &Scene<D>,
     data: &mut Data,
-    c: &Candidate,
+    c: &Candidate<D>,
     params: &RolloutParams,
     deadline: Option<Instant>,
     cancel: Option<(&AtomicUsize, usize)>,
-) -> Outcome {
+) -> Outcome<D> {
     // The contact phase's law first, in this worker's own Data (an arm samples its joint
     // path there; Sim::start resets it): no allocation per rollout.
     let law = match scene.law_in(
@@ -497,15 +502,15 @@ fn rollout_cancellable(
 /// settle. The controls equal the nominal rollout's step for step: the servos' commands
 /// (and an arm's IK, which runs on the commanded joint values) do not depend on the
 /// part's physics.
-pub fn rollout_member(
-    scene: &Scene,
+pub fn rollout_member<const D: usize>(
+    scene: &Scene<D>,
     data: &mut Data,
-    c: &Candidate,
-    law: &Schedule,
+    c: &Candidate<D>,
+    law: &Schedule<D>,
     dwell_steps: usize,
     params: &RolloutParams,
     deadline: Option<Instant>,
-) -> Outcome {
+) -> Outcome<D> {
     run_candidate(
         scene,
         data,
@@ -519,16 +524,16 @@ pub fn rollout_member(
 }
 
 #[allow(clippy::too_many_arguments)]
-fn run_candidate<'a>(
-    scene: &'a Scene,
+fn run_candidate<'a, const D: usize>(
+    scene: &'a Scene<D>,
     data: &'a mut Data,
-    c: &Candidate,
-    law: &Schedule,
+    c: &Candidate<D>,
+    law: &Schedule<D>,
     dwell_steps: Option<usize>,
     params: &RolloutParams,
     deadline: Option<Instant>,
     cancel: Option<(&'a AtomicUsize, usize)>,
-) -> Outcome {
+) -> Outcome<D> {
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
@@ -572,7 +577,12 @@ fn run_candidate<'a>(
 /// scene's initial state, each row's controls for one step, then the last controls held
 /// until at rest (at most the scene's settle time). The first robot-obstacle contact
 /// stops it.
-pub fn replay(scene: &Scene, data: &mut Data, rows: &[Row], deadline: Option<Instant>) -> Outcome {
+pub fn replay<const D: usize>(
+    scene: &Scene<D>,
+    data: &mut Data,
+    rows: &[Row<D>],
+    deadline: Option<Instant>,
+) -> Outcome<D> {
     let mut sim = match Sim::start_replay(scene, data, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
@@ -590,13 +600,13 @@ pub const MEMBER_SETTLE_FACTOR: f64 = 2.0;
 /// Rolls out every candidate over `threads` workers, each with its own `Data` (stopping
 /// each at `deadline`, if given). The result has one outcome per candidate, in candidate
 /// order.
-pub fn rollout_batch(
-    scene: &Scene,
-    candidates: &[Candidate],
+pub fn rollout_batch<const D: usize>(
+    scene: &Scene<D>,
+    candidates: &[Candidate<D>],
     params: &RolloutParams,
     threads: usize,
     deadline: Option<Instant>,
-) -> mujoco::Result<Vec<Outcome>> {
+) -> mujoco::Result<Vec<Outcome<D>>> {
     let out = rollout_batch_until(scene, candidates, params, threads, deadline, &|_| false)?;
     Ok(out
         .into_iter()
@@ -609,17 +619,17 @@ pub fn rollout_batch(
 /// started, and any that ran are dropped. The result is `Some` for exactly the indices up
 /// to that first accepted one (all of them if none is accepted), whatever the thread count:
 /// workers take candidates in index order and the cut is decided on the finished prefix.
-pub fn rollout_batch_until(
-    scene: &Scene,
-    candidates: &[Candidate],
+pub fn rollout_batch_until<const D: usize>(
+    scene: &Scene<D>,
+    candidates: &[Candidate<D>],
     params: &RolloutParams,
     threads: usize,
     deadline: Option<Instant>,
-    accept: &(dyn Fn(&Outcome) -> bool + Sync),
-) -> mujoco::Result<Vec<Option<Outcome>>> {
+    accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
+) -> mujoco::Result<Vec<Option<Outcome<D>>>> {
     let n = candidates.len();
     let threads = threads.clamp(1, n.max(1));
-    let mut out: Vec<Option<Outcome>> = vec![None; n];
+    let mut out: Vec<Option<Outcome<D>>> = vec![None; n];
     if threads == 1 {
         let mut data = Data::new(&scene.model)?;
         for (i, c) in candidates.iter().enumerate() {

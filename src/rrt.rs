@@ -1,4 +1,4 @@
-//! RRT over the 2-D actuated space, with goal bias, a step length, nearest neighbours from
+//! RRT over the actuated space (any dimension D), with goal bias, a step length, nearest neighbours from
 //! a k-d tree (kiddo) and path shortcutting. The RNG is always an argument.
 use crate::geometry::{dist, lerp, Aabb, Point};
 use kiddo::{KdTree, SquaredEuclidean};
@@ -31,40 +31,40 @@ impl Default for RrtParams {
 
 /// A tree grown by RRT: nodes and each node's parent (the root is its own parent).
 #[derive(Debug, Clone, Default)]
-pub struct Tree {
+pub struct Tree<const D: usize = 2> {
     /// Node positions.
-    pub nodes: Vec<Point>,
+    pub nodes: Vec<Point<D>>,
     /// Parent index of each node.
     pub parent: Vec<usize>,
 }
 
-impl Tree {
+impl<const D: usize> Tree<D> {
     /// Edges as (parent, child) point pairs.
-    pub fn edges(&self) -> impl Iterator<Item = (Point, Point)> + '_ {
+    pub fn edges(&self) -> impl Iterator<Item = (Point<D>, Point<D>)> + '_ {
         (1..self.nodes.len()).map(|i| (self.nodes[self.parent[i]], self.nodes[i]))
     }
 }
 
 /// A path found by RRT.
 #[derive(Debug, Clone)]
-pub struct RrtPath {
+pub struct RrtPath<const D: usize = 2> {
     /// Waypoints from start to goal, after shortcutting.
-    pub waypoints: Vec<Point>,
+    pub waypoints: Vec<Point<D>>,
     /// The tree that found it.
-    pub tree: Tree,
+    pub tree: Tree<D>,
     /// Iterations used.
     pub iterations: usize,
 }
 
 /// Why no path was found.
 #[derive(Debug, Clone, thiserror::Error)]
-pub enum RrtError {
+pub enum RrtError<const D: usize = 2> {
     /// The start itself is not free.
     #[error("the start {0:?} is not in free space")]
-    StartNotFree(Point),
+    StartNotFree(Point<D>),
     /// The goal itself is not free.
     #[error("the goal {0:?} is not in free space")]
-    GoalNotFree(Point),
+    GoalNotFree(Point<D>),
     /// Iterations ran out.
     #[error("no path after {iterations} iterations ({nodes} nodes, closest {closest_m:.3} m from the goal)")]
     Exhausted {
@@ -87,15 +87,15 @@ pub enum RrtError {
 
 /// Grows an RRT from `start` to `goal` in `bounds`; `free(a, b)` says whether the edge ab
 /// is valid (it is always asked about whole edges, and about the point a == b).
-pub fn plan<R: Rng>(
-    start: Point,
-    goal: Point,
-    bounds: &Aabb,
-    free: &impl Fn(Point, Point) -> bool,
+pub fn plan<R: Rng, const D: usize>(
+    start: Point<D>,
+    goal: Point<D>,
+    bounds: &Aabb<D>,
+    free: &impl Fn(Point<D>, Point<D>) -> bool,
     params: &RrtParams,
     rng: &mut R,
     deadline: Option<Instant>,
-) -> Result<RrtPath, RrtError> {
+) -> Result<RrtPath<D>, RrtError<D>> {
     if !free(start, start) {
         return Err(RrtError::StartNotFree(start));
     }
@@ -106,7 +106,7 @@ pub fn plan<R: Rng>(
         nodes: vec![start],
         parent: vec![0],
     };
-    let mut kd: KdTree<f64, 2> = KdTree::new();
+    let mut kd: KdTree<f64, D> = KdTree::new();
     kd.add(&start, 0);
     let mut closest = dist(start, goal);
     if free(start, goal) {
@@ -122,10 +122,7 @@ pub fn plan<R: Rng>(
         let sample = if rng.gen::<f64>() < params.goal_bias {
             goal
         } else {
-            [
-                rng.gen_range(bounds.min[0]..=bounds.max[0]),
-                rng.gen_range(bounds.min[1]..=bounds.max[1]),
-            ]
+            uniform_in(bounds, rng)
         };
         let near = kd.nearest_one::<SquaredEuclidean>(&sample).item as usize;
         let from = tree.nodes[near];
@@ -159,15 +156,15 @@ pub fn plan<R: Rng>(
 }
 
 /// Walks back from `last` to the root, appends the goal, and shortcuts the path.
-fn finish<R: Rng>(
-    tree: Tree,
+fn finish<R: Rng, const D: usize>(
+    tree: Tree<D>,
     last: usize,
     iterations: usize,
-    goal: Point,
-    free: &impl Fn(Point, Point) -> bool,
+    goal: Point<D>,
+    free: &impl Fn(Point<D>, Point<D>) -> bool,
     params: &RrtParams,
     rng: &mut R,
-) -> RrtPath {
+) -> RrtPath<D> {
     let mut path = vec![goal];
     let mut i = last;
     loop {
@@ -187,12 +184,12 @@ fn finish<R: Rng>(
 }
 
 /// Random shortcutting: joins two random waypoints directly when the edge is free.
-pub fn shortcut<R: Rng>(
-    mut path: Vec<Point>,
-    free: &impl Fn(Point, Point) -> bool,
+pub fn shortcut<R: Rng, const D: usize>(
+    mut path: Vec<Point<D>>,
+    free: &impl Fn(Point<D>, Point<D>) -> bool,
     attempts: usize,
     rng: &mut R,
-) -> Vec<Point> {
+) -> Vec<Point<D>> {
     for _ in 0..attempts {
         if path.len() < 3 {
             break;
@@ -204,4 +201,13 @@ pub fn shortcut<R: Rng>(
         }
     }
     path
+}
+
+/// A point drawn uniformly in `bounds`, one coordinate after the other.
+pub fn uniform_in<R: Rng, const D: usize>(bounds: &Aabb<D>, rng: &mut R) -> Point<D> {
+    let mut p = [0.0; D];
+    for (i, v) in p.iter_mut().enumerate() {
+        *v = rng.gen_range(bounds.min[i]..=bounds.max[i]);
+    }
+    p
 }

@@ -9,9 +9,9 @@ use crate::geometry::{dist, lerp, Point};
 
 /// One leg: a straight motion from rest to rest.
 #[derive(Debug, Clone)]
-struct Leg {
-    from: Point,
-    to: Point,
+struct Leg<const D: usize> {
+    from: Point<D>,
+    to: Point<D>,
     length: f64,
     /// Peak speed (v_max, or lower for a leg too short to reach it: a triangle).
     v_peak: f64,
@@ -21,8 +21,8 @@ struct Leg {
     duration: f64,
 }
 
-impl Leg {
-    fn new(from: Point, to: Point, v_max: f64, a_max: f64, t0: f64) -> Leg {
+impl<const D: usize> Leg<D> {
+    fn new(from: Point<D>, to: Point<D>, v_max: f64, a_max: f64, t0: f64) -> Leg<D> {
         let length = dist(from, to);
         let v_peak = v_max.min((length * a_max).sqrt());
         let duration = if length == 0.0 {
@@ -59,24 +59,24 @@ impl Leg {
 
 /// A polyline with a rest-to-rest trapezoidal profile on each leg.
 #[derive(Debug, Clone)]
-pub struct Schedule {
-    legs: Vec<Leg>,
-    start: Point,
-    end: Point,
+pub struct Schedule<const D: usize = 2> {
+    legs: Vec<Leg<D>>,
+    start: Point<D>,
+    end: Point<D>,
     duration_s: f64,
 }
 
-impl Schedule {
+impl<const D: usize> Schedule<D> {
     /// Follows `points` with speed limit `v_max` (m/s) and acceleration limit `a_max`
     /// (m/s²) on every leg.
-    pub fn new(points: Vec<Point>, v_max: f64, a_max: f64) -> Schedule {
+    pub fn new(points: Vec<Point<D>>, v_max: f64, a_max: f64) -> Schedule<D> {
         let n = points.len().saturating_sub(1);
         Schedule::with_limits(points, &vec![(v_max, a_max); n])
     }
 
     /// Follows `points` with its own (speed, acceleration) limits on each leg
     /// (`limits[i]` for the leg from `points[i]`).
-    pub fn with_limits(points: Vec<Point>, limits: &[(f64, f64)]) -> Schedule {
+    pub fn with_limits(points: Vec<Point<D>>, limits: &[(f64, f64)]) -> Schedule<D> {
         assert!(!points.is_empty(), "a schedule needs a point");
         assert_eq!(limits.len(), points.len() - 1, "one limit per leg");
         assert!(limits.iter().all(|&(v, a)| v > 0.0 && a > 0.0));
@@ -108,7 +108,7 @@ impl Schedule {
     }
 
     /// The commanded position at time t (clamped to the ends).
-    pub fn at(&self, t: f64) -> Point {
+    pub fn at(&self, t: f64) -> Point<D> {
         // With no legs every point coincides: start == end.
         if t <= 0.0 || self.legs.is_empty() {
             return self.start;

@@ -1,5 +1,5 @@
 //! Exact obstacle geometry: a MuJoCo geom as a parry3d shape at its world pose, and the
-//! distances the planner needs from it, measured in 3-D in the plane of motion.
+//! distances the planner needs from it, measured in 3-D (planar points at the plane's y).
 //!
 //! Boxes (any orientation), spheres, capsules, cylinders and planes (half-spaces) are exact;
 //! a mesh is its convex hull (what MuJoCo collides with); an ellipsoid is a convex hull of
@@ -32,9 +32,10 @@ impl std::fmt::Debug for Solid {
     }
 }
 
-/// The 3-D point of the plane of motion at `p` = (x, z).
-fn lift(p: Point, y: f64) -> P3<f64> {
-    P3::new(p[0], y, p[1])
+/// The world point of `p`: a planar (x, z) point lifted to world y = `y`.
+fn lift<const D: usize>(p: Point<D>, y: f64) -> P3<f64> {
+    let w = crate::geometry::lift(p, y);
+    P3::new(w[0], w[1], w[2])
 }
 
 impl Solid {
@@ -64,8 +65,8 @@ impl Solid {
             ..self.clone()
         }
     }
-    /// Distance from the point (x, plane y, z) to the solid; 0 inside.
-    pub fn distance(&self, p: Point) -> f64 {
+    /// Distance from the X_a point p (a planar one at the plane's y) to the solid; 0 inside.
+    pub fn distance<const D: usize>(&self, p: Point<D>) -> f64 {
         self.distance_3d(lift(p, self.plane_y))
     }
 
@@ -76,7 +77,7 @@ impl Solid {
     }
 
     /// Signed distance to the surface: positive outside, negative inside.
-    pub fn signed_distance(&self, p: Point) -> f64 {
+    pub fn signed_distance<const D: usize>(&self, p: Point<D>) -> f64 {
         self.signed_distance_3d(lift(p, self.plane_y))
     }
 
@@ -93,7 +94,12 @@ impl Solid {
 
     /// Exact distance from the segment ab (lifted, then shifted by `offset` in 3-D) to the
     /// solid; 0 if they meet.
-    pub fn distance_segment(&self, a: Point, b: Point, offset: [f64; 3]) -> f64 {
+    pub fn distance_segment<const D: usize>(
+        &self,
+        a: Point<D>,
+        b: Point<D>,
+        offset: [f64; 3],
+    ) -> f64 {
         let o = Vector::new(offset[0], offset[1], offset[2]);
         let (a, b) = (lift(a, self.plane_y) + o, lift(b, self.plane_y) + o);
         if (a - b).norm() < 1e-12 {

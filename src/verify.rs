@@ -13,27 +13,27 @@ use std::time::Instant;
 
 /// A simulated plan.
 #[derive(Debug, Clone)]
-pub struct Verified {
+pub struct Verified<const D: usize = 2> {
     /// How it ended.
-    pub outcome: Outcome,
+    pub outcome: Outcome<D>,
     /// Every step.
-    pub rows: Vec<Row>,
+    pub rows: Vec<Row<D>>,
     /// qpos before the first step.
     pub initial_qpos: Vec<f64>,
     /// The part's final pose as x-z segments.
-    pub final_part: Vec<[Point; 2]>,
+    pub final_part: Vec<[Point<D>; 2]>,
 }
 
 /// Simulates the whole plan from the initial state: the move out of C (if the start is in
 /// it) and the wait for rest there, the RRT path, then (with a candidate) the wait at p
 /// until at rest and the contact phase, then the settle at the goal. Any robot-obstacle
 /// contact fails it; a part still moving where the plan waits for rest fails it too.
-pub fn verify(
-    scene: &Scene,
-    path: &[Point],
-    c: Option<&Candidate>,
+pub fn verify<const D: usize>(
+    scene: &Scene<D>,
+    path: &[Point<D>],
+    c: Option<&Candidate<D>>,
     deadline: Instant,
-) -> mujoco::Result<Verified> {
+) -> mujoco::Result<Verified<D>> {
     let mut data = Data::new(&scene.model)?;
     let rest = Rest::default();
     let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
@@ -53,12 +53,12 @@ pub fn verify(
 const PSEUDO_GOAL: &str = "the pseudo goal";
 
 /// A finished whole-plan simulation: its outcome, rows and the part's final pose.
-fn into_verified(
-    scene: &Scene,
-    mut sim: Sim,
+fn into_verified<const D: usize>(
+    scene: &Scene<D>,
+    mut sim: Sim<'_, '_, D>,
     settled: Result<bool, Stop>,
     initial_qpos: Vec<f64>,
-) -> Verified {
+) -> Verified<D> {
     let outcome = sim.finish(settled);
     let final_part = scene.part_segments(sim.data);
     Verified {
@@ -70,8 +70,12 @@ fn into_verified(
 }
 
 /// The move out of C (and the wait there) if the start is in C, then the path.
-fn to_path_end(scene: &Scene, sim: &mut Sim, path: &[Point]) -> Result<(), Stop> {
-    let law = |points: Vec<Point>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
+fn to_path_end<const D: usize>(
+    scene: &Scene<D>,
+    sim: &mut Sim<'_, '_, D>,
+    path: &[Point<D>],
+) -> Result<(), Stop> {
+    let law = |points: Vec<Point<D>>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
     if let Some(e) = scene.escape {
         sim.follow(&law(vec![scene.start, e])?)?;
         sim.wait_for_rest(
@@ -86,11 +90,11 @@ fn to_path_end(scene: &Scene, sim: &mut Sim, path: &[Point]) -> Result<(), Stop>
 
 /// A candidate's rollout as the ensemble members replay it.
 #[derive(Debug, Clone, Copy)]
-pub struct MemberRollout<'a> {
+pub struct MemberRollout<'a, const D: usize> {
     /// The candidate.
-    pub candidate: &'a Candidate,
+    pub candidate: &'a Candidate<D>,
     /// Its contact-phase law (the nominal simulation follows it too).
-    pub law: &'a Schedule,
+    pub law: &'a Schedule<D>,
     /// The nominal rollout's wait at p, steps.
     pub dwell_steps: usize,
     /// Rollout parameters.
@@ -99,21 +103,21 @@ pub struct MemberRollout<'a> {
 
 /// What [`verify_robust`] found.
 #[derive(Debug)]
-pub enum RobustVerdict {
+pub enum RobustVerdict<const D: usize> {
     /// Too many members missed the candidate's rollout; the whole-plan simulation was cut
     /// short and is not reported.
     Rejected {
         /// Member rollouts by member index (`None`: not simulated).
-        member_rollouts: Vec<Option<Outcome>>,
+        member_rollouts: Vec<Option<Outcome<D>>>,
     },
     /// The plan was simulated whole.
     Simulated {
         /// The nominal whole-plan simulation.
-        verified: Box<Verified>,
+        verified: Box<Verified<D>>,
         /// Member rollouts by member index (`None`: not simulated).
-        member_rollouts: Vec<Option<Outcome>>,
+        member_rollouts: Vec<Option<Outcome<D>>>,
         /// The plan replayed on every member (None: the nominal simulation failed).
-        replays: Option<Vec<Outcome>>,
+        replays: Option<Vec<Outcome<D>>>,
         /// How long the nominal part took to come to rest at p, s.
         nominal_dwell_s: f64,
         /// How long the plan waits at p: the longest any member (or the nominal) needed
@@ -143,15 +147,15 @@ fn lock<'g, T>(m: &'g Mutex<T>) -> MutexGuard<'g, T> {
 /// 4. every member replays the plan's remaining controls and settles.
 ///
 /// Members' controls are the nominal simulation's, step for step: open loop.
-pub fn verify_robust(
-    scene: &Scene,
+pub fn verify_robust<const D: usize>(
+    scene: &Scene<D>,
     ensemble: &Ensemble,
-    path: &[Point],
-    job: MemberRollout,
+    path: &[Point<D>],
+    job: MemberRollout<'_, D>,
     screen: Screen,
     needed: usize,
     deadline: Instant,
-) -> mujoco::Result<RobustVerdict> {
+) -> mujoco::Result<RobustVerdict<D>> {
     let c = job.candidate;
     let tol = screen.tolerance_m;
     let rest = Rest::default();
@@ -161,11 +165,11 @@ pub fn verify_robust(
     let initial_qpos = lock(&nominal).data.qpos().to_vec();
 
     // 1. The nominal simulation to p beside the member rollouts.
-    enum Job {
+    enum Job<const D: usize> {
         Nominal(Result<(), Stop>),
-        Member(mujoco::Result<Outcome>),
+        Member(mujoco::Result<Outcome<D>>),
     }
-    let misses = |j: &Job| match j {
+    let misses = |j: &Job<D>| match j {
         Job::Member(Ok(o)) => !screen.lands(o),
         Job::Member(Err(_)) => true,
         Job::Nominal(_) => false,
@@ -193,9 +197,9 @@ pub fn verify_robust(
                 )
             }))
         },
-        |prefix: &[Job]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
+        |prefix: &[Job<D>]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
     );
-    let mut member_rollouts: Vec<Option<Outcome>> = vec![None; ensemble.len()];
+    let mut member_rollouts: Vec<Option<Outcome<D>>> = vec![None; ensemble.len()];
     let mut to_p = Ok(());
     for (k, j) in ran.into_iter().enumerate() {
         match j {
@@ -214,7 +218,7 @@ pub fn verify_robust(
     }
     let nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
     // The nominal simulation failed: nothing to replay on the members.
-    let failed = |verified: Verified, member_rollouts, nominal_dwell_s, dwell_s| {
+    let failed = |verified: Verified<D>, member_rollouts, nominal_dwell_s, dwell_s| {
         Ok(RobustVerdict::Simulated {
             verified: Box::new(verified),
             member_rollouts,
@@ -236,7 +240,7 @@ pub fn verify_robust(
         .iter()
         .map(|m| Data::new(&m.model))
         .collect::<mujoco::Result<_>>()?;
-    let mut members: Vec<Mutex<Sim>> = Vec::with_capacity(datas.len());
+    let mut members: Vec<Mutex<Sim<'_, '_, D>>> = Vec::with_capacity(datas.len());
     for d in datas.iter_mut() {
         members.push(Mutex::new(Sim::start_replay(scene, d, Some(deadline))?));
     }
@@ -245,7 +249,7 @@ pub fn verify_robust(
         speed: CALM_SPEED,
         ..rest
     };
-    let wait = |sim: &mut Sim, rest: &Rest| -> Result<(bool, usize), Stop> {
+    let wait = |sim: &mut Sim<'_, '_, D>, rest: &Rest| -> Result<(bool, usize), Stop> {
         let before = sim.steps;
         let at_rest = sim.settle(scene.max_dwell_s, rest)?;
         Ok((at_rest, sim.steps - before))
@@ -295,7 +299,7 @@ pub fn verify_robust(
     let motion_end = (rows_to_p.len() + dwell + transfer_steps).min(verified.rows.len());
     let contact_phase = &verified.rows[rows_to_p.len() + dwell..motion_end];
     let settle = &verified.rows[motion_end..];
-    let replays: Vec<Outcome> = crate::pool::map(members.len(), screen.threads, |k| {
+    let replays: Vec<Outcome<D>> = crate::pool::map(members.len(), screen.threads, |k| {
         let mut sim = lock(&members[k]);
         let mut arrival = f64::NAN;
         let settled = match &waits[k + 1] {

@@ -6,7 +6,7 @@
 //! keeps drawing new cases for that long and prints how many it ran.
 mod common;
 use contact_rrt::args;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::scene::{Custom, Overrides, Scene, SceneSpec};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::time::{Duration, Instant};
@@ -201,7 +201,6 @@ fn the_metadata_parser_never_panics_and_accepts_only_valid_scenes() {
 
 #[test]
 fn the_pure_spec_parser_never_panics_and_what_it_accepts_is_consistent() {
-    use contact_rrt::scene::{Custom, SceneSpec};
     let num_keys = prop::sample::select(vec![
         "crrt_bounds",
         "crrt_start",
@@ -219,6 +218,7 @@ fn the_pure_spec_parser_never_panics_and_what_it_accepts_is_consistent() {
         "crrt_tip_site",
         "crrt_obstacles",
         "crrt_ik_site",
+        "crrt_task_dims",
     ]);
     let value = prop_oneof![
         any::<f64>(),
@@ -240,27 +240,36 @@ fn the_pure_spec_parser_never_panics_and_what_it_accepts_is_consistent() {
         for (k, v) in texts {
             c.texts.insert(k.to_string(), v);
         }
-        match SceneSpec::parse(&c, &Overrides::default()) {
-            Ok(s) => {
-                prop_assert!(
-                    s.bounds.min[0] < s.bounds.max[0] && s.bounds.min[1] < s.bounds.max[1]
-                );
-                prop_assert!(s.tolerance_m > 0.0 && s.max_dwell_s > 0.0 && s.max_settle_s > 0.0);
-                prop_assert!(s.max_speed_mps > 0.0 && s.max_accel_mps2 > 0.0);
-                prop_assert!(s.arm.is_some() || s.actuators.len() == 2);
-                prop_assert!(!s.obstacles.is_empty());
-                prop_assert!(s
-                    .start
-                    .iter()
-                    .chain(&s.goal_tip)
-                    .chain(&s.goal_base)
-                    .all(|v| v.is_finite()));
-            }
-            Err(e) => {
-                let msg = e.to_string();
-                prop_assert!(!msg.is_empty() && !msg.contains('\n'), "{msg:?}");
-            }
-        }
+        // Whatever the metadata, at most the dimension it asks for parses.
+        let two = spec_holds::<2>(&c)?;
+        let three = spec_holds::<3>(&c)?;
+        prop_assert!(!(two && three), "parsed as both 2-D and 3-D");
         Ok(())
     });
+}
+
+/// Parses `c` as a D-dimensional spec: Ok(true) if it parsed and is sane, Ok(false) if it
+/// was refused with a one-line message.
+fn spec_holds<const D: usize>(c: &Custom) -> Result<bool, TestCaseError> {
+    match SceneSpec::<D>::parse(c, &Overrides::default()) {
+        Ok(s) => {
+            prop_assert!((0..D).all(|i| s.bounds.min[i] < s.bounds.max[i]));
+            prop_assert!(s.tolerance_m > 0.0 && s.max_dwell_s > 0.0 && s.max_settle_s > 0.0);
+            prop_assert!(s.max_speed_mps > 0.0 && s.max_accel_mps2 > 0.0);
+            prop_assert!(s.arm.is_some() || s.actuators.len() == D);
+            prop_assert!(!s.obstacles.is_empty());
+            prop_assert!(s
+                .start
+                .iter()
+                .chain(&s.goal_tip)
+                .chain(&s.goal_base)
+                .all(|v| v.is_finite()));
+            Ok(true)
+        }
+        Err(e) => {
+            let msg = e.to_string();
+            prop_assert!(!msg.is_empty() && !msg.contains('\n'), "{msg:?}");
+            Ok(false)
+        }
+    }
 }

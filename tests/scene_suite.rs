@@ -43,7 +43,7 @@ fn cfg(seed: u64) -> PlanConfig {
 }
 
 /// The carrier stays off every obstacle along `path` (exact check, then dense samples).
-fn assert_carrier_clear(scene: &Scene, name: &str, path: &[Point], what: &str) {
+fn assert_carrier_clear(scene: &Scene, name: &str, path: &[Point<2>], what: &str) {
     let region = &scene.region;
     for w in path.windows(2) {
         assert!(
@@ -247,7 +247,7 @@ fn a_tolerance_just_above_the_error_floor_plans() {
 fn a_scene_builds_from_a_model_and_a_spec_without_custom_keys() {
     let path = repo("models/pendulum_shelf.xml");
     let model = Model::from_xml(&path).unwrap();
-    let mut spec = SceneSpec::parse(&Custom::of_model(&model), &Overrides::default()).unwrap();
+    let mut spec = SceneSpec::<2>::parse(&Custom::of_model(&model), &Overrides::default()).unwrap();
     spec.tolerance_m = 0.02;
     let scene = Scene::build(path.clone(), model, spec).unwrap();
     assert_eq!(scene.tolerance_m, 0.02);

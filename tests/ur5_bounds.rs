@@ -25,7 +25,7 @@ fn low_bounds() -> Scene {
 }
 
 /// The scene's `crrt_bounds`.
-fn bounds(s: &Scene) -> Aabb {
+fn bounds(s: &Scene) -> Aabb<2> {
     let b = s.model.numeric("crrt_bounds").expect("crrt_bounds");
     Aabb {
         min: [b[0], b[1]],
@@ -35,21 +35,20 @@ fn bounds(s: &Scene) -> Aabb {
 
 /// The 2 cm grid and per-cell solutions of `s`'s arm over `bounds`, as the scene computes
 /// them at load.
-fn solved(s: &Scene, bounds: &Aabb) -> Reach {
+fn solved(s: &Scene, bounds: &Aabb<2>) -> Reach<2> {
     let ik = s.actuation.as_ik().expect("an arm");
     let mut data = Data::new(&s.model).unwrap();
     reachability_solved(ik, &mut data, bounds, 0.02).unwrap()
 }
 
-fn count(grid: &Grid) -> usize {
+fn count(grid: &Grid<2>) -> usize {
     grid.ok.iter().filter(|&&o| o).count()
 }
 
 /// Reachable cells of `grid` whose centres lie inside `area`.
-fn reachable_inside(grid: &Grid, area: &Aabb) -> usize {
-    (0..grid.nz)
-        .flat_map(|iz| (0..grid.nx).map(move |ix| (ix, iz)))
-        .filter(|&(ix, iz)| grid.ok[iz * grid.nx + ix] && area.contains(grid.center(ix, iz)))
+fn reachable_inside(grid: &Grid<2>, area: &Aabb<2>) -> usize {
+    (0..grid.ok.len())
+        .filter(|&k| grid.ok[k] && area.contains(grid.center(grid.cell(k))))
         .count()
 }
 
@@ -154,9 +153,10 @@ fn every_reachable_cells_solution_is_within_the_joint_ranges_and_reaches_its_cen
     let site = s.model.id(ObjType::Site, "grip").unwrap();
     let mut d = Data::new(&s.model).unwrap();
     let g = &r.grid;
-    for iz in 0..g.nz {
-        for ix in 0..g.nx {
-            let i = iz * g.nx + ix;
+    let [nx, nz] = g.n;
+    for iz in 0..nz {
+        for ix in 0..nx {
+            let i = g.index([ix, iz]);
             assert_eq!(g.ok[i], r.solutions[i].is_some(), "cell ({ix}, {iz})");
             let Some(q) = &r.solutions[i] else { continue };
             assert_eq!(q.len(), ik.joints.len());
@@ -171,7 +171,7 @@ fn every_reachable_cells_solution_is_within_the_joint_ranges_and_reaches_its_cen
             }
             d.kinematics().unwrap();
             let p = d.site_xpos(site);
-            let c = g.center(ix, iz);
+            let c = g.center([ix, iz]);
             assert!(
                 (p[0] - c[0]).abs() < 1e-4
                     && (p[1] - ik.y).abs() < 1e-4

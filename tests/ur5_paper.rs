@@ -35,7 +35,7 @@ fn ik_places_and_tracks_the_gripper_with_its_orientation_held() {
     let mut d = Data::new(&s.model).unwrap();
     for at in [[0.3, 0.5], [0.6, 0.45], [0.2, 0.3]] {
         s.actuation.place(&mut d, at).unwrap();
-        let m = s.actuation.measure(&d);
+        let m: [f64; 2] = s.actuation.measure(&d);
         assert!(
             (m[0] - at[0]).abs() < 1e-6 && (m[1] - at[1]).abs() < 1e-6,
             "{m:?} vs {at:?}"
@@ -44,7 +44,7 @@ fn ik_places_and_tracks_the_gripper_with_its_orientation_held() {
             s.actuation.command(&mut d, at).unwrap();
             d.step().unwrap();
         }
-        let m = s.actuation.measure(&d);
+        let m: [f64; 2] = s.actuation.measure(&d);
         // Position actuators sag a little under gravity; a few millimetres at most.
         assert!(
             contact_rrt::geometry::dist(m, at) < 0.004,

@@ -1,6 +1,7 @@
-//! Direct actuation: two position servos on slide joints whose world axes are x and z.
-//! X_a is the carrier body's world position, whatever the bodies' offsets; which actuator
-//! drives which axis comes from the joints' axes, not from the order of the names.
+//! Direct actuation: position servos on slide joints whose world axes are x and z (a planar
+//! scene) or x, y and z (a gantry). X_a is the carrier body's world position, whatever the
+//! bodies' offsets; which actuator drives which axis comes from the joints' axes, not from
+//! the order of the names.
 use super::ActuatedJoint;
 use crate::mujoco::{ActuatorLaw, Data, JointType, Model, ObjType};
 
@@ -83,9 +84,11 @@ pub struct Axis {
     pub joint_name: String,
     /// Joint id.
     pub joint_id: usize,
+    /// The world axis it moves along ("x", "y" or "z").
+    pub axis: &'static str,
 }
 
-const AXES: [&str; 2] = ["x", "z"];
+const AXES: [&str; 3] = ["x", "y", "z"];
 
 impl Axis {
     /// The joint position that puts X_a\[k\] at v.
@@ -95,7 +98,7 @@ impl Axis {
 
     /// Checks that the servo and the joint can hold X_a\[k\] = v; `what` names v for the
     /// message (e.g. "crrt_bounds x_max").
-    pub fn check(&self, model: &Model, k: usize, v: f64, what: &str) -> Result<(), String> {
+    pub fn check(&self, model: &Model, v: f64, what: &str) -> Result<(), String> {
         let q = self.q_for(v);
         let ctrl = self.servo.ctrl_for(q);
         let eps = 1e-9;
@@ -103,7 +106,7 @@ impl Axis {
             if ctrl < lo - eps || ctrl > hi + eps {
                 return Err(format!(
                     "{what} = {v} puts {axis} beyond actuator `{a}`'s ctrlrange {lo} .. {hi} (it needs ctrl {ctrl:.4}); widen the ctrlrange or move {what}",
-                    axis = AXES[k],
+                    axis = self.axis,
                     a = self.actuator_name
                 ));
             }
@@ -112,7 +115,7 @@ impl Axis {
             if q < lo - eps || q > hi + eps {
                 return Err(format!(
                     "{what} = {v} puts {axis} beyond joint `{j}`'s range {lo} .. {hi} (it needs {q:.4}); widen the range or move {what}",
-                    axis = AXES[k],
+                    axis = self.axis,
                     j = self.joint_name
                 ));
             }
@@ -130,10 +133,15 @@ fn depth(model: &Model, mut b: usize) -> usize {
     n
 }
 
-/// The two axes (x first, then z) and the carrier body of two slide servos.
-pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], usize), String> {
+/// The axes in coordinate order ((x, z) for two servos, (x, y, z) for three) and the
+/// carrier body of two or three slide servos.
+pub fn axes(model: &Model, actuators: &[(usize, &str)]) -> Result<(Vec<Axis>, usize), String> {
+    let dims = actuators.len();
+    // World axes of X_a's coordinates: x and z in a plane, or all three.
+    let world: &[usize] = if dims == 2 { &[0, 2] } else { &[0, 1, 2] };
+    let plane = if dims == 2 { "x and z" } else { "x, y and z" };
     let mut found = Vec::new();
-    for &(id, name) in &actuators {
+    for &(id, name) in actuators {
         let servo = Servo::of(model, id, name)?;
         let joint = model.actuator_joint(id).ok_or_else(|| {
             format!("actuator `{name}` of `crrt_actuators` does not drive a joint")
@@ -145,7 +153,7 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
         let kind = model.joint_type(joint);
         if kind != JointType::Slide {
             return Err(format!(
-                "actuator `{name}` of `crrt_actuators` drives joint `{jname}`, a {} joint; X_a needs slide joints along x and z (or crrt_ik_site for an arm)",
+                "actuator `{name}` of `crrt_actuators` drives joint `{jname}`, a {} joint; X_a needs slide joints along {plane} (or crrt_ik_site for an arm)",
                 kind.name()
             ));
         }
@@ -155,8 +163,8 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
         .iter()
         .map(|f| model.joint_body(f.2))
         .max_by_key(|&b| depth(model, b))
-        .expect("two actuators");
-    // Every joint between the world and the carrier must be one of the two slides, or X_a
+        .expect("two or three actuators");
+    // Every joint between the world and the carrier must be one of the slides, or X_a
     // would not be set by them alone.
     let mut b = carrier;
     let mut seen = 0;
@@ -188,13 +196,14 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
             })
             .expect("one joint is off the chain");
         return Err(format!(
-            "slide joint `{}` (actuator `{}`) does not move body `{}`, which carries X_a; both slides must lie on the chain from the world to the carrier",
+            "slide joint `{}` (actuator `{}`) does not move body `{}`, which carries X_a; {} slides must lie on the chain from the world to the carrier",
             off.3,
             off.1,
-            model.name(ObjType::Body, carrier).unwrap_or("(unnamed)")
+            model.name(ObjType::Body, carrier).unwrap_or("(unnamed)"),
+            if dims == 2 { "both" } else { "all three" }
         ));
     }
-    // Axes and offsets from the model's kinematics with both slides at 0.
+    // Axes and offsets from the model's kinematics with every slide at 0.
     let mut data = Data::new(model).map_err(|e| e.to_string())?;
     data.reset().map_err(|e| e.to_string())?;
     for f in &found {
@@ -202,26 +211,35 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
     }
     data.kinematics().map_err(|e| e.to_string())?;
     let origin = data.body_xpos(carrier);
-    let mut slots: [Option<Axis>; 2] = [None, None];
+    let mut slots: Vec<Option<Axis>> = vec![None; dims];
     for (id, name, joint, jname, servo) in found {
         let a = data.joint_xaxis(joint);
         // Exactly along an axis: X_a is read as offset + sign * q, with no cross-axis term.
-        let along = |k: usize| (0..3).all(|i| i == k || a[i].abs() < 1e-9);
-        let k = if along(0) {
-            0
-        } else if along(2) {
-            1
-        } else {
+        let along = |w: usize| (0..3).all(|i| i == w || a[i].abs() < 1e-9);
+        let Some(k) = world.iter().position(|&w| along(w)) else {
+            let which = if dims == 2 {
+                "neither x nor z; align the joint's axis with x or z"
+            } else {
+                "not along x, y or z; align the joint's axis with one of them"
+            };
             return Err(format!(
-                "actuator `{name}` drives slide joint `{jname}` along world ({:.3}, {:.3}, {:.3}), which is neither x nor z; align the joint's axis with x or z",
+                "actuator `{name}` drives slide joint `{jname}` along world ({:.3}, {:.3}, {:.3}), which is {which}",
                 a[0], a[1], a[2]
             ));
         };
+        let w = world[k];
         if slots[k].is_some() {
-            return Err(format!(
-                "both actuators of `crrt_actuators` drive world {}; one must drive x and the other z",
-                AXES[k]
-            ));
+            return Err(if dims == 2 {
+                format!(
+                    "both actuators of `crrt_actuators` drive world {}; one must drive x and the other z",
+                    AXES[w]
+                )
+            } else {
+                format!(
+                    "two actuators of `crrt_actuators` drive world {}; each must drive another of x, y and z",
+                    AXES[w]
+                )
+            });
         }
         slots[k] = Some(Axis {
             joint: ActuatedJoint {
@@ -229,16 +247,16 @@ pub fn axes(model: &Model, actuators: [(usize, &str); 2]) -> Result<([Axis; 2], 
                 qpos: model.joint_qpos_adr(joint),
                 dof: model.joint_dof_adr(joint),
             },
-            sign: a[2 * k].signum(),
-            offset: origin[2 * k],
+            sign: a[w].signum(),
+            offset: origin[w],
             servo,
             actuator_name: name.to_string(),
             joint_name: jname,
             joint_id: joint,
+            axis: AXES[w],
         });
     }
-    let [Some(x), Some(z)] = slots else {
-        unreachable!("two actuators on two distinct axes fill both slots")
-    };
-    Ok(([x, z], carrier))
+    // As many actuators as slots, on distinct axes: every slot is filled.
+    let axes = slots.into_iter().flatten().collect();
+    Ok((axes, carrier))
 }

@@ -1,25 +1,28 @@
-//! Cartesian actuation of an arm: a site's (x, z) in the arm's plane with its y and
-//! orientation held, reached by damped least-squares IK on MuJoCo's site Jacobian.
+//! Cartesian actuation of an arm: a site's (x, z) in the arm's plane with its y held, or
+//! its (x, y, z), its orientation held, reached by damped least-squares IK on MuJoCo's site
+//! Jacobian.
 use super::{ActuatedJoint, Actuation, Kind};
-use crate::geometry::{Aabb, Grid, Point};
+use crate::geometry::{lift, Aabb, Grid};
 use crate::mujoco::{self, Data, Model};
 use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
 
 /// Cartesian actuation through inverse kinematics.
 #[derive(Debug, Clone)]
 pub struct Ik {
-    /// The site whose (x, z) is X_a.
+    /// The site whose position ((x, z) or (x, y, z)) is X_a.
     pub site: usize,
     /// The arm's joints, in the order of `crrt_actuators`.
     pub joints: Vec<ActuatedJoint>,
     /// Joint values the IK starts from when placing (`crrt_home`).
     pub home: Vec<f64>,
-    /// The site's y, held (the arm's plane).
+    /// The site's y at `home`, held by a planar task (the arm's plane).
     pub y: f64,
     /// The site's orientation, held (row-major 3x3), taken at `home`.
     pub rotation: [f64; 9],
     /// Damping of the least squares (m). Default 0.02.
     pub lambda: f64,
+    /// Dimension of X_a: 2 (x, z; y held) or 3 (`crrt_task_dims xyz`).
+    pub task_dims: usize,
 }
 
 impl Actuation {
@@ -79,9 +82,9 @@ pub fn within_limits(ik: &Ik, model: &Model, q: &[f64]) -> bool {
 /// The reachability grid with, for each reachable cell, the joint solution that reaches
 /// its centre.
 #[derive(Debug, Clone)]
-pub struct Reach {
+pub struct Reach<const D: usize> {
     /// Which cells are reachable.
-    pub grid: Grid,
+    pub grid: Grid<D>,
     /// Per cell (row-major, as `grid.ok`): the joint values (order of `ik.joints`) that
     /// reach its centre; `Some` exactly for reachable cells.
     pub solutions: Vec<Option<Vec<f64>>>,
@@ -91,57 +94,63 @@ pub struct Reach {
 /// reaches (residual under 0.1 mm / 1 mrad) with the joints within their limits
 /// ([`joint_limits`]) at a healthy distance from singularities (smallest singular value
 /// of the task Jacobian at least 0.05). See [`reachability_solved`].
-pub fn reachability(ik: &Ik, data: &mut Data, bounds: &Aabb, cell_m: f64) -> mujoco::Result<Grid> {
+pub fn reachability<const D: usize>(
+    ik: &Ik,
+    data: &mut Data,
+    bounds: &Aabb<D>,
+    cell_m: f64,
+) -> mujoco::Result<Grid<D>> {
     reachability_solved(ik, data, bounds, cell_m).map(|r| r.grid)
 }
 
 /// [`reachability`] with each reachable cell's joint solution. Cells are visited along a
-/// serpentine (rows of x from the lowest z); each is solved from `crrt_home` and from the
+/// serpentine (rows of x from the lowest z, then y); each is solved from `crrt_home` and from the
 /// solutions of its already solved reachable neighbours, every solve clamped to the joint
 /// limits, so that no cell inherits a bad configuration. Of the valid solutions (converged,
 /// within limits, away from singularities) the cell keeps the one of lowest residual, then
 /// the one closest to the configuration it started from.
-pub fn reachability_solved(
+pub fn reachability_solved<const D: usize>(
     ik: &Ik,
     data: &mut Data,
-    bounds: &Aabb,
+    bounds: &Aabb<D>,
     cell_m: f64,
-) -> mujoco::Result<Reach> {
-    let nx = ((bounds.max[0] - bounds.min[0]) / cell_m).ceil().max(1.0) as usize;
-    let nz = ((bounds.max[1] - bounds.min[1]) / cell_m).ceil().max(1.0) as usize;
-    let mut grid = Grid {
-        min: bounds.min,
-        cell_m,
-        nx,
-        nz,
-        ok: vec![false; nx * nz],
-    };
-    let mut solutions: Vec<Option<Vec<f64>>> = vec![None; nx * nz];
+) -> mujoco::Result<Reach<D>> {
+    let mut grid = Grid::covering(bounds, cell_m);
+    let n = grid.n;
+    let mut solutions: Vec<Option<Vec<f64>>> = vec![None; grid.ok.len()];
     data.reset()?;
     let model = data.model();
     let mut home = ik.home.clone();
     clamp_to_limits(ik, model, &mut home);
-    let mut seeds: Vec<Vec<f64>> = Vec::with_capacity(4);
+    let mut seeds: Vec<Vec<f64>> = Vec::with_capacity(D + 2);
     // (residual, distance to the seed, joint values)
-    let mut found: Vec<(f64, f64, Vec<f64>)> = Vec::with_capacity(4);
-    for iz in 0..nz {
-        for k in 0..nx {
-            let ix = if iz % 2 == 0 { k } else { nx - 1 - k };
+    let mut found: Vec<(f64, f64, Vec<f64>)> = Vec::with_capacity(D + 2);
+    // Rows of cells along the first axis, in the order of the other axes' flat index.
+    let rows = grid.ok.len() / n[0];
+    for row in 0..rows {
+        for k in 0..n[0] {
+            let ix = if row % 2 == 0 { k } else { n[0] - 1 - k };
+            let cell = grid.cell(row * n[0] + ix);
+            let at = grid.index(cell);
             seeds.clear();
             seeds.push(home.clone());
-            // Solved neighbours: the row's previous cell and the cell below (the row
-            // above is not solved yet; the row's next cell neither).
-            let prev = if iz % 2 == 0 {
+            // Solved neighbours: the row's previous cell and the cell below along each
+            // other axis (later rows and the row's next cell are not solved yet).
+            let prev = if row % 2 == 0 {
                 ix.checked_sub(1)
             } else {
-                (ix + 1 < nx).then_some(ix + 1)
+                (ix + 1 < n[0]).then_some(ix + 1)
             };
-            let neighbours = [
-                prev.map(|x| iz * nx + x),
-                iz.checked_sub(1).map(|z| z * nx + ix),
-            ];
-            for n in neighbours.into_iter().flatten() {
-                if let Some(q) = &solutions[n] {
+            let mut neighbours = vec![prev.map(|x| at - ix + x)];
+            for axis in 1..D {
+                neighbours.push(cell[axis].checked_sub(1).map(|c| {
+                    let mut below = cell;
+                    below[axis] = c;
+                    grid.index(below)
+                }));
+            }
+            for nb in neighbours.into_iter().flatten() {
+                if let Some(q) = &solutions[nb] {
                     seeds.push(q.clone());
                 }
             }
@@ -157,7 +166,7 @@ pub fn reachability_solved(
                 let r = solve(
                     ik,
                     data,
-                    grid.center(ix, iz),
+                    lift(grid.center(cell), ik.y),
                     GRID_ITERATIONS,
                     GRID_TOL,
                     true,
@@ -177,8 +186,8 @@ pub fn reachability_solved(
             found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
             for (_, _, q) in found.drain(..) {
                 if sigma_min_at(ik, data, &q)? >= MIN_SIGMA {
-                    grid.ok[iz * nx + ix] = true;
-                    solutions[iz * nx + ix] = Some(q);
+                    grid.ok[at] = true;
+                    solutions[at] = Some(q);
                     break;
                 }
             }
@@ -234,7 +243,8 @@ fn sigma_min_at(ik: &Ik, data: &mut Data, q: &[f64]) -> mujoco::Result<f64> {
         .min())
 }
 
-/// Damped least squares on the 6-D task (site position with y held, orientation held),
+/// Damped least squares on the 6-D task (the site at the world point `target`, its
+/// orientation held),
 /// starting from the joint targets in `data.ctrl` and leaving the solution there. No
 /// iteration moves a joint by more than 0.5 rad (far targets are approached, not jumped
 /// at), and every iterate is clamped to the joint limits ([`joint_limits`]), so the
@@ -242,7 +252,7 @@ fn sigma_min_at(ik: &Ik, data: &mut Data, q: &[f64]) -> mujoco::Result<f64> {
 pub(super) fn solve_ik(
     ik: &Ik,
     data: &mut Data,
-    target: Point,
+    target: [f64; 3],
     iterations: usize,
     tol: f64,
 ) -> mujoco::Result<IkResidual> {
@@ -255,7 +265,7 @@ pub(super) fn solve_ik(
 fn solve(
     ik: &Ik,
     data: &mut Data,
-    target: Point,
+    target: [f64; 3],
     iterations: usize,
     tol: f64,
     give_up: bool,
@@ -264,7 +274,7 @@ fn solve(
     let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
     let mut q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
     clamp_to_limits(ik, model, &mut q);
-    let want_p = Vector3::new(target[0], ik.y, target[1]);
+    let want_p = Vector3::new(target[0], target[1], target[2]);
     let want_r = Matrix3::from_row_slice(&ik.rotation);
     let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
     let nv = model.nv();

@@ -1,12 +1,12 @@
-//! How the actuated coordinates X_a = (x, z) drive a model. The planner only calls
-//! [`Actuation::place`], [`Actuation::command`] and [`Actuation::measure`]; it does not
-//! know which kind of actuation it drives:
-//! - [`direct`]: two position servos on slide joints along world x and z (the pendulum's
-//!   base), X_a being the carrier body's world position;
-//! - [`Ik`]: a site's (x, z) in the arm's plane with its y and orientation held,
-//!   reached by damped least-squares IK on MuJoCo's site Jacobian, the joint targets going
-//!   to joint position actuators (the UR5).
-use crate::geometry::{Aabb, Ball, Grid, Point};
+//! How the actuated coordinates X_a drive a model: (x, z) in a plane, or (x, y, z). The
+//! planner only calls [`Actuation::place`], [`Actuation::command`] and
+//! [`Actuation::measure`]; it does not know which kind of actuation it drives:
+//! - [`direct`]: position servos on slide joints along world x and z (the pendulum's
+//!   base), or x, y and z (a gantry), X_a being the carrier body's world position;
+//! - [`Ik`]: a site's (x, z) in the arm's plane with its y held, or its (x, y, z), its
+//!   orientation held, reached by damped least-squares IK on MuJoCo's site Jacobian, the
+//!   joint targets going to joint position actuators (the UR5).
+use crate::geometry::{lift, project, Aabb, Ball, Grid, Point};
 use crate::mujoco::{self, Data, JointType, Model, ObjType};
 
 pub mod direct;
@@ -39,7 +39,7 @@ pub struct Actuation {
 
 #[derive(Debug, Clone)]
 enum Kind {
-    Direct(Box<[Axis; 2]>),
+    Direct(Vec<Axis>),
     Ik(Ik),
 }
 
@@ -77,23 +77,25 @@ fn actuated_joint(
 
 impl Actuation {
     /// Direct actuation by two slide-joint position servos, one along world x and one
-    /// along z, in either order; errors say which actuator is wrong and why.
-    pub fn direct(model: &Model, actuators: [(usize, &str); 2]) -> Result<Actuation, String> {
+    /// along z, or three along x, y and z, in any order; errors say which actuator is wrong
+    /// and why.
+    pub fn direct(model: &Model, actuators: &[(usize, &str)]) -> Result<Actuation, String> {
         let (axes, carrier) = direct::axes(model, actuators)?;
         Ok(Actuation {
-            kind: Kind::Direct(Box::new(axes)),
+            kind: Kind::Direct(axes),
             carrier,
             rest: Vec::new(),
         })
     }
 
-    /// IK actuation of `site` by the joint position actuators `actuators`, orientation and
-    /// out-of-plane position held at their values at `home`.
+    /// IK actuation of `site` by the joint position actuators `actuators`, orientation held
+    /// at its value at `home`; a task of `task_dims` = 2 holds the site's y there too.
     pub fn ik(
         model: &Model,
         site: usize,
         actuators: &[(usize, &str)],
         home: &[f64],
+        task_dims: usize,
     ) -> Result<Actuation, String> {
         if home.len() != actuators.len() {
             return Err(format!(
@@ -119,6 +121,7 @@ impl Actuation {
             y: p[1],
             rotation: data.site_xmat(site),
             lambda: 0.02,
+            task_dims,
         };
         Ok(Actuation {
             kind: Kind::Ik(ik),
@@ -129,8 +132,16 @@ impl Actuation {
 
     fn joints(&self) -> Vec<ActuatedJoint> {
         match &self.kind {
-            Kind::Direct(a) => vec![a[0].joint, a[1].joint],
+            Kind::Direct(a) => a.iter().map(|a| a.joint).collect(),
             Kind::Ik(ik) => ik.joints.clone(),
+        }
+    }
+
+    /// The dimension of X_a: 2 (a plane) or 3.
+    pub fn dims(&self) -> usize {
+        match &self.kind {
+            Kind::Direct(a) => a.len(),
+            Kind::Ik(ik) => ik.task_dims,
         }
     }
 
@@ -145,10 +156,10 @@ impl Actuation {
     /// along the arc length s, |dq/dt| = |q'| ds/dt and |d²q/dt²| <= |q'| d²s/dt² + |q''|
     /// (ds/dt)², so the leg's speed and acceleration are chosen to keep both within 90% of
     /// the joint limits.
-    pub fn leg_limits(
+    pub fn leg_limits<const D: usize>(
         &self,
         data: &mut Data,
-        points: &[Point],
+        points: &[Point<D>],
         v: f64,
         a: f64,
         joint: (f64, f64),
@@ -176,7 +187,7 @@ impl Actuation {
                 solve_ik(
                     ik,
                     data,
-                    crate::geometry::lerp(w[0], w[1], k as f64 / m as f64),
+                    lift(crate::geometry::lerp(w[0], w[1], k as f64 / m as f64), ik.y),
                     10,
                     1e-9,
                 )?;
@@ -208,12 +219,19 @@ impl Actuation {
     }
 
     /// Checks that the actuators can hold X_a = p (ctrlrange and joint range, direct
-    /// actuation only; an arm's reach is its grid); `what` names p in the message.
-    pub fn check_holds(&self, model: &Model, p: Point, what: [&str; 2]) -> Result<(), String> {
+    /// actuation only; an arm's reach is its grid); p's coordinates are named in the
+    /// message as `{key} {axis}{suffix}` ("crrt_bounds x_min").
+    pub fn check_holds<const D: usize>(
+        &self,
+        model: &Model,
+        p: Point<D>,
+        key: &str,
+        suffix: &str,
+    ) -> Result<(), String> {
         match &self.kind {
             Kind::Direct(axes) => {
-                for (k, axis) in axes.iter().enumerate() {
-                    axis.check(model, k, p[k], what[k])?;
+                for (axis, &v) in axes.iter().zip(&p) {
+                    axis.check(model, v, &format!("{key} {}{suffix}", axis.axis))?;
                 }
                 Ok(())
             }
@@ -224,7 +242,7 @@ impl Actuation {
     /// Resets `data` to the model's reference pose with X_a at `at`, the underactuated part
     /// in its rest posture, everything at rest and the actuators holding `at`; computes
     /// positions (mj_forward).
-    pub fn place(&self, data: &mut Data, at: Point) -> mujoco::Result<()> {
+    pub fn place<const D: usize>(&self, data: &mut Data, at: Point<D>) -> mujoco::Result<()> {
         data.reset()?;
         for &(adr, v) in &self.rest {
             data.qpos_mut()[adr] = v;
@@ -240,7 +258,7 @@ impl Actuation {
                     data.ctrl_mut()[j.actuator] = q;
                 }
                 // Converge from home, then start the arm where its targets are.
-                solve_ik(ik, data, at, 200, 1e-9)?;
+                solve_ik(ik, data, lift(at, ik.y), 200, 1e-9)?;
                 for j in &ik.joints {
                     let q = data.ctrl()[j.actuator];
                     data.qpos_mut()[j.qpos] = q;
@@ -254,7 +272,7 @@ impl Actuation {
     /// Sets the controls that drive X_a towards `target`. For IK this runs a few damped
     /// least-squares iterations warm-started from the current joint targets; it moves the
     /// derived poses of `data` (not its state), which the next `mj_step` recomputes.
-    pub fn command(&self, data: &mut Data, target: Point) -> mujoco::Result<()> {
+    pub fn command<const D: usize>(&self, data: &mut Data, target: Point<D>) -> mujoco::Result<()> {
         match &self.kind {
             Kind::Direct(axes) => {
                 let ctrl = data.ctrl_mut();
@@ -263,33 +281,30 @@ impl Actuation {
                 }
                 Ok(())
             }
-            Kind::Ik(ik) => solve_ik(ik, data, target, 4, 1e-8).map(|_| ()),
+            Kind::Ik(ik) => solve_ik(ik, data, lift(target, ik.y), 4, 1e-8).map(|_| ()),
         }
     }
 
     /// The current X_a (after a forward or step).
-    pub fn measure(&self, data: &Data) -> Point {
+    pub fn measure<const D: usize>(&self, data: &Data) -> Point<D> {
         match &self.kind {
             // From qpos, which mj_step has already advanced (poses lag one step).
             Kind::Direct(axes) => {
                 let q = data.qpos();
-                [0, 1].map(|k| axes[k].offset + axes[k].sign * q[axes[k].joint.qpos])
+                std::array::from_fn(|k| axes[k].offset + axes[k].sign * q[axes[k].joint.qpos])
             }
-            Kind::Ik(ik) => {
-                let p = data.site_xpos(ik.site);
-                [p[0], p[2]]
-            }
+            Kind::Ik(ik) => project(data.site_xpos(ik.site)),
         }
     }
 
     /// Which cells of `bounds` the actuation can reach: for IK, see [`ik::reachability`];
     /// direct actuation reaches everything: `None`.
-    pub fn reachability(
+    pub fn reachability<const D: usize>(
         &self,
         data: &mut Data,
-        bounds: &Aabb,
+        bounds: &Aabb<D>,
         cell_m: f64,
-    ) -> mujoco::Result<Option<Grid>> {
+    ) -> mujoco::Result<Option<Grid<D>>> {
         match &self.kind {
             Kind::Ik(ik) => ik::reachability(ik, data, bounds, cell_m).map(Some),
             Kind::Direct(_) => Ok(None),

@@ -41,7 +41,7 @@ pub fn resolve(
     scene: &Scene,
     data: &Data,
     size: (usize, usize),
-) -> Result<(Camera, Aabb), String> {
+) -> Result<(Camera, Aabb<2>), String> {
     let frame = framed_region(scene, data);
     match choice {
         CameraChoice::Auto => Ok((auto(scene, &frame, size), frame)),
@@ -58,14 +58,14 @@ pub fn resolve(
 /// The x-z region the auto camera frames: the bounds of X_a, grown below by the reach,
 /// the obstacles' extents (clipped to the bounds grown by the reach on every side; planes
 /// are left out) and the robot's geoms at the start (see [`ROBOT_SLACK_M`]).
-pub fn framed_region(scene: &Scene, data: &Data) -> Aabb {
+pub fn framed_region(scene: &Scene, data: &Data) -> Aabb<2> {
     let b = scene.bounds();
     let r = scene.reach_m();
     let mut lo = [b.min[0], b.min[1] - r];
     let mut hi = b.max;
     let clip_lo = [b.min[0] - r, b.min[1] - r];
     let clip_hi = [b.max[0] + r, b.max[1] + r];
-    let mut grow = |p: Point, slack: f64| {
+    let mut grow = |p: Point<2>, slack: f64| {
         let p = [
             p[0].clamp(clip_lo[0] - slack, clip_hi[0] + slack),
             p[1].clamp(clip_lo[1] - slack, clip_hi[1] + slack),
@@ -95,7 +95,7 @@ pub fn framed_region(scene: &Scene, data: &Data) -> Aabb {
 
 /// The x-z corners of a geom's extent (boxes exactly, other shapes by their bounding
 /// sphere); none for a plane.
-fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point> {
+fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point<2>> {
     let m = &scene.model;
     let c = data.geom_xpos(geom);
     match m.geom_type(geom) {
@@ -125,7 +125,7 @@ fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point> {
 }
 
 /// The free camera that shows `frame` whole (with a margin) in a `size` frame.
-fn auto(scene: &Scene, frame: &Aabb, size: (usize, usize)) -> Camera {
+fn auto(scene: &Scene, frame: &Aabb<2>, size: (usize, usize)) -> Camera {
     let margin = 1.08;
     let half_w = 0.5 * (frame.max[0] - frame.min[0]) * margin;
     let half_h = 0.5 * (frame.max[1] - frame.min[1]) * margin;

@@ -30,15 +30,15 @@ pub struct Overlay {
     /// Size unit: 1% of the framed height, m.
     unit: f64,
     /// The framed region (x, z).
-    frame: Aabb,
+    frame: Aabb<2>,
 }
 
 impl Overlay {
     /// The overlays of `plan`: X_a points at `plane_y`, the tip at `tip_y`; `frame` is the
     /// region the camera shows (sizes scale with it).
-    pub fn new(plan: &PlanFiles, plane_y: f64, tip_y: f64, frame: &Aabb) -> Overlay {
+    pub fn new(plan: &PlanFiles, plane_y: f64, tip_y: f64, frame: &Aabb<2>) -> Overlay {
         let unit = 0.01 * (frame.max[1] - frame.min[1]).max(frame.max[0] - frame.min[0]) * 0.75;
-        let at = |p: Point, y: f64| [p[0], y, p[1]];
+        let at = |p: Point<2>, y: f64| [p[0], y, p[1]];
         // The trace as a polyline whose points are at least half a unit apart.
         let mut trace: Vec<(usize, [f64; 3])> = Vec::new();
         for (i, &p) in plan.tip.iter().enumerate() {

@@ -13,15 +13,15 @@ pub struct PlanInfo {
     /// True for a verified plan.
     pub success: bool,
     /// Goal tip (x, z), m.
-    pub goal_tip: Point,
+    pub goal_tip: Point<2>,
     /// Tolerance on the tip, m.
     pub tolerance_m: f64,
     /// Tip at the end of the verifying simulation.
-    pub final_tip: Option<Point>,
+    pub final_tip: Option<Point<2>>,
     /// X_a(p).
-    pub pseudo_goal: Option<Point>,
+    pub pseudo_goal: Option<Point<2>>,
     /// The actuated path.
-    pub waypoints: Vec<Point>,
+    pub waypoints: Vec<Point<2>>,
     /// Simulation timestep, s.
     pub timestep_s: f64,
     /// qpos after mj_resetData.
@@ -40,7 +40,7 @@ pub struct PlanFiles {
     /// `trajectory.csv`: t after each step, s.
     pub t: Vec<f64>,
     /// `trajectory.csv`: the tip (x, z) after each step.
-    pub tip: Vec<Point>,
+    pub tip: Vec<Point<2>>,
 }
 
 impl PlanFiles {
@@ -115,7 +115,7 @@ impl PlanFiles {
 }
 
 /// The ctrl rows, times and tips of trajectory.csv.
-type Columns = (Vec<Vec<f64>>, Vec<f64>, Vec<Point>);
+type Columns = (Vec<Vec<f64>>, Vec<f64>, Vec<Point<2>>);
 
 /// Parses trajectory.csv: `step,t,<actuators>,tip_x,tip_z`.
 fn parse_trajectory(text: &str, actuators: &[String]) -> Result<Columns, String> {

@@ -19,7 +19,10 @@ pub struct Member {
 
 impl Member {
     /// The scene's model with `perturbation` applied (see [`perturbed_model`]).
-    pub fn new(scene: &Scene, perturbation: Perturbation) -> mujoco::Result<Member> {
+    pub fn new<const D: usize>(
+        scene: &Scene<D>,
+        perturbation: Perturbation,
+    ) -> mujoco::Result<Member> {
         Ok(Member {
             model: perturbed_model(scene, &perturbation)?,
             perturbation,
@@ -36,8 +39,8 @@ pub struct Ensemble {
 
 impl Ensemble {
     /// `k` members drawn from `uncertainty` with `rng`.
-    pub fn draw<R: Rng>(
-        scene: &Scene,
+    pub fn draw<R: Rng, const D: usize>(
+        scene: &Scene<D>,
         uncertainty: &Uncertainty,
         k: usize,
         rng: &mut R,
@@ -65,7 +68,10 @@ impl Ensemble {
 /// inertia of the part's bodies scaled; damping and stiffness of the part's joints scaled;
 /// every actuator's gain scaled (kp of a position servo: gainprm\[0\] and -biasprm\[1\]);
 /// every obstacle geom moved by the shift in world x and z.
-pub fn perturbed_model(scene: &Scene, p: &Perturbation) -> mujoco::Result<Model> {
+pub fn perturbed_model<const D: usize>(
+    scene: &Scene<D>,
+    p: &Perturbation,
+) -> mujoco::Result<Model> {
     let nominal = &scene.model;
     let mut m = nominal.try_clone()?;
     let part_bodies: Vec<usize> = (1..nominal.nbody())
@@ -135,7 +141,7 @@ pub struct Screen<'o> {
 impl Screen<'_> {
     /// A member landed: settled within tolerance, and in the funnel when the motion ended
     /// (NaN: not measured, as for a replay stopped early).
-    pub fn lands(&self, o: &Outcome) -> bool {
+    pub fn lands<const D: usize>(&self, o: &Outcome<D>) -> bool {
         let tol = self.tolerance_m;
         o.within(tol, tol)
             && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= self.arrival_tolerance_m)
@@ -143,13 +149,13 @@ impl Screen<'_> {
 }
 
 /// `rows` replayed open loop on each member's model, over `threads` workers.
-pub fn replay_on(
-    scene: &Scene,
+pub fn replay_on<const D: usize>(
+    scene: &Scene<D>,
     members: &[Member],
-    rows: &[Row],
+    rows: &[Row<D>],
     threads: usize,
     deadline: Option<Instant>,
-) -> mujoco::Result<Vec<Outcome>> {
+) -> mujoco::Result<Vec<Outcome<D>>> {
     crate::pool::map(members.len(), threads, |i| {
         let mut data = Data::new(&members[i].model)?;
         Ok(rollout::replay(scene, &mut data, rows, deadline))

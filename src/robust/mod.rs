@@ -104,11 +104,11 @@ pub struct RobustReport {
 
 impl RobustReport {
     /// Keeps the members' results of a whole-plan replay.
-    pub fn record(
+    pub fn record<const D: usize>(
         &mut self,
         ensemble: &Ensemble,
-        replays: &[crate::rollout::Outcome],
-        lands: &dyn Fn(&crate::rollout::Outcome) -> bool,
+        replays: &[crate::rollout::Outcome<D>],
+        lands: &dyn Fn(&crate::rollout::Outcome<D>) -> bool,
     ) {
         self.members = ensemble
             .members

@@ -5,7 +5,7 @@
 //!
 //! Keys are documented in README.md, "Scene metadata".
 use crate::actuation::Actuation;
-use crate::geometry::{Aabb, Point};
+use crate::geometry::{fmt_point, project, Aabb, Point};
 use crate::mujoco::{self, Data, Model, ObjType};
 use crate::region::{Keepout, Region};
 use crate::rest::{Rest, RestWatch};
@@ -15,7 +15,7 @@ use crate::shape::Solid;
 use std::path::{Path, PathBuf};
 
 pub mod spec;
-pub use spec::{ArmSpec, Custom, Overrides, SceneSpec, SpecError};
+pub use spec::{dimension, ArmSpec, Custom, Overrides, SceneSpec, SpecError};
 
 /// Why a scene could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -176,7 +176,7 @@ const PENETRATION_LIMIT_M: f64 = 0.01;
 
 /// A planning problem: the compiled model and everything the planner needs from it.
 #[derive(Debug)]
-pub struct Scene {
+pub struct Scene<const D: usize = 2> {
     /// The scene file.
     pub path: PathBuf,
     /// The compiled model (shared read-only by all rollout workers).
@@ -188,19 +188,19 @@ pub struct Scene {
     /// Obstacle geoms.
     pub obstacles: Vec<Obstacle>,
     /// The actuated space: bounds, obstacles, C, the carrier's balls, reachability.
-    pub region: Region,
+    pub region: Region<D>,
     /// X_a(init).
-    pub start: Point,
+    pub start: Point<D>,
     /// qpos of the initial state: X_a at the start, the part at rest there (from the
     /// model's reference pose); every whole-plan simulation starts from it.
     pub initial_qpos: Vec<f64>,
     /// For a start inside C: the point outside C the robot first moves to (straight, then
     /// waiting for rest), found by simulation at load.
-    pub escape: Option<Point>,
+    pub escape: Option<Point<D>>,
     /// Goal tip position (x, z).
-    pub goal_tip: Point,
+    pub goal_tip: Point<D>,
     /// X_a(g).
-    pub goal_base: Point,
+    pub goal_base: Point<D>,
     /// Success tolerance on tip and base, m.
     pub tolerance_m: f64,
     /// Speed limit of the actuated motion, m/s.
@@ -232,19 +232,84 @@ pub struct Obstacle {
     pub solid: Solid,
 }
 
-impl Scene {
-    /// Loads and validates a scene file.
-    pub fn load(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene, SceneError> {
+/// A scene of either dimension, as loaded from a file whose metadata chooses it.
+#[derive(Debug)]
+pub enum AnyScene {
+    /// X_a = (x, z).
+    Planar(Scene<2>),
+    /// X_a = (x, y, z).
+    Spatial(Scene<3>),
+}
+
+impl AnyScene {
+    /// Loads and validates a scene file of either dimension.
+    pub fn load(path: impl AsRef<Path>, over: &Overrides) -> Result<AnyScene, SceneError> {
         let path = path.as_ref();
-        let p = path.display().to_string();
         let model = Model::from_xml(path).map_err(|e| load_error(path, e))?;
-        let spec = SceneSpec::parse(&Custom::of_model(&model), over)
-            .map_err(|source| SceneError::Spec { path: p, source })?;
+        let custom = Custom::of_model(&model);
+        let dims = dimension(&custom).map_err(|source| SceneError::Spec {
+            path: path.display().to_string(),
+            source,
+        })?;
+        Ok(if dims == 3 {
+            AnyScene::Spatial(Scene::parse_and_build(path, model, &custom, over)?)
+        } else {
+            AnyScene::Planar(Scene::parse_and_build(path, model, &custom, over)?)
+        })
+    }
+
+    /// The dimension of X_a.
+    pub fn dims(&self) -> usize {
+        match self {
+            AnyScene::Planar(_) => 2,
+            AnyScene::Spatial(_) => 3,
+        }
+    }
+}
+
+/// Runs `$body` with `$s` bound to the scene of an [`AnyScene`], whatever its dimension
+/// (the body is compiled once per dimension).
+#[macro_export]
+macro_rules! with_scene {
+    ($any:expr, $s:ident => $body:expr) => {
+        match $any {
+            $crate::scene::AnyScene::Planar($s) => $body,
+            $crate::scene::AnyScene::Spatial($s) => $body,
+        }
+    };
+}
+
+impl Scene<2> {
+    /// Loads and validates a planar scene file ([`AnyScene::load`] takes either kind).
+    pub fn load(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene<2>, SceneError> {
+        Scene::open(path, over)
+    }
+}
+
+impl<const D: usize> Scene<D> {
+    /// Loads and validates a scene file whose X_a has dimension D.
+    pub fn open(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene<D>, SceneError> {
+        let path = path.as_ref();
+        let model = Model::from_xml(path).map_err(|e| load_error(path, e))?;
+        let custom = Custom::of_model(&model);
+        Scene::parse_and_build(path, model, &custom, over)
+    }
+
+    fn parse_and_build(
+        path: &Path,
+        model: Model,
+        custom: &Custom,
+        over: &Overrides,
+    ) -> Result<Scene<D>, SceneError> {
+        let spec = SceneSpec::parse(custom, over).map_err(|source| SceneError::Spec {
+            path: path.display().to_string(),
+            source,
+        })?;
         Scene::build(path.to_path_buf(), model, spec)
     }
 
     /// Builds a scene from a compiled model and a spec (no `<custom>` needed).
-    pub fn build(path: PathBuf, model: Model, spec: SceneSpec) -> Result<Scene, SceneError> {
+    pub fn build(path: PathBuf, model: Model, spec: SceneSpec<D>) -> Result<Scene<D>, SceneError> {
         let p = path.display().to_string();
         let mj = |source| SceneError::Mujoco {
             path: p.clone(),
@@ -293,9 +358,9 @@ impl Scene {
                     "site",
                     std::slice::from_ref(&arm.site),
                 )?;
-                Actuation::ik(&model, site[0].0, &named, &arm.home)
+                Actuation::ik(&model, site[0].0, &named, &arm.home, D)
             }
-            None => Actuation::direct(&model, [named[0], named[1]]),
+            None => Actuation::direct(&model, &named),
         }
         .map_err(&invalid)?;
         let tip = resolve(
@@ -307,10 +372,8 @@ impl Scene {
         let obstacle_names = resolve("crrt_obstacles", ObjType::Geom, "geom", &spec.obstacles)?;
         let b = spec.bounds;
         actuation
-            .check_holds(&model, b.min, ["crrt_bounds x_min", "crrt_bounds z_min"])
-            .and_then(|_| {
-                actuation.check_holds(&model, b.max, ["crrt_bounds x_max", "crrt_bounds z_max"])
-            })
+            .check_holds(&model, b.min, "crrt_bounds", "_min")
+            .and_then(|_| actuation.check_holds(&model, b.max, "crrt_bounds", "_max"))
             .map_err(&invalid)?;
 
         // Where an arm reaches, then the geometry at the start.
@@ -386,8 +449,8 @@ impl Scene {
         };
         let bad_start = |why: &str| {
             invalid(format!(
-                "the start X_a = ({:.3}, {:.3}) is {why}; move it (crrt_start)",
-                start[0], start[1]
+                "the start X_a = {} is {why}; move it (crrt_start)",
+                fmt_point(start)
             ))
         };
         if !b.contains(start) {
@@ -400,7 +463,7 @@ impl Scene {
             return Err(bad_start("inside an obstacle"));
         }
         actuation
-            .check_holds(&model, start, ["crrt_start x", "crrt_start z"])
+            .check_holds(&model, start, "crrt_start", "")
             .map_err(&invalid)?;
 
         // The initial state: the part let go from the model's reference pose at the start.
@@ -420,9 +483,8 @@ impl Scene {
         }
         if !rested {
             return Err(invalid(format!(
-                "the underactuated part does not come to rest within {settle_s} s at the start ({:.3}, {:.3}); still moving at {:.3} (crrt_max_dwell sets how long to wait)",
-                start[0],
-                start[1],
+                "the underactuated part does not come to rest within {settle_s} s at the start {}; still moving at {:.3} (crrt_max_dwell sets how long to wait)",
+                fmt_point(start),
                 RestWatch::fastest(data.qvel())
             )));
         }
@@ -437,8 +499,9 @@ impl Scene {
         let off = crate::geometry::dist(held, start);
         if off > spec.tolerance_m {
             return Err(invalid(format!(
-                "at the start ({:.3}, {:.3}) the part, let go from the model's pose, pushes X_a to ({:.3}, {:.3}), {off:.3} m away (it starts inside or on an obstacle); move the start (crrt_start)",
-                start[0], start[1], held[0], held[1]
+                "at the start {} the part, let go from the model's pose, pushes X_a to {}, {off:.3} m away (it starts inside or on an obstacle); move the start (crrt_start)",
+                fmt_point(start),
+                fmt_point(held)
             )));
         }
         // A part let go inside an obstacle can stay stuck there (MuJoCo's contact depth
@@ -461,8 +524,9 @@ impl Scene {
                 let depth = -o.solid.signed_distance_3d(q);
                 if depth > PENETRATION_LIMIT_M {
                     return Err(invalid(format!(
-                        "at the start ({:.3}, {:.3}) the part's {what} rests {depth:.3} m deep inside obstacle `{}`; move the start (crrt_start) so the part hangs free or rests on the surface",
-                        start[0], start[1], o.name
+                        "at the start {} the part's {what} rests {depth:.3} m deep inside obstacle `{}`; move the start (crrt_start) so the part hangs free or rests on the surface",
+                        fmt_point(start),
+                        o.name
                     )));
                 }
             }
@@ -513,21 +577,21 @@ impl Scene {
         Ok(scene)
     }
 
-    /// For a start inside C: tries straight moves out of C (16 directions, nearest first),
+    /// For a start inside C: tries straight moves out of C (16 directions in a plane, 26 in
+    /// space; nearest first),
     /// simulating each from the initial state; keeps the first that leaves the part at
     /// rest outside C without the robot touching an obstacle, and takes the part's rest
     /// posture and reach from there.
     fn leave_contact_region(&mut self) -> Result<(), Escape> {
         let start = self.start;
         let margin = 0.05;
-        let mut targets: Vec<(f64, Point)> = (0..16)
-            .filter_map(|k| {
-                let a = std::f64::consts::PI * k as f64 / 8.0;
-                let dir = [a.cos(), a.sin()];
+        let mut targets: Vec<(f64, Point<D>)> = escape_directions::<D>()
+            .into_iter()
+            .filter_map(|dir| {
                 let mut r = 0.0;
                 while r < 3.0 {
                     r += 0.01;
-                    let e = [start[0] + r * dir[0], start[1] + r * dir[1]];
+                    let e: Point<D> = std::array::from_fn(|i| start[i] + r * dir[i]);
                     if !self.region.in_bounds(e) {
                         return None;
                     }
@@ -554,7 +618,10 @@ impl Scene {
                     let (reach, _) = self.actuation.reach(model, &data);
                     let reach = reach.max(self.region.reach_m);
                     if self.region.obstacle_distance(e) <= reach {
-                        last = format!("the part's reach at rest after the move to ({:.3}, {:.3}) puts it back in C", e[0], e[1]);
+                        last = format!(
+                            "the part's reach at rest after the move to {} puts it back in C",
+                            fmt_point(e)
+                        );
                         continue;
                     }
                     let q = data.qpos().to_vec();
@@ -566,16 +633,15 @@ impl Scene {
             }
         }
         Err(Escape::None(format!(
-            "the start ({:.3}, {:.3}) is inside the contact region C and no move out of it works ({} tried; last: {last}); move the start (crrt_start)",
-            start[0],
-            start[1],
+            "the start {} is inside the contact region C and no move out of it works ({} tried; last: {last}); move the start (crrt_start)",
+            fmt_point(start),
             targets.len()
         )))
     }
 
     /// Simulates the escape to `e`: Ok(Err(why)) if it does not leave the part at rest with
     /// the robot clear; on Ok(Ok(())), `data` holds the state at rest at e.
-    fn simulate_escape(&self, data: &mut Data, e: Point) -> mujoco::Result<Result<(), String>> {
+    fn simulate_escape(&self, data: &mut Data, e: Point<D>) -> mujoco::Result<Result<(), String>> {
         self.start_initial(data)?;
         let dt = self.model.timestep_s();
         let law = self.law(vec![self.start, e], self.max_speed_mps, self.max_accel_mps2)?;
@@ -588,9 +654,8 @@ impl Scene {
             data.step()?;
             if let Some(t) = self.contacts.touch(data) {
                 return Ok(Err(format!(
-                    "the move to ({:.3}, {:.3}) makes the robot touch an obstacle ({})",
-                    e[0],
-                    e[1],
+                    "the move to {} makes the robot touch an obstacle ({})",
+                    fmt_point(e),
                     describe_touch(&self.model, &t)
                 )));
             }
@@ -599,15 +664,16 @@ impl Scene {
             }
         }
         Ok(Err(format!(
-            "after the move to ({:.3}, {:.3}) the part does not come to rest within {} s",
-            e[0], e[1], self.max_dwell_s
+            "after the move to {} the part does not come to rest within {} s",
+            fmt_point(e),
+            self.max_dwell_s
         )))
     }
 
     /// The time law along `points` at speed `v` and acceleration `a` (Cartesian limits on
     /// X_a); for an arm, each leg slowed further so that its joints keep the scene's joint
     /// speed and acceleration limits.
-    pub fn law(&self, points: Vec<Point>, v: f64, a: f64) -> mujoco::Result<Schedule> {
+    pub fn law(&self, points: Vec<Point<D>>, v: f64, a: f64) -> mujoco::Result<Schedule<D>> {
         if !self.actuation.is_arm() {
             return self.law_in(None, points, v, a);
         }
@@ -620,10 +686,10 @@ impl Scene {
     pub fn law_in(
         &self,
         data: Option<&mut Data>,
-        points: Vec<Point>,
+        points: Vec<Point<D>>,
         v: f64,
         a: f64,
-    ) -> mujoco::Result<Schedule> {
+    ) -> mujoco::Result<Schedule<D>> {
         let limits = match data {
             Some(d) if self.actuation.is_arm() => {
                 self.actuation
@@ -648,7 +714,7 @@ impl Scene {
     }
 
     /// Workspace bounds of X_a.
-    pub fn bounds(&self) -> Aabb {
+    pub fn bounds(&self) -> Aabb<D> {
         self.region.bounds
     }
 
@@ -669,17 +735,16 @@ impl Scene {
             .collect()
     }
 
-    /// The tip's (x, z) in a Data.
-    pub fn tip(&self, data: &Data) -> Point {
-        let p = data.site_xpos(self.tip_site.0);
-        [p[0], p[2]]
+    /// The tip in a Data ((x, z) for a planar scene).
+    pub fn tip(&self, data: &Data) -> Point<D> {
+        project(data.site_xpos(self.tip_site.0))
     }
 
-    /// The part's pose as segments in the x-z plane: the X_a point to each top body of the
-    /// part, each body to its children, and the tip site's body to the tip.
-    pub fn part_segments(&self, data: &Data) -> Vec<[Point; 2]> {
+    /// The part's pose as segments in X_a's coordinates: the X_a point to each top body of
+    /// the part, each body to its children, and the tip site's body to the tip.
+    pub fn part_segments(&self, data: &Data) -> Vec<[Point<D>; 2]> {
         let m = &self.model;
-        let xz = |p: [f64; 3]| [p[0], p[2]];
+        let xz = project::<D>;
         let carrier = self.actuation.carrier();
         let mut segs = Vec::new();
         for b in 1..m.nbody() {
@@ -703,6 +768,31 @@ impl Scene {
     pub fn describe_touch(&self, t: &Touch) -> String {
         describe_touch(&self.model, t)
     }
+}
+
+/// Unit directions for the moves out of C: 16 around the plane, or the 26 towards a cube's
+/// faces, edges and corners.
+fn escape_directions<const D: usize>() -> Vec<Point<D>> {
+    if D == 2 {
+        return (0..16)
+            .map(|k| {
+                let a = std::f64::consts::PI * k as f64 / 8.0;
+                let mut d = [0.0; D];
+                d[0] = a.cos();
+                d[1] = a.sin();
+                d
+            })
+            .collect();
+    }
+    let mut dirs = Vec::new();
+    for k in 0..3usize.pow(D as u32) {
+        let v: Point<D> = std::array::from_fn(|i| (k / 3usize.pow(i as u32) % 3) as f64 - 1.0);
+        let n = crate::geometry::norm(v);
+        if n > 0.0 {
+            dirs.push(v.map(|x| x / n));
+        }
+    }
+    dirs
 }
 
 enum Escape {

@@ -1,12 +1,12 @@
 //! The pure half of loading a scene: the `<custom>` metadata (texts and numbers) -> a
 //! [`SceneSpec`], with every count, sign and order checked. No MuJoCo here, so it can be
 //! fuzzed and a Rust caller can build a spec by hand.
-use crate::geometry::{Aabb, Point};
+use crate::geometry::{axis_name, Aabb, Point};
 use crate::robust::Uncertainty;
 use std::collections::BTreeMap;
 
 /// The planning keys [`Custom::of_model`] reads.
-pub const KEYS: [&str; 17] = [
+pub const KEYS: [&str; 18] = [
     "crrt_actuators",
     "crrt_tip_site",
     "crrt_obstacles",
@@ -24,6 +24,7 @@ pub const KEYS: [&str; 17] = [
     "crrt_max_joint_speed",
     "crrt_max_joint_accel",
     "crrt_uncertainty",
+    "crrt_task_dims",
 ];
 
 /// Metadata as MJCF's `<custom>` holds it: named texts and named number lists.
@@ -54,29 +55,29 @@ impl Custom {
 /// An arm's IK actuation.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ArmSpec {
-    /// The site whose (x, z) is X_a.
+    /// The site whose position is X_a.
     pub site: String,
     /// One joint value per actuator: where the IK starts, whose orientation is held.
     pub home: Vec<f64>,
 }
 
-/// A planning problem by name, before it meets a model.
+/// A planning problem by name, before it meets a model, with X_a of dimension D.
 #[derive(Debug, Clone, PartialEq)]
-pub struct SceneSpec {
-    /// Actuators driving X_a (direct: the two slide servos, any order; arm: its joints).
+pub struct SceneSpec<const D: usize = 2> {
+    /// Actuators driving X_a (direct: the D slide servos, any order; arm: its joints).
     pub actuators: Vec<String>,
-    /// The site whose (x, z) must reach the goal tip.
+    /// The site that must reach the goal tip.
     pub tip_site: String,
     /// Obstacle geoms.
     pub obstacles: Vec<String>,
     /// Workspace bounds of X_a.
-    pub bounds: Aabb,
+    pub bounds: Aabb<D>,
     /// X_a(init).
-    pub start: Point,
-    /// Goal tip (x, z).
-    pub goal_tip: Point,
+    pub start: Point<D>,
+    /// Goal tip.
+    pub goal_tip: Point<D>,
     /// X_a(g).
-    pub goal_base: Point,
+    pub goal_base: Point<D>,
     /// Success tolerance on tip and base, m.
     pub tolerance_m: f64,
     /// Speed limit of the actuated motion, m/s (default 0.8).
@@ -97,17 +98,18 @@ pub struct SceneSpec {
     pub uncertainty: Uncertainty,
 }
 
-/// Values the command line (or a caller) may put in place of the scene's own.
+/// Values the command line (or a caller) may put in place of the scene's own. Points have
+/// the scene's dimension (2 or 3 values), checked when the scene is parsed.
 #[derive(Debug, Clone, Default)]
 pub struct Overrides {
-    /// Goal tip (x, z), m.
-    pub goal_tip: Option<Point>,
+    /// Goal tip, m.
+    pub goal_tip: Option<Vec<f64>>,
     /// Actuated goal X_a(g), m.
-    pub goal_base: Option<Point>,
+    pub goal_base: Option<Vec<f64>>,
     /// Success tolerance, m.
     pub tolerance_m: Option<f64>,
     /// Start X_a(init), m.
-    pub start: Option<Point>,
+    pub start: Option<Vec<f64>>,
     /// Longest dwell at a pseudo goal, s.
     pub max_dwell_s: Option<f64>,
     /// Uncertainty entries over the scene's `crrt_uncertainty` (same syntax).
@@ -140,9 +142,56 @@ pub enum SpecError {
     Invalid(String),
 }
 
-impl SceneSpec {
-    /// Reads and checks the metadata, then applies the overrides.
-    pub fn parse(c: &Custom, over: &Overrides) -> Result<SceneSpec, SpecError> {
+/// The dimension of X_a that the metadata asks for: the number of slide actuators (2 or 3),
+/// or an arm's `crrt_task_dims` (`xz`, the default, or `xyz`).
+pub fn dimension(c: &Custom) -> Result<usize, SpecError> {
+    if c.texts.contains_key("crrt_ik_site") {
+        return match c.texts.get("crrt_task_dims").map(|t| t.trim()) {
+            None | Some("xz") => Ok(2),
+            Some("xyz") => Ok(3),
+            Some(other) => Err(SpecError::Invalid(format!(
+                "`crrt_task_dims` is `{other}`; write xz (the arm's plane, y held) or xyz"
+            ))),
+        };
+    }
+    if c.texts.contains_key("crrt_task_dims") {
+        return Err(SpecError::Invalid(
+            "`crrt_task_dims` is for arms (crrt_ik_site); slide actuators set the dimension by their number".into(),
+        ));
+    }
+    match names(c, "crrt_actuators")?.len() {
+        n @ (2 | 3) => Ok(n),
+        found => Err(SpecError::WrongCount {
+            key: "crrt_actuators",
+            expected:
+                "2 or 3 (the x and z actuators, or x, y and z; or add crrt_ik_site for an arm)",
+            found,
+        }),
+    }
+}
+
+/// An override point checked against the scene's dimension.
+fn override_point<const D: usize>(v: &[f64], what: &str) -> Result<Point<D>, SpecError> {
+    let names: Vec<&str> = (0..D).map(axis_name::<D>).collect();
+    <[f64; D]>::try_from(v).map_err(|_| {
+        SpecError::Invalid(format!(
+            "{what} needs {D} numbers ({}) for this scene, found {}",
+            names.join(","),
+            v.len()
+        ))
+    })
+}
+
+impl<const D: usize> SceneSpec<D> {
+    /// Reads and checks the metadata, then applies the overrides. The metadata must ask
+    /// for dimension D ([`dimension`]).
+    pub fn parse(c: &Custom, over: &Overrides) -> Result<SceneSpec<D>, SpecError> {
+        let dims = dimension(c)?;
+        if dims != D {
+            return Err(SpecError::Invalid(format!(
+                "the scene's X_a has {dims} dimensions, not {D}"
+            )));
+        }
         let arm = match c.texts.get("crrt_ik_site") {
             Some(_) => Some(ArmSpec {
                 site: one_name(c, "crrt_ik_site")?,
@@ -155,13 +204,6 @@ impl SceneSpec {
             None => None,
         };
         let actuators = names(c, "crrt_actuators")?;
-        if arm.is_none() && actuators.len() != 2 {
-            return Err(SpecError::WrongCount {
-                key: "crrt_actuators",
-                expected: "2 (the x and z actuators; or add crrt_ik_site for an arm)",
-                found: actuators.len(),
-            });
-        }
         if let Some(a) = &arm {
             if let Some(bad) = a.home.iter().find(|v| !v.is_finite()) {
                 return Err(SpecError::Invalid(format!(
@@ -177,18 +219,27 @@ impl SceneSpec {
                 found: 0,
             });
         }
-        let b = numbers(c, "crrt_bounds", 4)?;
+        let b = numbers(c, "crrt_bounds", 2 * D)?;
         let bounds = Aabb {
-            min: [b[0], b[1]],
-            max: [b[2], b[3]],
+            min: std::array::from_fn(|i| b[i]),
+            max: std::array::from_fn(|i| b[D + i]),
         };
-        if !(bounds.min[0] < bounds.max[0] && bounds.min[1] < bounds.max[1]) {
+        if !(0..D).all(|i| bounds.min[i] < bounds.max[i]) {
+            let axes: Vec<String> = (0..D)
+                .map(|i| format!("{} {}..{}", axis_name::<D>(i), b[i], b[D + i]))
+                .collect();
+            let order: Vec<String> = ["min", "max"]
+                .iter()
+                .flat_map(|e| (0..D).map(move |i| format!("{}_{e}", axis_name::<D>(i))))
+                .collect();
             return Err(SpecError::Invalid(format!(
-                "`crrt_bounds` is inverted or empty: x {}..{}, z {}..{} (write x_min z_min x_max z_max)",
-                b[0], b[2], b[1], b[3]
+                "`crrt_bounds` is inverted or empty: {} (write {})",
+                axes.join(", "),
+                order.join(" ")
             )));
         }
-        let point = |key| numbers(c, key, 2).map(|v| [v[0], v[1]]);
+        let point = |key| numbers(c, key, D).map(|v| std::array::from_fn(|i| v[i]));
+        let given = |v: &Option<Vec<f64>>, what| v.as_deref().map(|v| override_point::<D>(v, what));
         let tolerance_m = match over.tolerance_m {
             Some(t) => t,
             None => numbers(c, "crrt_tolerance", 1)?[0],
@@ -218,14 +269,9 @@ impl SceneSpec {
             tip_site: one_name(c, "crrt_tip_site")?,
             obstacles,
             bounds,
-            start: over.start.map(Ok).unwrap_or_else(|| point("crrt_start"))?,
-            goal_tip: over
-                .goal_tip
-                .map(Ok)
-                .unwrap_or_else(|| point("crrt_goal_tip"))?,
-            goal_base: over
-                .goal_base
-                .map(Ok)
+            start: given(&over.start, "the start").unwrap_or_else(|| point("crrt_start"))?,
+            goal_tip: given(&over.goal_tip, "--goal").unwrap_or_else(|| point("crrt_goal_tip"))?,
+            goal_base: given(&over.goal_base, "--goal-base")
                 .unwrap_or_else(|| point("crrt_goal_base"))?,
             tolerance_m,
             max_speed_mps: optional(c, "crrt_max_speed", 0.8)?,
@@ -263,7 +309,9 @@ fn numbers(c: &Custom, key: &'static str, n: usize) -> Result<Vec<f64>, SpecErro
         let expected = match n {
             1 => "1",
             2 => "2",
-            _ => "4",
+            3 => "3",
+            4 => "4",
+            _ => "6",
         };
         return Err(SpecError::WrongCount {
             key,
