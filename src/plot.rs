@@ -1,7 +1,7 @@
 //! SVG figures with plotters: the plan in its plane (the paper's Fig. 7) or, for a 3-D
 //! scene, from the top and the side, and the plan-time distribution of a bench.
 use crate::bench::BenchReport;
-use crate::geometry::{axis_name, Aabb, Point};
+use crate::geometry::{axis_name, world_axis, Aabb, Point};
 use crate::planner::{Method, Plan};
 use crate::region::Region;
 use crate::scene::Scene;
@@ -175,8 +175,6 @@ pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<
         let root = SVGBackend::with_string(&mut svg, (panel_w * views.len() as u32 + legend_w, py))
             .into_drawing_area();
         root.fill(&WHITE)?;
-        let (charts, right) = root.split_horizontally(panel_w * views.len() as u32);
-        let panels = charts.split_evenly((1, views.len()));
         let verdict = match &plan.outcome {
             Some(o) if plan.success => format!("verified, tip error {:.1} mm", 1e3 * o.tip_error_m),
             Some(o) if o.tip_error_m.is_finite() => {
@@ -198,14 +196,26 @@ pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<
                 .unwrap_or_default(),
             plan.seed,
         );
+        // A planar plan's title is its chart's caption; a 3-D plan's spans both views.
+        let root = if D == 2 {
+            root
+        } else {
+            root.titled(&title, ("sans-serif", 18))?
+        };
+        let (charts, right) = root.split_horizontally(panel_w * views.len() as u32);
+        let panels = charts.split_evenly((1, views.len()));
         let mut legend: Vec<(Swatch, String)> = Vec::new();
         for (i, (v, area)) in views.iter().zip(&panels).enumerate() {
             let caption = match v.other() {
                 None => title.clone(),
-                Some(o) if i == 0 => {
-                    format!("{title}; top, cut at {} = {:.2} m", v.name(o), v.cut[o])
-                }
-                Some(o) => format!("side view, cut at {} = {:.2} m", v.name(o), v.cut[o]),
+                Some(o) => format!(
+                    "{} view ({}-{}), C cut at {} = {:.2} m",
+                    if i == 0 { "top" } else { "side" },
+                    v.name(v.across),
+                    v.name(v.up),
+                    v.name(o),
+                    v.cut[o]
+                ),
             };
             let first = i == 0;
             draw_view(
@@ -309,6 +319,26 @@ where
     }))?;
     add(Swatch::Fill(RED.mix(0.12)), "contact region C");
     add(Swatch::Fill(RED.mix(0.55)), "obstacle (section)");
+    // In 3-D, each obstacle's extent seen along the cut axis (its bounding box), so that
+    // obstacles the cut misses are seen too.
+    if v.other().is_some() {
+        let (wa, wu) = (world_axis::<D>(a), world_axis::<D>(u));
+        let dark = RGBColor(150, 30, 30);
+        for o in &scene.obstacles {
+            let Some((lo, hi)) = o.solid.world_box() else {
+                continue;
+            };
+            let (x0, x1) = (lo[wa].max(view.min[a]), hi[wa].min(view.max[a]));
+            let (y0, y1) = (lo[wu].max(view.min[u]), hi[wu].min(view.max[u]));
+            if x0 < x1 && y0 < y1 {
+                chart.draw_series(std::iter::once(PathElement::new(
+                    vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
+                    dark.stroke_width(1),
+                )))?;
+            }
+        }
+        add(Swatch::Line(dark.to_rgba(), 1), "obstacle (extent)");
+    }
     // Workspace bounds.
     let bounds = [
         (b.min[a], b.min[u]),

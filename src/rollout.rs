@@ -387,8 +387,14 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
     pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome<D> {
-        // The final state's own poses (after mj_step they lag one step).
-        let settled = settled.and_then(|s| self.data.kinematics().map(|_| s).map_err(Stop::from));
+        // The final state's own poses (after mj_step they lag one step). A recording run
+        // has them already: computing them again would renormalize a ball joint's
+        // quaternion, and the final tip would no longer be the last row's to the bit.
+        let settled = if self.record.is_some() {
+            settled
+        } else {
+            settled.and_then(|s| self.data.kinematics().map(|_| s).map_err(Stop::from))
+        };
         let mut o = match settled {
             Ok(true) => self.outcome(Status::Settled),
             Ok(false) => self.outcome(Status::StillMoving),

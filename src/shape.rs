@@ -70,6 +70,15 @@ impl Solid {
         self.distance_3d(lift(p, self.plane_y))
     }
 
+    /// The solid's axis-aligned world box (lower and upper corners); `None` for a plane
+    /// (unbounded).
+    pub fn world_box(&self) -> Option<([f64; 3], [f64; 3])> {
+        let b = self.shape.compute_aabb(&self.pose);
+        let (lo, hi) = (b.mins, b.maxs);
+        let finite = |p: &P3<f64>| p.iter().all(|v| v.is_finite() && v.abs() < 1e6);
+        (finite(&lo) && finite(&hi)).then(|| ([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z]))
+    }
+
     /// Distance from a world point to the solid; 0 inside.
     pub fn distance_3d(&self, p: P3<f64>) -> f64 {
         // (A point query, exact for every shape here.)

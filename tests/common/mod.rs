@@ -13,9 +13,20 @@ pub fn pendulum() -> Scene {
     Scene::load(repo("models/pendulum_shelf.xml"), &Overrides::default()).expect("pendulum scene")
 }
 
+/// The 3-D gantry scene.
+pub fn gantry() -> Scene<3> {
+    Scene::open(repo("models/gantry_pendulum_3d.xml"), &Overrides::default()).expect("gantry scene")
+}
+
 /// The pendulum-and-shelf scene with text edits (each must match), written to `dir/name`.
 pub fn pendulum_variant(dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
-    let mut xml = std::fs::read_to_string(repo("models/pendulum_shelf.xml")).unwrap();
+    variant("models/pendulum_shelf.xml", dir, name, edits)
+}
+
+/// The scene `model` (a repository path) with text edits (each must match), written to
+/// `dir/name`.
+pub fn variant(model: &str, dir: &Path, name: &str, edits: &[(&str, &str)]) -> PathBuf {
+    let mut xml = std::fs::read_to_string(repo(model)).unwrap();
     for (from, to) in edits {
         assert!(xml.contains(from), "fixture edit `{from}` matches nothing");
         xml = xml.replace(from, to);
