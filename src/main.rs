@@ -263,14 +263,11 @@ fn load_scenes(args: &[PathBuf], c: &Common) -> anyhow::Result<Vec<AnyScene>> {
 
 fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     let (mut scene, mut cfg) = setup(&a.scene, &a.common, a.method)?;
-    if a.video && scene.dims() != 2 {
-        anyhow::bail!("--video renders planar scenes only; this scene's X_a is 3-D (plan.svg shows it from the top and the side)");
-    }
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
-    if let (Some(dir), true, AnyScene::Planar(s)) = (&a.common.out, a.video, &mut scene) {
-        eprintln!("{}", render::cli::video_after_plan(s, dir)?);
+    if let (Some(dir), true) = (&a.common.out, a.video) {
+        eprintln!("{}", with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir))?);
     }
     emit(&text)?;
     match failure {

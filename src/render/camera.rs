@@ -1,6 +1,6 @@
 //! The camera of a rendered plan: a model camera by name, or `auto`, which frames the
 //! workspace bounds (grown downwards by the part's reach), the obstacles and the robot,
-//! from the side of the x-z plane of motion.
+//! from the side of the x-z plane of motion (of a 3-D scene: from its -y side).
 use crate::geometry::{Aabb, Point};
 use crate::mujoco::{Camera, Data, GeomType, Renderer};
 use crate::scene::Scene;
@@ -36,9 +36,9 @@ pub const AUTO_ELEVATION_DEG: f64 = -8.0;
 const ROBOT_SLACK_M: f64 = 0.5;
 
 /// The camera for `choice`; `data` holds the plan's initial state (for the robot's pose).
-pub fn resolve(
+pub fn resolve<const D: usize>(
     choice: &CameraChoice,
-    scene: &Scene,
+    scene: &Scene<D>,
     data: &Data,
     size: (usize, usize),
 ) -> Result<(Camera, Aabb<2>), String> {
@@ -58,8 +58,8 @@ pub fn resolve(
 /// The x-z region the auto camera frames: the bounds of X_a, grown below by the reach,
 /// the obstacles' extents (clipped to the bounds grown by the reach on every side; planes
 /// are left out) and the robot's geoms at the start (see [`ROBOT_SLACK_M`]).
-pub fn framed_region(scene: &Scene, data: &Data) -> Aabb<2> {
-    let b = scene.bounds();
+pub fn framed_region<const D: usize>(scene: &Scene<D>, data: &Data) -> Aabb<2> {
+    let b = xz(&scene.bounds());
     let r = scene.reach_m();
     let mut lo = [b.min[0], b.min[1] - r];
     let mut hi = b.max;
@@ -95,7 +95,7 @@ pub fn framed_region(scene: &Scene, data: &Data) -> Aabb<2> {
 
 /// The x-z corners of a geom's extent (boxes exactly, other shapes by their bounding
 /// sphere); none for a plane.
-fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point<2>> {
+fn geom_extent<const D: usize>(scene: &Scene<D>, data: &Data, geom: usize) -> Vec<Point<2>> {
     let m = &scene.model;
     let c = data.geom_xpos(geom);
     match m.geom_type(geom) {
@@ -125,7 +125,26 @@ fn geom_extent(scene: &Scene, data: &Data, geom: usize) -> Vec<Point<2>> {
 }
 
 /// The free camera that shows `frame` whole (with a margin) in a `size` frame.
-fn auto(scene: &Scene, frame: &Aabb<2>, size: (usize, usize)) -> Camera {
+/// The world x-z extent of X_a's bounds.
+fn xz<const D: usize>(b: &Aabb<D>) -> Aabb<2> {
+    Aabb {
+        min: [b.min[0], b.min[D - 1]],
+        max: [b.max[0], b.max[D - 1]],
+    }
+}
+
+/// The world y the auto camera looks at: the plane of motion, or the middle of a 3-D
+/// scene's bounds.
+pub fn view_y<const D: usize>(scene: &Scene<D>) -> f64 {
+    let b = scene.bounds();
+    if D == 3 {
+        0.5 * (b.min[1] + b.max[1])
+    } else {
+        scene.plane_y
+    }
+}
+
+fn auto<const D: usize>(scene: &Scene<D>, frame: &Aabb<2>, size: (usize, usize)) -> Camera {
     let margin = 1.08;
     let half_w = 0.5 * (frame.max[0] - frame.min[0]) * margin;
     let half_h = 0.5 * (frame.max[1] - frame.min[1]) * margin;
@@ -142,7 +161,7 @@ fn auto(scene: &Scene, frame: &Aabb<2>, size: (usize, usize)) -> Camera {
     Camera::Free {
         lookat: [
             0.5 * (frame.min[0] + frame.max[0]),
-            scene.plane_y,
+            view_y(scene),
             0.5 * (frame.min[1] + frame.max[1]),
         ],
         distance,

@@ -3,7 +3,8 @@
 use super::keyframes;
 use super::replay::PlanFiles;
 use super::{render_video, CameraChoice, Output, VideoOptions, VideoStats};
-use crate::scene::{Overrides, Scene};
+use crate::scene::{AnyScene, Overrides, Scene};
+use crate::with_scene;
 use anyhow::Context;
 use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
@@ -91,12 +92,12 @@ pub fn size(s: &str) -> Result<(usize, usize), String> {
 /// a third of each frame; 2048 looks the same at video sizes.
 pub const VIDEO_SHADOW_SIZE: usize = 2048;
 
-/// Loads the scene and the plan; errors are bad input.
-fn load(scene: &Path, plan_dir: &Path) -> anyhow::Result<(Scene, PlanFiles)> {
-    let mut scene = Scene::load(scene, &Overrides::default())?;
-    scene.model.set_shadow_size(VIDEO_SHADOW_SIZE);
+/// Loads the scene (of either dimension) and the plan; errors are bad input.
+fn load(scene: &Path, plan_dir: &Path) -> anyhow::Result<(AnyScene, PlanFiles)> {
+    let mut scene = AnyScene::load(scene, &Overrides::default())?;
+    with_scene!(&mut scene, s => s.model.set_shadow_size(VIDEO_SHADOW_SIZE));
     let plan = PlanFiles::read(plan_dir).map_err(anyhow::Error::msg)?;
-    plan.check_against(&scene).map_err(anyhow::Error::msg)?;
+    with_scene!(&scene, s => plan.check_against(s)).map_err(anyhow::Error::msg)?;
     Ok((scene, plan))
 }
 
@@ -110,8 +111,8 @@ fn set_llvmpipe_threads(threads: usize) {
 }
 
 /// Renders with a progress bar on a terminal.
-fn render_with_bar(
-    scene: &Scene,
+fn render_with_bar<const D: usize>(
+    scene: &Scene<D>,
     plan: &PlanFiles,
     opts: &VideoOptions,
     out: &Output,
@@ -156,7 +157,7 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
     set_llvmpipe_threads(a.threads);
     let (mut scene, plan) = load(&a.scene, &a.plan_dir)?;
     if let Some(n) = a.samples {
-        scene.model.set_offscreen_samples(n.into());
+        with_scene!(&mut scene, s => s.model.set_offscreen_samples(n.into()));
     }
     let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
     let opts = VideoOptions {
@@ -168,13 +169,16 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
         shadows: !a.no_shadows,
         threads: a.threads,
     };
-    let stats = render_with_bar(&scene, &plan, &opts, &out)?;
+    let stats = with_scene!(&scene, s => render_with_bar(s, &plan, &opts, &out))?;
     Ok(describe(&out, &stats))
 }
 
 /// `plan --out DIR --video`: renders the plan just written to DIR/plan.gif with the
 /// default options; returns the line to print.
-pub fn video_after_plan(scene: &mut Scene, dir: &Path) -> anyhow::Result<String> {
+pub fn video_after_plan<const D: usize>(
+    scene: &mut Scene<D>,
+    dir: &Path,
+) -> anyhow::Result<String> {
     set_llvmpipe_threads(2);
     scene.model.set_shadow_size(VIDEO_SHADOW_SIZE);
     let plan = PlanFiles::read(dir).map_err(anyhow::Error::msg)?;
@@ -193,7 +197,8 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
         .clone()
         .unwrap_or_else(|| keyframes::default_path(&a.scene));
     keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
-    let (states, stopped) = keyframes::replay_states(&scene.model, &plan)?;
+    let model = with_scene!(&scene, s => &s.model);
+    let (states, stopped) = keyframes::replay_states(model, &plan)?;
     let keys = keyframes::every(&states, a.every);
     let text = keyframes::with_keyframes(&xml, &keys).map_err(anyhow::Error::msg)?;
     let qpos_path = a
@@ -204,7 +209,7 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
         (&out, text.into_bytes()),
         (
             &qpos_path,
-            keyframes::qpos_csv(&scene.model, &states).into_bytes(),
+            keyframes::qpos_csv(model, &states).into_bytes(),
         ),
     ] {
         write(path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;

@@ -103,22 +103,22 @@ pub fn frame_steps(plan: &PlanFiles, fps: f64, speed: f64) -> Vec<usize> {
 }
 
 /// Replays a plan and renders its frames with overlays.
-pub struct PlanRenderer<'s> {
+pub struct PlanRenderer<'s, const D: usize> {
     plan: &'s PlanFiles,
-    scene: &'s Scene,
+    scene: &'s Scene<D>,
     renderer: Renderer<'s>,
     replay: Replay<'s>,
     overlay: Overlay,
 }
 
-impl<'s> PlanRenderer<'s> {
+impl<'s, const D: usize> PlanRenderer<'s, D> {
     /// A renderer at the plan's initial state; EGL from `libs`.
     pub fn new(
-        scene: &'s Scene,
+        scene: &'s Scene<D>,
         plan: &'s PlanFiles,
         opts: &VideoOptions,
         libs: &GlLibraries,
-    ) -> Result<PlanRenderer<'s>, VideoError> {
+    ) -> Result<PlanRenderer<'s, D>, VideoError> {
         plan.check_against(scene).map_err(VideoError::Plan)?;
         let replay = Replay::new(&scene.model, plan)?;
         let size = (opts.width, opts.height);
@@ -164,12 +164,13 @@ impl<'s> PlanRenderer<'s> {
         if let Some(s) = self.replay.stopped() {
             return Some(format!("the replay stopped at {s}"));
         }
-        let fin = self.plan.info.final_tip?;
+        let fin = self.plan.info.final_tip.as_deref()?;
         if self.replay.steps() < self.plan.ctrl.len() {
             return None;
         }
-        let tip = self.scene.tip(&self.replay.data);
-        let err = ((tip[0] - fin[0]).powi(2) + (tip[1] - fin[1]).powi(2)).sqrt();
+        let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
+        let fin = replay::world(fin, tip[1]);
+        let err = (0..3).map(|i| (tip[i] - fin[i]).powi(2)).sum::<f64>().sqrt();
         (err > 1e-9).then(|| {
             format!("the replayed final tip is {err:.2e} m from plan.json's final_tip (was the scene changed?)")
         })
@@ -180,8 +181,8 @@ impl<'s> PlanRenderer<'s> {
 pub const MAX_FRAMES: usize = 108_000;
 
 /// Renders the whole plan into `out`; `progress(done, total)` after each frame.
-pub fn render_video(
-    scene: &Scene,
+pub fn render_video<const D: usize>(
+    scene: &Scene<D>,
     plan: &PlanFiles,
     opts: &VideoOptions,
     out: &Output,

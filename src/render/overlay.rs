@@ -3,8 +3,8 @@
 //! (cyan), the tip's trace so far (magenta) and the tip now (a yellow ball). Discs and
 //! lines stand a little behind the plane of motion (the robot passes in front of them);
 //! the tip ball a little in front of it (it is never hidden).
-use super::replay::PlanFiles;
-use crate::geometry::{Aabb, Point};
+use super::replay::{world, PlanFiles};
+use crate::geometry::Aabb;
 use crate::mujoco::Marker;
 
 /// Goal tip colour (translucent green).
@@ -34,14 +34,15 @@ pub struct Overlay {
 }
 
 impl Overlay {
-    /// The overlays of `plan`: X_a points at `plane_y`, the tip at `tip_y`; `frame` is the
-    /// region the camera shows (sizes scale with it).
+    /// The overlays of `plan`: planar X_a points at `plane_y`, the planar tip at `tip_y`
+    /// (3-D points are where they are); `frame` is the x-z region the camera shows (sizes
+    /// scale with it).
     pub fn new(plan: &PlanFiles, plane_y: f64, tip_y: f64, frame: &Aabb<2>) -> Overlay {
         let unit = 0.01 * (frame.max[1] - frame.min[1]).max(frame.max[0] - frame.min[0]) * 0.75;
-        let at = |p: Point<2>, y: f64| [p[0], y, p[1]];
+        let at = |p: &[f64], y: f64| world(p, y);
         // The trace as a polyline whose points are at least half a unit apart.
         let mut trace: Vec<(usize, [f64; 3])> = Vec::new();
-        for (i, &p) in plan.tip.iter().enumerate() {
+        for (i, p) in plan.tip.iter().enumerate() {
             let q = at(p, tip_y);
             let far = trace.last().is_none_or(|(_, l)| dist3(*l, q) >= 0.5 * unit);
             if far || i + 1 == plan.tip.len() {
@@ -49,14 +50,14 @@ impl Overlay {
             }
         }
         Overlay {
-            goal: at(plan.info.goal_tip, tip_y),
+            goal: at(&plan.info.goal_tip, tip_y),
             goal_radius: plan.info.tolerance_m.max(2.2 * unit),
-            pseudo_goal: plan.info.pseudo_goal.map(|p| at(p, plane_y)),
+            pseudo_goal: plan.info.pseudo_goal.as_deref().map(|p| at(p, plane_y)),
             path: plan
                 .info
                 .waypoints
                 .iter()
-                .map(|&p| at(p, plane_y))
+                .map(|p| at(p, plane_y))
                 .collect(),
             trace,
             unit,

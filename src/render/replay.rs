@@ -1,27 +1,27 @@
 //! A saved plan (`plan.json` + `trajectory.csv`, README "Outputs") read back and replayed
 //! in MuJoCo exactly as the README prescribes: `mj_resetData`, `qpos = initial_qpos`, then
 //! for each row `ctrl = row; mj_step`.
-use crate::geometry::Point;
 use crate::mujoco::{self, Data, Model};
 use crate::scene::Scene;
 use serde::Deserialize;
 use std::path::Path;
 
-/// The fields of `plan.json` that a replay and its overlays need.
+/// The fields of `plan.json` that a replay and its overlays need. Points are as plan.json
+/// writes them: (x, z) for a planar scene, (x, y, z) for a 3-D one ([`world`]).
 #[derive(Debug, Clone, Deserialize)]
 pub struct PlanInfo {
     /// True for a verified plan.
     pub success: bool,
-    /// Goal tip (x, z), m.
-    pub goal_tip: Point<2>,
+    /// Goal tip, m.
+    pub goal_tip: Vec<f64>,
     /// Tolerance on the tip, m.
     pub tolerance_m: f64,
     /// Tip at the end of the verifying simulation.
-    pub final_tip: Option<Point<2>>,
+    pub final_tip: Option<Vec<f64>>,
     /// X_a(p).
-    pub pseudo_goal: Option<Point<2>>,
+    pub pseudo_goal: Option<Vec<f64>>,
     /// The actuated path.
-    pub waypoints: Vec<Point<2>>,
+    pub waypoints: Vec<Vec<f64>>,
     /// Simulation timestep, s.
     pub timestep_s: f64,
     /// qpos after mj_resetData.
@@ -39,8 +39,17 @@ pub struct PlanFiles {
     pub ctrl: Vec<Vec<f64>>,
     /// `trajectory.csv`: t after each step, s.
     pub t: Vec<f64>,
-    /// `trajectory.csv`: the tip (x, z) after each step.
-    pub tip: Vec<Point<2>>,
+    /// `trajectory.csv`: the tip after each step ((x, z) or (x, y, z)).
+    pub tip: Vec<Vec<f64>>,
+}
+
+/// The world point of a plan's point: (x, z) at world y = `y`, or (x, y, z) as it is.
+pub fn world(p: &[f64], y: f64) -> [f64; 3] {
+    match *p {
+        [x, z] => [x, y, z],
+        [x, py, z, ..] => [x, py, z],
+        _ => [f64::NAN; 3],
+    }
 }
 
 impl PlanFiles {
@@ -82,8 +91,15 @@ impl PlanFiles {
         Ok(PlanFiles { info, ctrl, t, tip })
     }
 
-    /// Checks that the plan belongs to this scene's model: actuators, qpos size, timestep.
-    pub fn check_against(&self, scene: &Scene) -> Result<(), String> {
+    /// Checks that the plan belongs to this scene's model: actuators, qpos size, timestep,
+    /// dimension.
+    pub fn check_against<const D: usize>(&self, scene: &Scene<D>) -> Result<(), String> {
+        if self.info.goal_tip.len() != D {
+            return Err(format!(
+                "the plan's points have {} coordinates, the scene's X_a {D}; render a plan with the scene it was made on",
+                self.info.goal_tip.len()
+            ));
+        }
         let names = scene.actuator_names();
         if names != self.info.actuator_names {
             return Err(format!(
@@ -115,15 +131,20 @@ impl PlanFiles {
 }
 
 /// The ctrl rows, times and tips of trajectory.csv.
-type Columns = (Vec<Vec<f64>>, Vec<f64>, Vec<Point<2>>);
+type Columns = (Vec<Vec<f64>>, Vec<f64>, Vec<Vec<f64>>);
 
-/// Parses trajectory.csv: `step,t,<actuators>,tip_x,tip_z`.
+/// Parses trajectory.csv: `step,t,<actuators>,tip_x,tip_z` (or `tip_x,tip_y,tip_z`).
 fn parse_trajectory(text: &str, actuators: &[String]) -> Result<Columns, String> {
     let mut lines = text.lines();
     let header = lines.next().ok_or("empty file")?;
     let mut want = vec!["step".to_string(), "t".to_string()];
     want.extend(actuators.iter().cloned());
-    want.extend(["tip_x".to_string(), "tip_z".to_string()]);
+    let tips: &[&str] = if header.trim_end().ends_with("tip_y,tip_z") {
+        &["tip_x", "tip_y", "tip_z"]
+    } else {
+        &["tip_x", "tip_z"]
+    };
+    want.extend(tips.iter().map(|t| t.to_string()));
     if header
         .split(',')
         .map(str::trim)
@@ -142,17 +163,17 @@ fn parse_trajectory(text: &str, actuators: &[String]) -> Result<Columns, String>
             .map(|x| x.trim().parse::<f64>())
             .collect::<Result<_, _>>()
             .map_err(|_| format!("line {}: not numbers", i + 2))?;
-        if v.len() != nu + 4 {
+        if v.len() != nu + 2 + tips.len() {
             return Err(format!(
                 "line {}: {} values, expected {}",
                 i + 2,
                 v.len(),
-                nu + 4
+                nu + 2 + tips.len()
             ));
         }
         t.push(v[1]);
         ctrl.push(v[2..2 + nu].to_vec());
-        tip.push([v[2 + nu], v[3 + nu]]);
+        tip.push(v[2 + nu..].to_vec());
     }
     Ok((ctrl, t, tip))
 }

@@ -31,20 +31,20 @@ pub enum SceneError {
         message: String,
     },
     /// MuJoCo failed while the scene was being prepared (allocation, first simulation).
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Mujoco {
         /// Scene file.
         path: String,
         /// MuJoCo's error.
-        source: mujoco::Error,
+        error: mujoco::Error,
     },
     /// The metadata is incomplete or inconsistent.
-    #[error("{path}: {source}")]
+    #[error("{path}: {error}")]
     Spec {
         /// Scene file.
         path: String,
         /// What is wrong.
-        source: SpecError,
+        error: SpecError,
     },
     /// A metadata key names an object the model does not have.
     #[error("{path}: `{key}` names {kind} `{name}`, which the model does not have")]
@@ -247,9 +247,9 @@ impl AnyScene {
         let path = path.as_ref();
         let model = Model::from_xml(path).map_err(|e| load_error(path, e))?;
         let custom = Custom::of_model(&model);
-        let dims = dimension(&custom).map_err(|source| SceneError::Spec {
+        let dims = dimension(&custom).map_err(|error| SceneError::Spec {
             path: path.display().to_string(),
-            source,
+            error,
         })?;
         Ok(if dims == 3 {
             AnyScene::Spatial(Scene::parse_and_build(path, model, &custom, over)?)
@@ -301,9 +301,9 @@ impl<const D: usize> Scene<D> {
         custom: &Custom,
         over: &Overrides,
     ) -> Result<Scene<D>, SceneError> {
-        let spec = SceneSpec::parse(custom, over).map_err(|source| SceneError::Spec {
+        let spec = SceneSpec::parse(custom, over).map_err(|error| SceneError::Spec {
             path: path.display().to_string(),
-            source,
+            error,
         })?;
         Scene::build(path.to_path_buf(), model, spec)
     }
@@ -311,9 +311,9 @@ impl<const D: usize> Scene<D> {
     /// Builds a scene from a compiled model and a spec (no `<custom>` needed).
     pub fn build(path: PathBuf, model: Model, spec: SceneSpec<D>) -> Result<Scene<D>, SceneError> {
         let p = path.display().to_string();
-        let mj = |source| SceneError::Mujoco {
+        let mj = |error| SceneError::Mujoco {
             path: p.clone(),
-            source,
+            error,
         };
         let invalid = |message: String| SceneError::Invalid {
             path: p.clone(),
@@ -567,9 +567,9 @@ impl<const D: usize> Scene<D> {
         };
         if scene.region.in_contact_region(start) {
             scene.leave_contact_region().map_err(|e| match e {
-                Escape::Mujoco(source) => SceneError::Mujoco {
+                Escape::Mujoco(error) => SceneError::Mujoco {
                     path: p.clone(),
-                    source,
+                    error,
                 },
                 Escape::None(why) => invalid(why),
             })?;
