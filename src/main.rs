@@ -267,7 +267,10 @@ fn plan(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
     if let (Some(dir), true) = (&a.common.out, a.video) {
-        eprintln!("{}", with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir))?);
+        eprintln!(
+            "{}",
+            with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir))?
+        );
     }
     emit(&text)?;
     match failure {

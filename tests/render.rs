@@ -391,3 +391,56 @@ fn mp4_goes_through_ffmpeg_or_says_to_install_it() {
         .unwrap()
         .is_empty());
 }
+
+#[test]
+fn a_three_dimensional_plan_renders_with_its_tip_where_plan_json_says() {
+    use contact_rrt::render::camera::CameraChoice;
+    let tmp = tempfile::tempdir().unwrap();
+    let scene: Scene<3> =
+        Scene::open(repo("models/gantry_pendulum_3d.xml"), &Overrides::default()).unwrap();
+    let p = plan(
+        &scene,
+        &PlanConfig {
+            seed: 0,
+            threads: 1,
+            ..PlanConfig::default()
+        },
+    )
+    .unwrap();
+    assert!(p.success, "{:?}", p.failure);
+    report::write_plan_files(tmp.path(), &scene, &p).unwrap();
+    let files = PlanFiles::read(tmp.path()).unwrap();
+    assert_eq!(
+        files.tip[0].len(),
+        3,
+        "trajectory.csv has tip_x,tip_y,tip_z"
+    );
+    for camera in [CameraChoice::Auto, CameraChoice::Named("overview".into())] {
+        let opts = VideoOptions {
+            width: 320,
+            height: 240,
+            camera,
+            ..VideoOptions::default()
+        };
+        let mut pr = PlanRenderer::new(&scene, &files, &opts, &GlLibraries::from_env())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let first = pr.frame(0).unwrap().to_vec();
+        let last = pr.frame(files.ctrl.len()).unwrap().to_vec();
+        let n = differing_pixels(&first, &last);
+        assert!(n > 300, "first and last frames differ in only {n} pixels");
+        // The tip overlay is drawn at plan.json's (x, y, z) final tip.
+        let fin = files.info.final_tip.clone().unwrap();
+        let [px, py] = pr.renderer().project([fin[0], fin[1], fin[2]]).unwrap();
+        let near = (-3..=3)
+            .flat_map(|dy| (-3..=3).map(move |dx| (dx as f64, dy as f64)))
+            .filter(|(dx, dy)| {
+                let (x, y) = (px + dx, py + dy);
+                (0.0..319.0).contains(&x)
+                    && (0.0..239.0).contains(&y)
+                    && tip_yellow(pixel(&last, 320, x, y))
+            })
+            .count();
+        assert!(near >= 4, "no tip overlay near ({px:.1}, {py:.1})");
+        assert!(pr.note().is_none(), "{:?}", pr.note());
+    }
+}

@@ -1,7 +1,9 @@
 //! The camera of a rendered plan: a model camera by name, or `auto`, which frames the
 //! workspace bounds (grown downwards by the part's reach), the obstacles and the robot,
-//! from the side of the x-z plane of motion (of a 3-D scene: from its -y side).
-use crate::geometry::{Aabb, Point};
+//! from the side of the x-z plane of motion (a 3-D scene: from above, from a side where no
+//! obstacle hides the goal).
+use super::replay::{world, PlanFiles};
+use crate::geometry::{lift, Aabb, Point};
 use crate::mujoco::{Camera, Data, GeomType, Renderer};
 use crate::scene::Scene;
 
@@ -41,7 +43,22 @@ pub fn resolve<const D: usize>(
     scene: &Scene<D>,
     data: &Data,
     size: (usize, usize),
+    plan: &PlanFiles,
 ) -> Result<(Camera, Aabb<2>), String> {
+    if D == 3 {
+        let (lo, hi) = plan_box(scene, plan);
+        // What the camera shows: a square as wide as the box's diagonal (overlays scale
+        // with it).
+        let r = 0.5 * (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
+        let (cx, cz) = (0.5 * (lo[0] + hi[0]), 0.5 * (lo[2] + hi[2]));
+        let frame = Aabb {
+            min: [cx - r, cz - r],
+            max: [cx + r, cz + r],
+        };
+        if *choice == CameraChoice::Auto {
+            return Ok((auto_3d(scene, lo, hi), frame));
+        }
+    }
     let frame = framed_region(scene, data);
     match choice {
         CameraChoice::Auto => Ok((auto(scene, &frame, size), frame)),
@@ -141,6 +158,80 @@ pub fn view_y<const D: usize>(scene: &Scene<D>) -> f64 {
         0.5 * (b.min[1] + b.max[1])
     } else {
         scene.plane_y
+    }
+}
+
+/// Elevation of the auto camera of a 3-D scene: from well above, to show depth.
+pub const AUTO_3D_ELEVATION_DEG: f64 = -35.0;
+
+/// The world box a 3-D plan's video frames: its path, the tip's trace, the goal tip and
+/// the obstacles (clipped to the bounds grown by the part's reach).
+fn plan_box<const D: usize>(scene: &Scene<D>, plan: &PlanFiles) -> ([f64; 3], [f64; 3]) {
+    let b = scene.bounds();
+    let r = scene.reach_m();
+    let clip_lo = lift(b.min, 0.0).map(|v| v - r);
+    let clip_hi = lift(b.max, 0.0).map(|v| v + r);
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    let mut grow = |p: [f64; 3]| {
+        for i in 0..3 {
+            let v = p[i].clamp(clip_lo[i], clip_hi[i]);
+            lo[i] = lo[i].min(v);
+            hi[i] = hi[i].max(v);
+        }
+    };
+    let y = scene.plane_y;
+    for p in plan
+        .info
+        .waypoints
+        .iter()
+        .chain(&plan.tip)
+        .chain([&plan.info.goal_tip])
+    {
+        grow(world(p, y));
+    }
+    for o in &scene.obstacles {
+        if let Some((a, c)) = o.solid.world_box() {
+            grow(a);
+            grow(c);
+        }
+    }
+    (lo, hi)
+}
+
+/// The auto camera of a 3-D scene: from above at [`AUTO_3D_ELEVATION_DEG`], framing the
+/// box `lo`..`hi`, from the first azimuth (the -y side first, then turning by 45 degrees)
+/// whose lines of sight to (3 cm short of) the goal tip and to X_a(g) no obstacle crosses.
+fn auto_3d<const D: usize>(scene: &Scene<D>, lo: [f64; 3], hi: [f64; 3]) -> Camera {
+    let lookat: [f64; 3] = std::array::from_fn(|i| 0.5 * (lo[i] + hi[i]));
+    let radius = 0.5 * (0..3).map(|i| (hi[i] - lo[i]).powi(2)).sum::<f64>().sqrt();
+    let t = (0.5 * Renderer::fovy_deg(&scene.model)).to_radians().tan();
+    let distance = 1.05 * radius / t;
+    let el = AUTO_3D_ELEVATION_DEG.to_radians();
+    let targets = [lift(scene.goal_tip, 0.0), lift(scene.goal_base, 0.0)];
+    let clear = |az: f64| {
+        let a = az.to_radians();
+        let forward = [el.cos() * a.cos(), el.cos() * a.sin(), el.sin()];
+        let eye: [f64; 3] = std::array::from_fn(|i| lookat[i] - distance * forward[i]);
+        targets.iter().all(|&t| {
+            // The goal tip lies on an obstacle: the sight line stops 3 cm short of it.
+            let d = crate::geometry::dist(eye, t);
+            let end = crate::geometry::lerp(eye, t, (1.0 - 0.03 / d).max(0.0));
+            scene
+                .obstacles
+                .iter()
+                .all(|o| o.solid.distance_segment(eye, end, [0.0; 3]) > 1e-3)
+        })
+    };
+    let azimuth_deg = [90.0, 45.0, 135.0, 0.0, 180.0, 315.0, 225.0, 270.0]
+        .into_iter()
+        .find(|&az| clear(az))
+        .unwrap_or(AUTO_AZIMUTH_DEG);
+    Camera::Free {
+        lookat,
+        distance,
+        azimuth_deg,
+        elevation_deg: AUTO_3D_ELEVATION_DEG,
     }
 }
 

@@ -207,10 +207,7 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
         .unwrap_or_else(|| a.plan_dir.join("qpos.csv"));
     for (path, bytes) in [
         (&out, text.into_bytes()),
-        (
-            &qpos_path,
-            keyframes::qpos_csv(model, &states).into_bytes(),
-        ),
+        (&qpos_path, keyframes::qpos_csv(model, &states).into_bytes()),
     ] {
         write(path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;
     }

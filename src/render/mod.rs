@@ -122,8 +122,8 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         plan.check_against(scene).map_err(VideoError::Plan)?;
         let replay = Replay::new(&scene.model, plan)?;
         let size = (opts.width, opts.height);
-        let (cam, frame) =
-            camera::resolve(&opts.camera, scene, &replay.data, size).map_err(VideoError::Plan)?;
+        let (cam, frame) = camera::resolve(&opts.camera, scene, &replay.data, size, plan)
+            .map_err(VideoError::Plan)?;
         let mut renderer = Renderer::with_libraries(&scene.model, opts.width, opts.height, libs)?;
         renderer.set_camera(cam);
         renderer.set_shadows(opts.shadows);
@@ -170,7 +170,10 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         }
         let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
         let fin = replay::world(fin, tip[1]);
-        let err = (0..3).map(|i| (tip[i] - fin[i]).powi(2)).sum::<f64>().sqrt();
+        let err = (0..3)
+            .map(|i| (tip[i] - fin[i]).powi(2))
+            .sum::<f64>()
+            .sqrt();
         (err > 1e-9).then(|| {
             format!("the replayed final tip is {err:.2e} m from plan.json's final_tip (was the scene changed?)")
         })

@@ -31,6 +31,9 @@ pub struct Overlay {
     unit: f64,
     /// The framed region (x, z).
     frame: Aabb<2>,
+    /// A 3-D plan: nothing is drawn behind a plane of motion, everything a little towards
+    /// the camera (the goal tip lies on an obstacle's surface).
+    spatial: bool,
 }
 
 impl Overlay {
@@ -53,15 +56,11 @@ impl Overlay {
             goal: at(&plan.info.goal_tip, tip_y),
             goal_radius: plan.info.tolerance_m.max(2.2 * unit),
             pseudo_goal: plan.info.pseudo_goal.as_deref().map(|p| at(p, plane_y)),
-            path: plan
-                .info
-                .waypoints
-                .iter()
-                .map(|p| at(p, plane_y))
-                .collect(),
+            path: plan.info.waypoints.iter().map(|p| at(p, plane_y)).collect(),
             trace,
             unit,
             frame: *frame,
+            spatial: plan.info.goal_tip.len() == 3,
         }
     }
 
@@ -69,7 +68,11 @@ impl Overlay {
     /// looking along `forward` (unit vector).
     pub fn markers(&self, steps: usize, tip: [f64; 3], forward: [f64; 3]) -> Vec<Marker> {
         let shift = |p: [f64; 3], d: f64| [0, 1, 2].map(|i| p[i] + d * forward[i]);
-        let back = 3.0 * self.unit;
+        let back = if self.spatial {
+            -self.unit
+        } else {
+            3.0 * self.unit
+        };
         let facing = forward.map(|x| -x);
         // Labels start right of their point, or left of it near the frame's right edge.
         let width = self.frame.max[0] - self.frame.min[0];
@@ -127,8 +130,8 @@ impl Overlay {
             });
         }
         v.push(Marker::Sphere {
-            center: shift(tip, -back),
-            radius: 0.8 * self.unit,
+            center: shift(tip, -3.0 * self.unit),
+            radius: if self.spatial { 1.2 } else { 0.8 } * self.unit,
             rgba: TIP_RGBA,
         });
         v
