@@ -1,7 +1,7 @@
 //! SVG figures with plotters: the plan in its plane (the paper's Fig. 7) or, for a 3-D
 //! scene, from the top and the side, and the plan-time distribution of a bench.
 use crate::bench::BenchReport;
-use crate::geometry::{axis_name, world_axis, Aabb, Point};
+use crate::geometry::{axis_name, lift, world_axis, Aabb, Point};
 use crate::planner::{Method, Plan};
 use crate::region::Region;
 use crate::scene::Scene;
@@ -86,6 +86,28 @@ fn section_runs<const D: usize>(
     hi: (f64, f64),
     cols: usize,
 ) -> Vec<Run> {
+    let class = |p: Point<D>| {
+        let d = region.obstacle_distance(p);
+        if d <= 0.0 {
+            2
+        } else if d <= region.reach_m {
+            1
+        } else {
+            0
+        }
+    };
+    runs_of(view, lo, hi, cols, &class)
+}
+
+/// Cells of the view merged row by row into runs of one nonzero class of `class` (at each
+/// cell's centre).
+fn runs_of<const D: usize>(
+    view: &View<D>,
+    lo: (f64, f64),
+    hi: (f64, f64),
+    cols: usize,
+    class: &dyn Fn(Point<D>) -> u8,
+) -> Vec<Run> {
     let cell = (hi.0 - lo.0) / cols as f64;
     let rows = ((hi.1 - lo.1) / cell).ceil() as usize;
     let mut runs = Vec::new();
@@ -96,15 +118,7 @@ fn section_runs<const D: usize>(
             let class = if c == cols {
                 0
             } else {
-                let p = view.point(lo.0 + (c as f64 + 0.5) * cell, z0 + 0.5 * cell);
-                let d = region.obstacle_distance(p);
-                if d <= 0.0 {
-                    2
-                } else if d <= region.reach_m {
-                    1
-                } else {
-                    0
-                }
+                class(view.point(lo.0 + (c as f64 + 0.5) * cell, z0 + 0.5 * cell))
             };
             match run {
                 Some((_, k)) if k == class => {}
@@ -319,25 +333,43 @@ where
     }))?;
     add(Swatch::Fill(RED.mix(0.12)), "contact region C");
     add(Swatch::Fill(RED.mix(0.55)), "obstacle (section)");
-    // In 3-D, each obstacle's extent seen along the cut axis (its bounding box), so that
-    // obstacles the cut misses are seen too.
-    if v.other().is_some() {
-        let (wa, wu) = (world_axis::<D>(a), world_axis::<D>(u));
+    // In 3-D, every obstacle as seen along the cut axis (its shadow: a ray along that axis
+    // through the cell hits it), outlined, so that obstacles the cut misses show too.
+    if let Some(o) = v.other() {
+        let axis = world_axis::<D>(o);
+        let solids: Vec<_> = scene
+            .obstacles
+            .iter()
+            .filter_map(|ob| ob.solid.world_box().map(|b| (&ob.solid, b)))
+            .collect();
+        let seen = |p: Point<D>| {
+            let w = lift(p, 0.0);
+            let hit = solids.iter().any(|(s, (lo, hi))| {
+                let mut from = w;
+                from[axis] = lo[axis] - 1.0;
+                let mut dir = [0.0; 3];
+                dir[axis] = 1.0;
+                s.ray_hits(from, dir, hi[axis] - lo[axis] + 2.0)
+            });
+            u8::from(hit)
+        };
+        let shadows = runs_of(
+            v,
+            (view.min[a], view.min[u]),
+            (view.max[a], view.max[u]),
+            160,
+            &seen,
+        );
         let dark = RGBColor(150, 30, 30);
-        for o in &scene.obstacles {
-            let Some((lo, hi)) = o.solid.world_box() else {
-                continue;
-            };
-            let (x0, x1) = (lo[wa].max(view.min[a]), hi[wa].min(view.max[a]));
-            let (y0, y1) = (lo[wu].max(view.min[u]), hi[wu].min(view.max[u]));
-            if x0 < x1 && y0 < y1 {
-                chart.draw_series(std::iter::once(PathElement::new(
-                    vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)],
-                    dark.stroke_width(1),
-                )))?;
-            }
-        }
-        add(Swatch::Line(dark.to_rgba(), 1), "obstacle (extent)");
+        chart.draw_series(
+            shadows
+                .iter()
+                .map(|&(p, q, _)| Rectangle::new([p, q], dark.mix(0.18).filled())),
+        )?;
+        add(
+            Swatch::Fill(dark.mix(0.18)),
+            &format!("obstacle seen along {}", v.name(o)),
+        );
     }
     // Workspace bounds.
     let bounds = [

@@ -79,6 +79,16 @@ impl Solid {
         (finite(&lo) && finite(&hi)).then(|| ([lo.x, lo.y, lo.z], [hi.x, hi.y, hi.z]))
     }
 
+    /// True if the ray from world point `from` along `dir` meets the solid within `max`
+    /// lengths of `dir`.
+    pub fn ray_hits(&self, from: [f64; 3], dir: [f64; 3], max: f64) -> bool {
+        let ray = parry3d_f64::query::Ray::new(
+            P3::new(from[0], from[1], from[2]),
+            Vector::new(dir[0], dir[1], dir[2]),
+        );
+        self.shape.intersects_ray(&self.pose, &ray, max)
+    }
+
     /// Distance from a world point to the solid; 0 inside.
     pub fn distance_3d(&self, p: P3<f64>) -> f64 {
         // (A point query, exact for every shape here.)
