@@ -342,34 +342,30 @@ where
             .iter()
             .filter_map(|ob| ob.solid.world_box().map(|b| (&ob.solid, b)))
             .collect();
-        let seen = |p: Point<D>| {
-            let w = lift(p, 0.0);
-            let hit = solids.iter().any(|(s, (lo, hi))| {
-                let mut from = w;
+        let dark = RGBColor(150, 30, 30);
+        // One obstacle at a time, translucent: where shadows overlap, it is darker.
+        for (solid, (lo, hi)) in &solids {
+            let seen = |p: Point<D>| {
+                let mut from = lift(p, 0.0);
                 from[axis] = lo[axis] - 1.0;
                 let mut dir = [0.0; 3];
                 dir[axis] = 1.0;
-                s.ray_hits(from, dir, hi[axis] - lo[axis] + 2.0)
-            });
-            u8::from(hit)
-        };
-        let shadows = runs_of(
-            v,
-            (view.min[a], view.min[u]),
-            (view.max[a], view.max[u]),
-            160,
-            &seen,
-        );
-        let dark = RGBColor(150, 30, 30);
-        chart.draw_series(
-            shadows
-                .iter()
-                .map(|&(p, q, _)| Rectangle::new([p, q], dark.mix(0.18).filled())),
-        )?;
-        add(
-            Swatch::Fill(dark.mix(0.18)),
-            &format!("obstacle seen along {}", v.name(o)),
-        );
+                u8::from(solid.ray_hits(from, dir, hi[axis] - lo[axis] + 2.0))
+            };
+            let shadows = runs_of(
+                v,
+                (view.min[a], view.min[u]),
+                (view.max[a], view.max[u]),
+                160,
+                &seen,
+            );
+            chart.draw_series(
+                shadows
+                    .iter()
+                    .map(|&(p, q, _)| Rectangle::new([p, q], dark.mix(0.15).filled())),
+            )?;
+        }
+        add(Swatch::Fill(dark.mix(0.15)), "obstacle seen along the cut");
     }
     // Workspace bounds.
     let bounds = [
