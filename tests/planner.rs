@@ -1,20 +1,11 @@
 //! The planner end to end on the pendulum-and-shelf scene, every success checked by the
 //! real MuJoCo.
 mod common;
-use common::{pendulum, repo};
+use common::{cfg, pendulum, repo};
 use contact_rrt::mujoco::Data;
-use contact_rrt::planner::{plan, Method, PlanConfig};
+use contact_rrt::planner::{plan, Method};
 use contact_rrt::region::Keepout;
 use contact_rrt::report::{write_plan_files, PlanJson};
-
-fn cfg(method: Method, seed: u64, threads: usize) -> PlanConfig {
-    PlanConfig {
-        method,
-        seed,
-        threads,
-        ..PlanConfig::default()
-    }
-}
 
 #[test]
 fn twenty_seeds_of_rrt_underactuated_all_succeed_in_the_whole_plan_simulation() {

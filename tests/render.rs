@@ -15,8 +15,14 @@ use std::path::Path;
 /// Plans the scene at `path` (seed 0) into `dir` and reads the plan back.
 fn planned(path: &Path, dir: &Path) -> (Scene, PlanFiles) {
     let scene = Scene::load(path, &Overrides::default()).unwrap();
+    let files = planned_in(&scene, dir);
+    (scene, files)
+}
+
+/// Plans `scene` (seed 0, one thread) into `dir` and reads the plan back.
+fn planned_in<const D: usize>(scene: &Scene<D>, dir: &Path) -> PlanFiles {
     let p = plan(
-        &scene,
+        scene,
         &PlanConfig {
             seed: 0,
             threads: 1,
@@ -25,8 +31,8 @@ fn planned(path: &Path, dir: &Path) -> (Scene, PlanFiles) {
     )
     .unwrap();
     assert!(p.success, "{:?}", p.failure);
-    report::write_plan_files(dir, &scene, &p).unwrap();
-    (scene, PlanFiles::read(dir).unwrap())
+    report::write_plan_files(dir, scene, &p).unwrap();
+    PlanFiles::read(dir).unwrap()
 }
 
 fn pixel(rgb: &[u8], width: usize, x: f64, y: f64) -> [u8; 3] {
@@ -398,18 +404,7 @@ fn a_three_dimensional_plan_renders_with_its_tip_where_plan_json_says() {
     let tmp = tempfile::tempdir().unwrap();
     let scene: Scene<3> =
         Scene::open(repo("models/gantry_pendulum_3d.xml"), &Overrides::default()).unwrap();
-    let p = plan(
-        &scene,
-        &PlanConfig {
-            seed: 0,
-            threads: 1,
-            ..PlanConfig::default()
-        },
-    )
-    .unwrap();
-    assert!(p.success, "{:?}", p.failure);
-    report::write_plan_files(tmp.path(), &scene, &p).unwrap();
-    let files = PlanFiles::read(tmp.path()).unwrap();
+    let files = planned_in(&scene, tmp.path());
     assert_eq!(
         files.tip[0].len(),
         3,

@@ -2,21 +2,12 @@
 //! (models/gantry_pendulum_3d.xml), every success checked by the real MuJoCo.
 mod common;
 use assert_cmd::Command;
-use common::{gantry, repo, variant};
+use common::{cfg, gantry, repo, variant};
 use contact_rrt::geometry::lerp;
 use contact_rrt::mujoco::{Data, Model, ObjType};
-use contact_rrt::planner::{plan, Method, Plan, PlanConfig};
+use contact_rrt::planner::{plan, Method, Plan};
 use contact_rrt::region::Keepout;
 use contact_rrt::report::{write_plan_files, PlanJson};
-
-fn cfg(method: Method, seed: u64, threads: usize) -> PlanConfig {
-    PlanConfig {
-        method,
-        seed,
-        threads,
-        ..PlanConfig::default()
-    }
-}
 
 #[test]
 fn a_gantry_plan_replays_from_trajectory_csv_to_the_bit() {

@@ -1,5 +1,6 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
+use contact_rrt::planner::{Method, PlanConfig};
 use contact_rrt::scene::{Overrides, Scene};
 use std::path::{Path, PathBuf};
 
@@ -34,4 +35,14 @@ pub fn variant(model: &str, dir: &Path, name: &str, edits: &[(&str, &str)]) -> P
     let p = dir.join(name);
     std::fs::write(&p, xml).unwrap();
     p
+}
+
+/// A planner configuration: `method`, `seed`, `threads`, the rest default.
+pub fn cfg(method: Method, seed: u64, threads: usize) -> PlanConfig {
+    PlanConfig {
+        method,
+        seed,
+        threads,
+        ..PlanConfig::default()
+    }
 }
