@@ -115,7 +115,7 @@ pub struct Plan<const D: usize = 2> {
     /// The actuated path: the start, the escape point out of C (if the start is in C),
     /// the RRT waypoints, then (RRT-underactuated) the via points and g.
     pub waypoints: Vec<Point<D>>,
-    /// The part's final pose in the verifying simulation, as x-z segments.
+    /// The part's final pose in the verifying simulation, as segments in X_a's coordinates.
     pub final_part: Vec<[Point<D>; 2]>,
     /// The RRT tree that found the path.
     pub tree: Tree<D>,

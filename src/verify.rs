@@ -20,7 +20,7 @@ pub struct Verified<const D: usize = 2> {
     pub rows: Vec<Row<D>>,
     /// qpos before the first step.
     pub initial_qpos: Vec<f64>,
-    /// The part's final pose as x-z segments.
+    /// The part's final pose as segments in X_a's coordinates.
     pub final_part: Vec<[Point<D>; 2]>,
 }
 

@@ -197,7 +197,7 @@ pub struct Scene<const D: usize = 2> {
     /// For a start inside C: the point outside C the robot first moves to (straight, then
     /// waiting for rest), found by simulation at load.
     pub escape: Option<Point<D>>,
-    /// Goal tip position (x, z).
+    /// Goal tip position.
     pub goal_tip: Point<D>,
     /// X_a(g).
     pub goal_base: Point<D>,
