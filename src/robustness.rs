@@ -80,7 +80,7 @@ pub fn run<const D: usize>(
     k: usize,
     mut progress: impl FnMut(),
 ) -> Result<Vec<ModeReport>, PlanError> {
-    let grid: Vec<Member> = Perturbation::held_out_grid()
+    let grid: Vec<Member> = Perturbation::held_out_grid(D)
         .into_iter()
         .map(|p| Member::new(scene, p))
         .collect::<Result<_, crate::mujoco::Error>>()?;

@@ -38,6 +38,7 @@ fn a_perturbed_copy_changes_exactly_the_named_fields() {
         stiffness: 3.0,
         gain: 1.1,
         obstacle_shift_m: [0.01, -0.02],
+        obstacle_shift_y_m: 0.0,
     };
     let m = perturbed_model(&scene, &p).unwrap();
     let body = nominal.id(ObjType::Body, "pendulum").unwrap();

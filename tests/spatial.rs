@@ -223,3 +223,31 @@ fn three_dimensional_metadata_errors_name_the_key() {
     assert_eq!(code, 2, "{err}");
     assert!(err.contains("--goal needs 2 numbers (x,z)"), "{err}");
 }
+
+#[test]
+fn a_perturbed_gantry_moves_its_obstacles_in_all_three_axes() {
+    use contact_rrt::robust::{perturbed_model, Perturbation, Uncertainty};
+    let scene = gantry();
+    let p = Perturbation {
+        obstacle_shift_m: [0.01, -0.02],
+        obstacle_shift_y_m: 0.005,
+        ..Perturbation::default()
+    };
+    let m = perturbed_model(&scene, &p).unwrap();
+    let (mut a, mut b) = (Data::new(&scene.model).unwrap(), Data::new(&m).unwrap());
+    a.kinematics().unwrap();
+    b.kinematics().unwrap();
+    for o in &scene.obstacles {
+        let (p0, p1) = (a.geom_xpos(o.geom), b.geom_xpos(o.geom));
+        let moved = [p1[0] - p0[0], p1[1] - p0[1], p1[2] - p0[2]];
+        for (got, want) in moved.iter().zip([0.01, 0.005, -0.02]) {
+            assert!((got - want).abs() < 1e-12, "{}: {moved:?}", o.name);
+        }
+    }
+    // A 3-D scene's ensemble draws y shifts too, and its held-out grid has two more cells.
+    let mut rng = <rand_chacha::ChaCha8Rng as rand::SeedableRng>::seed_from_u64(1);
+    let members = Uncertainty::default().draw(4, &mut rng, 3);
+    assert!(members.iter().any(|m| m.obstacle_shift_y_m != 0.0));
+    assert_eq!(Perturbation::held_out_grid(3).len(), 19);
+    assert_eq!(Perturbation::held_out_grid(2).len(), 17);
+}

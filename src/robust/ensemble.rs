@@ -46,7 +46,7 @@ impl Ensemble {
         rng: &mut R,
     ) -> mujoco::Result<Ensemble> {
         let members = uncertainty
-            .draw(k, rng)
+            .draw(k, rng, D)
             .into_iter()
             .map(|p| Member::new(scene, p))
             .collect::<mujoco::Result<_>>()?;
@@ -67,7 +67,7 @@ impl Ensemble {
 /// The scene's model with `p` applied: friction of every geom and `<pair>` scaled; mass and
 /// inertia of the part's bodies scaled; damping and stiffness of the part's joints scaled;
 /// every actuator's gain scaled (kp of a position servo: gainprm\[0\] and -biasprm\[1\]);
-/// every obstacle geom moved by the shift in world x and z.
+/// every obstacle geom moved by the shift in world x and z (and y).
 pub fn perturbed_model<const D: usize>(
     scene: &Scene<D>,
     p: &Perturbation,
@@ -105,14 +105,14 @@ pub fn perturbed_model<const D: usize>(
         m.field_mut(Field::ActuatorGainprm)[10 * a] *= p.gain;
         m.field_mut(Field::ActuatorBiasprm)[10 * a + 1] *= p.gain;
     }
-    if p.obstacle_shift_m != [0.0, 0.0] {
+    if p.obstacle_shift_m != [0.0, 0.0] || p.obstacle_shift_y_m != 0.0 {
         // geom_pos is in the body's frame: rotate the world shift into it.
         let mut data = Data::new(nominal)?;
         data.kinematics()?;
-        let [dx, dz] = p.obstacle_shift_m;
+        let ([dx, dz], dy) = (p.obstacle_shift_m, p.obstacle_shift_y_m);
         for o in &scene.obstacles {
             let r = data.body_xmat(nominal.geom_body(o.geom));
-            let local = [0, 1, 2].map(|c| r[c] * dx + r[6 + c] * dz);
+            let local = [0, 1, 2].map(|c| r[c] * dx + r[3 + c] * dy + r[6 + c] * dz);
             for (k, v) in local.iter().enumerate() {
                 m.field_mut(Field::GeomPos)[3 * o.geom + k] += v;
             }

@@ -101,8 +101,9 @@ impl Uncertainty {
     /// per parameter. Every end of every range is then some member's (the demanding worlds
     /// are usually there: the UR5's plans that passed four members drawn inside the
     /// strata still failed friction x2), combined with the other parameters at random.
-    /// One member (`k` = 1) gets the middle of every range.
-    pub fn draw<R: Rng>(&self, k: usize, rng: &mut R) -> Vec<Perturbation> {
+    /// One member (`k` = 1) gets the middle of every range. The obstacles shift in x and z,
+    /// and for `dims` = 3 in y too (its column drawn last, so planar draws are as before).
+    pub fn draw<R: Rng>(&self, k: usize, rng: &mut R, dims: usize) -> Vec<Perturbation> {
         let strata = |rng: &mut R| -> Vec<f64> {
             let mut order: Vec<usize> = (0..k).collect();
             order.shuffle(rng);
@@ -119,7 +120,8 @@ impl Uncertainty {
         };
         let factor = |[lo, hi]: [f64; 2], u: f64| (lo.ln() + u * (hi.ln() - lo.ln())).exp();
         let shift = |u: f64| (2.0 * u - 1.0) * self.obstacle_mm * 1e-3;
-        let columns: Vec<Vec<f64>> = (0..7).map(|_| strata(rng)).collect();
+        let n = if dims == 3 { 8 } else { 7 };
+        let columns: Vec<Vec<f64>> = (0..n).map(|_| strata(rng)).collect();
         (0..k)
             .map(|i| Perturbation {
                 friction: factor(self.friction, columns[0][i]),
@@ -128,6 +130,7 @@ impl Uncertainty {
                 stiffness: factor(self.stiffness, columns[3][i]),
                 gain: factor(self.gain, columns[4][i]),
                 obstacle_shift_m: [shift(columns[5][i]), shift(columns[6][i])],
+                obstacle_shift_y_m: columns.get(7).map_or(0.0, |c| shift(c[i])),
             })
             .collect()
     }
@@ -148,6 +151,13 @@ pub struct Perturbation {
     pub gain: f64,
     /// Shift of every obstacle in world x and z, m.
     pub obstacle_shift_m: [f64; 2],
+    /// Shift of every obstacle in world y, m (3-D scenes; absent from JSON when 0).
+    #[serde(skip_serializing_if = "is_zero")]
+    pub obstacle_shift_y_m: f64,
+}
+
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 impl Default for Perturbation {
@@ -159,6 +169,7 @@ impl Default for Perturbation {
             stiffness: 1.0,
             gain: 1.0,
             obstacle_shift_m: [0.0, 0.0],
+            obstacle_shift_y_m: 0.0,
         }
     }
 }
@@ -182,7 +193,8 @@ impl Perturbation {
                 ));
             }
         }
-        for (axis, v) in ["x", "z"].iter().zip(self.obstacle_shift_m) {
+        let [x, z] = self.obstacle_shift_m;
+        for (axis, v) in [("x", x), ("y", self.obstacle_shift_y_m), ("z", z)] {
             if v != 0.0 {
                 parts.push(format!("obstacle {axis} {:+.0} mm", v * 1e3));
             }
@@ -194,9 +206,10 @@ impl Perturbation {
         }
     }
 
-    /// The held-out grid of the robustness benchmark: one parameter changed at a time.
-    /// None of these is drawn for planning (draws are continuous).
-    pub fn held_out_grid() -> Vec<Perturbation> {
+    /// The held-out grid of the robustness benchmark: one parameter changed at a time
+    /// (17 cells; 19 for `dims` = 3, whose obstacles also shift in y). None of these is
+    /// drawn for planning (draws are continuous).
+    pub fn held_out_grid(dims: usize) -> Vec<Perturbation> {
         let one = |f: &dyn Fn(&mut Perturbation)| {
             let mut p = Perturbation::default();
             f(&mut p);
@@ -218,6 +231,11 @@ impl Perturbation {
         for axis in 0..2 {
             for v in [-0.01, 0.01] {
                 grid.push(one(&|p| p.obstacle_shift_m[axis] = v));
+            }
+        }
+        if dims == 3 {
+            for v in [-0.01, 0.01] {
+                grid.push(one(&|p| p.obstacle_shift_y_m = v));
             }
         }
         grid
@@ -257,7 +275,7 @@ mod tests {
         let u = Uncertainty::default();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         let k = 5;
-        let members = u.draw(k, &mut rng);
+        let members = u.draw(k, &mut rng, 2);
         assert_eq!(members.len(), k);
         let mut steps: Vec<usize> = members
             .iter()
@@ -289,7 +307,7 @@ mod tests {
 
     #[test]
     fn grid_changes_one_parameter_per_cell() {
-        let g = Perturbation::held_out_grid();
+        let g = Perturbation::held_out_grid(2);
         assert_eq!(g.len(), 17);
         assert!(g
             .iter()
