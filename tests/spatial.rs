@@ -251,3 +251,31 @@ fn a_perturbed_gantry_moves_its_obstacles_in_all_three_axes() {
     assert_eq!(Perturbation::held_out_grid(3).len(), 19);
     assert_eq!(Perturbation::held_out_grid(2).len(), 17);
 }
+
+#[test]
+fn twenty_gantry_seeds_and_five_ur5_3d_seeds_all_verify() {
+    let scene = gantry();
+    for seed in 0..20 {
+        let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        assert!(p.success, "gantry seed {seed}: {:?}", p.failure);
+    }
+    let arm = contact_rrt::scene::Scene::<3>::open(
+        repo("models/ur5_paper_shelf_3d.xml"),
+        &Default::default(),
+    )
+    .unwrap();
+    assert!(arm.actuation.is_arm() && arm.region.reachable.is_some());
+    for seed in 0..5 {
+        let p = plan(&arm, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        assert!(p.success, "UR5 3-D seed {seed}: {:?}", p.failure);
+        let o = p.outcome.unwrap();
+        assert!(o.tip_error_m <= arm.tolerance_m && o.robot_contact_n == 0.0);
+        // The straight approach to the same X_a(g) drags the strip off the shelf.
+        let b = plan(&arm, &cfg(Method::Baseline, seed, 2)).unwrap();
+        let ob = b.outcome.unwrap();
+        assert!(
+            !b.success && ob.tip_error_m > 5.0 * arm.tolerance_m,
+            "seed {seed}"
+        );
+    }
+}
