@@ -254,7 +254,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         }
         if self.record.is_some() {
             // After mj_step the poses still belong to the state before integration.
-            self.data.kinematics()?;
+            self.data.poses()?;
             // Robot geoms MuJoCo does not collide are checked against the solids here.
             if let Some(t) = self.scene.contacts.unseen_touch(self.data) {
                 if self.worst_touch.is_none() {
@@ -387,14 +387,8 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
     pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome<D> {
-        // The final state's own poses (after mj_step they lag one step). A recording run
-        // has them already: computing them again would renormalize a ball joint's
-        // quaternion, and the final tip would no longer be the last row's to the bit.
-        let settled = if self.record.is_some() {
-            settled
-        } else {
-            settled.and_then(|s| self.data.kinematics().map(|_| s).map_err(Stop::from))
-        };
+        // The final state's own poses (after mj_step they lag one step).
+        let settled = settled.and_then(|s| self.data.poses().map(|_| s).map_err(Stop::from));
         let mut o = match settled {
             Ok(true) => self.outcome(Status::Settled),
             Ok(false) => self.outcome(Status::StillMoving),
@@ -430,7 +424,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 
     /// The tip's distance from the goal tip now (poses recomputed first).
     pub fn tip_error_now(&mut self) -> Result<f64, Stop> {
-        self.data.kinematics()?;
+        self.data.poses()?;
         Ok(dist(self.scene.tip(self.data), self.scene.goal_tip))
     }
 }

@@ -227,16 +227,15 @@ pub(super) fn task_jacobian(ik: &Ik, jacp: &[f64], jacr: &[f64], nv: usize) -> D
 /// Smallest singular value of the task Jacobian at joint values `q` (order of
 /// `ik.joints`). The state's qpos is restored afterwards.
 fn sigma_min_at(ik: &Ik, data: &mut Data, q: &[f64]) -> mujoco::Result<f64> {
-    let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
+    // All of qpos: kinematics also normalizes the part's ball-joint quaternions in place.
+    let saved = data.qpos().to_vec();
     for (j, &v) in ik.joints.iter().zip(q) {
         data.qpos_mut()[j.qpos] = v;
     }
     let r = data.kinematics();
     let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
     let r = r.and_then(|_| data.jac_site(ik.site, &mut jacp, &mut jacr));
-    for (j, &v) in ik.joints.iter().zip(&saved) {
-        data.qpos_mut()[j.qpos] = v;
-    }
+    data.qpos_mut().copy_from_slice(&saved);
     r?;
     Ok(task_jacobian(ik, &jacp, &jacr, data.model().nv())
         .singular_values()
@@ -271,7 +270,9 @@ fn solve(
     give_up: bool,
 ) -> mujoco::Result<IkResidual> {
     let model = data.model();
-    let saved: Vec<f64> = ik.joints.iter().map(|j| data.qpos()[j.qpos]).collect();
+    // All of qpos, restored at the end: kinematics also normalizes the part's ball-joint
+    // quaternions in place, which would change the state a replay of the ctrl sees.
+    let saved = data.qpos().to_vec();
     let mut q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
     clamp_to_limits(ik, model, &mut q);
     let want_p = Vector3::new(target[0], target[1], target[2]);
@@ -327,9 +328,7 @@ fn solve(
         }
         clamp_to_limits(ik, model, &mut q);
     }
-    for (j, &v) in ik.joints.iter().zip(&saved) {
-        data.qpos_mut()[j.qpos] = v;
-    }
+    data.qpos_mut().copy_from_slice(&saved);
     for (j, &v) in ik.joints.iter().zip(&q) {
         data.ctrl_mut()[j.actuator] = v;
     }

@@ -452,6 +452,17 @@ impl<'m> Data<'m> {
         self.after_guarded(rc, "mj_kinematics")
     }
 
+    /// The poses of the current state (`mj_kinematics`) without changing the state:
+    /// MuJoCo 2.2's kinematics normalizes ball and free joints' quaternions in qpos in
+    /// place, so a run that looks at its poses between steps would otherwise drift, in the
+    /// last bits, from a replay that only steps.
+    pub fn poses(&mut self) -> Result<()> {
+        let saved = self.qpos().to_vec();
+        let r = self.kinematics();
+        self.qpos_mut().copy_from_slice(&saved);
+        r
+    }
+
     /// World orientation of a site as a row-major 3x3 matrix.
     pub fn site_xmat(&self, site: usize) -> [f64; 9] {
         let a = self.array(self.d().site_xmat, 9 * self.model.nsite());

@@ -193,7 +193,7 @@ impl<'m> Replay<'m> {
         let mut data = Data::new(model)?;
         data.reset()?;
         data.qpos_mut().copy_from_slice(&plan.info.initial_qpos);
-        data.kinematics()?;
+        data.poses()?;
         Ok(Replay {
             data,
             steps: 0,
@@ -227,6 +227,6 @@ impl<'m> Replay<'m> {
             }
             self.steps += 1;
         }
-        self.data.kinematics()
+        self.data.poses()
     }
 }
