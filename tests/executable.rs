@@ -70,7 +70,7 @@ fn check_plans<const D: usize>(scene: &Scene<D>) -> usize {
     // Seed 2 plans robustly (its wait at p is timed for the slowest member).
     for seed in 0..3 {
         let p = plan(
-            &scene,
+            scene,
             &PlanConfig {
                 method: Method::Underactuated,
                 seed,
@@ -91,7 +91,7 @@ fn check_plans<const D: usize>(scene: &Scene<D>) -> usize {
         let first = p.trajectory[0].ctrl.clone();
         let mut rows = vec![first.clone(), first];
         rows.extend(p.trajectory.iter().map(|r| r.ctrl.clone()));
-        let (v, a) = commanded_limits(&scene, &rows);
+        let (v, a) = commanded_limits(scene, &rows);
         let name = f.file_name().unwrap().to_string_lossy().to_string();
         let (v_max, a_max) = if scene.actuation.is_arm() {
             scene.max_joint
