@@ -184,7 +184,7 @@ fn three_dimensional_metadata_errors_name_the_key() {
                 r#"data="-1.0 -1.4 0.6 1.9 1.3 2.0""#,
                 r#"data="-1.0 0.6 1.9 2.0""#,
             ),
-            "`crrt_bounds` needs 6 value(s), found 4",
+            "`crrt_bounds` has 4 values, as a planar scene's, but this scene is 3-D",
         ),
         (
             "planar_start.xml",

@@ -219,7 +219,17 @@ impl<const D: usize> SceneSpec<D> {
                 found: 0,
             });
         }
-        let b = numbers(c, "crrt_bounds", 2 * D)?;
+        // A count that fits the other dimension says how the dimension is chosen.
+        let b = numbers(c, "crrt_bounds", 2 * D).map_err(|e| match e {
+            SpecError::WrongCount { found, .. } if found == 2 * (5 - D) => {
+                SpecError::Invalid(if D == 2 {
+                    "`crrt_bounds` has 6 values, as a 3-D scene's, but this scene is planar (two slide actuators, or an arm without crrt_task_dims xyz); write x_min z_min x_max z_max, or make the scene 3-D".into()
+                } else {
+                    "`crrt_bounds` has 4 values, as a planar scene's, but this scene is 3-D; write x_min y_min z_min x_max y_max z_max".into()
+                })
+            }
+            other => other,
+        })?;
         let bounds = Aabb {
             min: std::array::from_fn(|i| b[i]),
             max: std::array::from_fn(|i| b[D + i]),
