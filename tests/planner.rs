@@ -71,12 +71,7 @@ fn replaying_trajectory_csv_lands_the_tip_where_plan_json_says() {
     let model = contact_rrt::mujoco::Model::from_xml(repo("models/pendulum_shelf.xml")).unwrap();
     let mut d = Data::new(&model).unwrap();
     d.reset().unwrap();
-    let q0: Vec<f64> = json["initial_qpos"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let q0 = common::numbers(&json["initial_qpos"]);
     d.qpos_mut().copy_from_slice(&q0);
     let tip = model.id(contact_rrt::mujoco::ObjType::Site, "tip").unwrap();
     let mut rows = 0;

@@ -40,12 +40,7 @@ fn a_gantry_plan_replays_from_trajectory_csv_to_the_bit() {
     let model = Model::from_xml(repo("models/gantry_pendulum_3d.xml")).unwrap();
     let mut d = Data::new(&model).unwrap();
     d.reset().unwrap();
-    let q0: Vec<f64> = json["initial_qpos"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
+    let q0 = common::numbers(&json["initial_qpos"]);
     d.qpos_mut().copy_from_slice(&q0);
     let tip = model.id(ObjType::Site, "tip").unwrap();
     let mut rows = 0;
@@ -59,13 +54,10 @@ fn a_gantry_plan_replays_from_trajectory_csv_to_the_bit() {
     // Only mj_step between rows, as the README's recipe says; then the final poses.
     d.kinematics().unwrap();
     assert_eq!(rows, json["sim_steps"].as_u64().unwrap() as usize);
-    let final_tip: Vec<f64> = json["final_tip"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|v| v.as_f64().unwrap())
-        .collect();
-    assert_eq!(d.site_xpos(tip).to_vec(), final_tip);
+    assert_eq!(
+        d.site_xpos(tip).to_vec(),
+        common::numbers(&json["final_tip"])
+    );
     let err = json["tip_error_m"].as_f64().unwrap();
     assert!(err <= scene.tolerance_m, "{err}");
 }

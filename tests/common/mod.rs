@@ -46,3 +46,12 @@ pub fn cfg(method: Method, seed: u64, threads: usize) -> PlanConfig {
         ..PlanConfig::default()
     }
 }
+
+/// A JSON array of numbers (a point, or `initial_qpos`) as a vector.
+pub fn numbers(v: &serde_json::Value) -> Vec<f64> {
+    v.as_array()
+        .expect("an array")
+        .iter()
+        .map(|x| x.as_f64().expect("a number"))
+        .collect()
+}
