@@ -137,14 +137,6 @@ impl Actuation {
         }
     }
 
-    /// The dimension of X_a: 2 (a plane) or 3.
-    pub fn dims(&self) -> usize {
-        match &self.kind {
-            Kind::Direct(a) => a.len(),
-            Kind::Ik(ik) => ik.task_dims,
-        }
-    }
-
     /// True for an arm (IK actuation).
     pub fn is_arm(&self) -> bool {
         matches!(self.kind, Kind::Ik(_))

@@ -1,5 +1,5 @@
 //! [`Data`]: the simulation state of one [`Model`], owned by one thread at a time.
-use super::{check, ffi, Error, Model, Result};
+use super::{check, ffi, Error, JointType, Model, Result};
 use mujoco_sys as sys;
 use std::ptr::NonNull;
 
@@ -63,6 +63,8 @@ pub struct Contact {
 pub struct Data<'m> {
     raw: NonNull<sys::mjData>,
     model: &'m Model,
+    /// The model has ball or free joints, whose quaternions kinematics renormalizes.
+    quaternions: bool,
 }
 
 // SAFETY: the mjData is owned exclusively by this value and only reached through it; MuJoCo
@@ -98,7 +100,13 @@ impl<'m> Data<'m> {
             call: "mj_makeData",
             message: "returned no data".into(),
         })?;
-        Ok(Data { raw, model })
+        let quaternions = (0..model.njnt())
+            .any(|j| matches!(model.joint_type(j), JointType::Ball | JointType::Free));
+        Ok(Data {
+            raw,
+            model,
+            quaternions,
+        })
     }
 
     /// The model this Data simulates.
@@ -457,6 +465,9 @@ impl<'m> Data<'m> {
     /// place, so a run that looks at its poses between steps would otherwise drift, in the
     /// last bits, from a replay that only steps.
     pub fn poses(&mut self) -> Result<()> {
+        if !self.quaternions {
+            return self.kinematics();
+        }
         let saved = self.qpos().to_vec();
         let r = self.kinematics();
         self.qpos_mut().copy_from_slice(&saved);

@@ -257,14 +257,6 @@ impl AnyScene {
             AnyScene::Planar(Scene::parse_and_build(path, model, &custom, over)?)
         })
     }
-
-    /// The dimension of X_a.
-    pub fn dims(&self) -> usize {
-        match self {
-            AnyScene::Planar(_) => 2,
-            AnyScene::Spatial(_) => 3,
-        }
-    }
 }
 
 /// Runs `$body` with `$s` bound to the scene of an [`AnyScene`], whatever its dimension
