@@ -1,8 +1,24 @@
-//! Index-ordered parallel map: `threads` scoped workers take indices in order from one
-//! counter, and results are stored by index, so the output never depends on the thread
-//! count or on which worker ran what.
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+//! Index-ordered parallel map on persistent workers: the caller and `threads - 1` pool
+//! threads take indices in order from one counter, and results are stored by index, so the
+//! output never depends on the thread count or on which worker ran what.
+//!
+//! The workers are rayon pools, one per thread count, made on first use and kept for the
+//! process. Rayon's idle workers sleep within microseconds, and waking a sleeping thread on
+//! a virtual machine was measured at 0.1-2.8 ms (a pendulum batch is about 1 ms of work):
+//! so after each map the workers keep looking for work, yielding to the OS between looks,
+//! for [`LINGER`] before they sleep. A planner's batches, and a benchmark's plans, follow
+//! each other well within that.
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, OnceLock};
+use std::time::{Duration, Instant};
+
+/// How long idle workers keep looking for work after their last job.
+pub const LINGER: Duration = Duration::from_millis(50);
+
+/// A lingering worker yields to the OS once every this many looks, so that more threads
+/// than cores still let the planner's own thread run. (Yielding at every look measured
+/// about 5% slower whole-plan simulations on the other core, on a VM.)
+const SPINS_PER_YIELD: u32 = 64;
 
 /// `f(0), ..., f(n - 1)` over at most `threads` workers, in index order.
 pub fn map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, threads: usize, f: F) -> Vec<T> {
@@ -21,50 +37,164 @@ where
     F: Fn(usize) -> T + Sync,
     S: Fn(&[T]) -> bool + Sync,
 {
+    map_until_with(n, threads, || (), |_, i, _| f(i), stop)
+}
+
+/// An index's view of the cut: whether its result will be dropped.
+#[derive(Clone, Copy)]
+pub struct Cut<'a> {
+    cut: &'a AtomicUsize,
+    index: usize,
+}
+
+impl Cut<'_> {
+    /// True once a finished prefix below this index has stopped the map: this index's
+    /// result will be dropped, so its work may stop.
+    pub fn passed(&self) -> bool {
+        self.cut.load(Ordering::SeqCst) <= self.index
+    }
+}
+
+/// [`map_until`] with per-worker state: each worker makes its own with `init` (a MuJoCo
+/// `Data`, say) and reuses it for every index it takes; `f` also gets the index's [`Cut`],
+/// so that work past the cut can stop early.
+pub fn map_until_with<T, W, I, F, S>(
+    n: usize,
+    threads: usize,
+    init: I,
+    f: F,
+    stop: S,
+) -> Vec<Option<T>>
+where
+    T: Send,
+    I: Fn() -> W + Sync,
+    F: Fn(&mut W, usize, Cut<'_>) -> T + Sync,
+    S: Fn(&[T]) -> bool + Sync,
+{
     let threads = threads.clamp(1, n.max(1));
     let next = AtomicUsize::new(0);
     // The end of the finished prefix at which `stop` held (n: not yet).
     let cut = AtomicUsize::new(n);
     let out: Mutex<(Vec<Option<T>>, Vec<T>)> =
         Mutex::new(((0..n).map(|_| None).collect(), Vec::new()));
-    let work = || loop {
-        let i = next.fetch_add(1, Ordering::SeqCst);
-        if i >= n || i >= cut.load(Ordering::SeqCst) {
-            break;
-        }
-        let v = f(i);
-        let mut guard = out.lock().unwrap_or_else(|e| e.into_inner());
-        let (slots, prefix) = &mut *guard;
-        slots[i] = Some(v);
-        // Move the newly finished prefix over and test it one index at a time.
-        while prefix.len() < n && cut.load(Ordering::SeqCst) == n {
-            let k = prefix.len();
-            match slots[k].take() {
-                Some(v) => {
-                    prefix.push(v);
-                    if stop(prefix) {
-                        cut.store(k + 1, Ordering::SeqCst);
+    let work = || {
+        let mut state = None;
+        loop {
+            let i = next.fetch_add(1, Ordering::SeqCst);
+            if i >= n || i >= cut.load(Ordering::SeqCst) {
+                break;
+            }
+            let w = state.get_or_insert_with(&init);
+            let v = f(
+                w,
+                i,
+                Cut {
+                    cut: &cut,
+                    index: i,
+                },
+            );
+            let mut guard = out.lock().unwrap_or_else(|e| e.into_inner());
+            let (slots, prefix) = &mut *guard;
+            slots[i] = Some(v);
+            // Move the newly finished prefix over and test it one index at a time.
+            while prefix.len() < n && cut.load(Ordering::SeqCst) == n {
+                let k = prefix.len();
+                match slots[k].take() {
+                    Some(v) => {
+                        prefix.push(v);
+                        if stop(prefix) {
+                            cut.store(k + 1, Ordering::SeqCst);
+                        }
                     }
+                    None => break,
                 }
-                None => break,
             }
         }
     };
     if threads == 1 {
         work();
     } else {
-        std::thread::scope(|s| {
-            let workers: Vec<_> = (0..threads).map(|_| s.spawn(work)).collect();
-            for w in workers {
-                w.join().unwrap_or_else(|p| std::panic::resume_unwind(p));
+        let pool = Pool::get(threads - 1);
+        pool.wake();
+        pool.threads.in_place_scope(|s| {
+            for _ in 1..threads {
+                s.spawn(|_| work());
             }
+            work();
         });
+        pool.wake();
     }
     let (_, prefix) = out.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut result: Vec<Option<T>> = prefix.into_iter().map(Some).collect();
     result.truncate(cut.into_inner());
     result.resize_with(n, || None);
     result
+}
+
+/// A rayon pool whose workers linger (see the module's comment).
+struct Pool {
+    threads: rayon::ThreadPool,
+    helpers: usize,
+    /// Which workers are lingering now.
+    lingering: Arc<Vec<AtomicBool>>,
+}
+
+impl Pool {
+    /// The process's pool of `helpers` threads, made on first use.
+    fn get(helpers: usize) -> &'static Pool {
+        static POOLS: OnceLock<Mutex<Vec<&'static Pool>>> = OnceLock::new();
+        let mut pools = POOLS
+            .get_or_init(Default::default)
+            .lock()
+            .unwrap_or_else(|e| e.into_inner());
+        if let Some(p) = pools.iter().find(|p| p.helpers == helpers) {
+            return p;
+        }
+        let threads = rayon::ThreadPoolBuilder::new()
+            .num_threads(helpers)
+            .thread_name(|i| format!("contact-rrt-{i}"))
+            .build()
+            .expect("the OS can start threads");
+        // Kept for the process, like rayon's global pool: at most one per thread count.
+        let pool: &'static Pool = Box::leak(Box::new(Pool {
+            threads,
+            helpers,
+            lingering: Arc::new((0..helpers).map(|_| AtomicBool::new(false)).collect()),
+        }));
+        pools.push(pool);
+        pool
+    }
+
+    /// Starts every worker that is not lingering yet on a linger: it runs whatever jobs
+    /// arrive, and sleeps once none has for [`LINGER`].
+    fn wake(&self) {
+        if self.lingering.iter().all(|l| l.load(Ordering::SeqCst)) {
+            return;
+        }
+        let lingering = Arc::clone(&self.lingering);
+        self.threads.spawn_broadcast(move |ctx| {
+            // A worker already lingering runs this job from inside its linger: leave.
+            let me = &lingering[ctx.index()];
+            if me.swap(true, Ordering::SeqCst) {
+                return;
+            }
+            let (mut last, mut spins) = (Instant::now(), 0u32);
+            while last.elapsed() < LINGER {
+                match rayon::yield_now() {
+                    Some(rayon::Yield::Executed) => last = Instant::now(),
+                    _ => {
+                        spins += 1;
+                        if spins.is_multiple_of(SPINS_PER_YIELD) {
+                            std::thread::yield_now();
+                        } else {
+                            std::hint::spin_loop();
+                        }
+                    }
+                }
+            }
+            me.store(false, Ordering::SeqCst);
+        });
+    }
 }
 
 #[cfg(test)]
@@ -89,5 +219,34 @@ mod tests {
             let all = super::map_until(5, threads, |i| i, |_: &[usize]| false);
             assert!(all.iter().all(Option::is_some));
         }
+    }
+
+    #[test]
+    fn work_past_the_cut_sees_it_and_state_is_per_worker() {
+        // Index 0 stops the map; index 1 (if it runs) spins until it sees the cut passed.
+        for threads in [1, 2, 4] {
+            let v = super::map_until_with(
+                6,
+                threads,
+                || 0usize,
+                |runs, i, cut| {
+                    *runs += 1;
+                    if i == 1 {
+                        while !cut.passed() {
+                            std::thread::yield_now();
+                        }
+                    }
+                    (i, *runs)
+                },
+                |p: &[(usize, usize)]| p.len() == 1,
+            );
+            assert_eq!(v[0].map(|(i, _)| i), Some(0));
+            assert!(v[1..].iter().all(Option::is_none), "{threads}: {v:?}");
+        }
+        // Nested maps (a job that maps) finish too.
+        let v = super::map(4, 2, |i| {
+            super::map(3, 2, |j| i * 3 + j).iter().sum::<usize>()
+        });
+        assert_eq!(v, vec![3, 12, 21, 30]);
     }
 }

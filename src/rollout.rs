@@ -6,10 +6,10 @@
 //! deterministic MuJoCo, and results are stored by candidate index.
 use crate::geometry::{dist, ser, Point};
 use crate::mujoco::{self, Data};
+use crate::pool::Cut;
 use crate::rest::{Rest, RestWatch};
 use crate::scene::{Scene, Touch};
 use crate::schedule::Schedule;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 /// Why a simulation stopped before its end.
@@ -170,7 +170,7 @@ pub struct Sim<'a, 'm, const D: usize> {
     deadline: Option<Instant>,
     /// In a batch with early exit: the batch's cut and this candidate's index. Once the cut
     /// falls below the index, the result would be dropped, so the run stops.
-    cancel: Option<(&'a AtomicUsize, usize)>,
+    cancel: Option<Cut<'a>>,
     /// Steps taken.
     pub steps: usize,
     /// Stop at the first robot-obstacle contact (rollouts) or keep going and report the
@@ -235,10 +235,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
                 return Err(Stop::TimeLimit);
             }
             // Never reported: a cancelled candidate's result is dropped with the cut.
-            if self
-                .cancel
-                .is_some_and(|(cut, i)| cut.load(Ordering::SeqCst) < i)
-            {
+            if self.cancel.is_some_and(|cut| cut.passed()) {
                 return Err(Stop::TimeLimit);
             }
         }
@@ -471,16 +468,15 @@ pub fn rollout<const D: usize>(
     rollout_cancellable(scene, data, c, params, deadline, None)
 }
 
-/// [`rollout`], as candidate `i` of a batch whose cut is `cut` when `cancel` is
-/// `Some((cut, i))`: stopped early once the cut falls below `i` (the result is then
-/// dropped anyway).
+/// [`rollout`], as a candidate of a batch when `cancel` is its [`Cut`]: stopped early
+/// once the batch's cut has passed it (the result is then dropped anyway).
 fn rollout_cancellable<const D: usize>(
     scene: &Scene<D>,
     data: &mut Data,
     c: &Candidate<D>,
     params: &RolloutParams,
     deadline: Option<Instant>,
-    cancel: Option<(&AtomicUsize, usize)>,
+    cancel: Option<Cut<'_>>,
 ) -> Outcome<D> {
     // The contact phase's law first, in this worker's own Data (an arm samples its joint
     // path there; Sim::start resets it): no allocation per rollout.
@@ -532,7 +528,7 @@ fn run_candidate<'a, const D: usize>(
     dwell_steps: Option<usize>,
     params: &RolloutParams,
     deadline: Option<Instant>,
-    cancel: Option<(&'a AtomicUsize, usize)>,
+    cancel: Option<Cut<'a>>,
 ) -> Outcome<D> {
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
@@ -627,73 +623,38 @@ pub fn rollout_batch_until<const D: usize>(
     deadline: Option<Instant>,
     accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
 ) -> mujoco::Result<Vec<Option<Outcome<D>>>> {
-    let n = candidates.len();
-    let threads = threads.clamp(1, n.max(1));
-    let mut out: Vec<Option<Outcome<D>>> = vec![None; n];
-    if threads == 1 {
-        let mut data = Data::new(&scene.model)?;
-        for (i, c) in candidates.iter().enumerate() {
-            let o = rollout(scene, &mut data, c, params, deadline);
-            let stop = accept(&o);
-            out[i] = Some(o);
-            if stop {
-                break;
+    // Each worker makes its Data once and reuses it for every candidate it takes.
+    let made = std::sync::Mutex::new(None);
+    let out = crate::pool::map_until_with(
+        candidates.len(),
+        threads,
+        || match Data::new(&scene.model) {
+            Ok(d) => Some(d),
+            Err(e) => {
+                *made.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
+                None
             }
-        }
-        return Ok(out);
+        },
+        |data, i, cut| {
+            let data = data.as_mut()?;
+            let c = &candidates[i];
+            Some(rollout_cancellable(
+                scene,
+                data,
+                c,
+                params,
+                deadline,
+                Some(cut),
+            ))
+        },
+        |prefix: &[Option<Outcome<D>>]| match prefix.last() {
+            Some(Some(o)) => accept(o),
+            // A worker without a Data stops the batch; the error is returned below.
+            _ => true,
+        },
+    );
+    if let Some(e) = made.into_inner().unwrap_or_else(|e| e.into_inner()) {
+        return Err(e);
     }
-    let next = AtomicUsize::new(0);
-    // The first accepted index of the finished prefix (n: none yet).
-    let cut = AtomicUsize::new(n);
-    let results = std::sync::Mutex::new(out);
-    let errors: Vec<mujoco::Result<()>> = std::thread::scope(|s| {
-        let workers: Vec<_> = (0..threads)
-            .map(|_| {
-                s.spawn(|| {
-                    let mut data = Data::new(&scene.model)?;
-                    loop {
-                        let i = next.fetch_add(1, Ordering::SeqCst);
-                        if i >= n || i > cut.load(Ordering::SeqCst) {
-                            break;
-                        }
-                        let o = rollout_cancellable(
-                            scene,
-                            &mut data,
-                            &candidates[i],
-                            params,
-                            deadline,
-                            Some((&cut, i)),
-                        );
-                        let mut r = results.lock().unwrap_or_else(|e| e.into_inner());
-                        r[i] = Some(o);
-                        // Scan the finished prefix for its first accepted candidate.
-                        for (k, slot) in r.iter().enumerate() {
-                            match slot {
-                                Some(o) if accept(o) => {
-                                    cut.fetch_min(k, Ordering::SeqCst);
-                                    break;
-                                }
-                                Some(_) => continue,
-                                None => break,
-                            }
-                        }
-                    }
-                    Ok(())
-                })
-            })
-            .collect();
-        workers
-            .into_iter()
-            .map(|w| w.join().unwrap_or_else(|p| std::panic::resume_unwind(p)))
-            .collect()
-    });
-    for e in errors {
-        e?;
-    }
-    let mut out = results.into_inner().unwrap_or_else(|e| e.into_inner());
-    let cut = cut.into_inner();
-    for slot in out.iter_mut().skip(cut.saturating_add(1)) {
-        *slot = None;
-    }
-    Ok(out)
+    Ok(out.into_iter().map(Option::flatten).collect())
 }
