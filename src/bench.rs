@@ -24,6 +24,9 @@ pub struct Trial {
     /// MuJoCo steps by phase: rollouts waiting at p, rollouts moving, rollouts settling,
     /// whole-plan simulations, ensemble members (rollouts and replays).
     pub phase_steps: [usize; 5],
+    /// The whole-plan simulations' steps by phase: to the end of the path, wait at p,
+    /// contact phase, settle.
+    pub verify_phase_steps: [usize; 4],
     /// Final tip error of the verifying simulation, m (None if nothing was simulated).
     pub tip_error_m: Option<f64>,
     /// Largest robot-obstacle contact force of the verifying simulation, N.
@@ -69,6 +72,9 @@ pub struct Summary {
     pub ensemble_within: f64,
     /// Mean MuJoCo steps per plan by phase (see [`Trial::phase_steps`]).
     pub mean_phase_steps: [f64; 5],
+    /// Mean whole-plan simulation steps per plan by phase (see
+    /// [`Trial::verify_phase_steps`]).
+    pub mean_verify_phase_steps: [f64; 4],
 }
 
 /// Everything a bench measured.
@@ -118,6 +124,7 @@ pub fn run<const D: usize>(
                     p.verify_steps,
                     p.robust.as_ref().map_or(0, |r| r.member_steps),
                 ],
+                verify_phase_steps: p.verify_phase_steps,
                 tip_error_m: p
                     .outcome
                     .as_ref()
@@ -191,6 +198,12 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
         mean_phase_steps: std::array::from_fn(|k| {
             t.iter().map(|t| t.phase_steps[k] as f64).sum::<f64>() / n
         }),
+        mean_verify_phase_steps: std::array::from_fn(|k| {
+            t.iter()
+                .map(|t| t.verify_phase_steps[k] as f64)
+                .sum::<f64>()
+                / n
+        }),
         ensemble_within: {
             let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
             if v.is_empty() {
@@ -251,6 +264,22 @@ impl BenchReport {
                 cell(p[2]),
                 cell(p[3]),
                 cell(p[4])
+            );
+        }
+        s += "\nWhole-plan simulation steps per plan (mean), by phase:\n\n\
+              | method | to the end of the path | wait at p | contact phase | settle at the goal |\n\
+              |---|---|---|---|---|\n";
+        for r in &self.summary {
+            let p = r.mean_verify_phase_steps;
+            let total: f64 = p.iter().sum();
+            let cell = |v: f64| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0));
+            s += &format!(
+                "| {} | {} | {} | {} | {} |\n",
+                r.method.label(),
+                cell(p[0]),
+                cell(p[1]),
+                cell(p[2]),
+                cell(p[3])
             );
         }
         s

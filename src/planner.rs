@@ -135,6 +135,9 @@ pub struct Plan<const D: usize = 2> {
     pub rollout_phase_steps: [usize; 3],
     /// MuJoCo steps over all whole-plan simulations kept (the nominal ones).
     pub verify_steps: usize,
+    /// Those steps by phase: to the end of the path, the wait at p, the contact phase, the
+    /// settle at the goal.
+    pub verify_phase_steps: [usize; 4],
     /// The acceptance margin in force at the end, m (see `initial_margin_fraction`).
     pub accept_margin_m: f64,
     /// Rollout batches simulated.
@@ -260,6 +263,7 @@ fn empty<const D: usize>(cfg: &PlanConfig) -> Plan<D> {
         rollout_steps: 0,
         rollout_phase_steps: [0; 3],
         verify_steps: 0,
+        verify_phase_steps: [0; 4],
         accept_margin_m: 0.0,
         batches: 0,
         verifications: 0,
@@ -280,8 +284,8 @@ const SAMPLER_STREAM: u64 = 1;
 const RRT_STREAM: u64 = 2;
 const ENSEMBLE_STREAM: u64 = 3;
 
-fn underactuated<const D: usize>(
-    scene: &Scene<D>,
+fn underactuated<'s, const D: usize>(
+    scene: &'s Scene<D>,
     region: &Region<D>,
     cfg: &PlanConfig,
     deadline: Instant,
@@ -363,14 +367,58 @@ fn underactuated<const D: usize>(
             let accept_now = tol - margin;
             let accept =
                 |o: &Outcome<D>| cfg.early_exit && o.within(accept_now, tol) && in_funnel(o);
-            let outcomes = rollout::rollout_batch_until(
+            // Without an ensemble, the first candidate's RRT and whole-plan simulation up to
+            // its contact phase run beside its rollout: they are of use if it is accepted
+            // (the verified candidate is then candidate 0), which on the pendulum is half
+            // the time. They start from a copy of the RRT's random stream, so the plan is
+            // the same as if they ran after.
+            let first = &whole_batch[from];
+            let ahead = |cancelled: &(dyn Fn() -> bool + Sync)| -> Option<Ahead<'s, D>> {
+                if cancelled() || plan.verifications >= cfg.max_verifications {
+                    return None;
+                }
+                let t = Instant::now();
+                let mut rng = rrt_rng.clone();
+                let path = rrt::plan(
+                    rrt_start,
+                    first.p,
+                    &region.bounds,
+                    &free,
+                    &cfg.rrt,
+                    &mut rng,
+                    Some(deadline),
+                );
+                let rrt_s = t.elapsed().as_secs_f64();
+                let prefix = match &path {
+                    Ok(p) => Some(crate::verify::prefix(
+                        scene,
+                        &p.waypoints,
+                        Some(first),
+                        deadline,
+                        Some(cancelled),
+                    )),
+                    Err(_) => None,
+                };
+                // Stopped part way: of no use.
+                (!cancelled()).then_some(Ahead {
+                    path,
+                    rng,
+                    rrt_s,
+                    prefix,
+                })
+            };
+            let ahead_job: Option<&rollout::Beside<'_, Option<Ahead<'s, D>>>> =
+                (!robust && cfg.early_exit).then_some(&ahead);
+            let (outcomes, mut ahead) = rollout::rollout_batch_beside(
                 scene,
                 &whole_batch[from..],
                 &cfg.rollout,
                 cfg.threads,
                 Some(deadline),
                 &accept,
+                ahead_job,
             )?;
+            let mut ahead = ahead.take().flatten();
             let finished = outcomes.iter().take_while(|o| o.is_some()).count();
             let batch: Vec<Candidate<D>> = whole_batch[from..from + finished].to_vec();
             let mut outcomes: Vec<Outcome<D>> = outcomes.into_iter().flatten().collect();
@@ -444,16 +492,30 @@ fn underactuated<const D: usize>(
                 }
                 let c = batch[i].clone();
                 let t = Instant::now();
-                let path = rrt::plan(
-                    rrt_start,
-                    c.p,
-                    &region.bounds,
-                    &free,
-                    &cfg.rrt,
-                    &mut rrt_rng,
-                    Some(deadline),
-                );
-                plan.timings.rrt_s += t.elapsed().as_secs_f64();
+                // Candidate 0's RRT and the start of its simulation may have run already.
+                let ready = if i == 0 { ahead.take() } else { None };
+                let mut prefix = None;
+                let path = match ready {
+                    Some(a) => {
+                        rrt_rng = a.rng;
+                        plan.timings.rrt_s += a.rrt_s;
+                        prefix = a.prefix;
+                        a.path
+                    }
+                    None => {
+                        let path = rrt::plan(
+                            rrt_start,
+                            c.p,
+                            &region.bounds,
+                            &free,
+                            &cfg.rrt,
+                            &mut rrt_rng,
+                            Some(deadline),
+                        );
+                        plan.timings.rrt_s += t.elapsed().as_secs_f64();
+                        path
+                    }
+                };
                 let path = match path {
                     Ok(p) => p,
                     Err(e) => {
@@ -541,7 +603,10 @@ fn underactuated<const D: usize>(
                     };
                     verified
                 } else {
-                    let v = verify(scene, &path.waypoints, Some(&c), deadline)?;
+                    let v = match prefix {
+                        Some(p) => crate::verify::finish(scene, p?, Some(&c), deadline),
+                        None => verify(scene, &path.waypoints, Some(&c), deadline)?,
+                    };
                     plan.timings.verify_s += t.elapsed().as_secs_f64();
                     v
                 };
@@ -629,6 +694,17 @@ fn underactuated<const D: usize>(
         plan.rollouts, plan.batches, plan.verifications, best.describe(), tol, last_problem
     ));
     Ok(plan)
+}
+
+/// Candidate 0's RRT path and the start of its whole-plan simulation, run beside its
+/// rollout.
+struct Ahead<'m, const D: usize> {
+    path: Result<rrt::RrtPath<D>, rrt::RrtError<D>>,
+    /// The RRT's random stream after it.
+    rng: ChaCha8Rng,
+    rrt_s: f64,
+    /// None: the RRT found no path.
+    prefix: Option<mujoco::Result<crate::verify::Prefix<'m, D>>>,
 }
 
 /// "<member's parameters>: <why it missed>" for the first member in `outcomes` (by
@@ -788,6 +864,9 @@ impl<const D: usize> Plan<D> {
     ) -> bool {
         self.verifications += 1;
         self.verify_steps += v.rows.len();
+        for (sum, n) in self.verify_phase_steps.iter_mut().zip(v.phase_steps) {
+            *sum += n;
+        }
         self.success = v.outcome.within(tolerance_m, tolerance_m);
         self.waypoints = waypoints;
         self.tree = tree;

@@ -6,10 +6,11 @@
 //! deterministic MuJoCo, and results are stored by candidate index.
 use crate::geometry::{dist, ser, Point};
 use crate::mujoco::{self, Data};
-use crate::pool::Cut;
 use crate::rest::{Rest, RestWatch};
 use crate::scene::{Scene, Touch};
 use crate::schedule::Schedule;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Mutex;
 use std::time::Instant;
 
 /// Why a simulation stopped before its end.
@@ -168,9 +169,9 @@ pub struct Sim<'a, 'm, const D: usize> {
     pub data: &'a mut Data<'m>,
     record: Option<Vec<Row<D>>>,
     deadline: Option<Instant>,
-    /// In a batch with early exit: the batch's cut and this candidate's index. Once the cut
-    /// falls below the index, the result would be dropped, so the run stops.
-    cancel: Option<Cut<'a>>,
+    /// True once this run's result would be dropped (a candidate past its batch's cut, a
+    /// speculative run no longer needed): the run then stops.
+    pub cancel: Option<&'a (dyn Fn() -> bool + Sync)>,
     /// Steps taken.
     pub steps: usize,
     /// Stop at the first robot-obstacle contact (rollouts) or keep going and report the
@@ -235,7 +236,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
                 return Err(Stop::TimeLimit);
             }
             // Never reported: a cancelled candidate's result is dropped with the cut.
-            if self.cancel.is_some_and(|cut| cut.passed()) {
+            if self.cancel.is_some_and(|cancelled| cancelled()) {
                 return Err(Stop::TimeLimit);
             }
         }
@@ -372,6 +373,31 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         Ok(())
     }
 
+    /// Stops simulating, keeping what [`Sim::resume`] needs to go on exactly where this
+    /// left off (the state itself stays in the `Data`).
+    pub fn suspend(self) -> Suspended<D> {
+        Suspended {
+            record: self.record,
+            steps: self.steps,
+            stop_on_touch: self.stop_on_touch,
+            worst_touch: self.worst_touch,
+        }
+    }
+
+    /// Goes on with a suspended simulation on its `Data`, bit for bit as if it had never
+    /// stopped.
+    pub fn resume(
+        scene: &'a Scene<D>,
+        data: &'a mut Data<'m>,
+        s: Suspended<D>,
+        deadline: Option<Instant>,
+    ) -> Self {
+        let mut sim = Sim::new(scene, data, deadline, s.record, s.stop_on_touch);
+        sim.steps = s.steps;
+        sim.worst_touch = s.worst_touch;
+        sim
+    }
+
     /// The rows recorded so far (empty if not recording).
     pub fn rows(&self) -> &[Row<D>] {
         self.record.as_deref().unwrap_or_default()
@@ -426,6 +452,15 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     }
 }
 
+/// A [`Sim`] between [`Sim::suspend`] and [`Sim::resume`].
+#[derive(Debug)]
+pub struct Suspended<const D: usize> {
+    record: Option<Vec<Row<D>>>,
+    steps: usize,
+    stop_on_touch: bool,
+    worst_touch: Option<Touch>,
+}
+
 /// Maps a simulation error to a final status.
 pub fn failed_status(e: Stop) -> Status {
     match e {
@@ -465,18 +500,26 @@ pub fn rollout<const D: usize>(
     params: &RolloutParams,
     deadline: Option<Instant>,
 ) -> Outcome<D> {
-    rollout_cancellable(scene, data, c, params, deadline, None)
+    rollout_cancellable(scene, data, c, params, deadline, Hooks::default())
 }
 
-/// [`rollout`], as a candidate of a batch when `cancel` is its [`Cut`]: stopped early
-/// once the batch's cut has passed it (the result is then dropped anyway).
+/// What a rollout in a batch reports to the batch as it runs, and asks it.
+#[derive(Clone, Copy, Default)]
+struct Hooks<'a> {
+    /// True once the result would be dropped (past the batch's cut): the run then stops.
+    cancel: Option<&'a (dyn Fn() -> bool + Sync)>,
+    /// Told the tip error when the contact phase's motion ends.
+    on_arrival: Option<&'a (dyn Fn(f64) + Sync)>,
+}
+
+/// [`rollout`], as a candidate of a batch, with its [`Hooks`].
 fn rollout_cancellable<const D: usize>(
     scene: &Scene<D>,
     data: &mut Data,
     c: &Candidate<D>,
     params: &RolloutParams,
     deadline: Option<Instant>,
-    cancel: Option<Cut<'_>>,
+    hooks: Hooks<'_>,
 ) -> Outcome<D> {
     // The contact phase's law first, in this worker's own Data (an arm samples its joint
     // path there; Sim::start resets it): no allocation per rollout.
@@ -489,7 +532,7 @@ fn rollout_cancellable<const D: usize>(
         Ok(law) => law,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    run_candidate(scene, data, c, &law, None, params, deadline, cancel)
+    run_candidate(scene, data, c, &law, None, params, deadline, hooks)
 }
 
 /// Replays a candidate's rollout on another model (an ensemble member): the same wait at
@@ -515,7 +558,7 @@ pub fn rollout_member<const D: usize>(
         Some(dwell_steps),
         params,
         deadline,
-        None,
+        Hooks::default(),
     )
 }
 
@@ -528,13 +571,13 @@ fn run_candidate<'a, const D: usize>(
     dwell_steps: Option<usize>,
     params: &RolloutParams,
     deadline: Option<Instant>,
-    cancel: Option<Cut<'a>>,
+    hooks: Hooks<'a>,
 ) -> Outcome<D> {
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    sim.cancel = cancel;
+    sim.cancel = hooks.cancel;
     let (mut dwell, mut arrival, mut settle_steps) = (0, f64::INFINITY, None);
     let (mut dwell_end, mut motion_end) = (None, None);
     let settled = (|| -> Result<bool, Stop> {
@@ -549,6 +592,9 @@ fn run_candidate<'a, const D: usize>(
         sim.follow(law)?;
         motion_end = Some(sim.steps);
         arrival = sim.tip_error_now()?;
+        if let Some(f) = hooks.on_arrival {
+            f(arrival);
+        }
         let before = sim.steps;
         // A perturbed world may settle slower than the nominal one; it gets twice as long.
         let max_settle = match dwell_steps {
@@ -593,6 +639,13 @@ pub fn replay<const D: usize>(
 /// the robot holds X_a(g) as long as it takes; what counts is where the part stops.
 pub const MEMBER_SETTLE_FACTOR: f64 = 2.0;
 
+/// A candidate whose tip arrives more than this many tolerances from the goal is unlikely to
+/// pass, so work beside it that is of use only if it passes stops. It decides nothing:
+/// the candidate's outcome is still its whole rollout's. Over the first batches of 20
+/// seeds, 9 of 78 accepted pendulum rollouts and 2 of 31 UR5 ones arrived farther than
+/// this; 82 of 82 and 126 of 129 rejected ones did.
+pub const HOPELESS_ARRIVAL: f64 = 2.0;
+
 /// Rolls out every candidate over `threads` workers, each with its own `Data` (stopping
 /// each at `deadline`, if given). The result has one outcome per candidate, in candidate
 /// order.
@@ -623,38 +676,98 @@ pub fn rollout_batch_until<const D: usize>(
     deadline: Option<Instant>,
     accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
 ) -> mujoco::Result<Vec<Option<Outcome<D>>>> {
-    // Each worker makes its Data once and reuses it for every candidate it takes.
-    let made = std::sync::Mutex::new(None);
+    let none: Option<&Beside<'_, ()>> = None;
+    let (out, _) =
+        rollout_batch_beside(scene, candidates, params, threads, deadline, accept, none)?;
+    Ok(out)
+}
+
+/// Work run beside a batch's first rollout, given the flag that says it is no longer of use.
+pub type Beside<'a, B> = dyn Fn(&(dyn Fn() -> bool + Sync)) -> B + Sync + 'a;
+
+/// [`rollout_batch_until`], with `beside` run next to candidate 0's rollout (on another
+/// worker, if there is one): work that is of use only if candidate 0 is accepted, such as
+/// the start of its whole-plan simulation. `beside` gets a flag to poll, which turns true
+/// once candidate 0 is rejected or looks hopeless (see [`HOPELESS_ARRIVAL`]); its result is
+/// returned if it ran. The outcomes are the same as [`rollout_batch_until`]'s at any
+/// thread count.
+pub fn rollout_batch_beside<const D: usize, B: Send>(
+    scene: &Scene<D>,
+    candidates: &[Candidate<D>],
+    params: &RolloutParams,
+    threads: usize,
+    deadline: Option<Instant>,
+    accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
+    beside: Option<&Beside<'_, B>>,
+) -> mujoco::Result<(Vec<Option<Outcome<D>>>, Option<B>)> {
+    enum Job<const D: usize, B> {
+        Rollout(Option<Outcome<D>>),
+        Beside(B),
+    }
+    let n = candidates.len();
+    // Jobs: candidate 0, then `beside` (if any), then candidates 1.. .
+    let extra = usize::from(beside.is_some() && n > 0);
+    let candidate = |job: usize| if job == 0 { 0 } else { job - extra };
+    let give_up_beside = AtomicBool::new(false);
+    let made = Mutex::new(None);
     let out = crate::pool::map_until_with(
-        candidates.len(),
+        n + extra,
         threads,
-        || match Data::new(&scene.model) {
-            Ok(d) => Some(d),
-            Err(e) => {
-                *made.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
-                None
+        // Each worker makes its Data on its first rollout and reuses it.
+        || None,
+        |data: &mut Option<Data>, job, cut| {
+            if job == 1 && extra == 1 {
+                let beside = beside.expect("a job for it");
+                let cancelled = || give_up_beside.load(Ordering::SeqCst) || cut.passed();
+                return Job::Beside(beside(&cancelled));
             }
+            if data.is_none() {
+                match Data::new(&scene.model) {
+                    Ok(d) => *data = Some(d),
+                    Err(e) => {
+                        *made.lock().unwrap_or_else(|e| e.into_inner()) = Some(e);
+                        return Job::Rollout(None);
+                    }
+                }
+            }
+            let data = data.as_mut().expect("made above");
+            let passed = || cut.passed();
+            let give_up = |arrival: f64| {
+                if arrival > HOPELESS_ARRIVAL * scene.tolerance_m {
+                    give_up_beside.store(true, Ordering::SeqCst);
+                }
+            };
+            let hooks = Hooks {
+                cancel: Some(&passed),
+                on_arrival: (job == 0 && extra == 1).then_some(&give_up),
+            };
+            let c = &candidates[candidate(job)];
+            let o = rollout_cancellable(scene, data, c, params, deadline, hooks);
+            if job == 0 && !accept(&o) {
+                give_up_beside.store(true, Ordering::SeqCst);
+            }
+            Job::Rollout(Some(o))
         },
-        |data, i, cut| {
-            let data = data.as_mut()?;
-            let c = &candidates[i];
-            Some(rollout_cancellable(
-                scene,
-                data,
-                c,
-                params,
-                deadline,
-                Some(cut),
-            ))
-        },
-        |prefix: &[Option<Outcome<D>>]| match prefix.last() {
-            Some(Some(o)) => accept(o),
+        |prefix: &[Job<D, B>]| match prefix.last() {
+            // Candidate 0 accepted stops the batch once `beside` is done too.
+            Some(Job::Rollout(Some(o))) => accept(o) && (prefix.len() > 1 || extra == 0),
+            Some(Job::Beside(_)) => matches!(&prefix[0], Job::Rollout(Some(o)) if accept(o)),
             // A worker without a Data stops the batch; the error is returned below.
-            _ => true,
+            Some(Job::Rollout(None)) | None => true,
         },
     );
     if let Some(e) = made.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
-    Ok(out.into_iter().map(Option::flatten).collect())
+    let (mut outcomes, mut side) = (Vec::with_capacity(n), None);
+    for job in out {
+        match job {
+            Some(Job::Rollout(o)) => outcomes.push(o),
+            Some(Job::Beside(b)) => side = Some(b),
+            None => outcomes.push(None),
+        }
+    }
+    // A cut beside job leaves one slot too many.
+    outcomes.truncate(n);
+    Ok((outcomes, side))
 }

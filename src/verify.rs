@@ -5,7 +5,7 @@ use crate::geometry::Point;
 use crate::mujoco::{self, Data};
 use crate::rest::Rest;
 use crate::robust::{Ensemble, Screen};
-use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Stop};
+use crate::rollout::{self, Candidate, Outcome, RolloutParams, Row, Sim, Stop, Suspended};
 use crate::scene::Scene;
 use crate::schedule::Schedule;
 use std::sync::{Mutex, MutexGuard};
@@ -22,6 +22,24 @@ pub struct Verified<const D: usize = 2> {
     pub initial_qpos: Vec<f64>,
     /// The part's final pose as segments in X_a's coordinates.
     pub final_part: Vec<[Point<D>; 2]>,
+    /// Steps by phase: to the end of the path (with the move out of C), the wait at p,
+    /// the contact phase, the settle at the goal (a phase not reached counts 0).
+    pub phase_steps: [usize; 4],
+}
+
+impl<const D: usize> Verified<D> {
+    /// Splits the steps at the ends of the path, of the wait at p and of the contact phase
+    /// (None: not reached).
+    fn split_at(&mut self, ends: [Option<usize>; 3]) {
+        let total = self.rows.len();
+        let mut last = 0;
+        for (k, end) in ends.iter().enumerate() {
+            let e = end.unwrap_or(total).clamp(last, total);
+            self.phase_steps[k] = e - last;
+            last = e;
+        }
+        self.phase_steps[3] = total - last;
+    }
 }
 
 /// Simulates the whole plan from the initial state: the move out of C (if the start is in
@@ -34,19 +52,86 @@ pub fn verify<const D: usize>(
     c: Option<&Candidate<D>>,
     deadline: Instant,
 ) -> mujoco::Result<Verified<D>> {
+    Ok(finish(
+        scene,
+        prefix(scene, path, c, deadline, None)?,
+        c,
+        deadline,
+    ))
+}
+
+/// The first part of [`verify`]'s simulation: up to the end of the path, and with a
+/// candidate the wait at p. [`finish`] goes on from it, bit for bit as one [`verify`], so
+/// that it can run beside the candidate's rollout, before the rollout is known to pass.
+pub struct Prefix<'m, const D: usize> {
+    data: Data<'m>,
+    sim: Suspended<D>,
+    initial_qpos: Vec<f64>,
+    /// How the simulation so far went (a stop ends the plan's simulation there).
+    so_far: Result<(), Stop>,
+    /// Steps at the end of the path and of the wait at p, if reached.
+    ends: [Option<usize>; 2],
+}
+
+/// Runs [`verify`]'s simulation up to the contact phase; `cancel`, polled as the
+/// simulation goes, stops it early (the prefix is then of no use).
+pub fn prefix<'m, const D: usize>(
+    scene: &'m Scene<D>,
+    path: &[Point<D>],
+    c: Option<&Candidate<D>>,
+    deadline: Instant,
+    cancel: Option<&(dyn Fn() -> bool + Sync)>,
+) -> mujoco::Result<Prefix<'m, D>> {
     let mut data = Data::new(&scene.model)?;
-    let rest = Rest::default();
     let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
+    sim.cancel = cancel;
     let initial_qpos = sim.data.qpos().to_vec();
-    let settled = (|| -> Result<bool, Stop> {
-        to_path_end(scene, &mut sim, path)?;
+    let mut ends = [None; 2];
+    let so_far = to_path_end(scene, &mut sim, path).and_then(|_| {
+        ends[0] = Some(sim.steps);
         if let Some(c) = c {
-            sim.wait_for_rest(c.p, scene.max_dwell_s, &rest, PSEUDO_GOAL)?;
+            sim.wait_for_rest(c.p, scene.max_dwell_s, &Rest::default(), PSEUDO_GOAL)?;
+        }
+        ends[1] = Some(sim.steps);
+        Ok(())
+    });
+    let sim = sim.suspend();
+    Ok(Prefix {
+        data,
+        sim,
+        initial_qpos,
+        so_far,
+        ends,
+    })
+}
+
+/// The rest of [`verify`]'s simulation after its [`prefix`]: the contact phase of `c` (if
+/// any) and the settle at the goal.
+pub fn finish<const D: usize>(
+    scene: &Scene<D>,
+    prefix: Prefix<'_, D>,
+    c: Option<&Candidate<D>>,
+    deadline: Instant,
+) -> Verified<D> {
+    let Prefix {
+        mut data,
+        sim,
+        initial_qpos,
+        so_far,
+        ends,
+    } = prefix;
+    let mut sim = Sim::resume(scene, &mut data, sim, Some(deadline));
+    let mut contact_end = None;
+    let settled = so_far.and_then(|_| {
+        if let Some(c) = c {
             sim.follow(&rollout::transfer(scene, c)?)?;
         }
-        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
-    })();
-    Ok(into_verified(scene, sim, settled, initial_qpos))
+        contact_end = Some(sim.steps);
+        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &Rest::default())
+    });
+    let mut v = into_verified(scene, sim, settled, initial_qpos);
+    v.split_at([ends[0], ends[1], contact_end]);
+    v
 }
 
 /// Where the plan waits before the contact phase, in messages.
@@ -61,11 +146,14 @@ fn into_verified<const D: usize>(
 ) -> Verified<D> {
     let outcome = sim.finish(settled);
     let final_part = scene.part_segments(sim.data);
+    let rows = sim.into_rows();
+    let phase_steps = [0, 0, 0, rows.len()];
     Verified {
         outcome,
-        rows: sim.into_rows(),
+        rows,
         initial_qpos,
         final_part,
+        phase_steps,
     }
 }
 
@@ -228,7 +316,8 @@ pub fn verify_robust<const D: usize>(
         })
     };
     if let Err(stop) = to_p {
-        let verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+        let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+        verified.split_at([None; 3]);
         return failed(verified, member_rollouts, 0.0, 0.0);
     }
 
@@ -272,7 +361,8 @@ pub fn verify_robust<const D: usize>(
                 Err(stop) => stop.clone(),
                 Ok(_) => nominal.not_at_rest(scene.max_dwell_s, PSEUDO_GOAL),
             };
-            let verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+            let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+            verified.split_at([Some(rows_to_p.len()), None, None]);
             return failed(verified, member_rollouts, 0.0, 0.0);
         }
     };
@@ -287,8 +377,14 @@ pub fn verify_robust<const D: usize>(
         nominal.follow(job.law)?;
         nominal.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
     })();
-    let verified = into_verified(scene, nominal, settled, initial_qpos);
+    let mut verified = into_verified(scene, nominal, settled, initial_qpos);
     let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
+    let at_p = rows_to_p.len() + dwell;
+    verified.split_at([
+        Some(rows_to_p.len()),
+        Some(at_p),
+        Some(at_p + transfer_steps),
+    ]);
     let (nominal_dwell_s, dwell_s) = (nominal_dwell as f64 * dt, dwell as f64 * dt);
     if !verified.outcome.within(tol, tol) {
         return failed(verified, member_rollouts, nominal_dwell_s, dwell_s);
