@@ -180,3 +180,59 @@ fn a_batch_stops_at_its_first_accepted_candidate_whatever_the_thread_count() {
         "no batch had its first acceptance past index 0"
     );
 }
+
+#[test]
+fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
+    use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
+    use contact_rrt::rollout::{
+        rollout_batch_beside, rollout_batch_until, RolloutParams, HOPELESS_ARRIVAL,
+    };
+    use rand::SeedableRng;
+    let scene = pendulum();
+    let rp = RolloutParams::default();
+    let tol = scene.tolerance_m;
+    let accept = |o: &contact_rrt::rollout::Outcome| o.within(tol, tol);
+    let (mut kept, mut given_up) = (0, 0);
+    for seed in 0..8 {
+        let mut sampler = Sampler::new(SamplerParams::default(), scene.goal_base);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let batch = sampler.next_batch(&scene.region, &mut rng).unwrap();
+        let plain = rollout_batch_until(&scene, &batch, &rp, 1, None, &accept).unwrap();
+        // The work beside: a fixed number of polls, counting those that saw the flag.
+        let beside = |gave_up: &(dyn Fn() -> bool + Sync)| {
+            let mut seen = 0;
+            for _ in 0..20_000 {
+                seen += gave_up() as usize;
+                std::hint::spin_loop();
+            }
+            (gave_up(), seen)
+        };
+        for threads in [1, 2, 3] {
+            let (out, side) =
+                rollout_batch_beside(&scene, &batch, &rp, threads, None, &accept, Some(&beside))
+                    .unwrap();
+            assert_eq!(
+                out, plain,
+                "seed {seed}, threads {threads}: outcomes differ"
+            );
+            let (gave_up, _) = side.expect("the job beside candidate 0 always runs");
+            let first = plain[0].as_ref().unwrap();
+            let hopeless = first.arrival_tip_error_m > HOPELESS_ARRIVAL * tol;
+            // Accepted: told to give up only if it arrived hopeless. Rejected: told so by the
+            // end of the batch.
+            if accept(first) {
+                if threads == 1 {
+                    assert_eq!(gave_up, hopeless, "seed {seed}");
+                } else if !hopeless {
+                    assert!(!gave_up, "seed {seed}, threads {threads}");
+                }
+                kept += usize::from(!hopeless);
+            } else if threads == 1 {
+                // Serially, candidate 0 has finished before the job beside starts.
+                assert!(gave_up, "seed {seed}");
+                given_up += 1;
+            }
+        }
+    }
+    assert!(kept > 0 && given_up > 0, "kept {kept}, given up {given_up}");
+}
