@@ -8,6 +8,7 @@
 pub mod actuation;
 pub mod args;
 pub mod bench;
+pub mod decisive;
 pub mod geometry;
 pub mod mujoco;
 pub mod planner;

@@ -69,6 +69,10 @@ struct Common {
     /// (for comparison; plans differ).
     #[arg(long)]
     full_batches: bool,
+    /// Let every rollout's settle run until rest or the settle cap, instead of stopping
+    /// it once its tip has come to a stop far from the goal (for comparison; plans differ).
+    #[arg(long)]
+    full_settles: bool,
     /// Plan robustly over an ensemble of K perturbed copies of the model (drawn from the
     /// seed and the scene's crrt_uncertainty): a candidate must land on every member, and
     /// so must the whole plan. 0 plans on the nominal model alone.
@@ -202,6 +206,9 @@ fn config(c: &Common, method: Method) -> PlanConfig {
         early_exit: !c.full_batches,
         ..PlanConfig::default()
     };
+    if c.full_settles {
+        cfg.rollout.decisive = None;
+    }
     if let Some(t) = c.threads {
         cfg.threads = t;
     }

@@ -786,7 +786,7 @@ impl Best {
 fn miss<const D: usize>(o: &Outcome<D>, tol: f64) -> String {
     match &o.status {
         Status::RobotContact(why) => why.clone(),
-        Status::NotAtRest(why) => why.clone(),
+        Status::NotAtRest(why) | Status::StoppedAway(why) => why.clone(),
         Status::TimeLimit => "the time limit cut the simulation short".into(),
         Status::Unstable(why) | Status::Failed(why) => why.clone(),
         Status::StillMoving => format!(

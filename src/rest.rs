@@ -46,6 +46,11 @@ impl RestWatch {
         self.calm >= self.need
     }
 
+    /// Calm steps still needed to be at rest (if every step from now on is calm).
+    pub fn steps_to_rest(&self) -> usize {
+        self.need.saturating_sub(self.calm)
+    }
+
     /// The largest |qvel| component, for messages.
     pub fn fastest(qvel: &[f64]) -> f64 {
         qvel.iter().fold(0.0f64, |m, v| m.max(v.abs()))

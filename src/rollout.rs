@@ -4,6 +4,7 @@
 //!
 //! Results never depend on the thread count: each candidate is simulated from scratch by a
 //! deterministic MuJoCo, and results are stored by candidate index.
+use crate::decisive::Decisive;
 use crate::geometry::{dist, ser, Point};
 use crate::mujoco::{self, Data};
 use crate::rest::{Rest, RestWatch};
@@ -36,11 +37,23 @@ impl From<mujoco::Error> for Stop {
 const CLOCK_EVERY: usize = 32;
 
 /// Rollout parameters.
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize)]
 pub struct RolloutParams {
     /// When a state counts as at rest. The dwell and settle caps are the scene's
     /// (`crrt_max_dwell`, `crrt_max_settle`).
     pub rest: Rest,
+    /// When a rollout's settle stops early, rejected (None: every settle runs until rest
+    /// or the cap).
+    pub decisive: Option<Decisive>,
+}
+
+impl Default for RolloutParams {
+    fn default() -> Self {
+        RolloutParams {
+            rest: Rest::default(),
+            decisive: Some(Decisive::default()),
+        }
+    }
 }
 
 /// A pseudo-goal candidate: rest at `p`, then move to `g` through the via points (none: a
@@ -66,8 +79,12 @@ pub struct Candidate<const D: usize = 2> {
 pub enum Status {
     /// Came to rest at the end.
     Settled,
-    /// Still moving when the settle time ran out.
+    /// Still moving when the settle time ran out (or with too little of it left to come to
+    /// rest).
     StillMoving,
+    /// The settle stopped early: the tip had come to a stop far from the goal (see
+    /// [`crate::decisive`]); where.
+    StoppedAway(String),
     /// Diverged (NaN or MuJoCo's bad-qacc warnings); the reason.
     Unstable(String),
     /// MuJoCo raised an error; its message.
@@ -179,6 +196,8 @@ pub struct Sim<'a, 'm, const D: usize> {
     stop_on_touch: bool,
     /// The strongest robot-obstacle contact so far.
     pub worst_touch: Option<Touch>,
+    /// Why the settle stopped before rest, if the decisive rule stopped it.
+    decided: Option<String>,
 }
 
 impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
@@ -210,6 +229,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             steps: 0,
             stop_on_touch,
             worst_touch: None,
+            decided: None,
         }
     }
 
@@ -305,6 +325,43 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             self.step()?;
             if watch.update(self.data.qvel()) {
                 return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// Like [`Sim::hold_until_rest`], but stops as soon as the candidate can no longer pass
+    /// (see [`crate::decisive`]); the outcome then says why.
+    pub fn hold_until_decided(
+        &mut self,
+        target: Point<D>,
+        max_s: f64,
+        rest: &Rest,
+        rule: &Decisive,
+    ) -> Result<bool, Stop> {
+        self.scene.actuation.command(self.data, target)?;
+        let dt = self.scene.model.timestep_s();
+        let max = (max_s / dt).ceil() as usize;
+        let mut watch = rest.watch(dt);
+        let tol = self.scene.tolerance_m;
+        let mut away = rule.watch(dt, tol);
+        for k in 1..=max {
+            self.step()?;
+            if watch.update(self.data.qvel()) {
+                return Ok(true);
+            }
+            if watch.steps_to_rest() > max - k {
+                return Ok(false);
+            }
+            if away.due(k) {
+                let error = self.tip_error_now()?;
+                if away.update(&self.scene.tip(self.data), error) {
+                    self.decided = Some(format!(
+                        "the tip came to a stop {error:.3} m from the goal tip, more than {} x the tolerance of {tol} m",
+                        rule.far_tolerances
+                    ));
+                    return Ok(false);
+                }
             }
         }
         Ok(false)
@@ -414,7 +471,10 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         let settled = settled.and_then(|s| self.data.poses().map(|_| s).map_err(Stop::from));
         let mut o = match settled {
             Ok(true) => self.outcome(Status::Settled),
-            Ok(false) => self.outcome(Status::StillMoving),
+            Ok(false) => match self.decided.take() {
+                Some(why) => self.outcome(Status::StoppedAway(why)),
+                None => self.outcome(Status::StillMoving),
+            },
             Err(stop) => Outcome::stopped(stop, self.steps),
         };
         if let Some(t) = self.worst_touch {
@@ -601,7 +661,10 @@ fn run_candidate<'a, const D: usize>(
             Some(_) => MEMBER_SETTLE_FACTOR * scene.max_settle_s,
             None => scene.max_settle_s,
         };
-        let r = sim.hold_until_rest(c.g, max_settle, &params.rest);
+        let r = match (dwell_steps, &params.decisive) {
+            (None, Some(rule)) => sim.hold_until_decided(c.g, max_settle, &params.rest, rule),
+            _ => sim.hold_until_rest(c.g, max_settle, &params.rest),
+        };
         settle_steps = Some(sim.steps - before);
         r
     })();
