@@ -109,14 +109,15 @@ mod tests {
     #[test]
     fn a_tip_stopped_far_is_decided_and_a_moving_or_near_one_is_not() {
         let d = Decisive::default();
-        // dt 2 ms, tolerance 3 cm: far is 15 cm; 10 steps a check; 5 checks make 0.1 s.
+        // dt 2 ms, tolerance 3 cm: far is 15 cm; 10 steps a check; 5 slow checks after
+        // the first make 0.1 s.
         let mut w = d.watch(0.002, 0.03);
         assert!(w.due(10) && !w.due(11));
         let still = [0.5, 0.2];
         // The first check has nothing to compare with.
         assert!(!w.update(&still, 0.2));
-        for k in 0..4 {
-            assert_eq!(w.update(&still, 0.2), k == 3, "check {k}");
+        for k in 0..5 {
+            assert_eq!(w.update(&still, 0.2), k == 4, "check {k}");
         }
         // Moving at 0.05 m/s (1 mm a check) far away: never decided.
         let mut w = d.watch(0.002, 0.03);
