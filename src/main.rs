@@ -73,6 +73,10 @@ struct Common {
     /// it once its tip has come to a stop far from the goal (for comparison; plans differ).
     #[arg(long)]
     full_settles: bool,
+    /// Run the whole-plan simulation only after the rollouts, instead of starting the first
+    /// candidate's beside its rollout (for comparison; plans are the same).
+    #[arg(long)]
+    no_ahead: bool,
     /// Plan robustly over an ensemble of K perturbed copies of the model (drawn from the
     /// seed and the scene's crrt_uncertainty): a candidate must land on every member, and
     /// so must the whole plan. 0 plans on the nominal model alone.
@@ -209,6 +213,7 @@ fn config(c: &Common, method: Method) -> PlanConfig {
     if c.full_settles {
         cfg.rollout.decisive = None;
     }
+    cfg.ahead = !c.no_ahead;
     if let Some(t) = c.threads {
         cfg.threads = t;
     }

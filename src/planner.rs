@@ -63,6 +63,9 @@ pub struct PlanConfig {
     /// Stop each batch at its first accepted candidate instead of rolling it out whole.
     /// Default true.
     pub early_exit: bool,
+    /// Run the first candidate's RRT and whole-plan simulation up to its contact phase
+    /// beside its rollout (plans are the same either way). Default true.
+    pub ahead: bool,
     /// Robust planning over an ensemble of perturbed models (members 0: off).
     pub robust: RobustConfig,
 }
@@ -81,6 +84,7 @@ impl Default for PlanConfig {
             initial_margin_fraction: 0.1,
             max_verifications: 8,
             early_exit: true,
+            ahead: true,
             robust: RobustConfig::default(),
         }
     }
@@ -408,7 +412,7 @@ fn underactuated<'s, const D: usize>(
                 })
             };
             let ahead_job: Option<&rollout::Beside<'_, Option<Ahead<'s, D>>>> =
-                (!robust && cfg.early_exit).then_some(&ahead);
+                (!robust && cfg.early_exit && cfg.ahead).then_some(&ahead);
             let (outcomes, mut ahead) = rollout::rollout_batch_beside(
                 scene,
                 &whole_batch[from..],
