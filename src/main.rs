@@ -225,8 +225,10 @@ fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(AnyScene, 
     if let Some(dir) = &c.out {
         check_writable(dir)?;
     }
-    let scene = AnyScene::load(scene, &overrides(c))?;
     let mut cfg = config(c, method);
+    // The workers start while the scene loads.
+    contact_rrt::pool::prepare(cfg.threads);
+    let scene = AnyScene::load(scene, &overrides(c))?;
     cfg.robust = with_scene!(&scene, s => robust_config(c, s, c.robust));
     Ok((scene, cfg))
 }
@@ -329,8 +331,9 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.common.out {
         check_writable(dir)?;
     }
-    let scenes = load_scenes(&a.scenes, &a.common)?;
     let cfg = config(&a.common, methods[0]);
+    contact_rrt::pool::prepare(cfg.threads);
+    let scenes = load_scenes(&a.scenes, &a.common)?;
     let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
     for scene in &scenes {

@@ -15,6 +15,10 @@ use std::time::{Duration, Instant};
 /// How long idle workers keep looking for work after their last job.
 pub const LINGER: Duration = Duration::from_millis(50);
 
+/// How long workers woken by [`prepare`] look for their first job: loading a scene (with
+/// its contact region and an arm's reachability) can take longer than [`LINGER`].
+const PREPARE_LINGER: Duration = Duration::from_secs(2);
+
 /// A lingering worker yields to the OS once every this many looks, so that more threads
 /// than cores still let the planner's own thread run. (Yielding at every look measured
 /// about 5% slower whole-plan simulations on the other core, on a VM.)
@@ -38,6 +42,16 @@ where
     S: Fn(&[T]) -> bool + Sync,
 {
     map_until_with(n, threads, || (), |_, i, _| f(i), stop)
+}
+
+/// Makes the pool for `threads` workers now and sets its workers lingering, so that the
+/// first map finds them awake: a process that plans once (the CLI) would otherwise pay for
+/// starting threads in its first batch. Call it before slow set-up work, such as loading a
+/// scene.
+pub fn prepare(threads: usize) {
+    if threads > 1 {
+        Pool::get(threads - 1).wake(PREPARE_LINGER);
+    }
 }
 
 /// An index's view of the cut: whether its result will be dropped.
@@ -111,18 +125,28 @@ where
             }
         }
     };
-    if threads == 1 {
+    // Only workers already awake are given a share: the scope waits for every job it
+    // spawned to run, and a sleeping worker can take milliseconds to wake. The others are
+    // woken for the next map.
+    let helpers = if threads == 1 {
+        0
+    } else {
+        let pool = Pool::get(threads - 1);
+        let awake = pool.awake();
+        pool.wake(Duration::ZERO);
+        awake.min(threads - 1)
+    };
+    if helpers == 0 {
         work();
     } else {
         let pool = Pool::get(threads - 1);
-        pool.wake();
         pool.threads.in_place_scope(|s| {
-            for _ in 1..threads {
+            for _ in 0..helpers {
                 s.spawn(|_| work());
             }
             work();
         });
-        pool.wake();
+        pool.wake(Duration::ZERO);
     }
     let (_, prefix) = out.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut result: Vec<Option<T>> = prefix.into_iter().map(Some).collect();
@@ -165,9 +189,17 @@ impl Pool {
         pool
     }
 
+    /// How many workers are lingering (awake, looking for work) now.
+    fn awake(&self) -> usize {
+        self.lingering
+            .iter()
+            .filter(|l| l.load(Ordering::SeqCst))
+            .count()
+    }
+
     /// Starts every worker that is not lingering yet on a linger: it runs whatever jobs
-    /// arrive, and sleeps once none has for [`LINGER`].
-    fn wake(&self) {
+    /// arrive, and sleeps once none has for [`LINGER`] (and at least `first` has passed).
+    fn wake(&self, first: Duration) {
         if self.lingering.iter().all(|l| l.load(Ordering::SeqCst)) {
             return;
         }
@@ -178,8 +210,9 @@ impl Pool {
             if me.swap(true, Ordering::SeqCst) {
                 return;
             }
-            let (mut last, mut spins) = (Instant::now(), 0u32);
-            while last.elapsed() < LINGER {
+            let start = Instant::now();
+            let (mut last, mut spins) = (start, 0u32);
+            while last.elapsed() < LINGER || start.elapsed() < first {
                 match rayon::yield_now() {
                     Some(rayon::Yield::Executed) => last = Instant::now(),
                     _ => {
