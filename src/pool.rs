@@ -125,23 +125,14 @@ where
             }
         }
     };
-    // Only workers already awake are given a share: the scope waits for every job it
-    // spawned to run, and a sleeping worker can take milliseconds to wake. The others are
-    // woken for the next map.
-    let helpers = if threads == 1 {
-        0
-    } else {
-        let pool = Pool::get(threads - 1);
-        let awake = pool.awake();
-        pool.wake(Duration::ZERO);
-        awake.min(threads - 1)
-    };
-    if helpers == 0 {
+    if threads == 1 {
         work();
     } else {
+        // A worker asleep (no map for LINGER) joins late: the scope waits for it to wake.
         let pool = Pool::get(threads - 1);
+        pool.wake(Duration::ZERO);
         pool.threads.in_place_scope(|s| {
-            for _ in 0..helpers {
+            for _ in 1..threads {
                 s.spawn(|_| work());
             }
             work();
@@ -187,14 +178,6 @@ impl Pool {
         }));
         pools.push(pool);
         pool
-    }
-
-    /// How many workers are lingering (awake, looking for work) now.
-    fn awake(&self) -> usize {
-        self.lingering
-            .iter()
-            .filter(|l| l.load(Ordering::SeqCst))
-            .count()
     }
 
     /// Starts every worker that is not lingering yet on a linger: it runs whatever jobs
