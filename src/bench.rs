@@ -249,38 +249,48 @@ impl BenchReport {
                 percent(r.ensemble_within),
             );
         }
-        s += "\nMuJoCo steps per plan (mean), where the time goes:\n\n\
-              | method | rollouts: wait at p | rollouts: contact phase | rollouts: settle | whole-plan simulations | ensemble members |\n\
-              |---|---|---|---|---|---|\n";
+        s += &self.steps_table(
+            "MuJoCo steps per plan (mean), where the time goes",
+            &[
+                "rollouts: wait at p",
+                "rollouts: contact phase",
+                "rollouts: settle",
+                "whole-plan simulations",
+                "ensemble members",
+            ],
+            |r| r.mean_phase_steps.to_vec(),
+        );
+        s += &self.steps_table(
+            "Whole-plan simulation steps per plan (mean), by phase",
+            &[
+                "to the end of the path",
+                "wait at p",
+                "contact phase",
+                "settle at the goal",
+            ],
+            |r| r.mean_verify_phase_steps.to_vec(),
+        );
+        s
+    }
+
+    /// A Markdown table of step counts per method, each with its share of the row.
+    fn steps_table(
+        &self,
+        title: &str,
+        columns: &[&str],
+        steps: impl Fn(&Summary) -> Vec<f64>,
+    ) -> String {
+        let mut s = format!("\n{title}:\n\n| method | {} |\n|---|", columns.join(" | "));
+        s += &"---|".repeat(columns.len());
+        s += "\n";
         for r in &self.summary {
-            let p = r.mean_phase_steps;
+            let p = steps(r);
             let total: f64 = p.iter().sum();
-            let cell = |v: f64| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0));
-            s += &format!(
-                "| {} | {} | {} | {} | {} | {} |\n",
-                r.method.label(),
-                cell(p[0]),
-                cell(p[1]),
-                cell(p[2]),
-                cell(p[3]),
-                cell(p[4])
-            );
-        }
-        s += "\nWhole-plan simulation steps per plan (mean), by phase:\n\n\
-              | method | to the end of the path | wait at p | contact phase | settle at the goal |\n\
-              |---|---|---|---|---|\n";
-        for r in &self.summary {
-            let p = r.mean_verify_phase_steps;
-            let total: f64 = p.iter().sum();
-            let cell = |v: f64| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0));
-            s += &format!(
-                "| {} | {} | {} | {} | {} |\n",
-                r.method.label(),
-                cell(p[0]),
-                cell(p[1]),
-                cell(p[2]),
-                cell(p[3])
-            );
+            let cells: Vec<String> = p
+                .iter()
+                .map(|v| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0)))
+                .collect();
+            s += &format!("| {} | {} |\n", r.method.label(), cells.join(" | "));
         }
         s
     }
