@@ -84,7 +84,12 @@ fn steps_and_rollouts(c: &mut Criterion) {
     let batch = Sampler::new(params, scene.goal_base)
         .next_batch(region, &mut ChaCha8Rng::seed_from_u64(1))
         .unwrap();
-    let rp = RolloutParams::default();
+    // Full settles, so that the replay below takes exactly the rollouts' steps (the
+    // decisive rule stops some settles early at a point the replay cannot know).
+    let rp = RolloutParams {
+        decisive: None,
+        ..RolloutParams::default()
+    };
     let steps: usize = rollout_batch(&scene, &batch, &rp, 1, None)
         .unwrap()
         .iter()
