@@ -12,6 +12,10 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
 
+/// The most workers a map uses, whatever it is asked for: batches are 8 candidates and
+/// ensembles at most 64 members, and each pool thread is kept for the process.
+pub const MAX_WORKERS: usize = 64;
+
 /// How long idle workers keep looking for work after their last job.
 pub const LINGER: Duration = Duration::from_millis(50);
 
@@ -49,6 +53,7 @@ where
 /// starting threads in its first batch. Call it before slow set-up work, such as loading a
 /// scene.
 pub fn prepare(threads: usize) {
+    let threads = threads.min(MAX_WORKERS);
     if threads > 1 {
         Pool::get(threads - 1).wake(PREPARE_LINGER);
     }
@@ -85,7 +90,9 @@ where
     F: Fn(&mut W, usize, Cut<'_>) -> T + Sync,
     S: Fn(&[T]) -> bool + Sync,
 {
-    let threads = threads.clamp(1, n.max(1));
+    // One pool per thread count asked for (capped), of which a short map uses a part.
+    let asked = threads.clamp(1, MAX_WORKERS);
+    let threads = asked.min(n.max(1));
     let next = AtomicUsize::new(0);
     // The end of the finished prefix at which `stop` held (n: not yet).
     let cut = AtomicUsize::new(n);
@@ -129,7 +136,7 @@ where
         work();
     } else {
         // A worker asleep (no map for LINGER) joins late: the scope waits for it to wake.
-        let pool = Pool::get(threads - 1);
+        let pool = Pool::get(asked - 1);
         pool.wake(Duration::ZERO);
         pool.threads.in_place_scope(|s| {
             for _ in 1..threads {
