@@ -240,3 +240,32 @@ fn benches_racing_into_one_out_leave_the_set_of_one_run() {
         );
     }
 }
+
+#[test]
+fn a_huge_thread_count_plans_the_same_plan_on_at_most_64_workers() {
+    let plan = |threads: &str| {
+        let out = std::process::Command::new(bin())
+            .args([
+                "plan",
+                "models/pendulum_shelf.xml",
+                "--seed",
+                "2",
+                "--json",
+                "--threads",
+                threads,
+            ])
+            .current_dir(env!("CARGO_MANIFEST_DIR"))
+            .output()
+            .unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let mut v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v.as_object_mut().unwrap().remove("timings");
+        v.as_object_mut().unwrap().remove("threads");
+        v
+    };
+    assert_eq!(plan("100000"), plan("1"));
+}
