@@ -413,7 +413,7 @@ fn underactuated<'s, const D: usize>(
             };
             let ahead_job: Option<&rollout::Beside<'_, Option<Ahead<'s, D>>>> =
                 (!robust && cfg.early_exit && cfg.ahead).then_some(&ahead);
-            let (outcomes, mut ahead) = rollout::rollout_batch_beside(
+            let (outcomes, ahead) = rollout::rollout_batch_beside(
                 scene,
                 &whole_batch[from..],
                 &cfg.rollout,
@@ -422,7 +422,7 @@ fn underactuated<'s, const D: usize>(
                 &accept,
                 ahead_job,
             )?;
-            let mut ahead = ahead.take().flatten();
+            let mut ahead = ahead.flatten();
             let finished = outcomes.iter().take_while(|o| o.is_some()).count();
             let batch: Vec<Candidate<D>> = whole_batch[from..from + finished].to_vec();
             let mut outcomes: Vec<Outcome<D>> = outcomes.into_iter().flatten().collect();
