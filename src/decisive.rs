@@ -17,7 +17,7 @@
 //! - `tests/decisive.rs` rolls out 1,200 candidates (refined batches of the pendulum, the
 //!   double pendulum, the UR5 strip and a rope) with the rule and without it: no accepted
 //!   rollout is touched, 303 rejected ones stop early.
-//! - In per-step traces of 1,344 settles of those scenes, no accepted rollout met the rule
+//! - In per-step traces of 1,248 settles of those scenes, no accepted rollout met the rule
 //!   at 0.02 or 0.03 m/s; at 0.04 m/s 5 of 250 accepted pendulum rollouts did, at 0.05 m/s
 //!   9. The default keeps a factor of 2 below where it starts to err.
 //!
