@@ -1,6 +1,7 @@
 #![allow(missing_docs)] // criterion_group! generates an undocumented pub fn
-//! Throughput benchmarks on the pendulum scene: raw `mj_step` against the safe layer,
-//! batched rollouts at 1 and 2 threads, RRT alone, and a whole plan.
+//! Throughput benchmarks: on the pendulum scene, raw `mj_step` against the safe layer,
+//! batched rollouts at 1 and 2 threads against raw replays of their steps, RRT alone, and a
+//! whole plan; batched rollouts against raw replays on the UR5 scene too.
 //! Run with `cargo bench --bench throughput`; criterion prints elements (MuJoCo steps) per
 //! second for the step and rollout groups, so their ratio is read off one run.
 use contact_rrt::mujoco::{Data, Model};
@@ -17,6 +18,7 @@ use std::hint::black_box;
 
 const STEPS: u64 = 1000;
 const SCENE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/pendulum_shelf.xml");
+const UR5: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/models/ur5_paper_shelf.xml");
 
 /// A Data with the pendulum pressed against the shelf top, so every step has contact.
 fn in_contact(m: &Model) -> Data<'_> {
@@ -75,10 +77,19 @@ fn steps_and_rollouts(c: &mut Criterion) {
     });
     g.finish();
 
-    // 64 sampled pseudo-goal candidates, each rolled out in full (rest, p -> g, settle).
+    rollouts(c, "rollouts", &scene, 64, 20);
+    let ur5 = Scene::load(UR5, &Overrides::default()).unwrap();
+    rollouts(c, "rollouts_ur5", &ur5, 16, 10);
+}
+
+/// `n` sampled pseudo-goal candidates of `scene`, each rolled out in full (rest, p -> g,
+/// settle): batched at 1 and 2 threads, and their exact steps replayed with bare `mj_step`
+/// (the raw cost of this step mix, part free flight, part contact), for the parallel ratio.
+fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: usize) {
+    let m = &scene.model;
     let region = &scene.region;
     let params = SamplerParams {
-        batch_size: 64,
+        batch_size: n,
         ..SamplerParams::default()
     };
     let batch = Sampler::new(params, scene.goal_base)
@@ -90,32 +101,32 @@ fn steps_and_rollouts(c: &mut Criterion) {
         decisive: None,
         ..RolloutParams::default()
     };
-    let steps: usize = rollout_batch(&scene, &batch, &rp, 1, None)
+    let steps: usize = rollout_batch(scene, &batch, &rp, 1, None)
         .unwrap()
         .iter()
         .map(|o| o.steps)
         .sum();
-    // The same rollouts recorded, to replay their exact steps with bare mj_step: the raw
-    // cost of this step mix (part free flight, part contact), for the parallel ratio.
+    // The same rollouts recorded: their controls (an arm's IK included) step by step.
     let recorded: Vec<(Vec<f64>, Vec<Vec<f64>>)> = batch
         .iter()
         .map(|c| {
             let mut d = Data::new(m).unwrap();
-            let mut sim = Sim::start(&scene, &mut d, c.p, None).unwrap().recorded();
+            let mut sim = Sim::start(scene, &mut d, c.p, None).unwrap().recorded();
             let q0 = sim.data.qpos().to_vec();
             sim.hold_until_rest(c.p, scene.max_dwell_s, &rp.rest)
                 .unwrap();
-            sim.follow(&transfer(&scene, c).unwrap()).unwrap();
+            sim.follow(&transfer(scene, c).unwrap()).unwrap();
             sim.hold_until_rest(c.g, scene.max_settle_s, &rp.rest)
                 .unwrap();
             (q0, sim.into_rows().into_iter().map(|r| r.ctrl).collect())
         })
         .collect();
     assert_eq!(recorded.iter().map(|r| r.1.len()).sum::<usize>(), steps);
-    let mut g = c.benchmark_group("rollouts");
+    let mut d = Data::new(m).unwrap();
+    let mut g = c.benchmark_group(group);
     g.throughput(Throughput::Elements(steps as u64));
-    g.sample_size(20);
-    g.bench_function("raw_mj_step_replay_of_batch64_threads1", |b| {
+    g.sample_size(samples);
+    g.bench_function(format!("raw_mj_step_replay_of_batch{n}_threads1"), |b| {
         b.iter(|| {
             for (q0, ctrls) in &recorded {
                 d.reset().unwrap();
@@ -135,8 +146,8 @@ fn steps_and_rollouts(c: &mut Criterion) {
         })
     });
     for threads in [1, 2] {
-        g.bench_function(format!("batch64_threads{threads}"), |b| {
-            b.iter(|| black_box(rollout_batch(&scene, &batch, &rp, threads, None).unwrap()))
+        g.bench_function(format!("batch{n}_threads{threads}"), |b| {
+            b.iter(|| black_box(rollout_batch(scene, &batch, &rp, threads, None).unwrap()))
         });
     }
     g.finish();
