@@ -60,7 +60,7 @@ impl Decisive {
             max_move_m: self.tip_speed_mps * every as f64 * dt,
             need: (self.hold_s / (every as f64 * dt)).ceil().max(1.0) as usize,
             slow: 0,
-            last: None,
+            last: Vec::new(),
         }
     }
 }
@@ -73,7 +73,8 @@ pub struct StopWatch {
     max_move_m: f64,
     need: usize,
     slow: usize,
-    last: Option<Vec<f64>>,
+    /// The tip at the last check (empty before the first).
+    last: Vec<f64>,
 }
 
 impl StopWatch {
@@ -85,19 +86,25 @@ impl StopWatch {
     /// Feeds the tip and its distance from the goal at a due step; true once the tip has
     /// stopped far from the goal.
     pub fn update(&mut self, tip: &[f64], error_m: f64) -> bool {
-        let moved = self.last.as_deref().map_or(f64::INFINITY, |l| {
-            l.iter()
+        let moved = if self.last.is_empty() {
+            f64::INFINITY
+        } else {
+            let d2: f64 = self
+                .last
+                .iter()
                 .zip(tip)
                 .map(|(a, b)| (a - b) * (a - b))
-                .sum::<f64>()
-                .sqrt()
-        });
+                .sum();
+            d2.sqrt()
+        };
         self.slow = if error_m > self.far_m && moved < self.max_move_m {
             self.slow + 1
         } else {
             0
         };
-        self.last = Some(tip.to_vec());
+        // Reused: no allocation per check on the rollout's hot path.
+        self.last.clear();
+        self.last.extend_from_slice(tip);
         self.slow >= self.need
     }
 }

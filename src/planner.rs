@@ -308,6 +308,18 @@ fn underactuated<'s, const D: usize>(
     let mut last_problem = String::new();
     let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
     let rrt_start = scene.escape.unwrap_or(scene.start);
+    // The RRT from the start (or the point outside C it moves to) to a pseudo goal.
+    let rrt_to = |p: Point<D>, rng: &mut ChaCha8Rng| {
+        rrt::plan(
+            rrt_start,
+            p,
+            &region.bounds,
+            &free,
+            &cfg.rrt,
+            rng,
+            Some(deadline),
+        )
+    };
     // Robust mode: an ensemble of perturbed models, drawn once from the seed, and the
     // funnel rule (the tip within the arrival tolerance when the motion ends).
     let robust = cfg.robust.members > 0;
@@ -383,15 +395,7 @@ fn underactuated<'s, const D: usize>(
                 }
                 let t = Instant::now();
                 let mut rng = rrt_rng.clone();
-                let path = rrt::plan(
-                    rrt_start,
-                    first.p,
-                    &region.bounds,
-                    &free,
-                    &cfg.rrt,
-                    &mut rng,
-                    Some(deadline),
-                );
+                let path = rrt_to(first.p, &mut rng);
                 let rrt_s = t.elapsed().as_secs_f64();
                 let prefix = match &path {
                     Ok(p) => Some(crate::verify::prefix(
@@ -507,15 +511,7 @@ fn underactuated<'s, const D: usize>(
                         a.path
                     }
                     None => {
-                        let path = rrt::plan(
-                            rrt_start,
-                            c.p,
-                            &region.bounds,
-                            &free,
-                            &cfg.rrt,
-                            &mut rrt_rng,
-                            Some(deadline),
-                        );
+                        let path = rrt_to(c.p, &mut rrt_rng);
                         plan.timings.rrt_s += t.elapsed().as_secs_f64();
                         path
                     }

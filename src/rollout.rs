@@ -318,16 +318,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     /// Steps with the controls as they are until at rest, at most `max_s`; true if it
     /// came to rest.
     pub fn settle(&mut self, max_s: f64, rest: &Rest) -> Result<bool, Stop> {
-        let dt = self.scene.model.timestep_s();
-        let max = (max_s / dt).ceil() as usize;
-        let mut watch = rest.watch(dt);
-        for _ in 0..max {
-            self.step()?;
-            if watch.update(self.data.qvel()) {
-                return Ok(true);
-            }
-        }
-        Ok(false)
+        self.settle_unless_decided(max_s, rest, None)
     }
 
     /// Like [`Sim::hold_until_rest`], but stops as soon as the candidate can no longer pass
@@ -340,22 +331,38 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         rule: &Decisive,
     ) -> Result<bool, Stop> {
         self.scene.actuation.command(self.data, target)?;
+        self.settle_unless_decided(max_s, rest, Some(rule))
+    }
+
+    /// [`Sim::settle`]; with a rule, it also stops (false) once rest is out of reach before
+    /// `max_s` or the rule finds the tip stopped far from the goal.
+    fn settle_unless_decided(
+        &mut self,
+        max_s: f64,
+        rest: &Rest,
+        rule: Option<&Decisive>,
+    ) -> Result<bool, Stop> {
         let dt = self.scene.model.timestep_s();
         let max = (max_s / dt).ceil() as usize;
         let mut watch = rest.watch(dt);
         let tol = self.scene.tolerance_m;
-        let mut away = rule.watch(dt, tol);
+        let mut away = rule.map(|r| (r, r.watch(dt, tol)));
         for k in 1..=max {
             self.step()?;
             if watch.update(self.data.qvel()) {
                 return Ok(true);
             }
+            let Some((rule, away)) = &mut away else {
+                continue;
+            };
             if watch.steps_to_rest() > max - k {
                 return Ok(false);
             }
             if away.due(k) {
-                let error = self.tip_error_now()?;
-                if away.update(&self.scene.tip(self.data), error) {
+                self.data.poses()?;
+                let tip = self.scene.tip(self.data);
+                let error = dist(tip, self.scene.goal_tip);
+                if away.update(&tip, error) {
                     self.decided = Some(format!(
                         "the tip came to a stop {error:.3} m from the goal tip, more than {} x the tolerance of {tol} m",
                         rule.far_tolerances
