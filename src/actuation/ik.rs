@@ -1,10 +1,11 @@
 //! Cartesian actuation of an arm: a site's (x, z) in the arm's plane with its y held, or
 //! its (x, y, z), its orientation held, reached by damped least-squares IK on MuJoCo's site
 //! Jacobian.
+use super::chain::{Chain, Frames};
 use super::{ActuatedJoint, Actuation, Kind};
 use crate::geometry::{lift, Aabb, Grid};
 use crate::mujoco::{self, Data, Model};
-use nalgebra::{DMatrix, DVector, Matrix3, Vector3};
+use nalgebra::{DMatrix, Matrix3, Matrix6, Vector3, Vector6};
 
 /// Cartesian actuation through inverse kinematics.
 #[derive(Debug, Clone)]
@@ -15,6 +16,8 @@ pub struct Ik {
     pub joints: Vec<ActuatedJoint>,
     /// Joint values the IK starts from when placing (`crrt_home`).
     pub home: Vec<f64>,
+    /// The bodies from the world to the site, whose poses the IK computes itself.
+    pub chain: Chain,
     /// The site's y at `home`, held by a planar task (the arm's plane).
     pub y: f64,
     /// The site's orientation, held (row-major 3x3), taken at `home`.
@@ -170,7 +173,7 @@ pub fn reachability_solved<const D: usize>(
                     GRID_ITERATIONS,
                     GRID_TOL,
                     true,
-                )?;
+                );
                 let q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
                 if r.error < REACHED && within_limits(ik, model, &q) {
                     let d = q
@@ -185,7 +188,7 @@ pub fn reachability_solved<const D: usize>(
             }
             found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
             for (_, _, q) in found.drain(..) {
-                if sigma_min_at(ik, data, &q)? >= MIN_SIGMA {
+                if sigma_min_at(ik, data, &q) >= MIN_SIGMA {
                     grid.ok[at] = true;
                     solutions[at] = Some(q);
                     break;
@@ -211,35 +214,16 @@ pub(super) struct IkResidual {
     pub(super) error: f64,
 }
 
-/// The 6 x n task Jacobian (site position and rotation over the arm's dofs) from MuJoCo's
-/// 3 x nv site Jacobians.
-pub(super) fn task_jacobian(ik: &Ik, jacp: &[f64], jacr: &[f64], nv: usize) -> DMatrix<f64> {
-    DMatrix::from_fn(6, ik.joints.len(), |row, col| {
-        let dof = ik.joints[col].dof;
-        if row < 3 {
-            jacp[row * nv + dof]
-        } else {
-            jacr[(row - 3) * nv + dof]
-        }
-    })
-}
-
 /// Smallest singular value of the task Jacobian at joint values `q` (order of
-/// `ik.joints`). The state's qpos is restored afterwards.
-fn sigma_min_at(ik: &Ik, data: &mut Data, q: &[f64]) -> mujoco::Result<f64> {
-    // All of qpos: kinematics also normalizes the part's ball-joint quaternions in place.
-    let saved = data.qpos().to_vec();
-    for (j, &v) in ik.joints.iter().zip(q) {
-        data.qpos_mut()[j.qpos] = v;
-    }
-    let r = data.kinematics();
-    let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
-    let r = r.and_then(|_| data.jac_site(ik.site, &mut jacp, &mut jacr));
-    data.qpos_mut().copy_from_slice(&saved);
-    r?;
-    Ok(task_jacobian(ik, &jacp, &jacr, data.model().nv())
-        .singular_values()
-        .min())
+/// `ik.joints`).
+fn sigma_min_at(ik: &Ik, data: &Data, q: &[f64]) -> f64 {
+    let mut frames = Frames::default();
+    ik.chain.pose(data, q, &mut frames);
+    DMatrix::from_fn(6, ik.joints.len(), |row, k| {
+        ik.chain.column(&frames, k)[row]
+    })
+    .singular_values()
+    .min()
 }
 
 /// Damped least squares on the 6-D task (the site at the world point `target`, its
@@ -254,7 +238,7 @@ pub(super) fn solve_ik(
     target: [f64; 3],
     iterations: usize,
     tol: f64,
-) -> mujoco::Result<IkResidual> {
+) -> IkResidual {
     solve(ik, data, target, iterations, tol, false)
 }
 
@@ -268,42 +252,34 @@ fn solve(
     iterations: usize,
     tol: f64,
     give_up: bool,
-) -> mujoco::Result<IkResidual> {
+) -> IkResidual {
     let model = data.model();
-    // All of qpos, restored at the end: kinematics also normalizes the part's ball-joint
-    // quaternions in place, which would change the state a replay of the ctrl sees.
-    let saved = data.qpos().to_vec();
     let mut q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
     clamp_to_limits(ik, model, &mut q);
     let want_p = Vector3::new(target[0], target[1], target[2]);
     let want_r = Matrix3::from_row_slice(&ik.rotation);
-    let (mut jacp, mut jacr) = (Vec::new(), Vec::new());
-    let nv = model.nv();
-    let mut result = Ok(IkResidual {
+    // The arm's own chain, not MuJoCo's whole-model kinematics (see `chain`): the state
+    // is only read, and the solve allocates nothing per iteration.
+    let mut frames = Frames::default();
+    let mut cols = vec![Vector6::zeros(); q.len()];
+    let mut result = IkResidual {
         error: f64::INFINITY,
-    });
+    };
     let mut history = [f64::INFINITY; 5];
+    let damping = Matrix6::identity() * (ik.lambda * ik.lambda);
     for it in 0..iterations {
-        for (j, &v) in ik.joints.iter().zip(&q) {
-            data.qpos_mut()[j.qpos] = v;
-        }
-        if let Err(e) = data.kinematics() {
-            result = Err(e);
-            break;
-        }
-        let p = data.site_xpos(ik.site);
-        let r = Matrix3::from_row_slice(&data.site_xmat(ik.site));
+        ik.chain.pose(data, &q, &mut frames);
+        let p = frames.site_pos;
+        let r = Matrix3::from_row_slice(&frames.site_mat);
         let e_p = want_p - Vector3::new(p[0], p[1], p[2]);
         // Orientation error: half the sum of column cross products (small-angle axis).
         let e_r = 0.5
             * (0..3)
                 .map(|c| r.column(c).cross(&want_r.column(c)))
                 .sum::<Vector3<f64>>();
-        let err = DVector::from_iterator(6, e_p.iter().chain(e_r.iter()).copied());
-        if let Ok(r) = &mut result {
-            r.error = err.norm();
-        }
+        let err = Vector6::new(e_p[0], e_p[1], e_p[2], e_r[0], e_r[1], e_r[2]);
         let e = err.norm();
+        result.error = e;
         if e < tol {
             break;
         }
@@ -311,24 +287,22 @@ fn solve(
             break;
         }
         history[it % 5] = e;
-        if let Err(e) = data.jac_site(ik.site, &mut jacp, &mut jacr) {
-            result = Err(e);
-            break;
+        let mut jjt = damping;
+        for (k, c) in cols.iter_mut().enumerate() {
+            *c = ik.chain.column(&frames, k);
+            jjt += *c * c.transpose();
         }
-        let jac = task_jacobian(ik, &jacp, &jacr, nv);
-        let jjt = &jac * jac.transpose() + DMatrix::identity(6, 6) * (ik.lambda * ik.lambda);
         let Some(y) = jjt.cholesky().map(|c| c.solve(&err)) else {
             break;
         };
-        let dq = jac.transpose() * y;
         // A trust region: far targets are approached in steps of at most MAX_STEP.
-        let scale = (MAX_STEP / dq.amax()).min(1.0);
-        for (qi, d) in q.iter_mut().zip(dq.iter()) {
-            *qi += scale * d;
+        let largest = cols.iter().map(|c| c.dot(&y).abs()).fold(0.0, f64::max);
+        let scale = (MAX_STEP / largest).min(1.0);
+        for (qi, c) in q.iter_mut().zip(&cols) {
+            *qi += scale * c.dot(&y);
         }
         clamp_to_limits(ik, model, &mut q);
     }
-    data.qpos_mut().copy_from_slice(&saved);
     for (j, &v) in ik.joints.iter().zip(&q) {
         data.ctrl_mut()[j.actuator] = v;
     }

@@ -9,6 +9,7 @@
 use crate::geometry::{lift, project, Aabb, Ball, Grid, Point};
 use crate::mujoco::{self, Data, JointType, Model, ObjType};
 
+pub mod chain;
 pub mod direct;
 pub mod ik;
 use direct::{Axis, Servo};
@@ -108,18 +109,17 @@ impl Actuation {
             .iter()
             .map(|&(a, n)| actuated_joint(model, a, n).map(|j| j.0))
             .collect::<Result<Vec<_>, _>>()?;
-        let mut data = Data::new(model).map_err(|e| e.to_string())?;
-        for (j, &q) in joints.iter().zip(home) {
-            data.qpos_mut()[j.qpos] = q;
-        }
-        data.kinematics().map_err(|e| e.to_string())?;
-        let p = data.site_xpos(site);
+        let data = Data::new(model).map_err(|e| e.to_string())?;
+        let chain = chain::Chain::new(model, site, &joints);
+        let mut frames = chain::Frames::default();
+        chain.pose(&data, home, &mut frames);
         let ik = Ik {
             site,
             joints,
             home: home.to_vec(),
-            y: p[1],
-            rotation: data.site_xmat(site),
+            chain,
+            y: frames.site_pos[1],
+            rotation: frames.site_mat,
             lambda: 0.02,
             task_dims,
         };
@@ -182,7 +182,7 @@ impl Actuation {
                     lift(crate::geometry::lerp(w[0], w[1], k as f64 / m as f64), ik.y),
                     10,
                     1e-9,
-                )?;
+                );
                 qs.push(joints_now(data));
             }
             let largest = |f: &dyn Fn(usize, usize) -> f64, ks: std::ops::Range<usize>| {
@@ -250,7 +250,7 @@ impl Actuation {
                     data.ctrl_mut()[j.actuator] = q;
                 }
                 // Converge from home, then start the arm where its targets are.
-                solve_ik(ik, data, lift(at, ik.y), 200, 1e-9)?;
+                solve_ik(ik, data, lift(at, ik.y), 200, 1e-9);
                 for j in &ik.joints {
                     let q = data.ctrl()[j.actuator];
                     data.qpos_mut()[j.qpos] = q;
@@ -273,7 +273,10 @@ impl Actuation {
                 }
                 Ok(())
             }
-            Kind::Ik(ik) => solve_ik(ik, data, lift(target, ik.y), 4, 1e-8).map(|_| ()),
+            Kind::Ik(ik) => {
+                solve_ik(ik, data, lift(target, ik.y), 4, 1e-8);
+                Ok(())
+            }
         }
     }
 

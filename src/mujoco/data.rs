@@ -399,6 +399,31 @@ impl<'m> Data<'m> {
         m.copy_from_slice(&a[9 * geom..9 * geom + 9]);
         m
     }
+    /// Position of a mocap body (index from [`Model::body_mocap`]).
+    pub fn mocap_pos(&self, mocap: usize) -> [f64; 3] {
+        let a = self.array(self.d().mocap_pos, 3 * self.model.nmocap());
+        [a[3 * mocap], a[3 * mocap + 1], a[3 * mocap + 2]]
+    }
+    /// Orientation of a mocap body (quaternion w, x, y, z; kinematics normalizes it).
+    pub fn mocap_quat(&self, mocap: usize) -> [f64; 4] {
+        let a = self.array(self.d().mocap_quat, 4 * self.model.nmocap());
+        [
+            a[4 * mocap],
+            a[4 * mocap + 1],
+            a[4 * mocap + 2],
+            a[4 * mocap + 3],
+        ]
+    }
+    /// Positions of all mocap bodies (3 each), writable: kinematics places them there.
+    pub fn mocap_pos_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.d().mocap_pos, 3 * self.model.nmocap());
+        self.array_mut(p, n)
+    }
+    /// Orientations of all mocap bodies (4 each), writable.
+    pub fn mocap_quat_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.d().mocap_quat, 4 * self.model.nmocap());
+        self.array_mut(p, n)
+    }
     /// World position of a body's frame.
     pub fn body_xpos(&self, body: usize) -> [f64; 3] {
         let a = self.array(self.d().xpos, 3 * self.model.nbody());

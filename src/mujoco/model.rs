@@ -287,6 +287,10 @@ impl Model {
     pub fn nq(&self) -> usize {
         self.m().nq as usize
     }
+    /// Number of mocap bodies.
+    pub fn nmocap(&self) -> usize {
+        self.m().nmocap as usize
+    }
     /// Number of degrees of freedom.
     pub fn nv(&self) -> usize {
         self.m().nv as usize
@@ -457,6 +461,39 @@ impl Model {
     pub fn joint_body(&self, joint: usize) -> usize {
         self.array(self.m().jnt_bodyid, self.njnt())[joint] as usize
     }
+    /// A body's position in its parent's frame.
+    pub fn body_pos(&self, body: usize) -> [f64; 3] {
+        vec3(self.array(self.m().body_pos, 3 * self.nbody()), body)
+    }
+    /// A body's orientation in its parent's frame (unit quaternion w, x, y, z).
+    pub fn body_quat(&self, body: usize) -> [f64; 4] {
+        vec4(self.array(self.m().body_quat, 4 * self.nbody()), body)
+    }
+    /// A body's mocap index, if it is a mocap body (its pose then comes from the Data).
+    pub fn body_mocap(&self, body: usize) -> Option<usize> {
+        usize::try_from(self.array(self.m().body_mocapid, self.nbody())[body]).ok()
+    }
+    /// A joint's anchor in its body's frame.
+    pub fn joint_pos(&self, joint: usize) -> [f64; 3] {
+        vec3(self.array(self.m().jnt_pos, 3 * self.njnt()), joint)
+    }
+    /// A joint's axis in its body's frame (unit).
+    pub fn joint_axis(&self, joint: usize) -> [f64; 3] {
+        vec3(self.array(self.m().jnt_axis, 3 * self.njnt()), joint)
+    }
+    /// The reference configuration (`qpos0`) at a qpos address: hinge and slide
+    /// displacements are measured from it.
+    pub fn qpos0(&self, adr: usize) -> f64 {
+        self.array(self.m().qpos0, self.nq())[adr]
+    }
+    /// A site's position in its body's frame.
+    pub fn site_pos(&self, site: usize) -> [f64; 3] {
+        vec3(self.array(self.m().site_pos, 3 * self.nsite()), site)
+    }
+    /// A site's orientation in its body's frame (unit quaternion w, x, y, z).
+    pub fn site_quat(&self, site: usize) -> [f64; 4] {
+        vec4(self.array(self.m().site_quat, 4 * self.nsite()), site)
+    }
 
     /// The vertices of a mesh geom in the geom's own frame (MuJoCo's compiler moves mesh
     /// vertices into the geom frame), or `None` if the geom is not a mesh.
@@ -527,4 +564,14 @@ impl Model {
             gear: gear[6 * actuator],
         }
     }
+}
+
+/// Element `i` of an array of 3-vectors.
+fn vec3(a: &[f64], i: usize) -> [f64; 3] {
+    [a[3 * i], a[3 * i + 1], a[3 * i + 2]]
+}
+
+/// Element `i` of an array of quaternions.
+fn vec4(a: &[f64], i: usize) -> [f64; 4] {
+    [a[4 * i], a[4 * i + 1], a[4 * i + 2], a[4 * i + 3]]
 }
