@@ -198,6 +198,8 @@ pub struct Sim<'a, 'm, const D: usize> {
     pub worst_touch: Option<Touch>,
     /// Why the settle stopped before rest, if the decisive rule stopped it.
     decided: Option<String>,
+    /// The last recorded row still needs its state's poses (see [`Sim::step`]).
+    pending: bool,
 }
 
 impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
@@ -230,6 +232,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             stop_on_touch,
             worst_touch: None,
             decided: None,
+            pending: false,
         }
     }
 
@@ -271,23 +274,51 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             }
         }
         if self.record.is_some() {
-            // After mj_step the poses still belong to the state before integration.
-            self.data.poses()?;
-            // Robot geoms MuJoCo does not collide are checked against the solids here.
-            if let Some(t) = self.scene.contacts.unseen_touch(self.data) {
-                if self.worst_touch.is_none() {
-                    self.worst_touch = Some(t);
-                }
-            }
-        }
-        if let Some(rows) = &mut self.record {
-            rows.push(Row {
+            // After mj_step the poses belong to the state before this step's integration:
+            // the state the previous row ended in. They complete that row, so recording
+            // costs no kinematics pass of its own.
+            self.complete_row();
+            let row = Row {
                 t: self.data.time_s(),
                 ctrl: self.data.ctrl().to_vec(),
-                tip: self.scene.tip(self.data),
+                tip: [f64::NAN; D],
+                // Direct actuation measures from qpos, already this state's; an arm's site
+                // is filled in with the tip.
                 base: self.scene.actuation.measure(self.data),
-            });
+            };
+            if let Some(rows) = &mut self.record {
+                rows.push(row);
+            }
+            self.pending = true;
         }
+        Ok(())
+    }
+
+    /// Fills the pending row from the poses in `data`, which must be its state's: the tip,
+    /// an arm's X_a, and robot geoms MuJoCo does not collide, checked against the solids.
+    fn complete_row(&mut self) {
+        let Some(row) = self.record.as_mut().and_then(|r| r.last_mut()) else {
+            return;
+        };
+        if !std::mem::take(&mut self.pending) {
+            return;
+        }
+        row.tip = self.scene.tip(self.data);
+        if self.scene.actuation.is_arm() {
+            row.base = self.scene.actuation.measure(self.data);
+        }
+        if let Some(mut t) = self.scene.contacts.unseen_touch(self.data) {
+            t.t = row.t;
+            if self.worst_touch.is_none() {
+                self.worst_touch = Some(t);
+            }
+        }
+    }
+
+    /// Computes the current state's own poses and completes the last row with them.
+    fn pose_now(&mut self) -> mujoco::Result<()> {
+        self.data.poses()?;
+        self.complete_row();
         Ok(())
     }
 
@@ -441,6 +472,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     /// left off (the state itself stays in the `Data`).
     pub fn suspend(self) -> Suspended<D> {
         Suspended {
+            pending: self.pending,
             record: self.record,
             steps: self.steps,
             stop_on_touch: self.stop_on_touch,
@@ -457,25 +489,34 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         deadline: Option<Instant>,
     ) -> Self {
         let mut sim = Sim::new(scene, data, deadline, s.record, s.stop_on_touch);
+        // The next step's poses complete the last row, as if the run had never stopped.
+        sim.pending = s.pending;
         sim.steps = s.steps;
         sim.worst_touch = s.worst_touch;
         sim
     }
 
-    /// The rows recorded so far (empty if not recording).
-    pub fn rows(&self) -> &[Row<D>] {
-        self.record.as_deref().unwrap_or_default()
+    /// The rows recorded so far (empty if not recording); computes the current state's
+    /// poses to complete the last one.
+    pub fn rows(&mut self) -> mujoco::Result<&[Row<D>]> {
+        if self.pending {
+            self.pose_now()?;
+        }
+        Ok(self.record.as_deref().unwrap_or_default())
     }
 
-    /// The recorded rows (empty if not recording).
-    pub fn into_rows(self) -> Vec<Row<D>> {
-        self.record.unwrap_or_default()
+    /// The recorded rows (empty if not recording); see [`Sim::rows`].
+    pub fn into_rows(mut self) -> mujoco::Result<Vec<Row<D>>> {
+        self.rows()?;
+        Ok(self.record.unwrap_or_default())
     }
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
     pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome<D> {
-        // The final state's own poses (after mj_step they lag one step).
-        let settled = settled.and_then(|s| self.data.poses().map(|_| s).map_err(Stop::from));
+        // The final state's own poses (after mj_step they lag one step), which also complete
+        // the last row, whether the run settled or stopped.
+        let posed = self.pose_now();
+        let settled = settled.and_then(|s| posed.map(|_| s).map_err(Stop::from));
         let mut o = match settled {
             Ok(true) => self.outcome(Status::Settled),
             Ok(false) => match self.decided.take() {
@@ -523,6 +564,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 #[derive(Debug)]
 pub struct Suspended<const D: usize> {
     record: Option<Vec<Row<D>>>,
+    pending: bool,
     steps: usize,
     stop_on_touch: bool,
     worst_touch: Option<Touch>,

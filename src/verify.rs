@@ -146,7 +146,8 @@ fn into_verified<const D: usize>(
 ) -> Verified<D> {
     let outcome = sim.finish(settled);
     let final_part = scene.part_segments(sim.data);
-    let rows = sim.into_rows();
+    // finish() completed the last row: no poses are left to compute, so nothing can fail.
+    let rows = sim.into_rows().unwrap_or_default();
     let phase_steps = [0, 0, 0, rows.len()];
     Verified {
         outcome,
@@ -304,7 +305,7 @@ pub fn verify_robust<const D: usize>(
     if pass < needed {
         return Ok(RobustVerdict::Rejected { member_rollouts });
     }
-    let nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
+    let mut nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
     // The nominal simulation failed: nothing to replay on the members.
     let failed = |verified: Verified<D>, member_rollouts, nominal_dwell_s, dwell_s| {
         Ok(RobustVerdict::Simulated {
@@ -322,7 +323,7 @@ pub fn verify_robust<const D: usize>(
     }
 
     // 2. Everyone waits at p until at rest.
-    let rows_to_p = nominal.rows().to_vec();
+    let rows_to_p = nominal.rows()?.to_vec();
     let hold_ctrl = nominal.data.ctrl().to_vec();
     let mut datas: Vec<Data> = ensemble
         .members
