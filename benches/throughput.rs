@@ -118,7 +118,14 @@ fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: us
             sim.follow(&transfer(scene, c).unwrap()).unwrap();
             sim.hold_until_rest(c.g, scene.max_settle_s, &rp.rest)
                 .unwrap();
-            (q0, sim.into_rows().unwrap().into_iter().map(|r| r.ctrl).collect())
+            (
+                q0,
+                sim.into_rows()
+                    .unwrap()
+                    .into_iter()
+                    .map(|r| r.ctrl)
+                    .collect(),
+            )
         })
         .collect();
     assert_eq!(recorded.iter().map(|r| r.1.len()).sum::<usize>(), steps);

@@ -1,6 +1,6 @@
 //! Cartesian actuation of an arm: a site's (x, z) in the arm's plane with its y held, or
-//! its (x, y, z), its orientation held, reached by damped least-squares IK on MuJoCo's site
-//! Jacobian.
+//! its (x, y, z), its orientation held, reached by damped least-squares IK on the site's
+//! Jacobian, both computed on the arm's chain ([`super::chain`]).
 use super::chain::{Chain, Frames};
 use super::{ActuatedJoint, Actuation, Kind};
 use crate::geometry::{lift, Aabb, Grid};
@@ -227,11 +227,11 @@ fn sigma_min_at(ik: &Ik, data: &Data, q: &[f64]) -> f64 {
 }
 
 /// Damped least squares on the 6-D task (the site at the world point `target`, its
-/// orientation held),
-/// starting from the joint targets in `data.ctrl` and leaving the solution there. No
-/// iteration moves a joint by more than 0.5 rad (far targets are approached, not jumped
-/// at), and every iterate is clamped to the joint limits ([`joint_limits`]), so the
-/// targets it leaves are always within them. The state's qpos is restored afterwards.
+/// orientation held), starting from the joint targets in `data.ctrl` and leaving the
+/// solution there. No iteration moves a joint by more than 0.5 rad (far targets are
+/// approached, not jumped at), and every iterate is clamped to the joint limits
+/// ([`joint_limits`]), so the targets it leaves are always within them. Only the ctrl of
+/// `data` is written.
 pub(super) fn solve_ik(
     ik: &Ik,
     data: &mut Data,

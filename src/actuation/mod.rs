@@ -4,8 +4,9 @@
 //! - [`direct`]: position servos on slide joints along world x and z (the pendulum's
 //!   base), or x, y and z (a gantry), X_a being the carrier body's world position;
 //! - [`Ik`]: a site's (x, z) in the arm's plane with its y held, or its (x, y, z), its
-//!   orientation held, reached by damped least-squares IK on MuJoCo's site Jacobian, the
-//!   joint targets going to joint position actuators (the UR5).
+//!   orientation held, reached by damped least-squares IK on the site's Jacobian (computed
+//!   on the arm's own chain of bodies, [`chain`]), the joint targets going to joint
+//!   position actuators (the UR5).
 use crate::geometry::{lift, project, Aabb, Ball, Grid, Point};
 use crate::mujoco::{self, Data, JointType, Model, ObjType};
 
@@ -262,8 +263,8 @@ impl Actuation {
     }
 
     /// Sets the controls that drive X_a towards `target`. For IK this runs a few damped
-    /// least-squares iterations warm-started from the current joint targets; it moves the
-    /// derived poses of `data` (not its state), which the next `mj_step` recomputes.
+    /// least-squares iterations warm-started from the current joint targets; only the ctrl
+    /// of `data` changes (its state and poses are only read).
     pub fn command<const D: usize>(&self, data: &mut Data, target: Point<D>) -> mujoco::Result<()> {
         match &self.kind {
             Kind::Direct(axes) => {
