@@ -452,35 +452,75 @@ fn slides_off_the_carrier_chain_and_tilted_axes_are_refused() {
     );
 }
 
-#[test]
-fn a_robot_geom_mujoco_does_not_collide_is_still_kept_out_of_obstacles() {
-    // An x carriage at a fixed height carries a visual-only beam (contype 0) through the
-    // shelf whenever the base is above it: no MuJoCo contact, yet the robot hits the shelf.
+/// The pendulum scene with an x carriage at a fixed height that carries a beam (`beam`
+/// are its geom attributes) through the shelf whenever the base is above it; `edits` change
+/// the scene further. Returns the plan's failure.
+fn beam_plan_failure(beam: &str, edits: &[(&str, &str)]) -> String {
     let d = tempfile::tempdir().unwrap();
-    let f = pendulum_variant(
-        d.path(),
-        "gantry.xml",
-        &[
-            (
-                r#"<body name="base" pos="0 0 0">
-      <joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>"#,
-                r#"<body name="xcar" pos="0 0 0.7">
+    let carriage = format!(
+        r#"<body name="xcar" pos="0 0 0.7">
       <joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>
-      <geom name="beam" type="box" size="0.05 0.05 0.05" mass="1" contype="0" conaffinity="0"/>
-    <body name="base" pos="0 0 -0.7">"#,
-            ),
-            (
-                "    </body>\n  </worldbody>",
-                "    </body>\n    </body>\n  </worldbody>",
-            ),
-        ],
+      <geom name="beam" type="box" size="0.05 0.05 0.05" mass="1" {beam}/>
+    <body name="base" pos="0 0 -0.7">"#
     );
+    let mut all = vec![
+        (
+            r#"<body name="base" pos="0 0 0">
+      <joint name="x" type="slide" axis="1 0 0" damping="140" range="-1 1.6"/>"#,
+            carriage.as_str(),
+        ),
+        (
+            "    </body>\n  </worldbody>",
+            "    </body>\n    </body>\n  </worldbody>",
+        ),
+    ];
+    all.extend_from_slice(edits);
+    let f = pendulum_variant(d.path(), "gantry.xml", &all);
     let scene = Scene::load(&f, &Overrides::default()).unwrap();
     let p = plan(&scene, &cfg(0)).unwrap();
     assert!(!p.success, "a plan through the shelf verified");
-    let why = p.failure.unwrap();
+    p.failure.unwrap()
+}
+
+#[test]
+fn a_robot_geom_mujoco_does_not_collide_is_still_kept_out_of_obstacles() {
+    // A visual-only beam (contype 0): no MuJoCo contact, yet the robot hits the shelf.
+    let why = beam_plan_failure(r#"contype="0" conaffinity="0""#, &[]);
     assert!(
         why.contains("robot geom `beam` passes through obstacle `shelf`"),
         "{why}"
     );
+}
+
+#[test]
+fn pairs_and_excludes_decide_which_robot_geoms_mujoco_does_not_collide() {
+    // The beam's bits meet the shelf's, but MuJoCo still never collides the two: with
+    // collision="predefined" and no <pair> of theirs, or with an <exclude> of their bodies.
+    // (Its bits meet the rod's too: in the dynamic case an <exclude> keeps the two apart.)
+    let predefined = [
+        (
+            r#"integrator="Euler""#,
+            r#"integrator="Euler" collision="predefined""#,
+        ),
+        (
+            "</worldbody>",
+            r#"</worldbody>
+  <contact>
+    <pair geom1="shelf" geom2="base"/>
+    <pair geom1="shelf" geom2="rod"/>
+  </contact>"#,
+        ),
+    ];
+    let exclude = [(
+        "</worldbody>",
+        r#"</worldbody>
+  <contact><exclude body1="xcar" body2="pendulum"/><exclude body1="world" body2="xcar"/></contact>"#,
+    )];
+    for edits in [&predefined[..], &exclude[..]] {
+        let why = beam_plan_failure("", edits);
+        assert!(
+            why.contains("robot geom `beam` passes through obstacle `shelf`"),
+            "{why}"
+        );
+    }
 }

@@ -425,6 +425,68 @@ impl Model {
             self.array(self.m().geom_conaffinity, self.ngeom())[geom],
         )
     }
+    /// Whether MuJoCo 2.2's collision detection ever makes contacts between two geoms of
+    /// different bodies, by the rules of `mj_collision` and `mj_collideGeoms`: an explicit
+    /// `<pair>` (unless `<option collision="dynamic">`), or else, unless
+    /// `collision="predefined"`, the dynamic rules: bodies not in an `<exclude>`, the
+    /// contype/conaffinity bits meeting, different weld bodies, and (`filterparent` on,
+    /// neither welded to the world) neither weld body the other's parent. Shapes with no
+    /// collision function (plane-plane, plane or height field with a height field) never
+    /// collide. Where the two lie is not considered.
+    pub fn geoms_collide(&self, g1: usize, g2: usize) -> bool {
+        let m = self.m();
+        let (ngeom, nbody) = (self.ngeom(), self.nbody());
+        let ty = self.array(m.geom_type, ngeom);
+        let flat = |t: i32| {
+            t as u32 == sys::mjtGeom__mjGEOM_PLANE || t as u32 == sys::mjtGeom__mjGEOM_HFIELD
+        };
+        if flat(ty[g1]) && flat(ty[g2]) {
+            return false;
+        }
+        let mode = m.opt.collision as u32;
+        let npair = m.npair as usize;
+        if mode != sys::mjtCollision__mjCOL_DYNAMIC {
+            let (p1, p2) = (
+                self.array(m.pair_geom1, npair),
+                self.array(m.pair_geom2, npair),
+            );
+            let (a, b) = (g1 as i32, g2 as i32);
+            if p1
+                .iter()
+                .zip(p2)
+                .any(|(&x, &y)| (x, y) == (a, b) || (x, y) == (b, a))
+            {
+                return true;
+            }
+        }
+        if mode == sys::mjtCollision__mjCOL_PAIR {
+            return false;
+        }
+        let body = self.array(m.geom_bodyid, ngeom);
+        let (b1, b2) = (body[g1].min(body[g2]), body[g1].max(body[g2]));
+        let signature = ((b1 + 1) << 16) + b2 + 1;
+        let nexclude = m.nexclude as usize;
+        if self
+            .array(m.exclude_signature, nexclude)
+            .contains(&signature)
+        {
+            return false;
+        }
+        let (ct1, ca1) = self.geom_contact_bits(g1);
+        let (ct2, ca2) = self.geom_contact_bits(g2);
+        if ct1 & ca2 == 0 && ct2 & ca1 == 0 {
+            return false;
+        }
+        let weld = self.array(m.body_weldid, nbody);
+        let parent = self.array(m.body_parentid, nbody);
+        let (w1, w2) = (weld[body[g1] as usize], weld[body[g2] as usize]);
+        if w1 == w2 {
+            return false;
+        }
+        let filterparent = m.opt.disableflags & sys::mjtDisableBit__mjDSBL_FILTERPARENT as i32 == 0;
+        let weldparent = |w: i32| weld[parent[w as usize] as usize];
+        !(filterparent && w1 != 0 && w2 != 0 && (w1 == weldparent(w2) || w2 == weldparent(w1)))
+    }
     /// The body a geom belongs to.
     pub fn geom_body(&self, geom: usize) -> usize {
         self.array(self.m().geom_bodyid, self.ngeom())[geom] as usize

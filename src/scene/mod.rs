@@ -102,7 +102,7 @@ pub struct Touch {
 #[derive(Debug, Clone)]
 pub struct ContactWatch {
     roles: Vec<GeomRole>,
-    /// Robot geoms MuJoCo never collides with some obstacle (contype/conaffinity), checked
+    /// Robot geoms MuJoCo never collides with some obstacle ([`Model::geoms_collide`]), checked
     /// geometrically instead.
     unseen: Vec<Unseen>,
 }
@@ -404,13 +404,9 @@ impl<const D: usize> Scene<D> {
         let roles: Vec<GeomRole> = roles;
         let mut unseen = Vec::new();
         for g in (0..model.ngeom()).filter(|&g| roles[g] == GeomRole::Robot) {
-            let (ct, ca) = model.geom_contact_bits(g);
             let hidden: Vec<(usize, Solid)> = obstacles
                 .iter()
-                .filter(|o| {
-                    let (oct, oca) = model.geom_contact_bits(o.geom);
-                    ct & oca == 0 && oct & ca == 0
-                })
+                .filter(|o| !model.geoms_collide(g, o.geom))
                 .map(|o| (o.geom, o.solid.clone()))
                 .collect();
             if hidden.is_empty() {
@@ -801,7 +797,7 @@ fn describe_touch(model: &Model, t: &Touch) -> String {
     };
     if t.unseen {
         return format!(
-            "robot geom {} passes through obstacle {} at t = {:.3} s (MuJoCo does not collide the two: their contype/conaffinity bits do not meet)",
+            "robot geom {} passes through obstacle {} at t = {:.3} s (MuJoCo does not collide the two: no <pair> and contype/conaffinity bits that do not meet, an <exclude>, or collision=\"predefined\")",
             name(t.robot_geom),
             name(t.obstacle_geom),
             t.t
