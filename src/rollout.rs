@@ -263,7 +263,13 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
                 return Err(Stop::TimeLimit);
             }
         }
-        self.data.step()?;
+        if let Err(e) = self.data.step() {
+            // A step that ran but warned (Degraded) left the pending row's poses; after a
+            // trapped error or an instability MuJoCo reset the state, and the row gets the
+            // reset state's (the run has failed either way).
+            self.complete_row();
+            return Err(e.into());
+        }
         self.steps += 1;
         if let Some(t) = self.scene.contacts.touch(self.data) {
             if self.worst_touch.is_none_or(|w| t.force_n > w.force_n) {
