@@ -219,11 +219,12 @@ pub(super) struct IkResidual {
 fn sigma_min_at(ik: &Ik, data: &Data, q: &[f64]) -> f64 {
     let mut frames = Frames::default();
     ik.chain.pose(data, q, &mut frames);
-    DMatrix::from_fn(6, ik.joints.len(), |row, k| {
-        ik.chain.column(&frames, k)[row]
-    })
-    .singular_values()
-    .min()
+    let cols: Vec<Vector6<f64>> = (0..ik.joints.len())
+        .map(|k| ik.chain.column(&frames, k))
+        .collect();
+    DMatrix::from_fn(6, cols.len(), |row, k| cols[k][row])
+        .singular_values()
+        .min()
 }
 
 /// Damped least squares on the 6-D task (the site at the world point `target`, its
