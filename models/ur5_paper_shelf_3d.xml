@@ -37,7 +37,7 @@
      holding the twist (friction 0.5). -->
 <mujoco model="ur5_paper_shelf_3d">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" collision="predefined" gravity="0 0 -9.81"/>
   <size nconmax="100" njmax="400"/>
 
   <default>
@@ -78,37 +78,37 @@
          y = 0 and the shelf lies in easy reach. -->
     <geom name="pedestal" type="cylinder" size="0.08 0.225" pos="0 -0.10915 0.025" contype="0" conaffinity="0"/>
     <body name="base" pos="0 -0.10915 0.25">
-      <geom type="cylinder" size="0.075 0.04" pos="0 0 0.04" mass="4.0"/>
+      <geom name="link_base" type="cylinder" size="0.075 0.04" pos="0 0 0.04" mass="4.0"/>
       <body name="shoulder_link" pos="0 0 0.089159">
         <inertial pos="0 0 0" mass="3.7" diaginertia="0.0102675 0.0102675 0.00666"/>
         <joint name="shoulder_pan" axis="0 0 1" range="-6.2832 6.2832"/>
-        <geom type="capsule" fromto="0 0 -0.05 0 0 0.05" size="0.06"/>
+        <geom name="link_shoulder" type="capsule" fromto="0 0 -0.05 0 0 0.05" size="0.06"/>
         <body name="upper_arm_link" pos="0 0.13585 0" quat="0.707107 0 0.707107 0">
           <inertial pos="0 0 0.2125" mass="8.393" diaginertia="0.133886 0.133886 0.0151074"/>
           <joint name="shoulder_lift" axis="0 1 0" range="-6.2832 6.2832"/>
-          <geom type="capsule" fromto="0 0 0 0 0 0.425" size="0.05"/>
+          <geom name="link_upper_arm" type="capsule" fromto="0 0 0 0 0 0.425" size="0.05"/>
           <body name="forearm_link" pos="0 -0.1197 0.425">
             <inertial pos="0 0 0.196125" mass="2.275" diaginertia="0.0311796 0.0311796 0.004095"/>
             <joint name="elbow" axis="0 1 0" range="-3.1416 3.1416"/>
-            <geom type="capsule" fromto="0 0 0 0 0 0.39225" size="0.038"/>
+            <geom name="link_forearm" type="capsule" fromto="0 0 0 0 0 0.39225" size="0.038"/>
             <body name="wrist_1_link" pos="0 0 0.39225" quat="0.707107 0 0.707107 0">
               <inertial pos="0 0.093 0" mass="1.219" diaginertia="0.0021942 0.0021942 0.00225"/>
               <joint name="wrist_1" class="wrist" axis="0 1 0" range="-6.2832 6.2832"/>
-              <geom type="capsule" fromto="0 0 0 0 0.093 0" size="0.035"/>
+              <geom name="link_wrist_1" type="capsule" fromto="0 0 0 0 0.093 0" size="0.035"/>
               <body name="wrist_2_link" pos="0 0.093 0">
                 <inertial pos="0 0 0.09465" mass="1.219" diaginertia="0.0021942 0.0021942 0.00225"/>
                 <joint name="wrist_2" class="wrist" axis="0 0 1" range="-6.2832 6.2832"/>
-                <geom type="capsule" fromto="0 0 0 0 0 0.09465" size="0.035"/>
+                <geom name="link_wrist_2" type="capsule" fromto="0 0 0 0 0 0.09465" size="0.035"/>
                 <body name="wrist_3_link" pos="0 0 0.09465">
                   <inertial pos="0 0.065 0" mass="0.1879" diaginertia="0.000132134 0.000132134 0.0001792"/>
                   <joint name="wrist_3" class="wrist" axis="0 1 0" range="-6.2832 6.2832"/>
-                  <geom type="cylinder" fromto="0 0 0 0 0.0823 0" size="0.033"/>
+                  <geom name="link_wrist_3" type="cylinder" fromto="0 0 0 0 0.0823 0" size="0.033"/>
                   <!-- Tool frame: z along the flange normal. The gripper clamps the strip
                        between two fingers; the grip site is where the strip leaves them. -->
                   <body name="gripper" pos="0 0.0823 0" quat="0.707107 -0.707107 0 0">
-                    <geom type="box" size="0.03 0.035 0.015" pos="0 0 0.015" mass="0.25" rgba="0.2 0.2 0.2 1"/>
-                    <geom type="box" size="0.004 0.03 0.035" pos="0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
-                    <geom type="box" size="0.004 0.03 0.035" pos="-0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
+                    <geom name="palm" type="box" size="0.03 0.035 0.015" pos="0 0 0.015" mass="0.25" rgba="0.2 0.2 0.2 1"/>
+                    <geom name="finger_a" type="box" size="0.004 0.03 0.035" pos="0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
+                    <geom name="finger_b" type="box" size="0.004 0.03 0.035" pos="-0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
                     <site name="grip" pos="0 0 0.1" size="0.006" rgba="0.1 0.8 0.1 1"/>
                     <body name="strip" pos="0 0 0.1">
                   <body name="seg0" pos="0 0 0">
@@ -172,6 +172,29 @@
       </body>
     </body>
   </worldbody>
+
+  <contact>
+    <pair geom1="shelf" geom2="link_base" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="link_shoulder" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="link_upper_arm" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="link_forearm" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="link_wrist_1" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="link_wrist_2" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="link_wrist_3" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="palm" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="finger_a" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="finger_b" friction="1 1 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg0" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg1" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg2" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg3" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg4" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg5" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg6" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg7" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg8" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+    <pair geom1="shelf" geom2="seg9" friction="0.5 0.5 0.005 0.0001 0.0001"/>
+  </contact>
 
   <actuator>
     <position name="shoulder_pan" joint="shoulder_pan" ctrlrange="-6.2832 6.2832"/>

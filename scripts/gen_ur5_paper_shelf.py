@@ -75,6 +75,24 @@ def strip(i):
     )
 
 
+ARM_GEOMS = ["link_base", "link_shoulder", "link_upper_arm", "link_forearm", "link_wrist_1",
+             "link_wrist_2", "link_wrist_3", "palm", "finger_a", "finger_b"]
+
+
+def contact_pairs():
+    """The only contacts the scene can have, as explicit pairs: the shelf against every arm
+    geom and every paper segment (contype/conaffinity allow nothing else). MuJoCo 2.2's
+    dynamic broadphase (a covariance frame by mju_eig3 and a qsort every step) is then
+    skipped. A pair's friction does not mix from its geoms in 2.2 (it defaults to 1), so
+    each pair gives the max of its two geoms' frictions, as a dynamic contact would: 1 for
+    the arm (MuJoCo's default), 0.5 for the paper against the 0.5 shelf."""
+    rows = [f'    <pair geom1="shelf" geom2="{g}" friction="1 1 0.005 0.0001 0.0001"/>'
+            for g in ARM_GEOMS]
+    rows += [f'    <pair geom1="shelf" geom2="seg{i}" friction="0.5 0.5 0.005 0.0001 0.0001"/>'
+             for i in range(N)]
+    return "  <contact>\n" + "\n".join(rows) + "\n  </contact>\n"
+
+
 def nums(v):
     return " ".join(f"{x:.6g}" for x in v)
 
@@ -171,7 +189,15 @@ else:
      segments, one run each): at 1.5x the timestep (0.003 s) 20 of 20 seeds still plan, with
      the same rollouts per plan and mean tip error (bench --trials 20); the 20 verified plans
      replayed open loop with integrator="implicit" all land, their final tips within 0.08 mm
-     of Euler's (cargo run --release --example integrator_evidence -- SCENE implicit 20). -->
+     of Euler's (cargo run --release --example integrator_evidence -- SCENE implicit 20).
+     Contacts are the explicit pairs of <contact> (collision="predefined"): the shelf against
+     each arm geom and paper segment, the only pairs contype/conaffinity allow, each with the
+     max of its geoms' frictions (a 2.2 pair does not mix them). It skips the dynamic
+     broadphase. Evidence (10 segments): over 19541 states of 8 rollouts the contact sets
+     equal the dynamic ones and one step differs by at most 3e-14 in qvel; with the pairs'
+     default friction of 1 instead, by up to 2 rad/s. bench --trials 40 --threads 2, two
+     interleaved rounds: the same 40/40, 5.9 rollouts a plan and 0.0034 m tip error, median
+     417 / 412 -> 324 / 302 ms. -->
 """
     paper_default = f"""    <default class="paper">
       <joint type="hinge" axis="1 0 0" stiffness="{k:.6g}" damping="{c:.6g}" armature="1e-7" range="-1.8 1.8"/>
@@ -190,7 +216,7 @@ else:
 """
 print(f"""{header}<mujoco model="{model}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" collision="predefined" gravity="0 0 -9.81"/>
   <size nconmax="100" njmax="400"/>
 
   <default>
@@ -217,37 +243,37 @@ print(f"""{header}<mujoco model="{model}">
          y = 0 and the shelf lies in easy reach. -->
     <geom name="pedestal" type="cylinder" size="0.08 0.225" pos="0 {-d4} 0.025" contype="0" conaffinity="0"/>
     <body name="base" pos="0 {-d4} 0.25">
-      <geom type="cylinder" size="0.075 0.04" pos="0 0 0.04" mass="4.0"/>
+      <geom name="link_base" type="cylinder" size="0.075 0.04" pos="0 0 0.04" mass="4.0"/>
       <body name="shoulder_link" pos="0 0 {d1}">
         <inertial pos="0 0 0" mass="3.7" diaginertia="0.0102675 0.0102675 0.00666"/>
         <joint name="shoulder_pan" axis="0 0 1" range="-6.2832 6.2832"/>
-        <geom type="capsule" fromto="0 0 -0.05 0 0 0.05" size="0.06"/>
+        <geom name="link_shoulder" type="capsule" fromto="0 0 -0.05 0 0 0.05" size="0.06"/>
         <body name="upper_arm_link" pos="0 0.13585 0" quat="0.707107 0 0.707107 0">
           <inertial pos="0 0 0.2125" mass="8.393" diaginertia="0.133886 0.133886 0.0151074"/>
           <joint name="shoulder_lift" axis="0 1 0" range="-6.2832 6.2832"/>
-          <geom type="capsule" fromto="0 0 0 0 0 {-a2}" size="0.05"/>
+          <geom name="link_upper_arm" type="capsule" fromto="0 0 0 0 0 {-a2}" size="0.05"/>
           <body name="forearm_link" pos="0 -0.1197 {-a2}">
             <inertial pos="0 0 0.196125" mass="2.275" diaginertia="0.0311796 0.0311796 0.004095"/>
             <joint name="elbow" axis="0 1 0" range="-3.1416 3.1416"/>
-            <geom type="capsule" fromto="0 0 0 0 0 {-a3}" size="0.038"/>
+            <geom name="link_forearm" type="capsule" fromto="0 0 0 0 0 {-a3}" size="0.038"/>
             <body name="wrist_1_link" pos="0 0 {-a3}" quat="0.707107 0 0.707107 0">
               <inertial pos="0 0.093 0" mass="1.219" diaginertia="0.0021942 0.0021942 0.00225"/>
               <joint name="wrist_1" class="wrist" axis="0 1 0" range="-6.2832 6.2832"/>
-              <geom type="capsule" fromto="0 0 0 0 0.093 0" size="0.035"/>
+              <geom name="link_wrist_1" type="capsule" fromto="0 0 0 0 0.093 0" size="0.035"/>
               <body name="wrist_2_link" pos="0 0.093 0">
                 <inertial pos="0 0 0.09465" mass="1.219" diaginertia="0.0021942 0.0021942 0.00225"/>
                 <joint name="wrist_2" class="wrist" axis="0 0 1" range="-6.2832 6.2832"/>
-                <geom type="capsule" fromto="0 0 0 0 0 {d5}" size="0.035"/>
+                <geom name="link_wrist_2" type="capsule" fromto="0 0 0 0 0 {d5}" size="0.035"/>
                 <body name="wrist_3_link" pos="0 0 {d5}">
                   <inertial pos="0 0.065 0" mass="0.1879" diaginertia="0.000132134 0.000132134 0.0001792"/>
                   <joint name="wrist_3" class="wrist" axis="0 1 0" range="-6.2832 6.2832"/>
-                  <geom type="cylinder" fromto="0 0 0 0 {d6} 0" size="0.033"/>
+                  <geom name="link_wrist_3" type="cylinder" fromto="0 0 0 0 {d6} 0" size="0.033"/>
                   <!-- Tool frame: z along the flange normal. The gripper clamps the strip
                        between two fingers; the grip site is where the strip leaves them. -->
                   <body name="gripper" pos="0 {d6} 0" quat="0.707107 -0.707107 0 0">
-                    <geom type="box" size="0.03 0.035 0.015" pos="0 0 0.015" mass="0.25" rgba="0.2 0.2 0.2 1"/>
-                    <geom type="box" size="0.004 0.03 0.035" pos="0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
-                    <geom type="box" size="0.004 0.03 0.035" pos="-0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
+                    <geom name="palm" type="box" size="0.03 0.035 0.015" pos="0 0 0.015" mass="0.25" rgba="0.2 0.2 0.2 1"/>
+                    <geom name="finger_a" type="box" size="0.004 0.03 0.035" pos="0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
+                    <geom name="finger_b" type="box" size="0.004 0.03 0.035" pos="-0.006 0 0.065" mass="0.05" rgba="0.3 0.3 0.3 1"/>
                     <site name="grip" pos="0 0 0.1" size="0.006" rgba="0.1 0.8 0.1 1"/>
                     <body name="strip" pos="0 0 0.1">
 {strip(0)}                    </body>
@@ -261,6 +287,7 @@ print(f"""{header}<mujoco model="{model}">
     </body>
   </worldbody>
 
+{contact_pairs()}
   <actuator>
     <position name="shoulder_pan" joint="shoulder_pan" ctrlrange="-6.2832 6.2832"/>
     <position name="shoulder_lift" joint="shoulder_lift" ctrlrange="-6.2832 6.2832"/>
