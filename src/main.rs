@@ -77,6 +77,10 @@ struct Common {
     /// candidate's beside its rollout (for comparison; plans are the same).
     #[arg(long)]
     no_ahead: bool,
+    /// Roll uniform candidates out in the order drawn, instead of the ones whose contact
+    /// phase trails the part into place first (for comparison; plans differ).
+    #[arg(long)]
+    drawn_order: bool,
     /// Plan robustly over an ensemble of K perturbed copies of the model (drawn from the
     /// seed and the scene's crrt_uncertainty): a candidate must land on every member, and
     /// so must the whole plan. 0 plans on the nominal model alone.
@@ -214,6 +218,7 @@ fn config(c: &Common, method: Method) -> PlanConfig {
         cfg.rollout.decisive = None;
     }
     cfg.ahead = !c.no_ahead;
+    cfg.sampler.trail_first = !c.drawn_order;
     if let Some(t) = c.threads {
         cfg.threads = t;
     }

@@ -299,7 +299,7 @@ fn underactuated<'s, const D: usize>(
     let mut sampler_params = cfg.sampler.clone();
     let v = scene.max_speed_mps;
     sampler_params.speed_range_mps = sampler_params.speed_range_mps.map(|s| s.min(v));
-    let mut sampler = Sampler::new(sampler_params, scene.goal_base);
+    let mut sampler = Sampler::new(sampler_params, scene.goal_base).with_trail(scene.goal_tip);
     let mut sample_rng = stream(cfg.seed, SAMPLER_STREAM);
     let mut rrt_rng = stream(cfg.seed, RRT_STREAM);
     let tol = scene.tolerance_m;

@@ -7,7 +7,18 @@
 //! next batch from it, so far fewer rollouts are needed than with uniform resampling. The
 //! straight contact phase is tried alone first; after `straight_batches` batches without a
 //! plan, every batch also holds one- and two-via candidates, each kind refined on its own.
-use crate::geometry::{dist, Point};
+//!
+//! A batch is rolled out in order and stops at its first accepted candidate, so the order
+//! matters. Candidates drawn from a refined Gaussian go first (they carry what was learned);
+//! uniform draws follow, the ones whose contact phase ends moving *away* from where the part
+//! should lie first: a dragged or swung part trails its carrier, so it comes to rest on the
+//! side the carrier came from. Over the first batches of 12-40 seeds (full settles), of the
+//! uniform candidates whose last leg arrives from within 60° of the goal's tip direction
+//! (cos >= 0.5), 32 of 32 passed on the UR5 strip, 94 of 94 on the pendulum and 539 of 540
+//! on eight suite scenes; of those arriving from the opposite side (cos < -0.5), 4 of 706
+//! did. So before anything is learned, every other uniform slot also keeps the most
+//! trailing of [`TRAIL_DRAWS`] draws: most first batches then hold such a candidate.
+use crate::geometry::{dist, norm, sub, Point};
 use crate::region::{Keepout, Region};
 use crate::rollout::{Candidate, Outcome, Status};
 use crate::rrt::uniform_in;
@@ -33,6 +44,10 @@ pub struct SamplerParams {
     pub straight_batches: usize,
     /// Most via points per contact phase (0 ..= 2). Default 2.
     pub max_via: usize,
+    /// Try uniform candidates whose contact phase trails the part into place first, and
+    /// draw some of them on purpose before anything is learned (see the module notes;
+    /// needs [`Sampler::with_trail`]). Default true.
+    pub trail_first: bool,
 }
 
 impl Default for SamplerParams {
@@ -46,9 +61,13 @@ impl Default for SamplerParams {
             refine: true,
             straight_batches: 4,
             max_via: 2,
+            trail_first: true,
         }
     }
 }
+
+/// Uniform draws of a slot that keeps the most trailing one (see the module notes).
+pub const TRAIL_DRAWS: usize = 4;
 
 /// Mean and standard deviation of (p, speed, via_1, ...), each point's D coordinates.
 type Gaussian = (Vec<f64>, Vec<f64>);
@@ -61,6 +80,8 @@ pub struct Sampler<const D: usize = 2> {
     /// One Gaussian per number of via points, once refined.
     gaussians: [Option<Gaussian>; 3],
     batches: usize,
+    /// Unit vector from the actuated goal towards the goal tip: where the part should lie.
+    trail: Option<Point<D>>,
 }
 
 impl<const D: usize> Sampler<D> {
@@ -71,7 +92,31 @@ impl<const D: usize> Sampler<D> {
             goal,
             gaussians: [None, None, None],
             batches: 0,
+            trail: None,
         }
+    }
+
+    /// The sampler, told where the part should lie at the goal (the goal tip), so that it
+    /// orders uniform candidates by how well their contact phase trails the part there
+    /// (see the module notes). A goal tip at the actuated goal gives no order.
+    pub fn with_trail(mut self, goal_tip: Point<D>) -> Sampler<D> {
+        let d = sub(goal_tip, self.goal);
+        let n = norm(d);
+        self.trail = (n > 1e-9).then(|| d.map(|x| x / n));
+        self
+    }
+
+    /// Cosine between the part's goal direction and where the contact phase's last leg
+    /// comes from (seen from g): 1 when the carrier arrives moving straight away from
+    /// where the part should lie, so the part trails into place.
+    fn trail_score(&self, c: &Candidate<D>) -> f64 {
+        let Some(t) = self.trail else { return 0.0 };
+        let from = sub(*c.via.last().unwrap_or(&c.p), self.goal);
+        let n = norm(from);
+        if n < 1e-12 {
+            return 0.0;
+        }
+        (0..D).map(|k| from[k] * t[k]).sum::<f64>() / n
     }
 
     /// True if p is in the band just outside C and the contact phase through `via` keeps
@@ -197,7 +242,8 @@ impl<const D: usize> Sampler<D> {
     ) -> Option<Vec<Candidate<D>>> {
         let explore = self.params.batch_size / 4;
         // A slot that finds no admissible candidate (a via-point kind, say) is dropped.
-        let batch: Vec<Candidate<D>> = (0..self.params.batch_size)
+        // Each is (candidate, drawn uniformly).
+        let mut drawn: Vec<(Candidate<D>, bool)> = (0..self.params.batch_size)
             .filter_map(|i| {
                 let n_via = self.via_count(i);
                 match &self.gaussians[n_via] {
@@ -206,13 +252,42 @@ impl<const D: usize> Sampler<D> {
                             && (n_via > 0 || i >= explore)
                             && !(n_via > 0 && rng.gen::<f64>() < 0.25) =>
                     {
-                        self.gaussian(region, g, n_via, rng)
+                        self.gaussian(region, g, n_via, rng).map(|c| (c, false))
                     }
-                    _ => self.uniform(region, n_via, rng),
+                    _ => {
+                        // Before anything is learned, every other uniform slot keeps the
+                        // best trailing of a few draws, so the first batch holds some.
+                        let tries = if self.gaussians[n_via].is_none()
+                            && self.params.trail_first
+                            && self.trail.is_some()
+                            && i % 2 == 1
+                        {
+                            TRAIL_DRAWS
+                        } else {
+                            1
+                        };
+                        (0..tries)
+                            .filter_map(|_| self.uniform(region, n_via, rng))
+                            .max_by(|a, b| self.trail_score(a).total_cmp(&self.trail_score(b)))
+                            .map(|c| (c, true))
+                    }
                 }
             })
             .collect();
+        if self.params.trail_first && self.trail.is_some() {
+            // Refined draws first, in draw order; then uniform ones, best trailing first.
+            // A stable sort: ties keep draw order, so the order is the seed's alone.
+            let key = |(c, uniform): &(Candidate<D>, bool)| {
+                if *uniform {
+                    -self.trail_score(c)
+                } else {
+                    f64::NEG_INFINITY
+                }
+            };
+            drawn.sort_by(|a, b| key(a).total_cmp(&key(b)));
+        }
         self.batches += 1;
+        let batch: Vec<Candidate<D>> = drawn.into_iter().map(|(c, _)| c).collect();
         (!batch.is_empty()).then_some(batch)
     }
 

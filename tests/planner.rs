@@ -236,3 +236,77 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
     }
     assert!(kept > 0 && given_up > 0, "kept {kept}, given up {given_up}");
 }
+
+/// Cosine between where candidate `c`'s last leg comes from (seen from g) and where the
+/// part should lie (the goal tip, seen from g): the sampler's trail score, recomputed.
+fn trail_cos<const D: usize>(
+    scene: &contact_rrt::scene::Scene<D>,
+    c: &contact_rrt::rollout::Candidate<D>,
+) -> f64 {
+    let g = scene.goal_base;
+    let from = c.via.last().copied().unwrap_or(c.p);
+    let a: Vec<f64> = (0..D).map(|k| from[k] - g[k]).collect();
+    let b: Vec<f64> = (0..D).map(|k| scene.goal_tip[k] - g[k]).collect();
+    let dot: f64 = a.iter().zip(&b).map(|(x, y)| x * y).sum();
+    let n = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    dot / (n(&a) * n(&b))
+}
+
+#[test]
+fn first_batches_try_candidates_that_trail_the_part_into_place_first() {
+    use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
+    use contact_rrt::rollout::{rollout_batch, RolloutParams};
+    use contact_rrt::scene::{Overrides, Scene};
+    use rand::SeedableRng;
+    let pendulum = pendulum();
+    let ur5 = Scene::load(repo("models/ur5_paper_shelf.xml"), &Overrides::default()).unwrap();
+    let rp = RolloutParams::default();
+    for (scene, seeds) in [(&pendulum, 8u64), (&ur5, 4)] {
+        let tol = scene.tolerance_m;
+        let params = || {
+            let mut p = SamplerParams::default();
+            p.speed_range_mps = p.speed_range_mps.map(|v| v.min(scene.max_speed_mps));
+            p
+        };
+        let (mut first_ordered, mut first_drawn) = (0, 0);
+        for seed in 0..seeds {
+            let batch = |trail: bool, first: bool| {
+                let mut p = params();
+                p.trail_first = first;
+                let mut s = Sampler::new(p, scene.goal_base);
+                if trail {
+                    s = s.with_trail(scene.goal_tip);
+                }
+                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+                s.next_batch(&scene.region, &mut rng).unwrap()
+            };
+            let ordered = batch(true, true);
+            let drawn = batch(false, true);
+            // Switched off, or without a goal direction, the batch is the one drawn.
+            assert_eq!(batch(true, false), drawn, "seed {seed}");
+            assert_eq!(batch(true, true), ordered, "seed {seed}: not reproducible");
+            assert_eq!(ordered.len(), drawn.len());
+            // Nothing is learned yet: every candidate is uniform, best trailing first.
+            let cos: Vec<f64> = ordered.iter().map(|c| trail_cos(scene, c)).collect();
+            assert!(
+                cos.windows(2).all(|w| w[0] >= w[1]),
+                "seed {seed}: not in trail order {cos:?}"
+            );
+            for c in &ordered {
+                assert!(!scene.region.in_contact_region(c.p), "seed {seed}: p in C");
+            }
+            // The point of the order: the first candidate lands more often.
+            let lands = |b: &[contact_rrt::rollout::Candidate]| {
+                let o = rollout_batch(scene, &b[..1], &rp, 1, None).unwrap();
+                usize::from(o[0].within(tol, tol))
+            };
+            first_ordered += lands(&ordered);
+            first_drawn += lands(&drawn);
+        }
+        eprintln!("first candidates landed: {first_ordered} in trail order, {first_drawn} drawn, of {seeds}");
+        assert!(
+            first_ordered > first_drawn && first_ordered * 4 >= 3 * seeds as usize,
+            "first candidates landed: {first_ordered} in trail order, {first_drawn} drawn"
+        );
+    }
+}

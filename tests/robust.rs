@@ -6,6 +6,7 @@ use assert_cmd::Command;
 use common::{pendulum, pendulum_variant, repo};
 use contact_rrt::mujoco::{Data, Field, ObjType};
 use contact_rrt::planner::{plan, PlanConfig};
+use contact_rrt::pseudo_goal::SamplerParams;
 use contact_rrt::report::PlanJson;
 use contact_rrt::robust::{perturbed_model, replay_on, Ensemble, Member, Perturbation};
 use contact_rrt::robust::{RobustConfig, Uncertainty};
@@ -199,7 +200,9 @@ fn robust_plans_do_not_depend_on_the_thread_count() {
 #[test]
 fn robust_plans_survive_low_damping_where_nominal_ones_fail() {
     // The case: hinge damping x0.1 leaves the pendulum swinging when a plan timed
-    // for nominal damping leaves the pseudo goal.
+    // for nominal damping leaves the pseudo goal. Both planners roll batches out in the
+    // order drawn: with the trail order, nominal plans already land on this member on
+    // seeds 0..29 (they arrive with the pendulum nearly at rest), which hides the problem.
     let scene = pendulum();
     let low = vec![Member {
         perturbation: Perturbation {
@@ -225,6 +228,10 @@ fn robust_plans_survive_low_damping_where_nominal_ones_fail() {
                     seed,
                     threads: 2,
                     robust: robust(k),
+                    sampler: SamplerParams {
+                        trail_first: false,
+                        ..SamplerParams::default()
+                    },
                     ..PlanConfig::default()
                 },
             )

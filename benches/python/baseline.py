@@ -64,6 +64,7 @@ BAND_M = 0.2
 SPEED_RANGE = (0.1, 0.6)
 ELITE_FRACTION = 0.25
 STRAIGHT_BATCHES = 4
+TRAIL_DRAWS = 4  # uniform draws of a slot that keeps the most trailing one
 MAX_VIA = 2
 RRT_STEP_M = 0.15
 RRT_GOAL_BIAS = 0.15
@@ -597,6 +598,21 @@ class Sampler:
         self.speed = (min(SPEED_RANGE[0], sc.max_speed), min(SPEED_RANGE[1], sc.max_speed))
         self.gaussians = [None, None, None]
         self.batches = 0
+        # Where the part should lie, seen from the actuated goal (the trail order).
+        t = (sc.goal_tip[0] - self.goal[0], sc.goal_tip[1] - self.goal[1])
+        n = math.hypot(*t)
+        self.trail = (t[0] / n, t[1] / n) if n > 1e-9 else None
+
+    def trail_score(self, c):
+        # Cosine between the part's goal direction and where the last leg comes from.
+        if self.trail is None:
+            return 0.0
+        frm = c.via[-1] if c.via else c.p
+        f = (frm[0] - self.goal[0], frm[1] - self.goal[1])
+        n = math.hypot(*f)
+        if n < 1e-12:
+            return 0.0
+        return (f[0] * self.trail[0] + f[1] * self.trail[1]) / n
 
     def admissible(self, p, via):
         sc = self.sc
@@ -650,18 +666,29 @@ class Sampler:
 
     def next_batch(self):
         explore = BATCH_SIZE // 4
-        batch = []
+        drawn = []  # (candidate, drawn uniformly)
         for i in range(BATCH_SIZE):
             n_via = self.via_count(i)
             g = self.gaussians[n_via]
             if g is not None and (n_via > 0 or i >= explore) and not (n_via > 0 and self.rng.random() < 0.25):
-                c = self.gaussian(g, n_via)
+                c, uniform = self.gaussian(g, n_via), False
             else:
-                c = self.uniform(n_via)
+                # Before anything is learned, every other slot keeps the most trailing of
+                # TRAIL_DRAWS draws.
+                tries = TRAIL_DRAWS if g is None and self.trail is not None and i % 2 == 1 else 1
+                best = None
+                for _ in range(tries):
+                    u = self.uniform(n_via)
+                    if u is not None and (best is None or self.trail_score(u) >= self.trail_score(best)):
+                        best = u
+                c, uniform = best, True
             if c is not None:
-                batch.append(c)
+                drawn.append((c, uniform))
+        # Refined draws first, then uniform ones, best trailing first (a stable sort).
+        if self.trail is not None:
+            drawn.sort(key=lambda cu: -self.trail_score(cu[0]) if cu[1] else -math.inf)
         self.batches += 1
-        return batch or None
+        return [c for c, _ in drawn] or None
 
     def update(self, batch, outcomes, tol):
         def score(i):

@@ -498,6 +498,16 @@ impl<'m> Renderer<'m> {
         )
     }
 
+    /// How wide one pixel of the last rendered frame is, m, at the depth of world point `p`
+    /// (0 at or behind the camera).
+    pub fn pixel_size_at(&self, p: [f64; 3]) -> f64 {
+        let (pos, forward, _) = self.camera_frame();
+        let c = &self.scene.camera[0];
+        let z = dot([p[0] - pos[0], p[1] - pos[1], p[2] - pos[2]], forward).max(0.0);
+        let height = f64::from(c.frustum_top) - f64::from(c.frustum_bottom);
+        height / f64::from(c.frustum_near) * z / self.height as f64
+    }
+
     /// Where a world point appears in the last rendered frame: pixel (x to the right, y
     /// down, from the top-left corner), or `None` behind the camera. The projection is
     /// `mjr_render`'s (glFrustum of the scene camera, widened to the frame's aspect).

@@ -142,9 +142,18 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
     pub fn frame(&mut self, steps: usize) -> Result<&[u8], VideoError> {
         self.replay.advance_to(self.plan, steps)?;
         self.renderer.update(&mut self.replay.data)?;
-        let (_, forward, _) = self.renderer.camera_frame();
+        let (_, forward, up) = self.renderer.camera_frame();
         let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
-        let markers = self.overlay.markers(self.replay.steps(), tip, forward);
+        let renderer = &self.renderer;
+        let (w, h) = renderer.size();
+        let view = overlay::View {
+            forward,
+            up,
+            pixel_m: &|p| renderer.pixel_size_at(p),
+            project: &|p| renderer.project(p),
+            size: (w as f64, h as f64),
+        };
+        let markers = self.overlay.markers(self.replay.steps(), tip, &view);
         self.renderer.add_markers(&markers);
         Ok(self.renderer.render()?)
     }
