@@ -144,11 +144,14 @@ impl Actuation {
     }
 
     /// (speed, acceleration) limits for each leg of the X_a polyline `points`: `v` and `a`,
-    /// lowered for an arm so that its joints stay within `joint` = (rad/s, rad/s²). The joint
-    /// path of each leg is sampled by IK every centimetre; with q' and q'' its largest derivatives
-    /// along the arc length s, |dq/dt| = |q'| ds/dt and |d²q/dt²| <= |q'| d²s/dt² + |q''|
-    /// (ds/dt)², so the leg's speed and acceleration are chosen to keep both within 90% of
-    /// the joint limits.
+    /// lowered for an arm so that its joints stay within 90% of `joint` = (rad/s, rad/s²).
+    /// The joint path of each leg is sampled by IK every centimetre, with q' and q'' its
+    /// derivatives along the arc length s. Along the leg's rest-to-rest profile s(t),
+    /// |dq/dt| = |q'| ṡ and |d²q/dt²| <= |q''| ṡ² + |q'| |s̈|, checked at every sample with
+    /// the profile's own ṡ and s̈ there, not with the leg's largest q' and q'' together
+    /// (which held arms to half their joint limits and less, and is kept as a fallback). Of
+    /// the profiles that fit, the leg gets the (cruise speed <= v, ramp acceleration <= a)
+    /// of the shortest.
     pub fn leg_limits<const D: usize>(
         &self,
         data: &mut Data,
@@ -186,22 +189,72 @@ impl Actuation {
                 );
                 qs.push(joints_now(data));
             }
-            let largest = |f: &dyn Fn(usize, usize) -> f64, ks: std::ops::Range<usize>| {
-                ks.flat_map(|k| (0..ik.joints.len()).map(move |j| (k, j)))
-                    .map(|(k, j)| f(k, j).abs())
-                    .fold(1e-9f64, f64::max)
-            };
-            let d1 = largest(&|k, j| (qs[k][j] - qs[k - 1][j]) / h, 1..m + 1);
-            let d2 = largest(
-                &|k, j| (qs[k + 1][j] - 2.0 * qs[k][j] + qs[k - 1][j]) / (h * h),
-                1..m,
-            );
-            let mut vl = v.min(qd_max / d1);
-            if d2 * vl * vl > 0.5 * qdd_max {
-                vl = (0.5 * qdd_max / d2).sqrt();
+            // q' and q'' at each sample: central differences inside, one-sided at the ends.
+            let nj = ik.joints.len();
+            let (mut d1, mut d2) = (vec![0.0; (m + 1) * nj], vec![0.0; (m + 1) * nj]);
+            for k in 0..=m {
+                let (k0, k1, kc) = (k.saturating_sub(1), (k + 1).min(m), k.clamp(1, m - 1));
+                for j in 0..nj {
+                    d1[k * nj + j] = ((qs[k1][j] - qs[k0][j]) / ((k1 - k0) as f64 * h)).abs();
+                    d2[k * nj + j] =
+                        ((qs[kc + 1][j] - 2.0 * qs[kc][j] + qs[kc - 1][j]) / (h * h)).abs();
+                }
             }
-            let al = a.min((qdd_max - d2 * vl * vl) / d1);
-            out.push((vl, al));
+            // Within the limits at every sample, on the profile with cruise speed vc and
+            // ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac).
+            let fits = |vc: f64, ac: f64| {
+                let v_peak = vc.min((len * ac).sqrt());
+                let ramp = 0.5 * v_peak * v_peak / ac;
+                (0..=m).all(|k| {
+                    let s = k as f64 * h;
+                    let sd = v_peak
+                        .min((2.0 * ac * s).sqrt())
+                        .min((2.0 * ac * (len - s).max(0.0)).sqrt());
+                    let on_ramp = s <= ramp + 0.5 * h || s >= len - ramp - 0.5 * h;
+                    let sdd = if on_ramp { ac } else { 0.0 };
+                    (0..nj).all(|j| {
+                        let (q1, q2) = (d1[k * nj + j], d2[k * nj + j]);
+                        q1 * sd <= qd_max && q2 * sd * sd + q1 * sdd <= qdd_max
+                    })
+                })
+            };
+            let duration = |vc: f64, ac: f64| {
+                let v_peak = vc.min((len * ac).sqrt());
+                v_peak / ac + len / v_peak
+            };
+            // The bound of the leg's largest q' and q'' together always fits: the fallback.
+            let (q1, q2) = (
+                d1.iter().fold(1e-9f64, |x, &y| x.max(y)),
+                d2.iter().fold(1e-9f64, |x, &y| x.max(y)),
+            );
+            let mut vl = v.min(qd_max / q1);
+            if q2 * vl * vl > 0.5 * qdd_max {
+                vl = (0.5 * qdd_max / q2).sqrt();
+            }
+            let mut best = (vl, a.min((qdd_max - q2 * vl * vl) / q1));
+            // The fastest profile that fits: for each cruise speed of a geometric ladder
+            // below v, the largest ramp acceleration that fits (bisection: fitting only
+            // gets harder as either grows).
+            for i in 0..40 {
+                let vc = v * 0.92f64.powi(i);
+                let (mut lo, mut hi) = (0.0, a);
+                if fits(vc, a) {
+                    lo = a;
+                } else {
+                    for _ in 0..20 {
+                        let mid = 0.5 * (lo + hi);
+                        if fits(vc, mid) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                }
+                if lo > 0.0 && duration(vc, lo) < duration(best.0, best.1) {
+                    best = (vc, lo);
+                }
+            }
+            out.push(best);
         }
         Ok(out)
     }
