@@ -26,13 +26,14 @@ fn main() -> Result<(), String> {
         ..RolloutParams::default()
     };
     let g = scene.goal_base;
-    let t = [scene.goal_tip[0] - g[0], scene.goal_tip[1] - g[1]];
     let bins = [-1.0, -0.5, 0.0, 0.5, 1.0 + 1e-9];
     let mut counts = [[0usize; 2]; 4];
     for seed in 0..seeds {
         let mut params = SamplerParams::default();
         params.speed_range_mps = params.speed_range_mps.map(|v| v.min(scene.max_speed_mps));
-        let mut sampler = Sampler::new(params, g);
+        // Scored by the sampler's own trail score, drawn and run in the order drawn.
+        params.trail_first = false;
+        let mut sampler = Sampler::new(params, g).with_trail(scene.goal_tip);
         // The planner's sampler stream.
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         rng.set_stream(1);
@@ -42,9 +43,7 @@ fn main() -> Result<(), String> {
             };
             let out = rollout_batch(&scene, &batch, &full, 2, None).map_err(|e| e.to_string())?;
             for (c, o) in batch.iter().zip(&out) {
-                let from = c.via.last().copied().unwrap_or(c.p);
-                let f = [from[0] - g[0], from[1] - g[1]];
-                let cos = (f[0] * t[0] + f[1] * t[1]) / (f[0].hypot(f[1]) * t[0].hypot(t[1]));
+                let cos = sampler.trail_score(c);
                 let k = (0..4).find(|&k| cos < bins[k + 1]).unwrap_or(3);
                 counts[k][0] += 1;
                 counts[k][1] += usize::from(o.within(tol, tol));

@@ -54,6 +54,15 @@ pub fn sub<const D: usize>(a: Point<D>, b: Point<D>) -> Point<D> {
     std::array::from_fn(|i| a[i] - b[i])
 }
 
+/// `a x b`.
+pub fn cross(a: Point<3>, b: Point<3>) -> Point<3> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
 /// `a + t (b - a)`.
 pub fn lerp<const D: usize>(a: Point<D>, b: Point<D>, t: f64) -> Point<D> {
     std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))

@@ -108,8 +108,9 @@ impl<const D: usize> Sampler<D> {
 
     /// Cosine between the part's goal direction and where the contact phase's last leg
     /// comes from (seen from g): 1 when the carrier arrives moving straight away from
-    /// where the part should lie, so the part trails into place.
-    fn trail_score(&self, c: &Candidate<D>) -> f64 {
+    /// where the part should lie, so the part trails into place; 0 without
+    /// [`Sampler::with_trail`].
+    pub fn trail_score(&self, c: &Candidate<D>) -> f64 {
         let Some(t) = self.trail else { return 0.0 };
         let from = sub(*c.via.last().unwrap_or(&c.p), self.goal);
         let n = norm(from);
@@ -241,6 +242,7 @@ impl<const D: usize> Sampler<D> {
         rng: &mut R,
     ) -> Option<Vec<Candidate<D>>> {
         let explore = self.params.batch_size / 4;
+        let trail_first = self.params.trail_first && self.trail.is_some();
         // A slot that finds no admissible candidate (a via-point kind, say) is dropped.
         // Each is (candidate, drawn uniformly).
         let mut drawn: Vec<(Candidate<D>, bool)> = (0..self.params.batch_size)
@@ -257,10 +259,7 @@ impl<const D: usize> Sampler<D> {
                     _ => {
                         // Before anything is learned, every other uniform slot keeps the
                         // best trailing of a few draws, so the first batch holds some.
-                        let tries = if self.gaussians[n_via].is_none()
-                            && self.params.trail_first
-                            && self.trail.is_some()
-                            && i % 2 == 1
+                        let tries = if trail_first && self.gaussians[n_via].is_none() && i % 2 == 1
                         {
                             TRAIL_DRAWS
                         } else {
@@ -274,7 +273,7 @@ impl<const D: usize> Sampler<D> {
                 }
             })
             .collect();
-        if self.params.trail_first && self.trail.is_some() {
+        if trail_first {
             // Refined draws first, in draw order; then uniform ones, best trailing first.
             // A stable sort: ties keep draw order, so the order is the seed's alone.
             let key = |(c, uniform): &(Candidate<D>, bool)| {

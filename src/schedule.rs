@@ -21,23 +21,58 @@ struct Leg<const D: usize> {
     duration: f64,
 }
 
-impl<const D: usize> Leg<D> {
-    fn new(from: Point<D>, to: Point<D>, v_max: f64, a_max: f64, t0: f64) -> Leg<D> {
-        let length = dist(from, to);
+/// A rest-to-rest trapezoidal speed profile over an arc of `length`: the formula of every
+/// leg, shared with the arm's joint-limit check (`Actuation::leg_limits`).
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Trapezoid {
+    pub length: f64,
+    /// Peak speed (v_max, or lower for an arc too short to reach it: a triangle).
+    pub v_peak: f64,
+    pub a_max: f64,
+    pub duration: f64,
+}
+
+impl Trapezoid {
+    pub fn new(length: f64, v_max: f64, a_max: f64) -> Trapezoid {
         let v_peak = v_max.min((length * a_max).sqrt());
         let duration = if length == 0.0 {
             0.0
         } else {
             v_peak / a_max + length / v_peak
         };
-        Leg {
-            from,
-            to,
+        Trapezoid {
             length,
             v_peak,
             a_max,
-            t0,
             duration,
+        }
+    }
+
+    /// Arc length of each ramp (speeding up, slowing down).
+    pub fn ramp(&self) -> f64 {
+        0.5 * self.v_peak * self.v_peak / self.a_max
+    }
+
+    /// Speed at arc length `s`.
+    pub fn speed_at(&self, s: f64) -> f64 {
+        let a = self.a_max;
+        self.v_peak
+            .min((2.0 * a * s).sqrt())
+            .min((2.0 * a * (self.length - s).max(0.0)).sqrt())
+    }
+}
+
+impl<const D: usize> Leg<D> {
+    fn new(from: Point<D>, to: Point<D>, v_max: f64, a_max: f64, t0: f64) -> Leg<D> {
+        let p = Trapezoid::new(dist(from, to), v_max, a_max);
+        Leg {
+            from,
+            to,
+            length: p.length,
+            v_peak: p.v_peak,
+            a_max,
+            t0,
+            duration: p.duration,
         }
     }
 

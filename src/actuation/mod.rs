@@ -9,6 +9,7 @@
 //!   position actuators (the UR5).
 use crate::geometry::{lift, project, Aabb, Ball, Grid, Point};
 use crate::mujoco::{self, Data, JointType, Model, ObjType};
+use crate::schedule::Trapezoid;
 
 pub mod chain;
 pub mod direct;
@@ -203,13 +204,11 @@ impl Actuation {
             // Within the limits at every sample, on the profile with cruise speed vc and
             // ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac).
             let fits = |vc: f64, ac: f64| {
-                let v_peak = vc.min((len * ac).sqrt());
-                let ramp = 0.5 * v_peak * v_peak / ac;
+                let profile = Trapezoid::new(len, vc, ac);
+                let ramp = profile.ramp();
                 (0..=m).all(|k| {
                     let s = k as f64 * h;
-                    let sd = v_peak
-                        .min((2.0 * ac * s).sqrt())
-                        .min((2.0 * ac * (len - s).max(0.0)).sqrt());
+                    let sd = profile.speed_at(s);
                     let on_ramp = s <= ramp + 0.5 * h || s >= len - ramp - 0.5 * h;
                     let sdd = if on_ramp { ac } else { 0.0 };
                     (0..nj).all(|j| {
@@ -218,10 +217,7 @@ impl Actuation {
                     })
                 })
             };
-            let duration = |vc: f64, ac: f64| {
-                let v_peak = vc.min((len * ac).sqrt());
-                v_peak / ac + len / v_peak
-            };
+            let duration = |vc: f64, ac: f64| Trapezoid::new(len, vc, ac).duration;
             // The bound of the leg's largest q' and q'' together always fits: the fallback.
             let (q1, q2) = (
                 d1.iter().fold(1e-9f64, |x, &y| x.max(y)),

@@ -7,7 +7,7 @@
 //! disc in the camera's up and right directions, on the first side where the text stays in
 //! the frame and clear of the discs, the final tip and the other label, from any camera.
 use super::replay::{world, PlanFiles};
-use crate::geometry::Aabb;
+use crate::geometry::{cross, dist, norm, Aabb};
 use crate::mujoco::Marker;
 
 /// Goal tip colour (translucent green).
@@ -138,7 +138,7 @@ impl Overlay {
         let mut trace: Vec<(usize, [f64; 3])> = Vec::new();
         for (i, p) in plan.tip.iter().enumerate() {
             let q = at(p, tip_y);
-            let far = trace.last().is_none_or(|(_, l)| dist3(*l, q) >= 0.5 * unit);
+            let far = trace.last().is_none_or(|(_, l)| dist(*l, q) >= 0.5 * unit);
             if far || i + 1 == plan.tip.len() {
                 trace.push((i, q));
             }
@@ -165,7 +165,8 @@ impl Overlay {
             3.0 * self.unit
         };
         let facing = forward.map(|x| -x);
-        let right = normalize(cross(forward, view.up));
+        let side = cross(forward, view.up);
+        let right = side.map(|x| x / norm(side));
         let up = cross(right, forward);
         // Labels are placed once per frame from fixed things only (the discs and the final
         // tip), so that they stand still through a video.
@@ -235,25 +236,4 @@ impl Overlay {
         });
         v
     }
-}
-
-fn cross(a: [f64; 3], b: [f64; 3]) -> [f64; 3] {
-    [
-        a[1] * b[2] - a[2] * b[1],
-        a[2] * b[0] - a[0] * b[2],
-        a[0] * b[1] - a[1] * b[0],
-    ]
-}
-
-fn normalize(a: [f64; 3]) -> [f64; 3] {
-    let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-    if n > 0.0 {
-        a.map(|x| x / n)
-    } else {
-        a
-    }
-}
-
-fn dist3(a: [f64; 3], b: [f64; 3]) -> f64 {
-    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
 }
