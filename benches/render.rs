@@ -5,9 +5,9 @@
 //! and the median is reported, with the wall time a 10 s plan would take at that rate.
 //!
 //! `cargo bench --bench render` (prints a Markdown table).
+use contact_rrt::app::report;
 use contact_rrt::planner::{plan, PlanConfig};
-use contact_rrt::report;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 use std::path::Path;
 use std::process::Command;
 use std::time::Instant;

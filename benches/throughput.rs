@@ -5,12 +5,13 @@
 //! Run with `cargo bench --bench throughput`; criterion prints elements (MuJoCo steps) per
 //! second for the step and rollout groups, so their ratio is read off one run.
 use contact_rrt::mujoco::{Data, Model};
+use contact_rrt::planner::rrt::{self, RrtParams};
+use contact_rrt::planner::sampler::{Sampler, SamplerParams};
 use contact_rrt::planner::{plan, Method, PlanConfig};
-use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-use contact_rrt::region::Keepout;
-use contact_rrt::rollout::{rollout_batch, transfer, RolloutParams, Sim};
-use contact_rrt::rrt::{self, RrtParams};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::sim::batch::rollout_batch;
+use contact_rrt::sim::{RolloutParams, Sim};
+use contact_rrt::world::region::Keepout;
+use contact_rrt::world::scene::{Overrides, Scene};
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
@@ -115,7 +116,7 @@ fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: us
             let q0 = sim.data.qpos().to_vec();
             sim.hold_until_rest(c.p, scene.max_dwell_s, &rp.rest)
                 .unwrap();
-            sim.follow(&transfer(scene, c).unwrap()).unwrap();
+            sim.follow(&c.contact_phase_law(scene).unwrap()).unwrap();
             sim.hold_until_rest(c.g, scene.max_settle_s, &rp.rest)
                 .unwrap();
             (

@@ -3,11 +3,11 @@
 //! integrator, and prints how far the final tips move and whether the plan still lands.
 //!
 //! `cargo run --release --example integrator_evidence -- models/ur5_paper_shelf.xml implicit 20`
-use contact_rrt::geometry::dist;
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, PlanConfig};
-use contact_rrt::rollout::replay;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::sim::rollout::replay;
+use contact_rrt::world::geometry::dist;
+use contact_rrt::world::scene::{Overrides, Scene};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();

@@ -5,9 +5,9 @@
 //!
 //! `cargo run --release --example probe_motion -- SCENE "x0,z0;x1,z1;..." [SPEED_MPS]`
 use contact_rrt::mujoco::Data;
-use contact_rrt::rest::Rest;
-use contact_rrt::rollout::Sim;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::sim::Sim;
+use contact_rrt::world::rest::Rest;
+use contact_rrt::world::scene::{Overrides, Scene};
 
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
@@ -23,7 +23,7 @@ fn main() -> Result<(), String> {
     let points = path
         .split(';')
         .map(|p| {
-            contact_rrt::args::point(p)
+            contact_rrt::app::args::point(p)
                 .and_then(|v| <[f64; 2]>::try_from(v).map_err(|_| "needs X,Z".to_string()))
                 .map_err(|e| format!("point `{p}`: {e}"))
         })

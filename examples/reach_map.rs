@@ -1,5 +1,5 @@
 //! Prints a scene's reachability grid as ASCII (`#` reachable, `.` not), top row first.
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 fn main() {
     let path = std::env::args().nth(1).expect("usage: reach_map SCENE");
     let t = std::time::Instant::now();

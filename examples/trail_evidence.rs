@@ -4,9 +4,10 @@
 //! X_a(g)) and the goal tip's direction from X_a(g), how many were accepted.
 //!
 //! `cargo run --release --example trail_evidence -- SCENE SEEDS [BATCHES]`
-use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-use contact_rrt::rollout::{rollout_batch, RolloutParams};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::planner::sampler::{Sampler, SamplerParams};
+use contact_rrt::sim::batch::rollout_batch;
+use contact_rrt::sim::RolloutParams;
+use contact_rrt::world::scene::{Overrides, Scene};
 use rand::SeedableRng;
 
 fn main() -> Result<(), String> {

@@ -1,30 +1,26 @@
 //! contact-rrt: sampling-based planning for underactuated and deformable systems that use
 //! contact (Ma, Ratner, Lee, Tomlin), on MuJoCo 2.2.
 //!
-//! Data flows one way: CLI -> [`scene::Scene`] -> [`planner`] (-> [`rollout`] ->
-//! [`mujoco`]) -> [`planner::Plan`] -> [`report`].
+//! The modules are layers, each using only those below it (`tests/architecture.rs` holds
+//! the code to that):
+//! - [`mujoco`]: the safe layer over MuJoCo 2.2, the only `unsafe` code;
+//! - [`world`]: the planning problem: a scene loaded from MJCF, its shapes, the contact
+//!   region C, the actuation, the motion laws and the rest rule;
+//! - [`sim`]: simulating motions: the driver, rollouts and batches over a worker pool;
+//! - [`robust`]: perturbed model ensembles;
+//! - [`planner`]: the search for a plan (pseudo goals, RRT, verification) and its result;
+//! - [`app`]: what the command line (and any other front end) builds on plans: the
+//!   benchmark, held-out robustness, reports, figures, publishing and rendering.
+//!
+//! Data flows one way: a [`Scene`] goes into [`plan`], which returns a [`Plan`].
 #![deny(unsafe_code)]
 
-pub mod actuation;
-pub mod args;
-pub mod bench;
-pub mod decisive;
-pub mod geometry;
+pub mod app;
 pub mod mujoco;
 pub mod planner;
-pub mod plot;
-pub mod pool;
-pub mod pseudo_goal;
-pub mod publish;
-pub mod region;
-pub mod render;
-pub mod report;
-pub mod rest;
 pub mod robust;
-pub mod robustness;
-pub mod rollout;
-pub mod rrt;
-pub mod scene;
-pub mod schedule;
-pub mod shape;
-pub mod verify;
+pub mod sim;
+pub mod world;
+
+pub use planner::{plan, Method, Plan, PlanConfig, PlanError};
+pub use world::scene::{AnyScene, Overrides, Scene};

@@ -4,11 +4,11 @@
 //! 2 bad input.
 use anyhow::Context;
 use clap::{Parser, Subcommand, ValueEnum};
+use contact_rrt::app::{args, bench, heldout, plot, publish, render, report};
 use contact_rrt::planner::{self, Method, PlanConfig};
 use contact_rrt::robust::RobustConfig;
-use contact_rrt::scene::{AnyScene, Overrides, Scene};
 use contact_rrt::with_scene;
-use contact_rrt::{args, bench, plot, publish, render, report, robustness};
+use contact_rrt::world::scene::{AnyScene, Overrides, Scene};
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
@@ -232,7 +232,7 @@ fn setup(scene: &Path, c: &Common, method: Method) -> anyhow::Result<(AnyScene, 
     }
     let mut cfg = config(c, method);
     // The workers start while the scene loads.
-    contact_rrt::pool::prepare(cfg.threads);
+    contact_rrt::sim::pool::prepare(cfg.threads);
     let scene = AnyScene::load(scene, &overrides(c))?;
     cfg.robust = with_scene!(&scene, s => robust_config(c, s, c.robust));
     Ok((scene, cfg))
@@ -337,7 +337,7 @@ fn run_bench(a: BenchArgs) -> anyhow::Result<ExitCode> {
         check_writable(dir)?;
     }
     let cfg = config(&a.common, methods[0]);
-    contact_rrt::pool::prepare(cfg.threads);
+    contact_rrt::sim::pool::prepare(cfg.threads);
     let scenes = load_scenes(&a.scenes, &a.common)?;
     let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
@@ -434,14 +434,14 @@ fn run_robustness(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
         reports.extend(with_scene!(scene, scene => {
             let mut cfg = config(&a.common, Method::Underactuated);
             cfg.robust = robust_config(&a.common, scene, k);
-            robustness::run(scene, &cfg, a.seeds, a.common.seed, k, || bar.inc(1))
+            heldout::run(scene, &cfg, a.seeds, a.common.seed, k, || bar.inc(1))
         })?);
     }
     bar.finish_and_clear();
     let threads = config(&a.common, Method::Underactuated).threads;
     let table = format!(
         "{}\n{} seeds per scene and mode, seeds {}..{}, {} threads; held-out grid: one parameter per cell, replayed open loop\n",
-        robustness::markdown(&reports),
+        heldout::markdown(&reports),
         a.seeds,
         a.common.seed,
         a.common.seed + a.seeds as u64 - 1,

@@ -4,9 +4,10 @@
 mod common;
 
 use common::repo;
-use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-use contact_rrt::rollout::{rollout_batch, Outcome, RolloutParams, Status};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::planner::sampler::{Sampler, SamplerParams};
+use contact_rrt::sim::batch::rollout_batch;
+use contact_rrt::sim::{Outcome, RolloutParams, Status};
+use contact_rrt::world::scene::{Overrides, Scene};
 use rand::SeedableRng;
 
 /// Rolls out `batches` refined batches of `seeds` seeds on `path` with and without the

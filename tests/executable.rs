@@ -7,7 +7,7 @@ mod common;
 use common::repo;
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method, PlanConfig};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 
 /// Largest speed and acceleration of the reference behind the ctrl rows: of X_a (m/s,
 /// m/s², the norm over both axes) for slide servos, of any one joint (rad/s, rad/s²) for

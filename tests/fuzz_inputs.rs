@@ -5,8 +5,8 @@
 //! `FUZZ_SECONDS=600 cargo test --release --test fuzz_inputs -- --nocapture`
 //! keeps drawing new cases for that long and prints how many it ran.
 mod common;
-use contact_rrt::args;
-use contact_rrt::scene::{Custom, Overrides, Scene, SceneSpec};
+use contact_rrt::app::args;
+use contact_rrt::world::scene::{Custom, Overrides, Scene, SceneSpec};
 use proptest::prelude::*;
 use proptest::test_runner::{Config, TestCaseError, TestRunner};
 use std::time::{Duration, Instant};

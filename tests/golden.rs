@@ -6,9 +6,9 @@
 //! `GOLDEN_UPDATE=1 cargo test --release --test golden`
 mod common;
 use common::repo;
+use contact_rrt::app::report::PlanJson;
 use contact_rrt::planner::{plan, PlanConfig};
-use contact_rrt::report::PlanJson;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 
 fn check(scene_file: &str, seed: u64, golden: &str) {
     let scene = Scene::load(repo(scene_file), &Overrides::default()).unwrap();

@@ -5,10 +5,10 @@
 //! a slide, joints with a reference angle, a rotated site, a joint off the chain).
 mod common;
 use common::repo;
-use contact_rrt::actuation::chain::{Chain, Frames};
-use contact_rrt::actuation::ActuatedJoint;
 use contact_rrt::mujoco::{Data, JointType, Model, ObjType};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::actuation::chain::{Chain, Frames};
+use contact_rrt::world::actuation::ActuatedJoint;
+use contact_rrt::world::scene::{Overrides, Scene};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -1,9 +1,9 @@
 //! `--out` files through the real binary: runs racing into one directory, and runs killed
 //! while writing, never leave a mixed set, a partial file under a final name, or a
-//! temporary behind (see `contact_rrt::publish`).
+//! temporary behind (see `contact_rrt::app::publish`).
 mod common;
 use common::repo;
-use contact_rrt::publish::{self, fnv1a64};
+use contact_rrt::app::publish::{self, fnv1a64};
 use std::collections::BTreeSet;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};

@@ -2,10 +2,10 @@
 //! real MuJoCo.
 mod common;
 use common::{cfg, pendulum, repo};
+use contact_rrt::app::report::{write_plan_files, PlanJson};
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method};
-use contact_rrt::region::Keepout;
-use contact_rrt::report::{write_plan_files, PlanJson};
+use contact_rrt::world::region::Keepout;
 
 #[test]
 fn twenty_seeds_of_rrt_underactuated_all_succeed_in_the_whole_plan_simulation() {
@@ -129,7 +129,7 @@ fn every_rrt_edge_stays_outside_the_contact_region() {
             assert!(region.segment_free(a, b, Keepout::ContactRegion));
             // And independently of the exact test: dense samples along the edge.
             for k in 0..=100 {
-                let q = contact_rrt::geometry::lerp(a, b, k as f64 / 100.0);
+                let q = contact_rrt::world::geometry::lerp(a, b, k as f64 / 100.0);
                 assert!(
                     region.obstacle_distance(q) > scene.reach_m(),
                     "seed {seed}: {q:?} in C"
@@ -143,13 +143,14 @@ fn every_rrt_edge_stays_outside_the_contact_region() {
 
 #[test]
 fn a_batch_stops_at_its_first_accepted_candidate_whatever_the_thread_count() {
-    use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-    use contact_rrt::rollout::{rollout_batch, rollout_batch_until, RolloutParams};
+    use contact_rrt::planner::sampler::{Sampler, SamplerParams};
+    use contact_rrt::sim::batch::{rollout_batch, rollout_batch_until};
+    use contact_rrt::sim::RolloutParams;
     use rand::SeedableRng;
     let scene = pendulum();
     let rp = RolloutParams::default();
     let tol = scene.tolerance_m;
-    let accept = |o: &contact_rrt::rollout::Outcome| o.within(tol, tol);
+    let accept = |o: &contact_rrt::sim::Outcome| o.within(tol, tol);
     let mut cut_late = 0;
     for seed in 0..6 {
         let mut sampler = Sampler::new(SamplerParams::default(), scene.goal_base);
@@ -183,15 +184,14 @@ fn a_batch_stops_at_its_first_accepted_candidate_whatever_the_thread_count() {
 
 #[test]
 fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
-    use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-    use contact_rrt::rollout::{
-        rollout_batch_beside, rollout_batch_until, RolloutParams, HOPELESS_ARRIVAL,
-    };
+    use contact_rrt::planner::sampler::{Sampler, SamplerParams};
+    use contact_rrt::sim::batch::{rollout_batch_beside, rollout_batch_until, HOPELESS_ARRIVAL};
+    use contact_rrt::sim::RolloutParams;
     use rand::SeedableRng;
     let scene = pendulum();
     let rp = RolloutParams::default();
     let tol = scene.tolerance_m;
-    let accept = |o: &contact_rrt::rollout::Outcome| o.within(tol, tol);
+    let accept = |o: &contact_rrt::sim::Outcome| o.within(tol, tol);
     let (mut kept, mut given_up) = (0, 0);
     for seed in 0..8 {
         let mut sampler = Sampler::new(SamplerParams::default(), scene.goal_base);
@@ -240,8 +240,8 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
 /// Cosine between where candidate `c`'s last leg comes from (seen from g) and where the
 /// part should lie (the goal tip, seen from g): the sampler's trail score, recomputed.
 fn trail_cos<const D: usize>(
-    scene: &contact_rrt::scene::Scene<D>,
-    c: &contact_rrt::rollout::Candidate<D>,
+    scene: &contact_rrt::world::scene::Scene<D>,
+    c: &contact_rrt::sim::Candidate<D>,
 ) -> f64 {
     let g = scene.goal_base;
     let from = c.via.last().copied().unwrap_or(c.p);
@@ -254,9 +254,10 @@ fn trail_cos<const D: usize>(
 
 #[test]
 fn first_batches_try_candidates_that_trail_the_part_into_place_first() {
-    use contact_rrt::pseudo_goal::{Sampler, SamplerParams};
-    use contact_rrt::rollout::{rollout_batch, RolloutParams};
-    use contact_rrt::scene::{Overrides, Scene};
+    use contact_rrt::planner::sampler::{Sampler, SamplerParams};
+    use contact_rrt::sim::batch::rollout_batch;
+    use contact_rrt::sim::RolloutParams;
+    use contact_rrt::world::scene::{Overrides, Scene};
     use rand::SeedableRng;
     let pendulum = pendulum();
     let ur5 = Scene::load(repo("models/ur5_paper_shelf.xml"), &Overrides::default()).unwrap();
@@ -296,7 +297,7 @@ fn first_batches_try_candidates_that_trail_the_part_into_place_first() {
                 assert!(!scene.region.in_contact_region(c.p), "seed {seed}: p in C");
             }
             // The point of the order: the first candidate lands more often.
-            let lands = |b: &[contact_rrt::rollout::Candidate]| {
+            let lands = |b: &[contact_rrt::sim::Candidate]| {
                 let o = rollout_batch(scene, &b[..1], &rp, 1, None).unwrap();
                 usize::from(o[0].within(tol, tol))
             };

@@ -4,12 +4,12 @@
 mod common;
 use assert_cmd::Command;
 use common::repo;
+use contact_rrt::app::render::replay::PlanFiles;
+use contact_rrt::app::render::{frame_steps, keyframes, PlanRenderer, VideoOptions};
+use contact_rrt::app::report;
 use contact_rrt::mujoco::{Data, GlLibraries, Model, RenderError, Renderer};
 use contact_rrt::planner::{plan, Method, PlanConfig};
-use contact_rrt::render::replay::PlanFiles;
-use contact_rrt::render::{frame_steps, keyframes, PlanRenderer, VideoOptions};
-use contact_rrt::report;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 use std::path::Path;
 
 /// Plans the scene at `path` (seed 0) into `dir` and reads the plan back.
@@ -293,7 +293,9 @@ fn render_command_writes_gif_and_frames_and_refuses_clearly() {
         "{}",
         String::from_utf8_lossy(&out.stderr)
     );
-    let (manifest, _) = contact_rrt::publish::read_set(&frames).unwrap().unwrap();
+    let (manifest, _) = contact_rrt::app::publish::read_set(&frames)
+        .unwrap()
+        .unwrap();
     assert_eq!(manifest.files.len(), frame_steps(&files, 4.0, 4.0).len());
     assert_eq!(manifest.files[0].name, "frame_00000.png");
 
@@ -393,14 +395,14 @@ fn mp4_goes_through_ffmpeg_or_says_to_install_it() {
     );
     let bytes = std::fs::read(&mp4).unwrap();
     assert_eq!(&bytes[4..8], b"ftyp", "not an MP4 file");
-    assert!(contact_rrt::publish::temporaries(tmp.path())
+    assert!(contact_rrt::app::publish::temporaries(tmp.path())
         .unwrap()
         .is_empty());
 }
 
 #[test]
 fn a_three_dimensional_plan_renders_with_its_tip_where_plan_json_says() {
-    use contact_rrt::render::camera::CameraChoice;
+    use contact_rrt::app::render::camera::CameraChoice;
     let tmp = tempfile::tempdir().unwrap();
     let scene: Scene<3> =
         Scene::open(repo("models/gantry_pendulum_3d.xml"), &Overrides::default()).unwrap();

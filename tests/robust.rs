@@ -4,13 +4,13 @@
 mod common;
 use assert_cmd::Command;
 use common::{pendulum, pendulum_variant, repo};
+use contact_rrt::app::report::PlanJson;
 use contact_rrt::mujoco::{Data, Field, ObjType};
+use contact_rrt::planner::sampler::SamplerParams;
 use contact_rrt::planner::{plan, PlanConfig};
-use contact_rrt::pseudo_goal::SamplerParams;
-use contact_rrt::report::PlanJson;
 use contact_rrt::robust::{perturbed_model, replay_on, Ensemble, Member, Perturbation};
 use contact_rrt::robust::{RobustConfig, Uncertainty};
-use contact_rrt::scene::Scene;
+use contact_rrt::world::scene::Scene;
 use rand::SeedableRng;
 
 fn robust(k: usize) -> RobustConfig {

@@ -4,12 +4,12 @@
 mod common;
 use assert_cmd::Command;
 use common::{pendulum_variant, repo};
-use contact_rrt::geometry::{lerp, Point};
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, Method, Plan, PlanConfig};
-use contact_rrt::region::Keepout;
-use contact_rrt::rollout::{self, Candidate, RolloutParams, Sim, Status};
-use contact_rrt::scene::{Custom, Overrides, Scene, SceneSpec};
+use contact_rrt::sim::{rollout, Candidate, RolloutParams, Sim, Status};
+use contact_rrt::world::geometry::{lerp, Point};
+use contact_rrt::world::region::Keepout;
+use contact_rrt::world::scene::{Custom, Overrides, Scene, SceneSpec};
 
 const FEASIBLE: [&str; 14] = [
     "body_offset",
@@ -213,7 +213,7 @@ fn a_rollout_that_drives_the_base_into_the_shelf_is_a_robot_contact() {
     // The whole-plan simulation runs on through the contact and names it.
     let mut data = Data::new(model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
-    let _ = sim.follow(&rollout::transfer(&scene, &c).unwrap());
+    let _ = sim.follow(&&c.contact_phase_law(&scene).unwrap());
     let o = sim.finish(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)
@@ -374,7 +374,7 @@ fn a_jointless_child_of_the_carrier_is_robot_not_part() {
         .unwrap();
     assert_eq!(
         scene.contacts.roles()[finger],
-        contact_rrt::scene::GeomRole::Robot
+        contact_rrt::world::scene::GeomRole::Robot
     );
     // It moves with the carrier: one of its balls, not part of the reach (the rod's 0.5 m).
     assert_eq!(scene.region.carrier.len(), 2);
@@ -402,7 +402,7 @@ fn the_robot_may_not_touch_static_geoms_that_are_not_listed_obstacles() {
     };
     let mut data = Data::new(&scene.model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
-    let _ = sim.follow(&rollout::transfer(&scene, &c).unwrap());
+    let _ = sim.follow(&&c.contact_phase_law(&scene).unwrap());
     let o = sim.finish(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)

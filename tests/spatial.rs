@@ -3,11 +3,11 @@
 mod common;
 use assert_cmd::Command;
 use common::{cfg, gantry, repo, variant};
-use contact_rrt::geometry::lerp;
+use contact_rrt::app::report::{write_plan_files, PlanJson};
 use contact_rrt::mujoco::{Data, Model, ObjType};
 use contact_rrt::planner::{plan, Method, Plan};
-use contact_rrt::region::Keepout;
-use contact_rrt::report::{write_plan_files, PlanJson};
+use contact_rrt::world::geometry::lerp;
+use contact_rrt::world::region::Keepout;
 
 #[test]
 fn a_gantry_plan_replays_from_trajectory_csv_to_the_bit() {
@@ -144,8 +144,8 @@ fn a_start_inside_c_in_three_dimensions_first_moves_out() {
         "start_in_c.xml",
         &[(r#"data="-0.65 -0.35 0.75""#, r#"data="0.95 0.1 0.9""#)],
     );
-    let scene =
-        contact_rrt::scene::Scene::<3>::open(&path, &Default::default()).expect("scene loads");
+    let scene = contact_rrt::world::scene::Scene::<3>::open(&path, &Default::default())
+        .expect("scene loads");
     let e = scene.escape.expect("a move out of C");
     assert!(!scene.region.in_contact_region(e));
     let p = plan(&scene, &cfg(Method::Underactuated, 1, 2)).unwrap();
@@ -250,7 +250,7 @@ fn twenty_gantry_seeds_and_five_ur5_3d_seeds_all_verify() {
         let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
         assert!(p.success, "gantry seed {seed}: {:?}", p.failure);
     }
-    let arm = contact_rrt::scene::Scene::<3>::open(
+    let arm = contact_rrt::world::scene::Scene::<3>::open(
         repo("models/ur5_paper_shelf_3d.xml"),
         &Default::default(),
     )

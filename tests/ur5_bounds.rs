@@ -4,11 +4,11 @@
 //! the default bounds) and the start was refused as out of the arm's reach.
 mod common;
 use common::repo;
-use contact_rrt::actuation::ik::{joint_limits, reachability_solved, Reach};
-use contact_rrt::geometry::{Aabb, Grid};
 use contact_rrt::mujoco::{Data, ObjType};
 use contact_rrt::planner::{plan, PlanConfig};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::actuation::ik::{joint_limits, reachability_solved, Reach};
+use contact_rrt::world::geometry::{Aabb, Grid};
+use contact_rrt::world::scene::{Overrides, Scene};
 use std::f64::consts::PI;
 
 fn ur5() -> Scene {

@@ -2,10 +2,10 @@
 //! verified plans, and an exact replay of the joint-target trajectory.
 mod common;
 use common::repo;
+use contact_rrt::app::report::write_plan_files;
 use contact_rrt::mujoco::{Data, Model, ObjType};
 use contact_rrt::planner::{plan, Method, PlanConfig};
-use contact_rrt::report::write_plan_files;
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 
 fn ur5() -> Scene {
     Scene::load(repo("models/ur5_paper_shelf.xml"), &Overrides::default()).expect("UR5 scene")
@@ -47,7 +47,7 @@ fn ik_places_and_tracks_the_gripper_with_its_orientation_held() {
         let m: [f64; 2] = s.actuation.measure(&d);
         // Position actuators sag a little under gravity; a few millimetres at most.
         assert!(
-            contact_rrt::geometry::dist(m, at) < 0.004,
+            contact_rrt::world::geometry::dist(m, at) < 0.004,
             "{m:?} vs {at:?}"
         );
         // The strip hangs straight down below the grip: orientation held.

@@ -1,5 +1,5 @@
 //! [`Data`]: the simulation state of one [`Model`], owned by one thread at a time.
-use super::{check, ffi, Error, JointType, Model, Result};
+use super::{check, ffi, Error, JointType, Model, Result, Warning};
 use mujoco_sys as sys;
 use std::ptr::NonNull;
 
@@ -29,22 +29,6 @@ impl Warnings {
     pub fn unstable(&self) -> bool {
         self.bad_qpos > 0 || self.bad_qvel > 0 || self.bad_qacc > 0
     }
-}
-
-/// A MuJoCo warning after which the simulation goes on with physics that is not the
-/// model's ([`Error::Degraded`]). `mjWARN_VGEOMFULL` (visualisation only) is not one; the
-/// bad-qpos/qvel/qacc warnings are [`Error::Unstable`].
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum Warning {
-    /// `mjWARN_CONTACTFULL`: more contacts than `<size nconmax>`; the rest were dropped.
-    ContactFull,
-    /// `mjWARN_CNSTRFULL`: more constraint rows than `<size njmax>`; the rest were dropped.
-    ConstraintFull,
-    /// `mjWARN_INERTIA`: a diagonal of the factored inertia matrix below mjMINVAL, raised
-    /// to it (the dynamics of that dof are made up).
-    Inertia,
-    /// `mjWARN_BADCTRL`: a NaN/Inf/huge control; MuJoCo zeroed every control of the step.
-    BadCtrl,
 }
 
 /// One active contact (see [`Data::contacts`]).

@@ -7,7 +7,7 @@
 //! (`mjGladLoadGL`, run once per process by the first `mjr_makeContext`) keeps function
 //! pointers into them. libEGL is opened `RTLD_GLOBAL`, so that the loader finds
 //! `eglGetProcAddress` in the process's symbol table.
-use super::render::RenderError;
+use super::error::RenderError;
 use khronos_egl as egl;
 use std::marker::PhantomData;
 use std::sync::Mutex;

@@ -26,11 +26,11 @@ mod keys;
 mod model;
 mod render;
 
-pub use data::{Contact, Data, Warning, Warnings};
+pub use data::{Contact, Data, Warnings};
 pub use egl::GlLibraries;
-pub use error::{Error, Result};
+pub use error::{Error, RenderError, Result, Warning};
 pub use model::{ActuatorLaw, Field, GeomType, JointType, Model, ObjType};
-pub use render::{Camera, Marker, RenderError, Renderer};
+pub use render::{Camera, Marker, Renderer};
 
 use std::ffi::CStr;
 use std::sync::OnceLock;

@@ -11,63 +11,11 @@
 //! - The frame size is capped by the model's `<visual><global offwidth offheight>`:
 //!   a larger one is [`RenderError::BufferTooLarge`], naming that setting.
 use super::egl::{GlContext, GlLibraries};
-use super::{check, ffi, Data, Error, Model};
+use super::{check, ffi, Data, Error, Model, RenderError};
 use mujoco_sys as sys;
 use std::ffi::CString;
 use std::mem::MaybeUninit;
 use std::os::raw::c_int;
-
-/// Why rendering cannot start or go on.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum RenderError {
-    /// libEGL could not be loaded.
-    #[error("cannot load {library} ({message}); headless rendering needs EGL: install the Debian packages libegl1 and libegl-mesa0 (apt-get install libegl1 libegl-mesa0 libopengl0 libgl1-mesa-dri)")]
-    NoEgl {
-        /// The library name tried.
-        library: String,
-        /// The loader's message.
-        message: String,
-    },
-    /// libOpenGL could not be loaded.
-    #[error("cannot load {library} ({message}); install the Debian package libopengl0")]
-    NoOpenGl {
-        /// The library name tried.
-        library: String,
-        /// The loader's message.
-        message: String,
-    },
-    /// EGL loaded but offers no surfaceless platform (no Mesa vendor library).
-    #[error("EGL offers no surfaceless platform (EGL_MESA_platform_surfaceless is not among its client extensions `{extensions}`); install Mesa's EGL driver, the Debian package libegl-mesa0")]
-    NoSurfaceless {
-        /// EGL's client extensions.
-        extensions: String,
-    },
-    /// An EGL call failed.
-    #[error("{call} failed ({error}); {hint}")]
-    Egl {
-        /// The EGL function.
-        call: &'static str,
-        /// EGL's error code.
-        error: String,
-        /// What to install or change.
-        hint: &'static str,
-    },
-    /// The frame does not fit the model's offscreen buffer.
-    #[error("a {width}x{height} frame does not fit the scene's offscreen buffer of {max_width}x{max_height}; raise <visual><global offwidth=\"{width}\" offheight=\"{height}\"/> in the scene, or render smaller frames")]
-    BufferTooLarge {
-        /// Width asked for, pixels.
-        width: usize,
-        /// Height asked for, pixels.
-        height: usize,
-        /// `offwidth`.
-        max_width: usize,
-        /// `offheight`.
-        max_height: usize,
-    },
-    /// A MuJoCo error (trapped by the guard).
-    #[error(transparent)]
-    MuJoCo(#[from] Error),
-}
 
 /// A decoration drawn into the scene after the model's own geoms (`mjvGeom`, category
 /// decor). Positions in world coordinates (m); colours RGBA in 0..1.

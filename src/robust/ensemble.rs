@@ -3,8 +3,8 @@
 //! scene stays valid for the copy.
 use super::{Perturbation, Uncertainty};
 use crate::mujoco::{self, Data, Field, Model};
-use crate::rollout::{self, Outcome, Row};
-use crate::scene::Scene;
+use crate::sim::{rollout, Outcome, Row};
+use crate::world::scene::Scene;
 use rand::Rng;
 use std::time::Instant;
 
@@ -156,7 +156,7 @@ pub fn replay_on<const D: usize>(
     threads: usize,
     deadline: Option<Instant>,
 ) -> mujoco::Result<Vec<Outcome<D>>> {
-    crate::pool::map(members.len(), threads, |i| {
+    crate::sim::pool::map(members.len(), threads, |i| {
         let mut data = Data::new(&members[i].model)?;
         Ok(rollout::replay(scene, &mut data, rows, deadline))
     })

@@ -3,10 +3,9 @@
 //! ([`Uncertainty`], drawn into [`Perturbation`]s), the perturbed model copies they make
 //! ([`Ensemble`]), and what the planner reports about them.
 mod ensemble;
-mod uncertainty;
 
+pub use crate::world::uncertainty::{Perturbation, Uncertainty, NAMES};
 pub use ensemble::{perturbed_model, replay_on, Ensemble, Member, Screen};
-pub use uncertainty::{Perturbation, Uncertainty, NAMES};
 
 /// Robust planning settings.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -63,7 +62,7 @@ pub struct MemberResult {
     /// Its tip error when the commanded motion ended, m.
     pub arrival_tip_error_m: f64,
     /// How its replay ended.
-    pub status: crate::rollout::Status,
+    pub status: crate::sim::Status,
 }
 
 /// What the robust planner did, for `plan.json`.
@@ -107,8 +106,8 @@ impl RobustReport {
     pub fn record<const D: usize>(
         &mut self,
         ensemble: &Ensemble,
-        replays: &[crate::rollout::Outcome<D>],
-        lands: &dyn Fn(&crate::rollout::Outcome<D>) -> bool,
+        replays: &[crate::sim::Outcome<D>],
+        lands: &dyn Fn(&crate::sim::Outcome<D>) -> bool,
     ) {
         self.members = ensemble
             .members

@@ -1,7 +1,7 @@
 //! Shared helpers of the integration tests.
 #![allow(dead_code)]
 use contact_rrt::planner::{Method, PlanConfig};
-use contact_rrt::scene::{Overrides, Scene};
+use contact_rrt::world::scene::{Overrides, Scene};
 use std::path::{Path, PathBuf};
 
 /// A path inside the repository.

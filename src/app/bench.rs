@@ -1,0 +1,356 @@
+//! The `bench` job: N seeded trials of each method on one scene, summarised as the paper's
+//! Table I (plus median and p90 plan time, rollouts per plan and final tip error).
+use crate::planner::{self, Method, PlanConfig, PlanError, Timings};
+use crate::world::scene::Scene;
+use serde::Serialize;
+
+/// One trial.
+#[derive(Debug, Clone, Serialize)]
+pub struct Trial {
+    /// Planner.
+    pub method: Method,
+    /// Seed.
+    pub seed: u64,
+    /// Verified by the whole-plan simulation.
+    pub success: bool,
+    /// Planning wall-clock time, s.
+    pub time_s: f64,
+    /// Time per phase.
+    pub timings: Timings,
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// MuJoCo steps over all rollouts.
+    pub rollout_steps: usize,
+    /// MuJoCo steps by phase: rollouts waiting at p, rollouts moving, rollouts settling,
+    /// whole-plan simulations, ensemble members (rollouts and replays).
+    pub phase_steps: [usize; 5],
+    /// The whole-plan simulations' steps by phase: to the end of the path, wait at p,
+    /// contact phase, settle.
+    pub verify_phase_steps: [usize; 4],
+    /// Final tip error of the verifying simulation, m (None if nothing was simulated).
+    pub tip_error_m: Option<f64>,
+    /// Largest robot-obstacle contact force of the verifying simulation, N.
+    pub robot_contact_n: f64,
+    /// Via points of the chosen contact phase.
+    pub via_points: usize,
+    /// Why it failed.
+    pub failure: Option<String>,
+    /// With `--robust K`: the fraction of ensemble members on which the final plan landed
+    /// within tolerance.
+    pub ensemble_within: Option<f64>,
+}
+
+/// Table I row for one method.
+#[derive(Debug, Clone, Serialize)]
+pub struct Summary {
+    /// Planner.
+    pub method: Method,
+    /// Trials run.
+    pub total: usize,
+    /// Verified successes.
+    pub successes: usize,
+    /// Mean plan time, s.
+    pub mean_time_s: f64,
+    /// Median plan time, s.
+    pub median_time_s: f64,
+    /// 90th-percentile plan time, s.
+    pub p90_time_s: f64,
+    /// Mean rollouts per plan.
+    pub rollouts_per_plan: f64,
+    /// Mean final tip error over trials that simulated a plan, m.
+    pub mean_tip_error_m: f64,
+    /// Median time per phase, s: rollouts, RRT, verification.
+    pub median_phase_s: [f64; 3],
+    /// Rollout throughput over all trials: MuJoCo steps per second of rollout phase.
+    pub rollout_steps_per_s: f64,
+    /// Largest robot-obstacle contact force of any verified plan, N (0 by design).
+    pub max_contact_verified_n: f64,
+    /// Largest robot-obstacle contact force of any whole-plan simulation, verified or not, N.
+    pub max_contact_any_n: f64,
+    /// With `--robust K`: the mean fraction of ensemble members within tolerance over the
+    /// trials whose plan reached the ensemble (NaN: none did, or no ensemble).
+    pub ensemble_within: f64,
+    /// Mean MuJoCo steps per plan by phase (see [`Trial::phase_steps`]).
+    pub mean_phase_steps: [f64; 5],
+    /// Mean whole-plan simulation steps per plan by phase (see
+    /// [`Trial::verify_phase_steps`]).
+    pub mean_verify_phase_steps: [f64; 4],
+}
+
+/// Everything a bench measured.
+#[derive(Debug, Clone, Serialize)]
+pub struct BenchReport {
+    /// Scene file.
+    pub scene: String,
+    /// Rollout threads.
+    pub threads: usize,
+    /// One row per method.
+    pub summary: Vec<Summary>,
+    /// One record per trial.
+    pub trials: Vec<Trial>,
+}
+
+/// Runs `trials` seeds (seed, seed+1, ...) of each method; `progress` is called after
+/// each trial.
+pub fn run<const D: usize>(
+    scene: &Scene<D>,
+    methods: &[Method],
+    trials: usize,
+    seed: u64,
+    base: &PlanConfig,
+    mut progress: impl FnMut(),
+) -> Result<BenchReport, PlanError> {
+    let mut all = Vec::new();
+    for &method in methods {
+        for i in 0..trials as u64 {
+            let cfg = PlanConfig {
+                method,
+                seed: seed + i,
+                ..base.clone()
+            };
+            let p = planner::plan(scene, &cfg)?;
+            all.push(Trial {
+                method,
+                seed: cfg.seed,
+                success: p.success,
+                time_s: p.timings.total_s,
+                timings: p.timings.clone(),
+                rollouts: p.rollouts,
+                rollout_steps: p.rollout_steps,
+                phase_steps: [
+                    p.rollout_phase_steps[0],
+                    p.rollout_phase_steps[1],
+                    p.rollout_phase_steps[2],
+                    p.verify_steps,
+                    p.robust.as_ref().map_or(0, |r| r.member_steps),
+                ],
+                verify_phase_steps: p.verify_phase_steps,
+                tip_error_m: p
+                    .outcome
+                    .as_ref()
+                    .map(|o| o.tip_error_m)
+                    .filter(|e| e.is_finite()),
+                robot_contact_n: p.max_robot_contact_n(),
+                via_points: p.candidate.as_ref().map_or(0, |c| c.via.len()),
+                failure: p.failure.clone(),
+                ensemble_within: p
+                    .robust
+                    .as_ref()
+                    .filter(|r| !r.members.is_empty())
+                    .map(|r| r.fraction_within),
+            });
+            progress();
+        }
+    }
+    let summary = methods.iter().map(|&m| summarise(m, &all)).collect();
+    Ok(BenchReport {
+        scene: scene.path.display().to_string(),
+        threads: base.threads,
+        summary,
+        trials: all,
+    })
+}
+
+/// The q-quantile (0..1) of a sample, by linear interpolation.
+pub fn quantile(values: &[f64], q: f64) -> f64 {
+    if values.is_empty() {
+        return f64::NAN;
+    }
+    let mut v = values.to_vec();
+    v.sort_by(f64::total_cmp);
+    let pos = q * (v.len() - 1) as f64;
+    let (lo, hi) = (pos.floor() as usize, pos.ceil() as usize);
+    v[lo] + (pos - lo as f64) * (v[hi] - v[lo])
+}
+
+fn summarise(method: Method, all: &[Trial]) -> Summary {
+    let t: Vec<&Trial> = all.iter().filter(|t| t.method == method).collect();
+    let times: Vec<f64> = t.iter().map(|t| t.time_s).collect();
+    let errs: Vec<f64> = t.iter().filter_map(|t| t.tip_error_m).collect();
+    let n = t.len().max(1) as f64;
+    let phase = |f: fn(&Timings) -> f64| {
+        quantile(&t.iter().map(|t| f(&t.timings)).collect::<Vec<_>>(), 0.5)
+    };
+    Summary {
+        method,
+        total: t.len(),
+        successes: t.iter().filter(|t| t.success).count(),
+        mean_time_s: times.iter().sum::<f64>() / n,
+        median_time_s: quantile(&times, 0.5),
+        p90_time_s: quantile(&times, 0.9),
+        rollouts_per_plan: t.iter().map(|t| t.rollouts as f64).sum::<f64>() / n,
+        mean_tip_error_m: if errs.is_empty() {
+            f64::NAN
+        } else {
+            errs.iter().sum::<f64>() / errs.len() as f64
+        },
+        median_phase_s: [
+            phase(|p| p.rollouts_s),
+            phase(|p| p.rrt_s),
+            phase(|p| p.verify_s),
+        ],
+        max_contact_verified_n: t
+            .iter()
+            .filter(|t| t.success)
+            .map(|t| t.robot_contact_n)
+            .fold(0.0, f64::max),
+        max_contact_any_n: t.iter().map(|t| t.robot_contact_n).fold(0.0, f64::max),
+        mean_phase_steps: std::array::from_fn(|k| {
+            t.iter().map(|t| t.phase_steps[k] as f64).sum::<f64>() / n
+        }),
+        mean_verify_phase_steps: std::array::from_fn(|k| {
+            t.iter()
+                .map(|t| t.verify_phase_steps[k] as f64)
+                .sum::<f64>()
+                / n
+        }),
+        ensemble_within: {
+            let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
+            if v.is_empty() {
+                f64::NAN
+            } else {
+                v.iter().sum::<f64>() / v.len() as f64
+            }
+        },
+        rollout_steps_per_s: {
+            let secs: f64 = t.iter().map(|t| t.timings.rollouts_s).sum();
+            let steps: usize = t.iter().map(|t| t.rollout_steps).sum();
+            if secs > 0.0 {
+                steps as f64 / secs
+            } else {
+                f64::NAN
+            }
+        },
+    }
+}
+
+impl BenchReport {
+    /// The Markdown table: Table I's columns, then the extra measurements.
+    pub fn markdown(&self) -> String {
+        let mut s = String::from(
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|\n",
+        );
+        for r in &self.summary {
+            s += &format!(
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} |\n",
+                r.method.label(),
+                r.total,
+                r.successes,
+                r.mean_time_s,
+                1e3 * r.median_time_s,
+                1e3 * r.p90_time_s,
+                r.rollouts_per_plan,
+                num(r.mean_tip_error_m, 4),
+                1e3 * r.median_phase_s[0],
+                1e3 * r.median_phase_s[1],
+                1e3 * r.median_phase_s[2],
+                num(r.rollout_steps_per_s, 0),
+                percent(r.ensemble_within),
+            );
+        }
+        s += &self.steps_table(
+            "MuJoCo steps per plan (mean), where the time goes",
+            &[
+                "rollouts: wait at p",
+                "rollouts: contact phase",
+                "rollouts: settle",
+                "whole-plan simulations",
+                "ensemble members",
+            ],
+            |r| r.mean_phase_steps.to_vec(),
+        );
+        s += &self.steps_table(
+            "Whole-plan simulation steps per plan (mean), by phase",
+            &[
+                "to the end of the path",
+                "wait at p",
+                "contact phase",
+                "settle at the goal",
+            ],
+            |r| r.mean_verify_phase_steps.to_vec(),
+        );
+        s
+    }
+
+    /// A Markdown table of step counts per method, each with its share of the row.
+    fn steps_table(
+        &self,
+        title: &str,
+        columns: &[&str],
+        steps: impl Fn(&Summary) -> Vec<f64>,
+    ) -> String {
+        let mut s = format!("\n{title}:\n\n| method | {} |\n|---|", columns.join(" | "));
+        s += &"---|".repeat(columns.len());
+        s += "\n";
+        for r in &self.summary {
+            let p = steps(r);
+            let total: f64 = p.iter().sum();
+            let cells: Vec<String> = p
+                .iter()
+                .map(|v| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0)))
+                .collect();
+            s += &format!("| {} | {} |\n", r.method.label(), cells.join(" | "));
+        }
+        s
+    }
+}
+
+/// A number with `digits` decimals, or "-" where there is none (nothing was measured).
+fn num(v: f64, digits: usize) -> String {
+    if v.is_finite() {
+        format!("{v:.digits$}")
+    } else {
+        "-".into()
+    }
+}
+
+/// A fraction as a percentage, or "-".
+fn percent(v: f64) -> String {
+    if v.is_finite() {
+        format!("{:.1}%", 100.0 * v)
+    } else {
+        "-".into()
+    }
+}
+
+/// One row per scene and method: the suite table.
+pub fn suite_markdown(reports: &[BenchReport]) -> String {
+    let mut s = String::from(
+        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for rep in reports {
+        let name = std::path::Path::new(&rep.scene)
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_else(|| rep.scene.clone());
+        for r in &rep.summary {
+            s += &format!(
+                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} |\n",
+                r.method.label(),
+                r.successes,
+                r.total,
+                num(1e3 * r.median_time_s, 1),
+                num(1e3 * r.p90_time_s, 1),
+                r.rollouts_per_plan,
+                num(r.mean_tip_error_m, 4),
+                r.max_contact_verified_n,
+                r.max_contact_any_n,
+                percent(r.ensemble_within),
+            );
+        }
+    }
+    s
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn quantiles_interpolate() {
+        let v = [4.0, 1.0, 3.0, 2.0];
+        assert_eq!(super::quantile(&v, 0.5), 2.5);
+        assert_eq!(super::quantile(&v, 0.0), 1.0);
+        assert_eq!(super::quantile(&v, 1.0), 4.0);
+    }
+}

@@ -1,0 +1,221 @@
+//! The `robustness` job: plan N seeds nominally and robustly (interleaved, in one run),
+//! then replay every verified plan open loop on a held-out grid of perturbed models (one
+//! parameter changed per cell, none of them drawn for planning), and count the (plan,
+//! cell) pairs that still land within tolerance.
+use crate::app::bench::quantile;
+use crate::planner::{self, PlanConfig, PlanError};
+use crate::robust::{replay_on, Member, Perturbation};
+use crate::world::scene::Scene;
+use serde::Serialize;
+
+/// One plan's record.
+#[derive(Debug, Clone, Serialize)]
+pub struct PlanRecord {
+    /// Seed.
+    pub seed: u64,
+    /// Verified (for the robust mode: on its ensemble too).
+    pub success: bool,
+    /// Planning wall-clock time, s.
+    pub time_s: f64,
+    /// Rollouts of candidates on the nominal model.
+    pub rollouts: usize,
+    /// Simulations on ensemble members (rollouts and whole-plan replays).
+    pub member_sims: usize,
+    /// The held-out cells it fails (labels), if verified.
+    pub failed_cells: Vec<String>,
+}
+
+/// One held-out cell's tally.
+#[derive(Debug, Clone, Serialize)]
+pub struct CellRecord {
+    /// What the cell changes.
+    pub label: String,
+    /// The cell's parameters.
+    pub perturbation: Perturbation,
+    /// Verified plans landing within tolerance in it.
+    pub within: usize,
+}
+
+/// One scene and planning mode.
+#[derive(Debug, Clone, Serialize)]
+pub struct ModeReport {
+    /// Scene file.
+    pub scene: String,
+    /// "nominal" or "robust K".
+    pub mode: String,
+    /// Ensemble size (0: nominal).
+    pub members: usize,
+    /// Seeds planned.
+    pub seeds: usize,
+    /// Verified plans.
+    pub successes: usize,
+    /// Median plan time, s.
+    pub median_time_s: f64,
+    /// 90th-percentile plan time, s.
+    pub p90_time_s: f64,
+    /// Mean nominal rollouts per plan.
+    pub rollouts_per_plan: f64,
+    /// Mean member simulations per plan.
+    pub member_sims_per_plan: f64,
+    /// (verified plan, cell) pairs within tolerance.
+    pub pairs_within: usize,
+    /// (verified plan, cell) pairs.
+    pub pairs: usize,
+    /// Verified plans that fail at least one cell.
+    pub plans_failing_any: usize,
+    /// Per cell.
+    pub cells: Vec<CellRecord>,
+    /// Per plan.
+    pub plans: Vec<PlanRecord>,
+}
+
+/// Plans `seeds` seeds from `seed` with `base` nominally and with an ensemble of `k`
+/// members, and replays each verified plan on the held-out grid; `progress` is called
+/// after each seed.
+pub fn run<const D: usize>(
+    scene: &Scene<D>,
+    base: &PlanConfig,
+    seeds: usize,
+    seed: u64,
+    k: usize,
+    mut progress: impl FnMut(),
+) -> Result<Vec<ModeReport>, PlanError> {
+    let grid: Vec<Member> = Perturbation::held_out_grid(D)
+        .into_iter()
+        .map(|p| Member::new(scene, p))
+        .collect::<Result<_, crate::mujoco::Error>>()?;
+    let tol = scene.tolerance_m;
+    let mut modes: Vec<(usize, Vec<PlanRecord>)> = vec![(0, Vec::new()), (k, Vec::new())];
+    for i in 0..seeds as u64 {
+        for (members, records) in modes.iter_mut() {
+            let mut cfg = PlanConfig {
+                seed: seed + i,
+                ..base.clone()
+            };
+            cfg.robust.members = *members;
+            let p = planner::plan(scene, &cfg)?;
+            let mut failed_cells = Vec::new();
+            if p.success {
+                let out = replay_on(scene, &grid, &p.trajectory, cfg.threads, None)?;
+                for (cell, o) in grid.iter().zip(&out) {
+                    if !o.within(tol, tol) {
+                        failed_cells.push(cell.perturbation.label());
+                    }
+                }
+            }
+            records.push(PlanRecord {
+                seed: cfg.seed,
+                success: p.success,
+                time_s: p.timings.total_s,
+                rollouts: p.rollouts,
+                member_sims: p
+                    .robust
+                    .as_ref()
+                    .map_or(0, |r| r.member_rollouts + r.member_replays),
+                failed_cells,
+            });
+        }
+        progress();
+    }
+    Ok(modes
+        .into_iter()
+        .map(|(members, plans)| summarise(scene, &grid, members, plans))
+        .collect())
+}
+
+fn summarise<const D: usize>(
+    scene: &Scene<D>,
+    grid: &[Member],
+    members: usize,
+    plans: Vec<PlanRecord>,
+) -> ModeReport {
+    let times: Vec<f64> = plans.iter().map(|p| p.time_s).collect();
+    let verified: Vec<&PlanRecord> = plans.iter().filter(|p| p.success).collect();
+    let n = plans.len().max(1) as f64;
+    let cells: Vec<CellRecord> = grid
+        .iter()
+        .map(|c| {
+            let label = c.perturbation.label();
+            CellRecord {
+                within: verified
+                    .iter()
+                    .filter(|p| !p.failed_cells.contains(&label))
+                    .count(),
+                label,
+                perturbation: c.perturbation,
+            }
+        })
+        .collect();
+    ModeReport {
+        scene: scene.path.display().to_string(),
+        mode: if members == 0 {
+            "nominal".into()
+        } else {
+            format!("robust {members}")
+        },
+        members,
+        seeds: plans.len(),
+        successes: verified.len(),
+        median_time_s: quantile(&times, 0.5),
+        p90_time_s: quantile(&times, 0.9),
+        rollouts_per_plan: plans.iter().map(|p| p.rollouts as f64).sum::<f64>() / n,
+        member_sims_per_plan: plans.iter().map(|p| p.member_sims as f64).sum::<f64>() / n,
+        pairs_within: cells.iter().map(|c| c.within).sum(),
+        pairs: verified.len() * grid.len(),
+        plans_failing_any: verified
+            .iter()
+            .filter(|p| !p.failed_cells.is_empty())
+            .count(),
+        cells,
+        plans,
+    }
+}
+
+/// The summary table (one row per scene and mode), then the cells per mode.
+pub fn markdown(reports: &[ModeReport]) -> String {
+    let name = |s: &str| {
+        std::path::Path::new(s)
+            .file_name()
+            .map_or(s.to_string(), |f| f.to_string_lossy().into_owned())
+    };
+    let mut s = String::from(
+        "| scene | mode | verified | (plan, cell) within | plans failing any cell | median (ms) | p90 (ms) | rollouts/plan | member sims/plan |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
+    );
+    for r in reports {
+        s += &format!(
+            "| {} | {} | {}/{} | {}/{} ({:.1}%) | {}/{} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
+            name(&r.scene),
+            r.mode,
+            r.successes,
+            r.seeds,
+            r.pairs_within,
+            r.pairs,
+            100.0 * r.pairs_within as f64 / r.pairs.max(1) as f64,
+            r.plans_failing_any,
+            r.successes,
+            1e3 * r.median_time_s,
+            1e3 * r.p90_time_s,
+            r.rollouts_per_plan,
+            r.member_sims_per_plan,
+        );
+    }
+    s += "\nVerified plans within tolerance per held-out cell:\n\n| scene | mode |";
+    let Some(first) = reports.first() else {
+        return s;
+    };
+    for c in &first.cells {
+        s += &format!(" {} |", c.label);
+    }
+    s += "\n|---|---|";
+    s += &"---|".repeat(first.cells.len());
+    s += "\n";
+    for r in reports {
+        s += &format!("| {} | {} |", name(&r.scene), r.mode);
+        for c in &r.cells {
+            s += &format!(" {}/{} |", c.within, r.successes);
+        }
+        s += "\n";
+    }
+    s
+}

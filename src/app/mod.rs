@@ -1,0 +1,9 @@
+//! What front ends build on plans: argument checks, the benchmark (Table I), held-out
+//! robustness, reports and figures, atomic publishing of output sets, rendering.
+pub mod args;
+pub mod bench;
+pub mod heldout;
+pub mod plot;
+pub mod publish;
+pub mod render;
+pub mod report;

@@ -1,0 +1,332 @@
+//! Plan -> `plan.json`, `trajectory.csv` (formats in README.md, "Outputs"), and
+//! the writers of `--out` files.
+use crate::planner::{Method, Plan, Timings};
+use crate::sim::Status;
+use crate::world::geometry::{axis_name, fmt_point, Point};
+use crate::world::scene::Scene;
+use serde::Serialize;
+use std::io::{self, Write};
+use std::path::Path;
+
+/// The contents of `plan.json`.
+#[derive(Debug, Serialize)]
+pub struct PlanJson<'a> {
+    /// Scene file.
+    pub scene: String,
+    /// Planner.
+    pub method: Method,
+    /// Seed.
+    pub seed: u64,
+    /// True only if the whole-plan simulation met the tolerance.
+    pub success: bool,
+    /// Why there is no plan.
+    pub failure: Option<&'a str>,
+    /// Goal tip ((x, z), or (x, y, z) in a 3-D scene).
+    pub goal_tip: Vec<f64>,
+    /// X_a(g).
+    pub actuated_goal: Vec<f64>,
+    /// Tolerance on tip and base, m.
+    pub tolerance_m: f64,
+    /// Tip at the end of the verifying simulation.
+    pub final_tip: Option<Vec<f64>>,
+    /// Its distance from the goal tip, m.
+    pub tip_error_m: Option<f64>,
+    /// X_a at the end of the verifying simulation.
+    pub final_base: Option<Vec<f64>>,
+    /// Its distance from X_a(g), m.
+    pub base_error_m: Option<f64>,
+    /// How the verifying simulation ended.
+    pub final_status: Option<&'a Status>,
+    /// X_a(p).
+    pub pseudo_goal: Option<Vec<f64>>,
+    /// Via points of the contact phase p -> ... -> g (empty: straight).
+    pub via_points: Vec<Vec<f64>>,
+    /// Speed of the contact phase, m/s.
+    pub transfer_speed_mps: Option<f64>,
+    /// For a start inside C: the point outside C the plan first moves to.
+    pub escape_point: Option<Vec<f64>>,
+    /// The largest normal force between a robot geom and an obstacle in the verifying
+    /// simulation, N (0 for a verified plan).
+    pub max_robot_contact_force_n: f64,
+    /// Longest wait for rest at a pseudo goal (or the escape point), s.
+    pub max_dwell_s: f64,
+    /// The actuated path.
+    pub waypoints: Vec<Vec<f64>>,
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// Rollouts discarded because a robot geom touched an obstacle.
+    pub rollouts_robot_contact: usize,
+    /// Acceptance margin in force at the end (rollout tip error <= tolerance - margin), m.
+    pub accept_margin_m: f64,
+    /// MuJoCo steps over all rollouts.
+    pub rollout_steps: usize,
+    /// Rollout batches.
+    pub batches: usize,
+    /// Whole-plan simulations.
+    pub verifications: usize,
+    /// RRT iterations.
+    pub rrt_iterations: usize,
+    /// Nodes of the final RRT tree.
+    pub rrt_nodes: usize,
+    /// Steps of the verifying simulation (rows of trajectory.csv).
+    pub sim_steps: usize,
+    /// Wall-clock time per phase.
+    pub timings: &'a Timings,
+    /// MuJoCo library version.
+    pub mujoco_version: String,
+    /// Simulation timestep, s.
+    pub timestep_s: f64,
+    /// qpos to set after mj_resetData before replaying trajectory.csv.
+    pub initial_qpos: &'a [f64],
+    /// Actuator names: the ctrl columns of trajectory.csv.
+    pub actuator_names: Vec<String>,
+    /// Tip site name.
+    pub tip_site: &'a str,
+    /// Reach of the underactuated part (C: every X_a within it of an obstacle), m.
+    pub reach_m: f64,
+    /// Obstacle geoms: name and MuJoCo shape.
+    pub obstacles: Vec<ObstacleJson>,
+    /// Robust planning (`--robust K`): the ensemble settings, each member's parameters and
+    /// final tip error on the plan, the fraction within tolerance, the worst error. Absent
+    /// without an ensemble.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub robust: Option<&'a crate::robust::RobustReport>,
+}
+
+/// One obstacle in `plan.json`.
+#[derive(Debug, Serialize)]
+pub struct ObstacleJson {
+    /// Geom name.
+    pub name: String,
+    /// MuJoCo shape (box, sphere, capsule, cylinder, ellipsoid, mesh, plane).
+    pub shape: &'static str,
+}
+
+impl<'a> PlanJson<'a> {
+    /// The JSON view of a plan.
+    pub fn new<const D: usize>(scene: &'a Scene<D>, plan: &'a Plan<D>) -> PlanJson<'a> {
+        let v = |p: &Point<D>| p.to_vec();
+        let o = plan.outcome.as_ref();
+        PlanJson {
+            scene: scene.path.display().to_string(),
+            method: plan.method,
+            seed: plan.seed,
+            success: plan.success,
+            failure: plan.failure.as_deref(),
+            goal_tip: v(&scene.goal_tip),
+            actuated_goal: v(&scene.goal_base),
+            tolerance_m: scene.tolerance_m,
+            final_tip: o.map(|o| v(&o.tip)),
+            tip_error_m: o.map(|o| o.tip_error_m),
+            final_base: o.map(|o| v(&o.base)),
+            base_error_m: o.map(|o| o.base_error_m),
+            final_status: o.map(|o| &o.status),
+            pseudo_goal: plan.candidate.as_ref().map(|c| v(&c.p)),
+            via_points: plan
+                .candidate
+                .as_ref()
+                .map(|c| c.via.iter().map(v).collect())
+                .unwrap_or_default(),
+            transfer_speed_mps: plan.candidate.as_ref().map(|c| c.speed_mps),
+            escape_point: scene.escape.as_ref().map(v),
+            max_robot_contact_force_n: plan.max_robot_contact_n(),
+            max_dwell_s: scene.max_dwell_s,
+            waypoints: plan.waypoints.iter().map(v).collect(),
+            rollouts: plan.rollouts,
+            rollouts_robot_contact: plan.rollouts_robot_contact,
+            accept_margin_m: plan.accept_margin_m,
+            rollout_steps: plan.rollout_steps,
+            batches: plan.batches,
+            verifications: plan.verifications,
+            rrt_iterations: plan.rrt_iterations,
+            rrt_nodes: plan.tree.nodes.len(),
+            sim_steps: plan.trajectory.len(),
+            timings: &plan.timings,
+            mujoco_version: crate::mujoco::version_string(),
+            timestep_s: scene.model.timestep_s(),
+            initial_qpos: &plan.initial_qpos,
+            actuator_names: scene.actuator_names(),
+            tip_site: &scene.tip_site.1,
+            reach_m: scene.reach_m(),
+            obstacles: scene
+                .obstacles
+                .iter()
+                .map(|o| ObstacleJson {
+                    name: o.name.clone(),
+                    shape: o.solid.kind,
+                })
+                .collect(),
+            robust: plan.robust.as_ref(),
+        }
+    }
+
+    /// Pretty JSON text.
+    pub fn to_string_pretty(&self) -> String {
+        serde_json::to_string_pretty(self).expect("plan JSON has only serializable fields")
+    }
+}
+
+/// Writes trajectory.csv: `step,t,<one column per actuator>,tip_x,tip_z` (`tip_x,tip_y,
+/// tip_z` in a 3-D scene), one row per step of the verifying simulation (t after the step,
+/// ctrl applied before it, tip after it).
+pub fn write_trajectory_csv<const D: usize>(
+    w: &mut impl Write,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+) -> io::Result<()> {
+    let names = scene.actuator_names();
+    let tips: Vec<String> = (0..D)
+        .map(|i| format!("tip_{}", axis_name::<D>(i)))
+        .collect();
+    writeln!(w, "step,t,{},{}", names.join(","), tips.join(","))?;
+    for (i, r) in plan.trajectory.iter().enumerate() {
+        write!(w, "{i},{:?}", r.t)?;
+        for c in &r.ctrl {
+            // {:?} prints the shortest text that parses back to the same f64: replay is exact.
+            write!(w, ",{c:?}")?;
+        }
+        for c in &r.tip {
+            write!(w, ",{c:?}")?;
+        }
+        writeln!(w)?;
+    }
+    Ok(())
+}
+
+/// Writes `bytes` to `dir/name` alone: through a uniquely named temporary in `dir`
+/// (fsynced), a rename, and an fsync of `dir`, so a failure or a crash leaves no partial
+/// file under `name`. A set of files that belong together goes through
+/// [`crate::app::publish::publish`] instead.
+pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
+    let tmp = dir.join(crate::app::publish::temp_name(name));
+    let result = (|| {
+        let mut f = std::fs::File::options()
+            .write(true)
+            .create_new(true)
+            .open(&tmp)?;
+        f.write_all(bytes)?;
+        f.sync_all()?;
+        std::fs::rename(&tmp, dir.join(name))?;
+        crate::app::publish::sync_dir(dir)
+    })();
+    if result.is_err() {
+        let _ = std::fs::remove_file(&tmp);
+    }
+    result
+}
+
+/// Publishes plan.json, trajectory.csv and plan.svg into `dir` (created if needed) as one
+/// set with its `manifest.json` ([`crate::app::publish`]); `svg` is [`crate::app::plot::plan_svg`]'s.
+pub fn write_plan_set<const D: usize>(
+    dir: &Path,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+    svg: &str,
+) -> io::Result<crate::app::publish::Manifest> {
+    let json = PlanJson::new(scene, plan).to_string_pretty();
+    let mut csv = Vec::new();
+    write_trajectory_csv(&mut csv, scene, plan)?;
+    crate::app::publish::publish(
+        dir,
+        &[
+            ("plan.json", json.as_bytes()),
+            ("trajectory.csv", &csv),
+            ("plan.svg", svg.as_bytes()),
+        ],
+    )
+}
+
+/// Draws plan.svg and publishes it with plan.json and trajectory.csv ([`write_plan_set`]).
+pub fn write_plan_files<const D: usize>(
+    dir: &Path,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+) -> io::Result<crate::app::publish::Manifest> {
+    let svg = crate::app::plot::plan_svg(scene, plan)
+        .map_err(|e| io::Error::other(format!("drawing plan.svg: {e}")))?;
+    write_plan_set(dir, scene, plan, &svg)
+}
+
+/// The human summary printed by `plan`.
+pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
+    let mut s = format!(
+        "{} on {} (seed {}): {}\n",
+        plan.method.label(),
+        scene.path.display(),
+        plan.seed,
+        if plan.success {
+            "verified plan"
+        } else {
+            "no plan"
+        }
+    );
+    if let Some(o) = &plan.outcome {
+        if o.tip_error_m.is_finite() {
+            s += &format!(
+                "  simulated tip {}, error {:.4} m; base error {:.4} m; tolerance {} m\n",
+                fmt_point(o.tip),
+                o.tip_error_m,
+                o.base_error_m,
+                scene.tolerance_m
+            );
+        } else {
+            s += "  the whole-plan simulation stopped before the end (see the reason)\n";
+        }
+        if o.robot_contact_n > 0.0 {
+            s += &format!(
+                "  largest robot-obstacle contact force {:.1} N\n",
+                o.robot_contact_n
+            );
+        }
+    }
+    if let Some(e) = scene.escape {
+        s += &format!("  start inside C: first moves out to {}\n", fmt_point(e));
+    }
+    if let Some(c) = &plan.candidate {
+        let via: String = c
+            .via
+            .iter()
+            .map(|&w| format!(" -> {}", fmt_point(w)))
+            .collect();
+        s += &format!(
+            "  pseudo goal {}{via} -> g at {:.2} m/s\n",
+            fmt_point(c.p),
+            c.speed_mps
+        );
+    }
+    s += &format!(
+        "  {} waypoints; {} rollouts in {} batches; {} whole-plan simulation(s), {} steps\n",
+        plan.waypoints.len(),
+        plan.rollouts,
+        plan.batches,
+        plan.verifications,
+        plan.trajectory.len()
+    );
+    if let Some(r) = &plan.robust {
+        let k = r.config.as_ref().map_or(0, |c| c.members);
+        if r.members.is_empty() {
+            s += &format!("  robust over {k} perturbed models: no plan reached the ensemble\n");
+        } else {
+            s += &format!(
+                "  robust over {k} perturbed models: {:.0}% within tolerance, worst tip error {:.4} m; rejected {} candidate(s) by rollouts, {} plan(s) whole, {} by arrival\n",
+                100.0 * r.fraction_within,
+                r.worst_tip_error_m,
+                r.rejected_by_rollouts,
+                r.rejected_whole_plans,
+                r.rejected_by_arrival
+            );
+        }
+    }
+    let t = &plan.timings;
+    s += &format!(
+        "  time {:.1} ms (rollouts {:.1}, rrt {:.1}, verify {:.1})\n",
+        1e3 * t.total_s,
+        1e3 * t.rollouts_s,
+        1e3 * t.rrt_s,
+        1e3 * t.verify_s
+    );
+    if let Some(f) = &plan.failure {
+        s += &format!("  reason: {f}\n");
+    }
+    s
+}

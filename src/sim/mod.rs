@@ -1,0 +1,13 @@
+//! Simulating actuated motions in MuJoCo: the driver ([`Sim`]), how a run ends
+//! ([`Outcome`]), one candidate's rollout, batches of them over a worker pool, the
+//! settle's decisive rule.
+pub mod batch;
+pub mod decisive;
+pub mod driver;
+pub mod outcome;
+pub mod pool;
+pub mod rollout;
+
+pub use driver::{Row, Sim, Suspended};
+pub use outcome::{Outcome, Status, Stop};
+pub use rollout::{Candidate, RolloutParams};

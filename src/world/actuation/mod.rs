@@ -1,0 +1,441 @@
+//! How the actuated coordinates X_a drive a model: (x, z) in a plane, or (x, y, z). The
+//! planner only calls [`Actuation::place`], [`Actuation::command`] and
+//! [`Actuation::measure`]; it does not know which kind of actuation it drives:
+//! - [`direct`]: position servos on slide joints along world x and z (the pendulum's
+//!   base), or x, y and z (a gantry), X_a being the carrier body's world position;
+//! - [`Ik`]: a site's (x, z) in the arm's plane with its y held, or its (x, y, z), its
+//!   orientation held, reached by damped least-squares IK on the site's Jacobian (computed
+//!   on the arm's own chain of bodies, [`chain`]), the joint targets going to joint
+//!   position actuators (the UR5).
+use crate::mujoco::{self, Data, JointType, Model, ObjType};
+use crate::world::geometry::{lift, project, Aabb, Ball, Grid, Point};
+use crate::world::schedule::Trapezoid;
+
+pub mod chain;
+pub mod direct;
+pub mod ik;
+pub mod joint;
+use direct::{Axis, Servo};
+use ik::solve_ik;
+pub use ik::Ik;
+pub use joint::ActuatedJoint;
+
+/// The actuation of a scene.
+#[derive(Debug, Clone)]
+pub struct Actuation {
+    kind: Kind,
+    /// The body whose subtree (itself excluded) is the underactuated part.
+    carrier: usize,
+    /// qpos of the underactuated part at rest (address, value), set by
+    /// [`Actuation::set_rest_posture`].
+    rest: Vec<(usize, f64)>,
+}
+
+#[derive(Debug, Clone)]
+enum Kind {
+    Direct(Vec<Axis>),
+    Ik(Ik),
+}
+
+fn actuated_joint(
+    model: &Model,
+    actuator: usize,
+    name: &str,
+) -> Result<(ActuatedJoint, usize), String> {
+    let servo = Servo::of(model, actuator, name)?;
+    if !servo.is_identity() {
+        return Err(format!(
+            "actuator `{name}` of `crrt_actuators` is a position servo with a gear or an offset; the IK needs plain <position> actuators (gear 1)"
+        ));
+    }
+    let joint = model
+        .actuator_joint(actuator)
+        .ok_or_else(|| format!("actuator `{name}` of `crrt_actuators` does not drive a joint"))?;
+    let kind = model.joint_type(joint);
+    if !matches!(kind, JointType::Hinge | JointType::Slide) {
+        return Err(format!(
+            "actuator `{name}` of `crrt_actuators` drives `{}`, a {} joint; the IK drives hinge and slide joints",
+            model.name(ObjType::Joint, joint).unwrap_or("(unnamed)"),
+            kind.name()
+        ));
+    }
+    Ok((
+        ActuatedJoint {
+            actuator,
+            qpos: model.joint_qpos_adr(joint),
+            dof: model.joint_dof_adr(joint),
+        },
+        model.joint_body(joint),
+    ))
+}
+
+impl Actuation {
+    /// Direct actuation by two slide-joint position servos, one along world x and one
+    /// along z, or three along x, y and z, in any order; errors say which actuator is wrong
+    /// and why.
+    pub fn direct(model: &Model, actuators: &[(usize, &str)]) -> Result<Actuation, String> {
+        let (axes, carrier) = direct::axes(model, actuators)?;
+        Ok(Actuation {
+            kind: Kind::Direct(axes),
+            carrier,
+            rest: Vec::new(),
+        })
+    }
+
+    /// IK actuation of `site` by the joint position actuators `actuators`, orientation held
+    /// at its value at `home`; a task of `task_dims` = 2 holds the site's y there too.
+    pub fn ik(
+        model: &Model,
+        site: usize,
+        actuators: &[(usize, &str)],
+        home: &[f64],
+        task_dims: usize,
+    ) -> Result<Actuation, String> {
+        if home.len() != actuators.len() {
+            return Err(format!(
+                "`crrt_home` needs one value per actuator of `crrt_actuators` ({}), found {}",
+                actuators.len(),
+                home.len()
+            ));
+        }
+        let joints = actuators
+            .iter()
+            .map(|&(a, n)| actuated_joint(model, a, n).map(|j| j.0))
+            .collect::<Result<Vec<_>, _>>()?;
+        let data = Data::new(model).map_err(|e| e.to_string())?;
+        let chain = chain::Chain::new(model, site, &joints);
+        let mut frames = chain::Frames::default();
+        chain.pose(&data, home, &mut frames);
+        let ik = Ik {
+            site,
+            joints,
+            home: home.to_vec(),
+            chain,
+            y: frames.site_pos[1],
+            rotation: frames.site_mat,
+            lambda: 0.02,
+            task_dims,
+        };
+        Ok(Actuation {
+            kind: Kind::Ik(ik),
+            carrier: model.site_body(site),
+            rest: Vec::new(),
+        })
+    }
+
+    fn joints(&self) -> Vec<ActuatedJoint> {
+        match &self.kind {
+            Kind::Direct(a) => a.iter().map(|a| a.joint).collect(),
+            Kind::Ik(ik) => ik.joints.clone(),
+        }
+    }
+
+    /// True for an arm (IK actuation).
+    pub fn is_arm(&self) -> bool {
+        matches!(self.kind, Kind::Ik(_))
+    }
+
+    /// (speed, acceleration) limits for each leg of the X_a polyline `points`: `v` and `a`,
+    /// lowered for an arm so that its joints stay within 90% of `joint` = (rad/s, rad/s²).
+    /// The joint path of each leg is sampled by IK every centimetre, with q' and q'' its
+    /// derivatives along the arc length s. Along the leg's rest-to-rest profile s(t),
+    /// |dq/dt| = |q'| ṡ and |d²q/dt²| <= |q''| ṡ² + |q'| |s̈|, checked at every sample with
+    /// the profile's own ṡ and s̈ there, not with the leg's largest q' and q'' together
+    /// (which held arms to half their joint limits and less, and is kept as a fallback). Of
+    /// the profiles that fit, the leg gets the (cruise speed <= v, ramp acceleration <= a)
+    /// of the shortest.
+    pub fn leg_limits<const D: usize>(
+        &self,
+        data: &mut Data,
+        points: &[Point<D>],
+        v: f64,
+        a: f64,
+        joint: (f64, f64),
+    ) -> mujoco::Result<Vec<(f64, f64)>> {
+        let n = points.len().saturating_sub(1);
+        let Kind::Ik(ik) = &self.kind else {
+            return Ok(vec![(v, a); n]);
+        };
+        let (qd_max, qdd_max) = (0.9 * joint.0, 0.9 * joint.1);
+        self.place(data, points[0])?;
+        let joints_now = |data: &Data| -> Vec<f64> {
+            ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect()
+        };
+        let mut out = Vec::with_capacity(n);
+        for w in points.windows(2) {
+            let len = crate::world::geometry::dist(w[0], w[1]);
+            if len == 0.0 {
+                out.push((v, a));
+                continue;
+            }
+            let m = (len / 0.01).ceil().max(4.0) as usize;
+            let h = len / m as f64;
+            let mut qs = Vec::with_capacity(m + 1);
+            for k in 0..=m {
+                solve_ik(
+                    ik,
+                    data,
+                    lift(
+                        crate::world::geometry::lerp(w[0], w[1], k as f64 / m as f64),
+                        ik.y,
+                    ),
+                    10,
+                    1e-9,
+                );
+                qs.push(joints_now(data));
+            }
+            // q' and q'' at each sample: central differences inside, one-sided at the ends.
+            let nj = ik.joints.len();
+            let (mut d1, mut d2) = (vec![0.0; (m + 1) * nj], vec![0.0; (m + 1) * nj]);
+            for k in 0..=m {
+                let (k0, k1, kc) = (k.saturating_sub(1), (k + 1).min(m), k.clamp(1, m - 1));
+                for j in 0..nj {
+                    d1[k * nj + j] = ((qs[k1][j] - qs[k0][j]) / ((k1 - k0) as f64 * h)).abs();
+                    d2[k * nj + j] =
+                        ((qs[kc + 1][j] - 2.0 * qs[kc][j] + qs[kc - 1][j]) / (h * h)).abs();
+                }
+            }
+            // Within the limits at every sample, on the profile with cruise speed vc and
+            // ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac).
+            let fits = |vc: f64, ac: f64| {
+                let profile = Trapezoid::new(len, vc, ac);
+                let ramp = profile.ramp();
+                (0..=m).all(|k| {
+                    let s = k as f64 * h;
+                    let sd = profile.speed_at(s);
+                    let on_ramp = s <= ramp + 0.5 * h || s >= len - ramp - 0.5 * h;
+                    let sdd = if on_ramp { ac } else { 0.0 };
+                    (0..nj).all(|j| {
+                        let (q1, q2) = (d1[k * nj + j], d2[k * nj + j]);
+                        q1 * sd <= qd_max && q2 * sd * sd + q1 * sdd <= qdd_max
+                    })
+                })
+            };
+            let duration = |vc: f64, ac: f64| Trapezoid::new(len, vc, ac).duration;
+            // The bound of the leg's largest q' and q'' together always fits: the fallback.
+            let (q1, q2) = (
+                d1.iter().fold(1e-9f64, |x, &y| x.max(y)),
+                d2.iter().fold(1e-9f64, |x, &y| x.max(y)),
+            );
+            let mut vl = v.min(qd_max / q1);
+            if q2 * vl * vl > 0.5 * qdd_max {
+                vl = (0.5 * qdd_max / q2).sqrt();
+            }
+            let mut best = (vl, a.min((qdd_max - q2 * vl * vl) / q1));
+            // The fastest profile that fits: for each cruise speed of a geometric ladder
+            // below v, the largest ramp acceleration that fits (bisection: fitting only
+            // gets harder as either grows).
+            for i in 0..40 {
+                let vc = v * 0.92f64.powi(i);
+                let (mut lo, mut hi) = (0.0, a);
+                if fits(vc, a) {
+                    lo = a;
+                } else {
+                    for _ in 0..20 {
+                        let mid = 0.5 * (lo + hi);
+                        if fits(vc, mid) {
+                            lo = mid;
+                        } else {
+                            hi = mid;
+                        }
+                    }
+                }
+                if lo > 0.0 && duration(vc, lo) < duration(best.0, best.1) {
+                    best = (vc, lo);
+                }
+            }
+            out.push(best);
+        }
+        Ok(out)
+    }
+
+    /// The body whose subtree (itself excluded) is the underactuated part.
+    pub fn carrier(&self) -> usize {
+        self.carrier
+    }
+
+    /// Checks that the actuators can hold X_a = p (ctrlrange and joint range, direct
+    /// actuation only; an arm's reach is its grid); p's coordinates are named in the
+    /// message as `{key} {axis}{suffix}` ("crrt_bounds x_min").
+    pub fn check_holds<const D: usize>(
+        &self,
+        model: &Model,
+        p: Point<D>,
+        key: &str,
+        suffix: &str,
+    ) -> Result<(), String> {
+        match &self.kind {
+            Kind::Direct(axes) => {
+                for (axis, &v) in axes.iter().zip(&p) {
+                    axis.check(model, v, &format!("{key} {}{suffix}", axis.axis))?;
+                }
+                Ok(())
+            }
+            Kind::Ik(_) => Ok(()),
+        }
+    }
+
+    /// Resets `data` to the model's reference pose with X_a at `at`, the underactuated part
+    /// in its rest posture, everything at rest and the actuators holding `at`; computes
+    /// positions (mj_forward).
+    pub fn place<const D: usize>(&self, data: &mut Data, at: Point<D>) -> mujoco::Result<()> {
+        data.reset()?;
+        for &(adr, v) in &self.rest {
+            data.qpos_mut()[adr] = v;
+        }
+        match &self.kind {
+            Kind::Direct(axes) => {
+                for (k, a) in axes.iter().enumerate() {
+                    data.qpos_mut()[a.joint.qpos] = a.q_for(at[k]);
+                }
+            }
+            Kind::Ik(ik) => {
+                for (j, &q) in ik.joints.iter().zip(&ik.home) {
+                    data.ctrl_mut()[j.actuator] = q;
+                }
+                // Converge from home, then start the arm where its targets are.
+                solve_ik(ik, data, lift(at, ik.y), 200, 1e-9);
+                for j in &ik.joints {
+                    let q = data.ctrl()[j.actuator];
+                    data.qpos_mut()[j.qpos] = q;
+                }
+            }
+        }
+        self.command(data, at)?;
+        data.forward()
+    }
+
+    /// Sets the controls that drive X_a towards `target`. For IK this runs a few damped
+    /// least-squares iterations warm-started from the current joint targets; only the ctrl
+    /// of `data` changes (its state and poses are only read).
+    pub fn command<const D: usize>(&self, data: &mut Data, target: Point<D>) -> mujoco::Result<()> {
+        match &self.kind {
+            Kind::Direct(axes) => {
+                let ctrl = data.ctrl_mut();
+                for (k, a) in axes.iter().enumerate() {
+                    ctrl[a.joint.actuator] = a.servo.ctrl_for(a.q_for(target[k]));
+                }
+                Ok(())
+            }
+            Kind::Ik(ik) => {
+                solve_ik(ik, data, lift(target, ik.y), 4, 1e-8);
+                Ok(())
+            }
+        }
+    }
+
+    /// The current X_a (after a forward or step).
+    pub fn measure<const D: usize>(&self, data: &Data) -> Point<D> {
+        match &self.kind {
+            // From qpos, which mj_step has already advanced (poses lag one step).
+            Kind::Direct(axes) => {
+                let q = data.qpos();
+                std::array::from_fn(|k| axes[k].offset + axes[k].sign * q[axes[k].joint.qpos])
+            }
+            Kind::Ik(ik) => project(data.site_xpos(ik.site)),
+        }
+    }
+
+    /// Which cells of `bounds` the actuation can reach: for IK, see [`ik::reachability`];
+    /// direct actuation reaches everything: `None`.
+    pub fn reachability<const D: usize>(
+        &self,
+        data: &mut Data,
+        bounds: &Aabb<D>,
+        cell_m: f64,
+    ) -> mujoco::Result<Option<Grid<D>>> {
+        match &self.kind {
+            Kind::Ik(ik) => ik::reachability(ik, data, bounds, cell_m).map(Some),
+            Kind::Direct(_) => Ok(None),
+        }
+    }
+
+    /// The world point X_a refers to: the carrier's origin, or the IK site.
+    pub fn anchor(&self, data: &Data) -> [f64; 3] {
+        match &self.kind {
+            Kind::Direct(_) => data.body_xpos(self.carrier),
+            Kind::Ik(ik) => data.site_xpos(ik.site),
+        }
+    }
+
+    /// The qpos addresses of the actuated joints.
+    pub fn actuated_qpos(&self) -> Vec<usize> {
+        self.joints().iter().map(|j| j.qpos).collect()
+    }
+
+    /// Keeps the underactuated part's coordinates of `qpos` (every qpos address that no
+    /// actuated joint owns) as its rest posture for every later [`Actuation::place`].
+    pub fn set_rest_posture(&mut self, qpos: &[f64]) {
+        let actuated = self.actuated_qpos();
+        self.rest = (0..qpos.len())
+            .filter(|a| !actuated.contains(a))
+            .map(|a| (a, qpos[a]))
+            .collect();
+    }
+
+    /// Forgets the rest posture: [`Actuation::place`] then leaves the part at qpos0.
+    pub fn clear_rest_posture(&mut self) {
+        self.rest.clear();
+    }
+
+    /// The reach of the underactuated part from the X_a point, and the carrier's own geoms
+    /// as balls around it, from geom positions and bounding spheres in `data`.
+    pub fn reach(&self, model: &Model, data: &Data) -> (f64, Vec<Ball>) {
+        let origin = self.anchor(data);
+        let mut reach = 0.0f64;
+        let mut discs = Vec::new();
+        for g in 0..model.ngeom() {
+            let p = data.geom_xpos(g);
+            let body = model.geom_body(g);
+            if self.rigid_with_carrier(model, body) {
+                let offset = [p[0] - origin[0], p[1] - origin[1], p[2] - origin[2]];
+                discs.push(Ball {
+                    offset,
+                    radius: model.geom_rbound(g),
+                });
+            } else if self.in_part(model, body) {
+                let d = (0..3)
+                    .map(|k| (p[k] - origin[k]).powi(2))
+                    .sum::<f64>()
+                    .sqrt();
+                reach = reach.max(d + model.geom_rbound(g));
+            }
+        }
+        (reach, discs)
+    }
+
+    /// True if `body` is below the carrier in the tree.
+    fn below_carrier(&self, model: &Model, mut body: usize) -> bool {
+        while body != 0 {
+            body = model.body_parent(body);
+            if body == self.carrier {
+                return true;
+            }
+        }
+        false
+    }
+
+    /// True if `body` is the carrier or welded to it (a jointless child: a finger, a tool):
+    /// it moves with the carrier and is robot, not part.
+    pub fn rigid_with_carrier(&self, model: &Model, body: usize) -> bool {
+        body == self.carrier
+            || (self.below_carrier(model, body)
+                && model.body_weld(body) == model.body_weld(self.carrier))
+    }
+
+    /// True if `body` belongs to the underactuated part: below the carrier and moving on
+    /// joints of its own.
+    pub fn in_part(&self, model: &Model, body: usize) -> bool {
+        self.below_carrier(model, body) && !self.rigid_with_carrier(model, body)
+    }
+}
+
+impl Actuation {
+    /// The IK of an arm's actuation; `None` for direct actuation.
+    pub fn as_ik(&self) -> Option<&Ik> {
+        match &self.kind {
+            Kind::Ik(ik) => Some(ik),
+            Kind::Direct(_) => None,
+        }
+    }
+}

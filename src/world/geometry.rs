@@ -1,0 +1,331 @@
+//! Geometry of the actuated space X_a, generic in its dimension D: points, segments,
+//! axis-aligned boxes, the actuated body's balls and the reachability grid. A planar scene
+//! (D = 2) moves in world (x, z) at a fixed y; a spatial one (D = 3) in world (x, y, z).
+//! Obstacles are in [`crate::world::shape`].
+
+/// A point of the actuated space, metres: (x, z) for D = 2, (x, y, z) for D = 3.
+pub type Point<const D: usize> = [f64; D];
+
+/// The world axis (0 = x, 1 = y, 2 = z) of coordinate `i` of a D-dimensional point.
+pub const fn world_axis<const D: usize>(i: usize) -> usize {
+    if D == 2 {
+        2 * i
+    } else {
+        i
+    }
+}
+
+/// The name of coordinate `i` ("x", "y" or "z").
+pub const fn axis_name<const D: usize>(i: usize) -> &'static str {
+    ["x", "y", "z"][world_axis::<D>(i)]
+}
+
+/// The world point of `p`; a planar point is lifted to world y = `plane_y`.
+pub fn lift<const D: usize>(p: Point<D>, plane_y: f64) -> [f64; 3] {
+    let mut w = [0.0, plane_y, 0.0];
+    for (i, &v) in p.iter().enumerate() {
+        w[world_axis::<D>(i)] = v;
+    }
+    w
+}
+
+/// The point of the actuated space at world point `w` (a planar scene drops y).
+pub fn project<const D: usize>(w: [f64; 3]) -> Point<D> {
+    std::array::from_fn(|i| w[world_axis::<D>(i)])
+}
+
+/// Euclidean length of a vector.
+pub fn norm<const D: usize>(v: Point<D>) -> f64 {
+    if D == 2 {
+        // hypot, as planar plans have always been measured (bit for bit).
+        v[0].hypot(v[1])
+    } else {
+        v.iter().map(|x| x * x).sum::<f64>().sqrt()
+    }
+}
+
+/// Euclidean distance between two points.
+pub fn dist<const D: usize>(a: Point<D>, b: Point<D>) -> f64 {
+    norm(sub(a, b))
+}
+
+/// `a - b`.
+pub fn sub<const D: usize>(a: Point<D>, b: Point<D>) -> Point<D> {
+    std::array::from_fn(|i| a[i] - b[i])
+}
+
+/// `a x b`.
+pub fn cross(a: Point<3>, b: Point<3>) -> Point<3> {
+    [
+        a[1] * b[2] - a[2] * b[1],
+        a[2] * b[0] - a[0] * b[2],
+        a[0] * b[1] - a[1] * b[0],
+    ]
+}
+
+/// `a + t (b - a)`.
+pub fn lerp<const D: usize>(a: Point<D>, b: Point<D>, t: f64) -> Point<D> {
+    std::array::from_fn(|i| a[i] + t * (b[i] - a[i]))
+}
+
+/// "(0.300, 1.180)": a point for messages, three decimals.
+pub fn fmt_point<const D: usize>(p: Point<D>) -> String {
+    let c: Vec<String> = p.iter().map(|v| format!("{v:.3}")).collect();
+    format!("({})", c.join(", "))
+}
+
+/// An axis-aligned box in the actuated space.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Aabb<const D: usize> {
+    /// Lower corner.
+    pub min: Point<D>,
+    /// Upper corner.
+    pub max: Point<D>,
+}
+
+impl<const D: usize> serde::Serialize for Aabb<D> {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeStruct;
+        let mut st = s.serialize_struct("Aabb", 2)?;
+        st.serialize_field("min", &self.min[..])?;
+        st.serialize_field("max", &self.max[..])?;
+        st.end()
+    }
+}
+
+impl<const D: usize> Aabb<D> {
+    /// A point drawn uniformly in the box, one coordinate after the other.
+    pub fn sample<R: rand::Rng>(&self, rng: &mut R) -> Point<D> {
+        let mut p = [0.0; D];
+        for (i, v) in p.iter_mut().enumerate() {
+            *v = rng.gen_range(self.min[i]..=self.max[i]);
+        }
+        p
+    }
+
+    /// True if `p` lies inside or on the box.
+    pub fn contains(&self, p: Point<D>) -> bool {
+        (0..D).all(|i| p[i] >= self.min[i] && p[i] <= self.max[i])
+    }
+
+    /// Distance from a point to the box (0 inside).
+    pub fn dist_point(&self, p: Point<D>) -> f64 {
+        norm::<D>(std::array::from_fn(|i| {
+            (self.min[i] - p[i]).max(0.0).max(p[i] - self.max[i])
+        }))
+    }
+
+    /// Signed distance to the box's boundary: positive outside, negative inside.
+    pub fn signed_distance(&self, p: Point<D>) -> f64 {
+        if self.contains(p) {
+            -(0..D)
+                .map(|i| (p[i] - self.min[i]).min(self.max[i] - p[i]))
+                .fold(f64::INFINITY, f64::min)
+        } else {
+            self.dist_point(p)
+        }
+    }
+
+    /// True if segment ab meets the box (Liang-Barsky clipping).
+    pub fn intersects_segment(&self, a: Point<D>, b: Point<D>) -> bool {
+        let (mut t0, mut t1) = (0.0f64, 1.0f64);
+        for i in 0..D {
+            let d = b[i] - a[i];
+            if d.abs() < 1e-15 {
+                if a[i] < self.min[i] || a[i] > self.max[i] {
+                    return false;
+                }
+                continue;
+            }
+            let (mut lo, mut hi) = ((self.min[i] - a[i]) / d, (self.max[i] - a[i]) / d);
+            if lo > hi {
+                std::mem::swap(&mut lo, &mut hi);
+            }
+            t0 = t0.max(lo);
+            t1 = t1.min(hi);
+            if t0 > t1 {
+                return false;
+            }
+        }
+        true
+    }
+}
+
+/// Distance from point p to segment ab.
+pub fn dist_point_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> f64 {
+    let ab = sub(b, a);
+    let len2: f64 = ab.iter().map(|x| x * x).sum();
+    let t = if len2 == 0.0 {
+        0.0
+    } else {
+        ((0..D).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
+    };
+    dist(p, lerp(a, b, t))
+}
+
+/// A ball of the actuated body, at a fixed 3-D offset from the X_a point (the body keeps
+/// its orientation: slide joints, or IK holding it).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Ball {
+    /// Offset from the X_a point (x, y, z), m.
+    pub offset: [f64; 3],
+    /// Radius, m.
+    pub radius: f64,
+}
+
+/// Which cells of the workspace the actuation can reach (an arm's IK); see
+/// `crate::world::actuation::Actuation::reachability`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Grid<const D: usize> {
+    /// Lower corner of cell (0, ..., 0).
+    pub min: Point<D>,
+    /// Cell size, m.
+    pub cell_m: f64,
+    /// Cells along each axis.
+    pub n: [usize; D],
+    /// Reachable, by [`Grid::index`] (the first axis varies fastest).
+    pub ok: Vec<bool>,
+}
+
+impl<const D: usize> Grid<D> {
+    /// An all-unreachable grid of `cell_m` cells covering `bounds`.
+    pub fn covering(bounds: &Aabb<D>, cell_m: f64) -> Grid<D> {
+        let n = std::array::from_fn(|i| {
+            ((bounds.max[i] - bounds.min[i]) / cell_m).ceil().max(1.0) as usize
+        });
+        Grid {
+            min: bounds.min,
+            cell_m,
+            n,
+            ok: vec![false; n.iter().product()],
+        }
+    }
+
+    /// The flat index of a cell.
+    pub fn index(&self, cell: [usize; D]) -> usize {
+        let mut k = 0;
+        for i in (0..D).rev() {
+            k = k * self.n[i] + cell[i];
+        }
+        k
+    }
+
+    /// The cell of a flat index.
+    pub fn cell(&self, mut k: usize) -> [usize; D] {
+        std::array::from_fn(|i| {
+            let c = k % self.n[i];
+            k /= self.n[i];
+            c
+        })
+    }
+
+    /// Centre of a cell.
+    pub fn center(&self, cell: [usize; D]) -> Point<D> {
+        std::array::from_fn(|i| self.min[i] + (cell[i] as f64 + 0.5) * self.cell_m)
+    }
+
+    /// True if the cell holding p is reachable (false outside the grid).
+    pub fn reachable(&self, p: Point<D>) -> bool {
+        let mut cell = [0; D];
+        for i in 0..D {
+            let c = ((p[i] - self.min[i]) / self.cell_m).floor();
+            if c < 0.0 || c >= self.n[i] as f64 {
+                return false;
+            }
+            cell[i] = c as usize;
+        }
+        self.ok[self.index(cell)]
+    }
+
+    /// True if every point of segment ab (sampled at a quarter cell) is reachable.
+    pub fn segment_reachable(&self, a: Point<D>, b: Point<D>) -> bool {
+        let n = (dist(a, b) / (0.25 * self.cell_m)).ceil() as usize;
+        (0..=n).all(|k| self.reachable(lerp(a, b, k as f64 / n.max(1) as f64)))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn segments_clip_boxes_in_two_and_three_dimensions() {
+        let b = Aabb {
+            min: [0.0, 0.0],
+            max: [1.0, 1.0],
+        };
+        assert!(b.intersects_segment([-1.0, 0.5], [2.0, 0.5]));
+        assert!(!b.intersects_segment([1.1, -1.0], [1.1, 2.0]));
+        assert!((b.dist_point([2.0, 2.0]) - 2f64.sqrt()).abs() < 1e-12);
+        let c = Aabb {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        };
+        assert!(c.intersects_segment([-1.0, 0.5, 0.5], [2.0, 0.5, 0.5]));
+        assert!(!c.intersects_segment([-1.0, 1.5, 0.5], [2.0, 1.5, 0.5]));
+        assert!((c.dist_point([2.0, 2.0, 2.0]) - 3f64.sqrt()).abs() < 1e-12);
+        assert_eq!(c.signed_distance([0.5, 0.25, 0.5]), -0.25);
+    }
+
+    #[test]
+    fn planar_points_live_in_world_x_and_z() {
+        assert_eq!(lift([1.0, 2.0], 0.5), [1.0, 0.5, 2.0]);
+        assert_eq!(project::<2>([1.0, 0.5, 2.0]), [1.0, 2.0]);
+        assert_eq!(lift([1.0, 2.0, 3.0], 0.5), [1.0, 2.0, 3.0]);
+        assert_eq!(axis_name::<2>(1), "z");
+        assert_eq!(axis_name::<3>(1), "y");
+    }
+
+    #[test]
+    fn grid_indices_round_trip() {
+        let g = Grid::covering(
+            &Aabb {
+                min: [0.0; 3],
+                max: [0.3, 0.2, 0.1],
+            },
+            0.1,
+        );
+        assert_eq!(g.n, [3, 2, 1]);
+        for k in 0..g.ok.len() {
+            assert_eq!(g.index(g.cell(k)), k);
+        }
+        // The first axis varies fastest, as the planar grid's rows of x cells always did.
+        assert_eq!(g.index([1, 1, 0]), 4);
+    }
+}
+
+/// Serializers for points, whatever D (serde implements arrays only for fixed lengths): a
+/// point is a JSON array of its D coordinates.
+pub mod ser {
+    use super::Point;
+    use serde::Serializer;
+
+    /// One point.
+    pub fn point<S: Serializer, const D: usize>(p: &Point<D>, s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(p.iter())
+    }
+
+    /// A list of points.
+    pub fn points<S: Serializer, const D: usize>(v: &[Point<D>], s: S) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|p| &p[..]))
+    }
+
+    /// An optional point (`null` if absent).
+    pub fn opt_point<S: Serializer, const D: usize>(
+        p: &Option<Point<D>>,
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        match p {
+            Some(p) => s.collect_seq(p.iter()),
+            None => s.serialize_none(),
+        }
+    }
+
+    /// A list of segments (pairs of points).
+    pub fn segments<S: Serializer, const D: usize>(
+        v: &[[Point<D>; 2]],
+        s: S,
+    ) -> Result<S::Ok, S::Error> {
+        s.collect_seq(v.iter().map(|[a, b]| [&a[..], &b[..]]))
+    }
+}

@@ -1,0 +1,846 @@
+//! An MJCF file plus its planning metadata -> a validated [`Scene`], in two steps: the pure
+//! [`spec`] (metadata -> [`SceneSpec`]) and [`Scene::build`] (a spec against a compiled
+//! model: names resolved, actuation checked, obstacles measured, the initial state
+//! simulated and, for a start inside C, a move out of it found by simulation).
+//!
+//! Keys are documented in README.md, "Scene metadata".
+use crate::mujoco::{self, Data, Model, ObjType};
+use crate::world::actuation::Actuation;
+use crate::world::geometry::{fmt_point, project, Aabb, Point};
+use crate::world::region::{Keepout, Region};
+use crate::world::rest::{Rest, RestWatch};
+use crate::world::schedule::Schedule;
+use crate::world::shape::Solid;
+use crate::world::uncertainty::Uncertainty;
+use std::path::{Path, PathBuf};
+
+pub mod spec;
+pub use spec::{dimension, ArmSpec, Custom, Overrides, SceneSpec, SpecError};
+
+/// Why a scene could not be used.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// MuJoCo could not load or compile the file.
+    #[error("cannot load {path}: {hint} (MuJoCo: {message})")]
+    Load {
+        /// Scene file.
+        path: String,
+        /// What is wrong, in the user's terms, and what to do.
+        hint: &'static str,
+        /// MuJoCo's own message (with the line number where it gives one).
+        message: String,
+    },
+    /// MuJoCo failed while the scene was being prepared (allocation, first simulation).
+    #[error("{path}: {error}")]
+    Mujoco {
+        /// Scene file.
+        path: String,
+        /// MuJoCo's error.
+        error: mujoco::Error,
+    },
+    /// The metadata is incomplete or inconsistent.
+    #[error("{path}: {error}")]
+    Spec {
+        /// Scene file.
+        path: String,
+        /// What is wrong.
+        error: SpecError,
+    },
+    /// A metadata key names an object the model does not have.
+    #[error("{path}: `{key}` names {kind} `{name}`, which the model does not have")]
+    UnknownName {
+        /// Scene file.
+        path: String,
+        /// The key.
+        key: &'static str,
+        /// Object kind.
+        kind: &'static str,
+        /// The missing name.
+        name: String,
+    },
+    /// The spec does not fit the model, described.
+    #[error("{path}: {message}")]
+    Invalid {
+        /// Scene file.
+        path: String,
+        /// What is wrong and how to fix it.
+        message: String,
+    },
+}
+
+/// What a geom is to the planner.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum GeomRole {
+    /// A listed obstacle.
+    Obstacle,
+    /// The robot: moves, and is not the underactuated part. Must never touch an obstacle.
+    Robot,
+    /// The underactuated part: touches obstacles on purpose.
+    Part,
+    /// Static scenery that is not a listed obstacle (the robot must not touch it either).
+    Other,
+}
+
+/// A robot geom touching an obstacle.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Touch {
+    /// The robot's geom.
+    pub robot_geom: usize,
+    /// The obstacle geom (or other static geom) touched.
+    pub obstacle_geom: usize,
+    /// True if that geom is listed in `crrt_obstacles`.
+    pub listed: bool,
+    /// True if MuJoCo does not collide the two (found geometrically; no force).
+    pub unseen: bool,
+    /// Normal force, N.
+    pub force_n: f64,
+    /// Simulated time, s.
+    pub t: f64,
+}
+
+/// Which geoms are robot and obstacle, to find robot-obstacle contacts in a simulation.
+#[derive(Debug, Clone)]
+pub struct ContactWatch {
+    roles: Vec<GeomRole>,
+    /// Robot geoms MuJoCo never collides with some obstacle ([`Model::geoms_collide`]), checked
+    /// geometrically instead.
+    unseen: Vec<Unseen>,
+}
+
+/// A robot geom MuJoCo does not collide with some obstacles, and those obstacles' solids.
+#[derive(Debug, Clone)]
+struct Unseen {
+    geom: usize,
+    solid: Solid,
+    local: Option<parry3d_f64::na::UnitQuaternion<f64>>,
+    obstacles: Vec<(usize, Solid)>,
+}
+
+impl ContactWatch {
+    /// The role of each geom.
+    pub fn roles(&self) -> &[GeomRole] {
+        &self.roles
+    }
+
+    /// A robot geom that MuJoCo does not collide with an obstacle but that overlaps it now
+    /// (poses of `data`, which must be current: after kinematics).
+    pub fn unseen_touch(&self, data: &Data) -> Option<Touch> {
+        for u in &self.unseen {
+            let now = u.solid.moved_to(data, u.geom, u.local);
+            for (g, o) in &u.obstacles {
+                if now.intersects(o) {
+                    return Some(Touch {
+                        robot_geom: u.geom,
+                        obstacle_geom: *g,
+                        listed: true,
+                        unseen: true,
+                        force_n: 0.0,
+                        t: data.time_s(),
+                    });
+                }
+            }
+        }
+        None
+    }
+
+    /// The strongest robot-obstacle contact in `data` now, if any.
+    pub fn touch(&self, data: &Data) -> Option<Touch> {
+        let mut worst: Option<Touch> = None;
+        for (i, c) in data.contacts().enumerate() {
+            // The robot may touch nothing static: listed obstacles or other scenery.
+            let pair = (self.roles[c.geom1], self.roles[c.geom2]);
+            let (robot, obstacle) = match pair {
+                (GeomRole::Robot, GeomRole::Obstacle | GeomRole::Other) => (c.geom1, c.geom2),
+                (GeomRole::Obstacle | GeomRole::Other, GeomRole::Robot) => (c.geom2, c.geom1),
+                _ => continue,
+            };
+            let force_n = data.contact_normal_force(i);
+            if worst.is_none_or(|w| force_n > w.force_n) {
+                worst = Some(Touch {
+                    robot_geom: robot,
+                    obstacle_geom: obstacle,
+                    listed: self.roles[obstacle] == GeomRole::Obstacle,
+                    unseen: false,
+                    force_n,
+                    t: data.time_s(),
+                });
+            }
+        }
+        worst
+    }
+}
+
+/// Deepest a point of the part may sit inside an obstacle in the initial state, m: resting
+/// contact sinks a few millimetres into soft MuJoCo contacts; more means it started inside.
+const PENETRATION_LIMIT_M: f64 = 0.01;
+
+/// A planning problem: the compiled model and everything the planner needs from it.
+#[derive(Debug)]
+pub struct Scene<const D: usize = 2> {
+    /// The scene file.
+    pub path: PathBuf,
+    /// The compiled model (shared read-only by all rollout workers).
+    pub model: Model,
+    /// How X_a drives the model.
+    pub actuation: Actuation,
+    /// The tip site's id and name.
+    pub tip_site: (usize, String),
+    /// Obstacle geoms.
+    pub obstacles: Vec<Obstacle>,
+    /// The actuated space: bounds, obstacles, C, the carrier's balls, reachability.
+    pub region: Region<D>,
+    /// X_a(init).
+    pub start: Point<D>,
+    /// qpos of the initial state: X_a at the start, the part at rest there (from the
+    /// model's reference pose); every whole-plan simulation starts from it.
+    pub initial_qpos: Vec<f64>,
+    /// For a start inside C: the point outside C the robot first moves to (straight, then
+    /// waiting for rest), found by simulation at load.
+    pub escape: Option<Point<D>>,
+    /// Goal tip position.
+    pub goal_tip: Point<D>,
+    /// X_a(g).
+    pub goal_base: Point<D>,
+    /// Success tolerance on tip and base, m.
+    pub tolerance_m: f64,
+    /// Speed limit of the actuated motion, m/s.
+    pub max_speed_mps: f64,
+    /// Acceleration limit of the actuated motion, m/s².
+    pub max_accel_mps2: f64,
+    /// Longest wait for the part to come to rest at a pseudo goal, s.
+    pub max_dwell_s: f64,
+    /// Longest settle at the goal, s.
+    pub max_settle_s: f64,
+    /// Arms: joint speed and acceleration limits (rad/s, rad/s²).
+    pub max_joint: (f64, f64),
+    /// The world y of the plane of motion (the X_a point's y at the start).
+    pub plane_y: f64,
+    /// Robot and obstacle geoms, for contact checks.
+    pub contacts: ContactWatch,
+    /// What robust planning must tolerate (`crrt_uncertainty`).
+    pub uncertainty: Uncertainty,
+}
+
+/// One obstacle geom and its solid.
+#[derive(Debug, Clone)]
+pub struct Obstacle {
+    /// Geom id.
+    pub geom: usize,
+    /// Geom name.
+    pub name: String,
+    /// The solid, at its world pose.
+    pub solid: Solid,
+}
+
+/// A scene of either dimension, as loaded from a file whose metadata chooses it.
+#[derive(Debug)]
+pub enum AnyScene {
+    /// X_a = (x, z).
+    Planar(Scene<2>),
+    /// X_a = (x, y, z).
+    Spatial(Scene<3>),
+}
+
+impl AnyScene {
+    /// Loads and validates a scene file of either dimension.
+    pub fn load(path: impl AsRef<Path>, over: &Overrides) -> Result<AnyScene, SceneError> {
+        let path = path.as_ref();
+        let model = Model::from_xml(path).map_err(|e| load_error(path, e))?;
+        let custom = Custom::of_model(&model);
+        let dims = dimension(&custom).map_err(|error| SceneError::Spec {
+            path: path.display().to_string(),
+            error,
+        })?;
+        Ok(if dims == 3 {
+            AnyScene::Spatial(Scene::parse_and_build(path, model, &custom, over)?)
+        } else {
+            AnyScene::Planar(Scene::parse_and_build(path, model, &custom, over)?)
+        })
+    }
+}
+
+/// Runs `$body` with `$s` bound to the scene of an [`AnyScene`], whatever its dimension
+/// (the body is compiled once per dimension).
+#[macro_export]
+macro_rules! with_scene {
+    ($any:expr, $s:ident => $body:expr) => {
+        match $any {
+            $crate::world::scene::AnyScene::Planar($s) => $body,
+            $crate::world::scene::AnyScene::Spatial($s) => $body,
+        }
+    };
+}
+
+impl Scene<2> {
+    /// Loads and validates a planar scene file ([`AnyScene::load`] takes either kind).
+    pub fn load(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene<2>, SceneError> {
+        Scene::open(path, over)
+    }
+}
+
+impl<const D: usize> Scene<D> {
+    /// Loads and validates a scene file whose X_a has dimension D.
+    pub fn open(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene<D>, SceneError> {
+        let path = path.as_ref();
+        let model = Model::from_xml(path).map_err(|e| load_error(path, e))?;
+        let custom = Custom::of_model(&model);
+        Scene::parse_and_build(path, model, &custom, over)
+    }
+
+    fn parse_and_build(
+        path: &Path,
+        model: Model,
+        custom: &Custom,
+        over: &Overrides,
+    ) -> Result<Scene<D>, SceneError> {
+        let spec = SceneSpec::parse(custom, over).map_err(|error| SceneError::Spec {
+            path: path.display().to_string(),
+            error,
+        })?;
+        Scene::build(path.to_path_buf(), model, spec)
+    }
+
+    /// Builds a scene from a compiled model and a spec (no `<custom>` needed).
+    pub fn build(path: PathBuf, model: Model, spec: SceneSpec<D>) -> Result<Scene<D>, SceneError> {
+        let p = path.display().to_string();
+        let mj = |error| SceneError::Mujoco {
+            path: p.clone(),
+            error,
+        };
+        let invalid = |message: String| SceneError::Invalid {
+            path: p.clone(),
+            message,
+        };
+        let resolve = |key: &'static str, kind: ObjType, what: &'static str, names: &[String]| {
+            names
+                .iter()
+                .map(|n| {
+                    model.id(kind, n).map(|id| (id, n.clone())).ok_or_else(|| {
+                        SceneError::UnknownName {
+                            path: p.clone(),
+                            key,
+                            kind: what,
+                            name: n.clone(),
+                        }
+                    })
+                })
+                .collect::<Result<Vec<_>, _>>()
+        };
+
+        // MuJoCo 2.2 skips collision (or constraints) entirely at a zero buffer size.
+        for (n, what) in [(model.nconmax(), "nconmax"), (model.njmax(), "njmax")] {
+            if n == 0 {
+                return Err(invalid(format!(
+                    "<size {what}=\"0\"> makes MuJoCo 2.2 skip every contact; raise it (or leave it out)"
+                )));
+            }
+        }
+        let actuators = resolve(
+            "crrt_actuators",
+            ObjType::Actuator,
+            "actuator",
+            &spec.actuators,
+        )?;
+        let named: Vec<(usize, &str)> = actuators.iter().map(|(i, n)| (*i, n.as_str())).collect();
+        let mut actuation = match &spec.arm {
+            Some(arm) => {
+                let site = resolve(
+                    "crrt_ik_site",
+                    ObjType::Site,
+                    "site",
+                    std::slice::from_ref(&arm.site),
+                )?;
+                Actuation::ik(&model, site[0].0, &named, &arm.home, D)
+            }
+            None => Actuation::direct(&model, &named),
+        }
+        .map_err(&invalid)?;
+        let tip = resolve(
+            "crrt_tip_site",
+            ObjType::Site,
+            "site",
+            std::slice::from_ref(&spec.tip_site),
+        )?;
+        let obstacle_names = resolve("crrt_obstacles", ObjType::Geom, "geom", &spec.obstacles)?;
+        let b = spec.bounds;
+        actuation
+            .check_holds(&model, b.min, "crrt_bounds", "_min")
+            .and_then(|_| actuation.check_holds(&model, b.max, "crrt_bounds", "_max"))
+            .map_err(&invalid)?;
+
+        // Where an arm reaches, then the geometry at the start.
+        let mut data = Data::new(&model).map_err(mj)?;
+        let reachable = actuation.reachability(&mut data, &b, 0.02).map_err(mj)?;
+        let start = spec.start;
+        actuation.place(&mut data, start).map_err(mj)?;
+        let plane_y = actuation.anchor(&data)[1];
+        let mut obstacles = Vec::new();
+        for (geom, name) in obstacle_names {
+            let body = model.geom_body(geom);
+            if model.body_weld(body) != 0 {
+                return Err(invalid(format!(
+                    "obstacle geom `{name}` moves (its body `{}` has joints); obstacles must be static",
+                    model.name(ObjType::Body, body).unwrap_or("(unnamed)")
+                )));
+            }
+            let solid = Solid::of_geom(&model, &data, geom, plane_y)
+                .map_err(|why| invalid(format!("obstacle geom `{name}` {why}")))?;
+            obstacles.push(Obstacle { geom, name, solid });
+        }
+        let roles = (0..model.ngeom())
+            .map(|g| {
+                let body = model.geom_body(g);
+                if obstacles.iter().any(|o| o.geom == g) {
+                    GeomRole::Obstacle
+                } else if actuation.in_part(&model, body) {
+                    GeomRole::Part
+                } else if model.body_weld(body) != 0 {
+                    GeomRole::Robot
+                } else {
+                    GeomRole::Other
+                }
+            })
+            .collect();
+        let roles: Vec<GeomRole> = roles;
+        let mut unseen = Vec::new();
+        for g in (0..model.ngeom()).filter(|&g| roles[g] == GeomRole::Robot) {
+            let hidden: Vec<(usize, Solid)> = obstacles
+                .iter()
+                .filter(|o| !model.geoms_collide(g, o.geom))
+                .map(|o| (o.geom, o.solid.clone()))
+                .collect();
+            if hidden.is_empty() {
+                continue;
+            }
+            // A shape the planner cannot measure (a height field) stays unchecked.
+            let Ok((_, local)) = crate::world::shape::local_shape(&model, g) else {
+                continue;
+            };
+            let Ok(solid) = Solid::of_geom(&model, &data, g, plane_y) else {
+                continue;
+            };
+            unseen.push(Unseen {
+                geom: g,
+                solid,
+                local,
+                obstacles: hidden,
+            });
+        }
+        let contacts = ContactWatch { roles, unseen };
+        let (_, carrier) = actuation.reach(&model, &data);
+        let mut region = Region {
+            bounds: b,
+            obstacles: obstacles.iter().map(|o| o.solid.clone()).collect(),
+            reach_m: 0.0,
+            carrier,
+            reachable,
+        };
+        let bad_start = |why: &str| {
+            invalid(format!(
+                "the start X_a = {} is {why}; move it (crrt_start)",
+                fmt_point(start)
+            ))
+        };
+        if !b.contains(start) {
+            return Err(bad_start("outside crrt_bounds"));
+        }
+        if !region.in_bounds(start) {
+            return Err(bad_start("out of the arm's reach"));
+        }
+        if region.in_obstacle(start) {
+            return Err(bad_start("inside an obstacle"));
+        }
+        actuation
+            .check_holds(&model, start, "crrt_start", "")
+            .map_err(&invalid)?;
+
+        // The initial state: the part let go from the model's reference pose at the start.
+        let rest = Rest::default();
+        actuation.clear_rest_posture();
+        actuation.place(&mut data, start).map_err(mj)?;
+        let mut watch = rest.watch(model.timestep_s());
+        let settle_s = spec.max_dwell_s.max(5.0);
+        let steps = (settle_s / model.timestep_s()).ceil() as usize;
+        let mut rested = false;
+        for _ in 0..steps {
+            data.step().map_err(mj)?;
+            if watch.update(data.qvel()) {
+                rested = true;
+                break;
+            }
+        }
+        if !rested {
+            return Err(invalid(format!(
+                "the underactuated part does not come to rest within {settle_s} s at the start {}; still moving at {:.3} (crrt_max_dwell sets how long to wait)",
+                fmt_point(start),
+                RestWatch::fastest(data.qvel())
+            )));
+        }
+        if let Some(t) = contacts.touch(&data) {
+            return Err(invalid(format!(
+                "at the start the robot touches an obstacle ({}); move the start (crrt_start)",
+                describe_touch(&model, &t)
+            )));
+        }
+        // The servos must hold the start: a part stuck in an obstacle props the robot up.
+        let held = actuation.measure(&data);
+        let off = crate::world::geometry::dist(held, start);
+        if off > spec.tolerance_m {
+            return Err(invalid(format!(
+                "at the start {} the part, let go from the model's pose, pushes X_a to {}, {off:.3} m away (it starts inside or on an obstacle); move the start (crrt_start)",
+                fmt_point(start),
+                fmt_point(held)
+            )));
+        }
+        // A part let go inside an obstacle can stay stuck there (MuJoCo's contact depth
+        // saturates at a geom's radius), so look at the part's own points: its bodies, geom
+        // centres and tip, measured against the exact solids.
+        let mut points: Vec<(String, [f64; 3])> = Vec::new();
+        for g in 0..model.ngeom() {
+            if contacts.roles[g] == GeomRole::Part {
+                let name = model.name(ObjType::Geom, g).unwrap_or("(unnamed)");
+                points.push((format!("geom `{name}`"), data.geom_xpos(g)));
+            }
+        }
+        points.push((
+            format!("tip site `{}`", spec.tip_site),
+            data.site_xpos(tip[0].0),
+        ));
+        for (what, p) in &points {
+            let q = parry3d_f64::math::Point::new(p[0], p[1], p[2]);
+            for o in &obstacles {
+                let depth = -o.solid.signed_distance_3d(q);
+                if depth > PENETRATION_LIMIT_M {
+                    return Err(invalid(format!(
+                        "at the start {} the part's {what} rests {depth:.3} m deep inside obstacle `{}`; move the start (crrt_start) so the part hangs free or rests on the surface",
+                        fmt_point(start),
+                        o.name
+                    )));
+                }
+            }
+        }
+        let initial_qpos = data.qpos().to_vec();
+        actuation.set_rest_posture(&initial_qpos);
+        actuation.place(&mut data, start).map_err(mj)?;
+        let (reach_m, _) = actuation.reach(&model, &data);
+        if reach_m <= 0.0 {
+            return Err(invalid(
+                "the actuated body carries no underactuated part with geoms".into(),
+            ));
+        }
+        region.reach_m = reach_m;
+        drop(data);
+
+        let mut scene = Scene {
+            path,
+            tip_site: (tip[0].0, tip[0].1.clone()),
+            model,
+            actuation,
+            obstacles,
+            region,
+            start,
+            initial_qpos,
+            escape: None,
+            goal_tip: spec.goal_tip,
+            goal_base: spec.goal_base,
+            tolerance_m: spec.tolerance_m,
+            max_speed_mps: spec.max_speed_mps,
+            max_accel_mps2: spec.max_accel_mps2,
+            max_dwell_s: spec.max_dwell_s,
+            uncertainty: spec.uncertainty,
+            max_settle_s: spec.max_settle_s,
+            max_joint: (spec.max_joint_speed, spec.max_joint_accel),
+            plane_y,
+            contacts,
+        };
+        if scene.region.in_contact_region(start) {
+            scene.leave_contact_region().map_err(|e| match e {
+                Escape::Mujoco(error) => SceneError::Mujoco {
+                    path: p.clone(),
+                    error,
+                },
+                Escape::None(why) => invalid(why),
+            })?;
+        }
+        Ok(scene)
+    }
+
+    /// For a start inside C: tries straight moves out of C (16 directions in a plane, 26 in
+    /// space; nearest first),
+    /// simulating each from the initial state; keeps the first that leaves the part at
+    /// rest outside C without the robot touching an obstacle, and takes the part's rest
+    /// posture and reach from there.
+    fn leave_contact_region(&mut self) -> Result<(), Escape> {
+        let start = self.start;
+        let margin = 0.05;
+        let mut targets: Vec<(f64, Point<D>)> = escape_directions::<D>()
+            .into_iter()
+            .filter_map(|dir| {
+                let mut r = 0.0;
+                while r < 3.0 {
+                    r += 0.01;
+                    let e: Point<D> = std::array::from_fn(|i| start[i] + r * dir[i]);
+                    if !self.region.in_bounds(e) {
+                        return None;
+                    }
+                    if self.region.obstacle_distance(e) > self.region.reach_m + margin {
+                        return self
+                            .region
+                            .segment_free(start, e, Keepout::Obstacles)
+                            .then_some((r, e));
+                    }
+                }
+                None
+            })
+            .collect();
+        targets.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let model = &self.model;
+        let mut data = Data::new(model).map_err(Escape::Mujoco)?;
+        let mut last =
+            String::from("no straight move out of C stays in bounds and off the obstacles");
+        for &(_, e) in &targets {
+            let out = self.simulate_escape(&mut data, e).map_err(Escape::Mujoco)?;
+            match out {
+                Err(why) => last = why,
+                Ok(()) => {
+                    let (reach, _) = self.actuation.reach(model, &data);
+                    let reach = reach.max(self.region.reach_m);
+                    if self.region.obstacle_distance(e) <= reach {
+                        last = format!(
+                            "the part's reach at rest after the move to {} puts it back in C",
+                            fmt_point(e)
+                        );
+                        continue;
+                    }
+                    let q = data.qpos().to_vec();
+                    self.actuation.set_rest_posture(&q);
+                    self.region.reach_m = reach;
+                    self.escape = Some(e);
+                    return Ok(());
+                }
+            }
+        }
+        Err(Escape::None(format!(
+            "the start {} is inside the contact region C and no move out of it works ({} tried; last: {last}); move the start (crrt_start)",
+            fmt_point(start),
+            targets.len()
+        )))
+    }
+
+    /// Simulates the escape to `e`: Ok(Err(why)) if it does not leave the part at rest with
+    /// the robot clear; on Ok(Ok(())), `data` holds the state at rest at e.
+    fn simulate_escape(&self, data: &mut Data, e: Point<D>) -> mujoco::Result<Result<(), String>> {
+        self.start_initial(data)?;
+        let dt = self.model.timestep_s();
+        let law = self.law(vec![self.start, e], self.max_speed_mps, self.max_accel_mps2)?;
+        let n = (law.duration_s() / dt).ceil() as usize;
+        let mut watch = Rest::default().watch(dt);
+        let hold = (self.max_dwell_s / dt).ceil() as usize;
+        for k in 0..n + hold {
+            let target = if k < n { law.at(k as f64 * dt) } else { e };
+            self.actuation.command(data, target)?;
+            data.step()?;
+            if let Some(t) = self.contacts.touch(data) {
+                return Ok(Err(format!(
+                    "the move to {} makes the robot touch an obstacle ({})",
+                    fmt_point(e),
+                    describe_touch(&self.model, &t)
+                )));
+            }
+            if k >= n && watch.update(data.qvel()) {
+                return Ok(Ok(()));
+            }
+        }
+        Ok(Err(format!(
+            "after the move to {} the part does not come to rest within {} s",
+            fmt_point(e),
+            self.max_dwell_s
+        )))
+    }
+
+    /// The time law along `points` at speed `v` and acceleration `a` (Cartesian limits on
+    /// X_a); for an arm, each leg slowed further so that its joints keep the scene's joint
+    /// speed and acceleration limits.
+    pub fn law(&self, points: Vec<Point<D>>, v: f64, a: f64) -> mujoco::Result<Schedule<D>> {
+        if !self.actuation.is_arm() {
+            return self.law_in(None, points, v, a);
+        }
+        let mut data = Data::new(&self.model)?;
+        self.law_in(Some(&mut data), points, v, a)
+    }
+
+    /// [`Scene::law`], sampling an arm's joint path in `data` (which it resets) instead of
+    /// a Data of its own; `None` is fine for direct actuation.
+    pub fn law_in(
+        &self,
+        data: Option<&mut Data>,
+        points: Vec<Point<D>>,
+        v: f64,
+        a: f64,
+    ) -> mujoco::Result<Schedule<D>> {
+        let limits = match data {
+            Some(d) if self.actuation.is_arm() => {
+                self.actuation
+                    .leg_limits(d, &points, v, a, self.max_joint)?
+            }
+            _ => vec![(v, a); points.len().saturating_sub(1)],
+        };
+        Ok(Schedule::with_limits(points, &limits))
+    }
+
+    /// Resets `data` to the initial state: X_a exactly at the start, the part as it rests
+    /// there, everything still.
+    pub fn start_initial(&self, data: &mut Data) -> mujoco::Result<()> {
+        self.actuation.place(data, self.start)?;
+        let actuated = self.actuation.actuated_qpos();
+        for (a, &v) in self.initial_qpos.iter().enumerate() {
+            if !actuated.contains(&a) {
+                data.qpos_mut()[a] = v;
+            }
+        }
+        data.forward()
+    }
+
+    /// Workspace bounds of X_a.
+    pub fn bounds(&self) -> Aabb<D> {
+        self.region.bounds
+    }
+
+    /// Reach of the underactuated part, m.
+    pub fn reach_m(&self) -> f64 {
+        self.region.reach_m
+    }
+
+    /// Names of the model's actuators, in ctrl order.
+    pub fn actuator_names(&self) -> Vec<String> {
+        (0..self.model.nu())
+            .map(|i| {
+                self.model
+                    .name(ObjType::Actuator, i)
+                    .unwrap_or("")
+                    .to_string()
+            })
+            .collect()
+    }
+
+    /// The tip in a Data ((x, z) for a planar scene).
+    pub fn tip(&self, data: &Data) -> Point<D> {
+        project(data.site_xpos(self.tip_site.0))
+    }
+
+    /// The part's pose as segments in X_a's coordinates: the X_a point to each top body of
+    /// the part, each body to its children, and the tip site's body to the tip.
+    pub fn part_segments(&self, data: &Data) -> Vec<[Point<D>; 2]> {
+        let m = &self.model;
+        let xz = project::<D>;
+        let carrier = self.actuation.carrier();
+        let mut segs = Vec::new();
+        for b in 1..m.nbody() {
+            if !self.actuation.in_part(m, b) {
+                continue;
+            }
+            let parent = m.body_parent(b);
+            let from = if parent == carrier {
+                xz(self.actuation.anchor(data))
+            } else {
+                xz(data.body_xpos(parent))
+            };
+            segs.push([from, xz(data.body_xpos(b))]);
+        }
+        let tb = m.site_body(self.tip_site.0);
+        segs.push([xz(data.body_xpos(tb)), self.tip(data)]);
+        segs
+    }
+
+    /// "robot geom `a` touched obstacle `b` with F N at t = T s".
+    pub fn describe_touch(&self, t: &Touch) -> String {
+        describe_touch(&self.model, t)
+    }
+}
+
+/// Unit directions for the moves out of C: 16 around the plane, or the 26 towards a cube's
+/// faces, edges and corners.
+fn escape_directions<const D: usize>() -> Vec<Point<D>> {
+    if D == 2 {
+        return (0..16)
+            .map(|k| {
+                let a = std::f64::consts::PI * k as f64 / 8.0;
+                let mut d = [0.0; D];
+                d[0] = a.cos();
+                d[1] = a.sin();
+                d
+            })
+            .collect();
+    }
+    let mut dirs = Vec::new();
+    for k in 0..3usize.pow(D as u32) {
+        let v: Point<D> = std::array::from_fn(|i| (k / 3usize.pow(i as u32) % 3) as f64 - 1.0);
+        let n = crate::world::geometry::norm(v);
+        if n > 0.0 {
+            dirs.push(v.map(|x| x / n));
+        }
+    }
+    dirs
+}
+
+enum Escape {
+    Mujoco(mujoco::Error),
+    None(String),
+}
+
+fn describe_touch(model: &Model, t: &Touch) -> String {
+    let name = |g: usize| {
+        model
+            .name(ObjType::Geom, g)
+            .map(|n| format!("`{n}`"))
+            .unwrap_or_else(|| format!("#{g}"))
+    };
+    if t.unseen {
+        return format!(
+            "robot geom {} passes through obstacle {} at t = {:.3} s (MuJoCo does not collide the two: no <pair> and contype/conaffinity bits that do not meet, an <exclude>, or collision=\"predefined\")",
+            name(t.robot_geom),
+            name(t.obstacle_geom),
+            t.t
+        );
+    }
+    format!(
+        "robot geom {} touched {} {} with {:.1} N at t = {:.3} s",
+        name(t.robot_geom),
+        if t.listed {
+            "obstacle"
+        } else {
+            "static geom (not in crrt_obstacles)"
+        },
+        name(t.obstacle_geom),
+        t.force_n,
+        t.t
+    )
+}
+
+/// A load failure in the user's terms: what is wrong and what to do, then MuJoCo's words.
+fn load_error(path: &Path, e: mujoco::Error) -> SceneError {
+    let message = match e {
+        mujoco::Error::Load { message, .. } => message,
+        other => other.to_string(),
+    };
+    let hint = if path.is_dir() {
+        "it is a directory; give the scene's .xml file"
+    } else if !path.exists() {
+        "no such file; check the path"
+    } else if message.contains("XML parse error") {
+        "the file is not well-formed XML"
+    } else if message.contains("Unrecognized XML model type") {
+        "the XML is not an MJCF model (its root element must be <mujoco>)"
+    } else if message.contains("Stack overflow") {
+        "MuJoCo's stack is too small for this model; raise <size nstack>"
+    } else if message.contains("could not create mjData") || message.contains("allocate") {
+        "MuJoCo cannot allocate the model's data; lower <size nstack> / <size nuserdata>"
+    } else {
+        "the MJCF does not compile; fix the element MuJoCo names"
+    };
+    SceneError::Load {
+        path: path.display().to_string(),
+        hint,
+        message,
+    }
+}
