@@ -147,11 +147,10 @@ fn ident(c: Option<&char>) -> bool {
 
 /// A `'` opening a char literal (not a lifetime): `'x'`, `'\n'`, `'\''`, `'\u{..}'`.
 fn char_literal(b: &[char], i: usize) -> bool {
-    match (b.get(i + 1), b.get(i + 2)) {
-        (Some('\\'), _) => true,
-        (Some(_), Some('\'')) => true,
-        _ => false,
-    }
+    matches!(
+        (b.get(i + 1), b.get(i + 2)),
+        (Some('\\'), _) | (Some(_), Some('\''))
+    )
 }
 
 /// Paths a file names: every `crate::a::b`, `super::a` (made absolute), and each leaf of a

@@ -213,7 +213,7 @@ fn a_rollout_that_drives_the_base_into_the_shelf_is_a_robot_contact() {
     // The whole-plan simulation runs on through the contact and names it.
     let mut data = Data::new(model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
-    let _ = sim.follow(&&c.contact_phase_law(&scene).unwrap());
+    let _ = sim.follow(&c.contact_phase_law(&scene).unwrap());
     let o = sim.finish(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)
@@ -402,7 +402,7 @@ fn the_robot_may_not_touch_static_geoms_that_are_not_listed_obstacles() {
     };
     let mut data = Data::new(&scene.model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
-    let _ = sim.follow(&&c.contact_phase_law(&scene).unwrap());
+    let _ = sim.follow(&c.contact_phase_law(&scene).unwrap());
     let o = sim.finish(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)

@@ -533,7 +533,7 @@ fn underactuated<'s, const D: usize>(
                 let verified = if robust {
                     // The candidate's rollout on the members, beside the whole-plan
                     // simulation, whose wait at p is timed for the slowest member.
-                    let law = &c.contact_phase_law(scene)?;
+                    let law = c.contact_phase_law(scene)?;
                     let order = likeliest_misses_first(&misses);
                     let screen = Screen {
                         order: &order,
