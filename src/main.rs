@@ -321,8 +321,8 @@ fn plan_in<const D: usize>(
     };
     let failure = (!plan.success).then(|| {
         plan.failure
-            .clone()
-            .unwrap_or_else(|| "unknown reason".into())
+            .as_ref()
+            .map_or_else(|| "unknown reason".into(), ToString::to_string)
     });
     Ok((text, failure))
 }

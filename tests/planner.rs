@@ -18,7 +18,7 @@ fn twenty_seeds_of_rrt_underactuated_all_succeed_in_the_whole_plan_simulation() 
         // The verifying simulation's last row is the reported final state.
         let last = p.trajectory.last().unwrap();
         assert_eq!(last.tip, o.tip, "seed {seed}");
-        assert!(p.rollouts >= 1 && p.verifications >= 1);
+        assert!(p.stats.rollouts >= 1 && p.stats.verifications >= 1);
     }
 }
 
@@ -29,7 +29,10 @@ fn baseline_runs_and_is_far_below_rrt_underactuated() {
     let mut under = 0;
     for seed in 0..20 {
         let b = plan(&scene, &cfg(Method::Baseline, seed, 1)).unwrap();
-        assert_eq!(b.verifications, 1, "the baseline simulates its one path");
+        assert_eq!(
+            b.stats.verifications, 1,
+            "the baseline simulates its one path"
+        );
         let o = b
             .outcome
             .as_ref()

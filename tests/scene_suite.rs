@@ -109,7 +109,7 @@ fn the_cubby_needs_a_via_point_and_gets_one() {
         let c = p.candidate.unwrap();
         assert!(!c.via.is_empty(), "seed {seed}: a straight contact phase");
         assert!(
-            p.batches > 4,
+            p.stats.batches > 4,
             "via points only join after the straight batches"
         );
     }
@@ -131,7 +131,7 @@ fn a_swinging_rope_is_waited_for_and_a_short_dwell_says_so() {
     );
     let q = plan(&short, &cfg(0)).unwrap();
     assert!(!q.success, "a 4 s dwell should not verify");
-    let f = q.failure.unwrap();
+    let f = q.failure.unwrap().to_string();
     assert!(
         f.contains("still moving") && f.contains("longest dwell of 4 s"),
         "{f}"
@@ -479,7 +479,7 @@ fn beam_plan_failure(beam: &str, edits: &[(&str, &str)]) -> String {
     let scene = Scene::load(&f, &Overrides::default()).unwrap();
     let p = plan(&scene, &cfg(0)).unwrap();
     assert!(!p.success, "a plan through the shelf verified");
-    p.failure.unwrap()
+    p.failure.unwrap().to_string()
 }
 
 #[test]

@@ -115,16 +115,16 @@ pub fn run<const D: usize>(
                 success: p.success,
                 time_s: p.timings.total_s,
                 timings: p.timings.clone(),
-                rollouts: p.rollouts,
-                rollout_steps: p.rollout_steps,
+                rollouts: p.stats.rollouts,
+                rollout_steps: p.stats.rollout_steps,
                 phase_steps: [
-                    p.rollout_phase_steps[0],
-                    p.rollout_phase_steps[1],
-                    p.rollout_phase_steps[2],
-                    p.verify_steps,
+                    p.stats.rollout_phases.dwell,
+                    p.stats.rollout_phases.contact,
+                    p.stats.rollout_phases.settle,
+                    p.stats.verify_steps,
                     p.robust.as_ref().map_or(0, |r| r.member_steps),
                 ],
-                verify_phase_steps: p.verify_phase_steps,
+                verify_phase_steps: p.stats.verify_phases.to_array(),
                 tip_error_m: p
                     .outcome
                     .as_ref()
@@ -132,7 +132,7 @@ pub fn run<const D: usize>(
                     .filter(|e| e.is_finite()),
                 robot_contact_n: p.max_robot_contact_n(),
                 via_points: p.candidate.as_ref().map_or(0, |c| c.via.len()),
-                failure: p.failure.clone(),
+                failure: p.failure.as_ref().map(ToString::to_string),
                 ensemble_within: p
                     .robust
                     .as_ref()

@@ -107,7 +107,7 @@ pub fn run<const D: usize>(
                 seed: cfg.seed,
                 success: p.success,
                 time_s: p.timings.total_s,
-                rollouts: p.rollouts,
+                rollouts: p.stats.rollouts,
                 member_sims: p
                     .robust
                     .as_ref()

@@ -195,8 +195,8 @@ pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<
                 format!("failed, tip error {:.1} mm", 1e3 * o.tip_error_m)
             }
             Some(_) => "failed: the simulation stopped early".into(),
-            None if plan.rollouts > 0 && plan.verifications == 0 => {
-                format!("no plan: no rollout of {} landed", plan.rollouts)
+            None if plan.stats.rollouts > 0 && plan.stats.verifications == 0 => {
+                format!("no plan: no rollout of {} landed", plan.stats.rollouts)
             }
             None => "no plan".into(),
         };

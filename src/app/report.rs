@@ -20,7 +20,7 @@ pub struct PlanJson<'a> {
     /// True only if the whole-plan simulation met the tolerance.
     pub success: bool,
     /// Why there is no plan.
-    pub failure: Option<&'a str>,
+    pub failure: Option<String>,
     /// Goal tip ((x, z), or (x, y, z) in a 3-D scene).
     pub goal_tip: Vec<f64>,
     /// X_a(g).
@@ -112,7 +112,7 @@ impl<'a> PlanJson<'a> {
             method: plan.method,
             seed: plan.seed,
             success: plan.success,
-            failure: plan.failure.as_deref(),
+            failure: plan.failure.as_ref().map(ToString::to_string),
             goal_tip: v(&scene.goal_tip),
             actuated_goal: v(&scene.goal_base),
             tolerance_m: scene.tolerance_m,
@@ -132,13 +132,13 @@ impl<'a> PlanJson<'a> {
             max_robot_contact_force_n: plan.max_robot_contact_n(),
             max_dwell_s: scene.max_dwell_s,
             waypoints: plan.waypoints.iter().map(v).collect(),
-            rollouts: plan.rollouts,
-            rollouts_robot_contact: plan.rollouts_robot_contact,
+            rollouts: plan.stats.rollouts,
+            rollouts_robot_contact: plan.stats.rollouts_robot_contact,
             accept_margin_m: plan.accept_margin_m,
-            rollout_steps: plan.rollout_steps,
-            batches: plan.batches,
-            verifications: plan.verifications,
-            rrt_iterations: plan.rrt_iterations,
+            rollout_steps: plan.stats.rollout_steps,
+            batches: plan.stats.batches,
+            verifications: plan.stats.verifications,
+            rrt_iterations: plan.stats.rrt_iterations,
             rrt_nodes: plan.tree.nodes.len(),
             sim_steps: plan.trajectory.len(),
             timings: &plan.timings,
@@ -297,9 +297,9 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     s += &format!(
         "  {} waypoints; {} rollouts in {} batches; {} whole-plan simulation(s), {} steps\n",
         plan.waypoints.len(),
-        plan.rollouts,
-        plan.batches,
-        plan.verifications,
+        plan.stats.rollouts,
+        plan.stats.batches,
+        plan.stats.verifications,
         plan.trajectory.len()
     );
     if let Some(r) = &plan.robust {

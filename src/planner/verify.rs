@@ -1,15 +1,42 @@
-//! The whole-plan simulation that decides success, and its robust form: the same
-//! simulation beside the ensemble's rollouts of the candidate, with the wait at p timed for
-//! the slowest-settling member, then the plan's controls replayed on every member.
+//! The whole-plan simulation that decides success (its robust form is
+//! [`super::verify_robust`]): from the initial state, the path, the wait at p, the contact
+//! phase, the settle. It can run in two parts ([`prefix`], [`finish`]) so that the first
+//! runs beside the candidate's rollout.
 use crate::mujoco::{self, Data};
-use crate::robust::{Ensemble, Screen};
-use crate::sim::{rollout, Candidate, Outcome, RolloutParams, Row, Sim, Stop, Suspended};
+use crate::sim::{Candidate, Outcome, Row, Sim, Stop, Suspended};
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
-use crate::world::schedule::Schedule;
-use std::sync::{Mutex, MutexGuard};
 use std::time::Instant;
+
+/// A whole-plan simulation's MuJoCo steps by phase (a phase not reached counts 0).
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct VerifyPhases {
+    /// To the end of the path (with the move out of C).
+    pub path: usize,
+    /// The wait at p.
+    pub dwell: usize,
+    /// The contact phase.
+    pub contact: usize,
+    /// The settle at the goal.
+    pub settle: usize,
+}
+
+impl VerifyPhases {
+    /// In the order of `bench.json`'s `verify_phase_steps`.
+    pub fn to_array(self) -> [usize; 4] {
+        [self.path, self.dwell, self.contact, self.settle]
+    }
+}
+
+impl std::ops::AddAssign for VerifyPhases {
+    fn add_assign(&mut self, o: VerifyPhases) {
+        self.path += o.path;
+        self.dwell += o.dwell;
+        self.contact += o.contact;
+        self.settle += o.settle;
+    }
+}
 
 /// A simulated plan.
 #[derive(Debug, Clone)]
@@ -22,23 +49,25 @@ pub struct Verified<const D: usize = 2> {
     pub initial_qpos: Vec<f64>,
     /// The part's final pose as segments in X_a's coordinates.
     pub final_part: Vec<[Point<D>; 2]>,
-    /// Steps by phase: to the end of the path (with the move out of C), the wait at p,
-    /// the contact phase, the settle at the goal (a phase not reached counts 0).
-    pub phase_steps: [usize; 4],
+    /// Steps by phase.
+    pub phases: VerifyPhases,
 }
 
 impl<const D: usize> Verified<D> {
     /// Splits the steps at the ends of the path, of the wait at p and of the contact phase
     /// (None: not reached).
-    fn split_at(&mut self, ends: [Option<usize>; 3]) {
+    pub(super) fn split_at(&mut self, [path, dwell, contact]: [Option<usize>; 3]) {
         let total = self.rows.len();
-        let mut last = 0;
-        for (k, end) in ends.iter().enumerate() {
-            let e = end.unwrap_or(total).clamp(last, total);
-            self.phase_steps[k] = e - last;
-            last = e;
-        }
-        self.phase_steps[3] = total - last;
+        let end = |e: Option<usize>, last: usize| e.unwrap_or(total).clamp(last, total);
+        let path_end = end(path, 0);
+        let dwell_end = end(dwell, path_end);
+        let contact_end = end(contact, dwell_end);
+        self.phases = VerifyPhases {
+            path: path_end,
+            dwell: dwell_end - path_end,
+            contact: contact_end - dwell_end,
+            settle: total - contact_end,
+        };
     }
 }
 
@@ -135,10 +164,10 @@ pub fn finish<const D: usize>(
 }
 
 /// Where the plan waits before the contact phase, in messages.
-const PSEUDO_GOAL: &str = "the pseudo goal";
+pub(super) const PSEUDO_GOAL: &str = "the pseudo goal";
 
 /// A finished whole-plan simulation: its outcome, rows and the part's final pose.
-fn into_verified<const D: usize>(
+pub(super) fn into_verified<const D: usize>(
     scene: &Scene<D>,
     mut sim: Sim<'_, '_, D>,
     settled: Result<bool, Stop>,
@@ -148,18 +177,21 @@ fn into_verified<const D: usize>(
     let final_part = scene.part_segments(sim.data);
     // finish() completed the last row: no poses are left to compute, so nothing can fail.
     let rows = sim.into_rows().unwrap_or_default();
-    let phase_steps = [0, 0, 0, rows.len()];
+    let phases = VerifyPhases {
+        settle: rows.len(),
+        ..VerifyPhases::default()
+    };
     Verified {
         outcome,
         rows,
         initial_qpos,
         final_part,
-        phase_steps,
+        phases,
     }
 }
 
 /// The move out of C (and the wait there) if the start is in C, then the path.
-fn to_path_end<const D: usize>(
+pub(super) fn to_path_end<const D: usize>(
     scene: &Scene<D>,
     sim: &mut Sim<'_, '_, D>,
     path: &[Point<D>],
@@ -175,249 +207,4 @@ fn to_path_end<const D: usize>(
         )?;
     }
     sim.follow(&law(path.to_vec())?)
-}
-
-/// A candidate's rollout as the ensemble members replay it.
-#[derive(Debug, Clone, Copy)]
-pub struct MemberRollout<'a, const D: usize> {
-    /// The candidate.
-    pub candidate: &'a Candidate<D>,
-    /// Its contact-phase law (the nominal simulation follows it too).
-    pub law: &'a Schedule<D>,
-    /// The nominal rollout's wait at p, steps.
-    pub dwell_steps: usize,
-    /// Rollout parameters.
-    pub params: &'a RolloutParams,
-}
-
-/// What [`verify_robust`] found.
-#[derive(Debug)]
-pub enum RobustVerdict<const D: usize> {
-    /// Too many members missed the candidate's rollout; the whole-plan simulation was cut
-    /// short and is not reported.
-    Rejected {
-        /// Member rollouts by member index (`None`: not simulated).
-        member_rollouts: Vec<Option<Outcome<D>>>,
-    },
-    /// The plan was simulated whole.
-    Simulated {
-        /// The nominal whole-plan simulation.
-        verified: Box<Verified<D>>,
-        /// Member rollouts by member index (`None`: not simulated).
-        member_rollouts: Vec<Option<Outcome<D>>>,
-        /// The plan replayed on every member (None: the nominal simulation failed).
-        replays: Option<Vec<Outcome<D>>>,
-        /// How long the nominal part took to come to rest at p, s.
-        nominal_dwell_s: f64,
-        /// How long the plan waits at p: the longest any member (or the nominal) needed
-        /// to come to rest there, at most `crrt_max_dwell`, s.
-        dwell_s: f64,
-    },
-}
-
-/// Members need only be calm at p, every |qvel| below this (rad/s or m/s) for the rest
-/// hold time, before the plan goes on: for the pendulum that is a swing under 3 degrees.
-/// Waiting for full rest (0.01) in the slowest member measured 1.5x the robust plan time
-/// for the same held-out robustness (100 pendulum seeds, all cells within tolerance).
-pub const CALM_SPEED: f64 = 0.2;
-
-fn lock<'g, T>(m: &'g Mutex<T>) -> MutexGuard<'g, T> {
-    m.lock().unwrap_or_else(|e| e.into_inner())
-}
-
-/// The robust whole-plan check of `c` reached along `path`:
-/// 1. the nominal simulation up to p, beside the candidate's member rollouts (the likeliest
-///    to miss first, stopping at too many misses: then `Rejected`);
-/// 2. the nominal waits at p until at rest and every member (replaying the nominal
-///    controls so far) until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
-///    so that a part settling slower than nominal does not start the contact phase
-///    swinging;
-/// 3. the nominal simulation waits that long and runs the contact phase and the settle;
-/// 4. every member replays the plan's remaining controls and settles.
-///
-/// Members' controls are the nominal simulation's, step for step: open loop.
-pub fn verify_robust<const D: usize>(
-    scene: &Scene<D>,
-    ensemble: &Ensemble,
-    path: &[Point<D>],
-    job: MemberRollout<'_, D>,
-    screen: Screen,
-    needed: usize,
-    deadline: Instant,
-) -> mujoco::Result<RobustVerdict<D>> {
-    let c = job.candidate;
-    let tol = screen.tolerance_m;
-    let rest = Rest::default();
-    let dt = scene.model.timestep_s();
-    let mut data = Data::new(&scene.model)?;
-    let nominal = Mutex::new(Sim::start_recording(scene, &mut data, Some(deadline))?);
-    let initial_qpos = lock(&nominal).data.qpos().to_vec();
-
-    // 1. The nominal simulation to p beside the member rollouts.
-    enum Job<const D: usize> {
-        Nominal(Result<(), Stop>),
-        Member(mujoco::Result<Outcome<D>>),
-    }
-    let misses = |j: &Job<D>| match j {
-        Job::Member(Ok(o)) => !screen.lands(o),
-        Job::Member(Err(_)) => true,
-        Job::Nominal(_) => false,
-    };
-    let ran = crate::sim::pool::map_until(
-        1 + screen.order.len(),
-        screen.threads,
-        |k| {
-            if k == 0 {
-                let mut sim = lock(&nominal);
-                let r = to_path_end(scene, &mut sim, path)
-                    .and_then(|_| sim.command(c.p).map_err(Stop::from));
-                return Job::Nominal(r);
-            }
-            let m = &ensemble.members[screen.order[k - 1]];
-            Job::Member(Data::new(&m.model).map(|mut d| {
-                rollout::rollout_member(
-                    scene,
-                    &mut d,
-                    c,
-                    job.law,
-                    job.dwell_steps,
-                    job.params,
-                    Some(deadline),
-                )
-            }))
-        },
-        |prefix: &[Job<D>]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
-    );
-    let mut member_rollouts: Vec<Option<Outcome<D>>> = vec![None; ensemble.len()];
-    let mut to_p = Ok(());
-    for (k, j) in ran.into_iter().enumerate() {
-        match j {
-            Some(Job::Nominal(r)) => to_p = r,
-            Some(Job::Member(o)) => member_rollouts[screen.order[k - 1]] = Some(o?),
-            None => {}
-        }
-    }
-    let pass = member_rollouts
-        .iter()
-        .flatten()
-        .filter(|o| screen.lands(o))
-        .count();
-    if pass < needed {
-        return Ok(RobustVerdict::Rejected { member_rollouts });
-    }
-    let mut nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
-    // The nominal simulation failed: nothing to replay on the members.
-    let failed = |verified: Verified<D>, member_rollouts, nominal_dwell_s, dwell_s| {
-        Ok(RobustVerdict::Simulated {
-            verified: Box::new(verified),
-            member_rollouts,
-            replays: None,
-            nominal_dwell_s,
-            dwell_s,
-        })
-    };
-    if let Err(stop) = to_p {
-        let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
-        verified.split_at([None; 3]);
-        return failed(verified, member_rollouts, 0.0, 0.0);
-    }
-
-    // 2. Everyone waits at p until at rest.
-    let rows_to_p = nominal.rows()?.to_vec();
-    let hold_ctrl = nominal.data.ctrl().to_vec();
-    let mut datas: Vec<Data> = ensemble
-        .members
-        .iter()
-        .map(|m| Data::new(&m.model))
-        .collect::<mujoco::Result<_>>()?;
-    let mut members: Vec<Mutex<Sim<'_, '_, D>>> = Vec::with_capacity(datas.len());
-    for d in datas.iter_mut() {
-        members.push(Mutex::new(Sim::start_replay(scene, d, Some(deadline))?));
-    }
-    let nominal = Mutex::new(nominal);
-    let calm = Rest {
-        speed: CALM_SPEED,
-        ..rest
-    };
-    let wait = |sim: &mut Sim<'_, '_, D>, rest: &Rest| -> Result<(bool, usize), Stop> {
-        let before = sim.steps;
-        let at_rest = sim.settle(scene.max_dwell_s, rest)?;
-        Ok((at_rest, sim.steps - before))
-    };
-    let waits: Vec<Result<(bool, usize), Stop>> =
-        crate::sim::pool::map(1 + members.len(), screen.threads, |k| {
-            if k == 0 {
-                return wait(&mut lock(&nominal), &rest);
-            }
-            let mut sim = lock(&members[k - 1]);
-            sim.replay_rows(&rows_to_p)?;
-            sim.data.ctrl_mut().copy_from_slice(&hold_ctrl);
-            wait(&mut sim, &calm)
-        });
-    let mut nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
-    let nominal_dwell = match &waits[0] {
-        Ok((true, n)) => *n,
-        not_at_rest => {
-            let stop = match not_at_rest {
-                Err(stop) => stop.clone(),
-                Ok(_) => nominal.not_at_rest(scene.max_dwell_s, PSEUDO_GOAL),
-            };
-            let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
-            verified.split_at([Some(rows_to_p.len()), None, None]);
-            return failed(verified, member_rollouts, 0.0, 0.0);
-        }
-    };
-    let dwell = waits[1..]
-        .iter()
-        .filter_map(|w| w.as_ref().ok().map(|(_, n)| *n))
-        .fold(nominal_dwell, usize::max);
-
-    // 3. The nominal simulation waits that long, then the contact phase and the settle.
-    let settled = (|| -> Result<bool, Stop> {
-        nominal.hold_steps(dwell - nominal_dwell)?;
-        nominal.follow(job.law)?;
-        nominal.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
-    })();
-    let mut verified = into_verified(scene, nominal, settled, initial_qpos);
-    let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
-    let at_p = rows_to_p.len() + dwell;
-    verified.split_at([
-        Some(rows_to_p.len()),
-        Some(at_p),
-        Some(at_p + transfer_steps),
-    ]);
-    let (nominal_dwell_s, dwell_s) = (nominal_dwell as f64 * dt, dwell as f64 * dt);
-    if !verified.outcome.within(tol, tol) {
-        return failed(verified, member_rollouts, nominal_dwell_s, dwell_s);
-    }
-
-    // 4. Every member replays the rest of the plan: the contact phase (where its tip is
-    // when that ends is its arrival), then the settle.
-    let motion_end = (rows_to_p.len() + dwell + transfer_steps).min(verified.rows.len());
-    let contact_phase = &verified.rows[rows_to_p.len() + dwell..motion_end];
-    let settle = &verified.rows[motion_end..];
-    let replays: Vec<Outcome<D>> = crate::sim::pool::map(members.len(), screen.threads, |k| {
-        let mut sim = lock(&members[k]);
-        let mut arrival = f64::NAN;
-        let settled = match &waits[k + 1] {
-            Err(stop) => Err(stop.clone()),
-            Ok((_, waited)) => (|| {
-                sim.hold_steps(dwell - waited)?;
-                sim.replay_rows(contact_phase)?;
-                arrival = sim.tip_error_now()?;
-                sim.replay_rows(settle)?;
-                sim.settle(rollout::MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
-            })(),
-        };
-        let mut o = sim.finish(settled);
-        o.arrival_tip_error_m = arrival;
-        o
-    });
-    Ok(RobustVerdict::Simulated {
-        verified: Box::new(verified),
-        member_rollouts,
-        replays: Some(replays),
-        nominal_dwell_s,
-        dwell_s,
-    })
 }

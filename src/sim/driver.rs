@@ -3,7 +3,7 @@
 //! (the verifying simulation writes `trajectory.csv` from them), and can be suspended and
 //! resumed across threads ([`Suspended`]).
 use super::decisive::Decisive;
-use super::outcome::{Outcome, Status, Stop};
+use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use crate::mujoco::{self, Data};
 use crate::world::geometry::{dist, Point};
 use crate::world::rest::{Rest, RestWatch};
@@ -403,7 +403,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             arrival_tip_error_m: f64::NAN,
             settle_s: f64::NAN,
             dwell_steps: 0,
-            phase_steps: [0, 0, self.steps],
+            phases: RolloutPhases::settle_only(self.steps),
         }
     }
 

@@ -9,5 +9,5 @@ pub mod pool;
 pub mod rollout;
 
 pub use driver::{Row, Sim, Suspended};
-pub use outcome::{Outcome, Status, Stop};
+pub use outcome::{Outcome, RolloutPhases, Status, Stop};
 pub use rollout::{Candidate, RolloutParams};

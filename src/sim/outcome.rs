@@ -46,6 +46,35 @@ pub enum Status {
     NotAtRest(String),
 }
 
+/// A rollout's MuJoCo steps by phase.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+pub struct RolloutPhases {
+    /// Waiting for rest at p.
+    pub dwell: usize,
+    /// The contact phase's motion p -> g.
+    pub contact: usize,
+    /// The settle at g.
+    pub settle: usize,
+}
+
+impl RolloutPhases {
+    /// Every step counted as settle.
+    pub fn settle_only(steps: usize) -> RolloutPhases {
+        RolloutPhases {
+            settle: steps,
+            ..RolloutPhases::default()
+        }
+    }
+}
+
+impl std::ops::AddAssign for RolloutPhases {
+    fn add_assign(&mut self, o: RolloutPhases) {
+        self.dwell += o.dwell;
+        self.contact += o.contact;
+        self.settle += o.settle;
+    }
+}
+
 /// The result of one rollout.
 #[derive(Debug, Clone, PartialEq, serde::Serialize)]
 pub struct Outcome<const D: usize = 2> {
@@ -72,9 +101,9 @@ pub struct Outcome<const D: usize = 2> {
     pub settle_s: f64,
     /// Steps of the wait for rest at p before the motion (0 if none).
     pub dwell_steps: usize,
-    /// Steps spent waiting at p, moving, and settling (a run stopped early counts its
-    /// steps in the phase it stopped in; whole-plan runs count everything as settle).
-    pub phase_steps: [usize; 3],
+    /// Steps by phase (a run stopped early counts its steps in the phase it stopped in;
+    /// whole-plan runs count everything as settle).
+    pub phases: RolloutPhases,
 }
 
 impl<const D: usize> Outcome<D> {
@@ -94,7 +123,7 @@ impl<const D: usize> Outcome<D> {
             arrival_tip_error_m: f64::INFINITY,
             settle_s: f64::NAN,
             dwell_steps: 0,
-            phase_steps: [0, 0, steps],
+            phases: RolloutPhases::settle_only(steps),
         }
     }
 

@@ -6,7 +6,7 @@
 //! deterministic MuJoCo.
 use super::decisive::Decisive;
 use super::driver::{Row, Sim};
-use super::outcome::{Outcome, Stop};
+use super::outcome::{Outcome, RolloutPhases, Stop};
 use crate::mujoco::{self, Data};
 use crate::world::geometry::{ser, Point};
 use crate::world::rest::Rest;
@@ -184,7 +184,11 @@ fn run_candidate<'a, const D: usize>(
     let mut o = sim.finish(settled);
     let total = o.steps;
     let (d, m) = (dwell_end.unwrap_or(total), motion_end.unwrap_or(total));
-    o.phase_steps = [d, m - d, total - m];
+    o.phases = RolloutPhases {
+        dwell: d,
+        contact: m - d,
+        settle: total - m,
+    };
     o.dwell_steps = dwell;
     o.arrival_tip_error_m = arrival;
     o.settle_s = settle_steps.map_or(f64::NAN, |n| n as f64 * scene.model.timestep_s());

@@ -1,0 +1,276 @@
+//! Why there is no plan, as types: a [`Failure`] names how the search ended, the last
+//! [`Problem`] it met and what the best rollouts got to ([`Best`]); their `Display` is the
+//! one-line message `plan.json` and the summary print.
+use crate::sim::{Outcome, Status};
+use std::fmt;
+
+/// Why a planner returned no plan.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Failure {
+    /// The deadline passed between two batches.
+    TimeLimit {
+        /// The limit, s.
+        limit_s: f64,
+        /// Rollouts simulated.
+        rollouts: usize,
+        /// Batches simulated.
+        batches: usize,
+        /// What the best rollouts got to.
+        best: Best,
+        /// The last problem met.
+        problem: Problem,
+    },
+    /// The sampler found no pseudo goal to try.
+    NoPseudoGoal,
+    /// MuJoCo raised an error on every candidate of a batch.
+    MujocoFailed {
+        /// The batch's size.
+        batch: usize,
+        /// The first candidate's error.
+        message: String,
+    },
+    /// Batches or verifications ran out.
+    Exhausted {
+        /// Rollouts simulated.
+        rollouts: usize,
+        /// Batches simulated.
+        batches: usize,
+        /// Whole-plan simulations run.
+        verifications: usize,
+        /// What the best rollouts got to.
+        best: Best,
+        /// The tolerance, m.
+        tolerance_m: f64,
+        /// The last problem met.
+        problem: Problem,
+        /// With an ensemble: what to change (empty if nothing to say).
+        hint: Option<RobustHint>,
+    },
+    /// The baseline's RRT found no path to X_a(g); the RRT's message.
+    BaselineRrt(String),
+    /// The deadline passed during the baseline's whole-plan simulation.
+    BaselineTimeLimit {
+        /// The limit, s.
+        limit_s: f64,
+        /// Steps simulated.
+        steps: usize,
+    },
+    /// The baseline's simulated plan missed; why, in words (see [`miss`]).
+    BaselineMissed(String),
+}
+
+impl fmt::Display for Failure {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Failure::TimeLimit {
+                limit_s,
+                rollouts,
+                batches,
+                best,
+                problem,
+            } => write!(
+                f,
+                "time limit of {limit_s} s reached after {rollouts} rollouts in {batches} batches ({best}){problem}"
+            ),
+            Failure::NoPseudoGoal => f.write_str("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds, or every contact phase from it drives the robot into an obstacle"),
+            Failure::MujocoFailed { batch, message } => write!(
+                f,
+                "every rollout of a batch of {batch} failed inside MuJoCo: {message}"
+            ),
+            Failure::Exhausted {
+                rollouts,
+                batches,
+                verifications,
+                best,
+                tolerance_m,
+                problem,
+                hint,
+            } => {
+                write!(
+                    f,
+                    "no verified plan after {rollouts} rollouts in {batches} batches and {verifications} whole-plan simulations ({best}, tolerance {tolerance_m} m){problem}"
+                )?;
+                match hint {
+                    Some(h) => write!(f, "{h}"),
+                    None => Ok(()),
+                }
+            }
+            Failure::BaselineRrt(e) => write!(f, "RRT to the actuated goal failed: {e}"),
+            Failure::BaselineTimeLimit { limit_s, steps } => write!(
+                f,
+                "time limit of {limit_s} s reached during the whole-plan simulation ({steps} of its steps done)"
+            ),
+            Failure::BaselineMissed(why) => write!(f, "the simulated plan missed: {why}"),
+        }
+    }
+}
+
+/// The last thing that went wrong before the search ended, as the message's tail
+/// (`"; ..."`, empty for [`Problem::None`]).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub enum Problem {
+    /// Nothing went wrong beyond the failure itself.
+    #[default]
+    None,
+    /// Every rollout of the last batch diverged; the first reason.
+    Diverged(String),
+    /// The RRT to a pseudo goal failed; its message.
+    RrtFailed(String),
+    /// The last candidate's rollout missed on too many ensemble members.
+    MembersMissed {
+        /// Members it landed on.
+        pass: usize,
+        /// Members simulated.
+        ran: usize,
+        /// Members needed.
+        needed: usize,
+        /// Ensemble size.
+        members: usize,
+        /// The first member that missed and why.
+        first_miss: String,
+    },
+    /// The verified plan, replayed on the ensemble, missed on too many members.
+    ReplaysMissed {
+        /// Members it landed on.
+        pass: usize,
+        /// Members replayed.
+        ran: usize,
+        /// Members needed.
+        needed: usize,
+        /// Ensemble size.
+        members: usize,
+        /// The first member that missed and why.
+        first_miss: String,
+    },
+    /// The whole-plan simulation missed; why, in words.
+    WholePlanMissed(String),
+}
+
+impl fmt::Display for Problem {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Problem::None => Ok(()),
+            Problem::Diverged(r) => write!(f, "; every rollout of the last batch diverged: {r}"),
+            Problem::RrtFailed(e) => write!(f, "; RRT to the pseudo goal failed: {e}"),
+            Problem::MembersMissed {
+                pass,
+                ran,
+                needed,
+                members,
+                first_miss,
+            } => write!(
+                f,
+                "; the last candidate's rollout landed within tolerance on {pass} of the {ran} perturbed models tried ({needed} of {members} needed; {first_miss})"
+            ),
+            Problem::ReplaysMissed {
+                pass,
+                ran,
+                needed,
+                members,
+                first_miss,
+            } => write!(
+                f,
+                "; the verified plan landed within tolerance on {pass} of the {ran} perturbed models tried ({needed} of {members} needed; {first_miss})"
+            ),
+            Problem::WholePlanMissed(why) => write!(f, "; the whole-plan simulation missed: {why}"),
+        }
+    }
+}
+
+/// What to change when an ensemble rejected candidates or plans.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RobustHint {
+    /// The members no candidate landed on, by their parameters.
+    pub never_landed: Vec<String>,
+}
+
+impl fmt::Display for RobustHint {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(";")?;
+        if !self.never_landed.is_empty() {
+            write!(
+                f,
+                " no candidate landed on: {};",
+                self.never_landed.join(" | ")
+            )?;
+        }
+        f.write_str(
+            " narrow crrt_uncertainty (or --uncertainty), lower --robust-pass, or plan with --robust 0",
+        )
+    }
+}
+
+/// What the best rollouts got to, for a failure message.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Best {
+    /// Lowest tip error among rollouts that settled with the base at X_a(g).
+    pub tip_m: Option<f64>,
+    /// Lowest base error among rollouts that finished.
+    pub base_m: Option<f64>,
+    /// Rollouts that touched an obstacle with the robot.
+    pub touched: usize,
+    /// Rollouts in all.
+    pub seen: usize,
+}
+
+impl Best {
+    /// Takes one rollout into account.
+    pub fn see<const D: usize>(&mut self, o: &Outcome<D>, tol: f64) {
+        self.seen += 1;
+        if matches!(o.status, Status::RobotContact(_)) {
+            self.touched += 1;
+        }
+        if o.base_error_m.is_finite() {
+            self.base_m = Some(
+                self.base_m
+                    .map_or(o.base_error_m, |b| b.min(o.base_error_m)),
+            );
+        }
+        if o.status == Status::Settled && o.base_error_m <= tol {
+            self.tip_m = Some(self.tip_m.map_or(o.tip_error_m, |b| b.min(o.tip_error_m)));
+        }
+    }
+}
+
+impl fmt::Display for Best {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let touched = if self.touched > 0 {
+            format!(
+                "; {} of {} rollouts drove the robot into an obstacle or other static geom",
+                self.touched, self.seen
+            )
+        } else {
+            String::new()
+        };
+        match (self.tip_m, self.base_m) {
+            (Some(t), _) => write!(f, "best rollout tip error {t:.3} m{touched}"),
+            (None, Some(b)) => write!(
+                f,
+                "no rollout settled with the base at X_a(g) (closest base error {b:.3} m){touched}"
+            ),
+            (None, None) => write!(f, "no rollout finished{touched}"),
+        }
+    }
+}
+
+/// Why a simulated plan missed, in words.
+pub fn miss<const D: usize>(o: &Outcome<D>, tol: f64) -> String {
+    match &o.status {
+        Status::RobotContact(why) => why.clone(),
+        Status::NotAtRest(why) | Status::StoppedAway(why) => why.clone(),
+        Status::TimeLimit => "the time limit cut the simulation short".into(),
+        Status::Unstable(why) | Status::Failed(why) => why.clone(),
+        Status::StillMoving => format!(
+            "the part was still moving at the end of the settle (tip error {:.3} m, base error {:.3} m)",
+            o.tip_error_m, o.base_error_m
+        ),
+        Status::Settled if o.base_error_m > tol => format!(
+            "the base stopped {:.3} m from X_a(g) (tolerance {tol} m; tip error {:.3} m)",
+            o.base_error_m, o.tip_error_m
+        ),
+        Status::Settled => format!(
+            "the base reached X_a(g) but the tip ended {:.3} m from the goal tip (tolerance {tol} m)",
+            o.tip_error_m
+        ),
+    }
+}

@@ -1,0 +1,351 @@
+//! What the search accepts, and how it checks a candidate: the [`Policy`] it is given, the
+//! way MuJoCo MPC's robust planner wraps any ranked planner. [`Nominal`] trusts the one
+//! model; [`EnsemblePolicy`] asks a candidate to land on most of an ensemble of perturbed
+//! models (its rollout first, then the verified plan's open-loop replay).
+use super::failure::{miss, Problem, RobustHint};
+use super::verify::{self, Prefix, Verified};
+use super::verify_robust::{verify_robust, MemberRollout, RobustVerdict};
+use super::{stream, PlanConfig, PlanError, ENSEMBLE_STREAM};
+use crate::mujoco;
+use crate::robust::{Ensemble, RobustReport, Screen};
+use crate::sim::{Candidate, Outcome, RolloutParams, Status};
+use crate::world::geometry::Point;
+use crate::world::scene::Scene;
+use std::time::Instant;
+
+/// How the search accepts candidates and plans.
+pub trait Policy<const D: usize>: Sync {
+    /// True if acceptance rests on an ensemble: a batch cut at a candidate the ensemble
+    /// rejects resumes after it, the sampler learns from arrival errors too, and nothing
+    /// runs ahead of a rollout.
+    fn robust(&self) -> bool;
+
+    /// Whether a rollout within tolerance may be accepted.
+    fn admits(&self, o: &Outcome<D>) -> bool;
+
+    /// Candidates within tolerance that [`Policy::admits`] turned away.
+    fn note_turned_away(&mut self, _n: usize) {}
+
+    /// The ranking key of an accepted rollout, lower first.
+    fn rank_key(&self, scene: &Scene<D>, o: &Outcome<D>) -> f64;
+
+    /// Simulates the whole plan through `path` and the candidate `c` (whose rollout is
+    /// `outcome`; an ensemble replaces it with its worst member's, for the sampler to
+    /// learn from). `prefix` is that simulation's first part if it ran already. A candidate
+    /// rejected before the whole-plan simulation ends is `Err(why)`.
+    fn verify<'s>(
+        &mut self,
+        scene: &'s Scene<D>,
+        c: &Candidate<D>,
+        outcome: &mut Outcome<D>,
+        path: &[Point<D>],
+        prefix: Option<mujoco::Result<Prefix<'s, D>>>,
+        deadline: Instant,
+    ) -> Result<Result<Verified<D>, Problem>, PlanError>;
+
+    /// After the verified plan met the tolerance: `Ok` keeps it, `Err(why)` rejects it.
+    fn accept_plan(&mut self, tolerance_m: f64) -> Result<(), Problem>;
+
+    /// What to report in `plan.json` (None: nominal).
+    fn report(&self) -> Option<RobustReport>;
+
+    /// What to change, when the search ends without a plan.
+    fn hint(&self) -> Option<RobustHint>;
+}
+
+/// The paper's acceptance: the nominal rollout lands, the nominal whole plan lands.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct Nominal;
+
+impl<const D: usize> Policy<D> for Nominal {
+    fn robust(&self) -> bool {
+        false
+    }
+
+    fn admits(&self, _o: &Outcome<D>) -> bool {
+        true
+    }
+
+    fn rank_key(&self, _scene: &Scene<D>, o: &Outcome<D>) -> f64 {
+        o.tip_error_m
+    }
+
+    fn verify<'s>(
+        &mut self,
+        scene: &'s Scene<D>,
+        c: &Candidate<D>,
+        _outcome: &mut Outcome<D>,
+        path: &[Point<D>],
+        prefix: Option<mujoco::Result<Prefix<'s, D>>>,
+        deadline: Instant,
+    ) -> Result<Result<Verified<D>, Problem>, PlanError> {
+        Ok(Ok(match prefix {
+            Some(p) => verify::finish(scene, p?, Some(c), deadline),
+            None => verify::verify(scene, path, Some(c), deadline)?,
+        }))
+    }
+
+    fn accept_plan(&mut self, _tolerance_m: f64) -> Result<(), Problem> {
+        Ok(())
+    }
+
+    fn report(&self) -> Option<RobustReport> {
+        None
+    }
+
+    fn hint(&self) -> Option<RobustHint> {
+        None
+    }
+}
+
+/// Robust acceptance over an ensemble of perturbed models, drawn once from the seed: a
+/// candidate's rollout must arrive in the funnel (the tip within the arrival tolerance
+/// when the motion ends) and land on enough members; the verified plan, replayed open
+/// loop, must land on enough members too.
+pub struct EnsemblePolicy<'c, const D: usize> {
+    ensemble: Ensemble,
+    params: &'c RolloutParams,
+    threads: usize,
+    /// Members that must land.
+    needed: usize,
+    /// The funnel's width, m.
+    arrival_tolerance_m: f64,
+    /// Misses per member so far: checks run the likeliest to fail first.
+    misses: Vec<usize>,
+    /// The last verified plan's replays on the members (None: the nominal failed).
+    replays: Option<Vec<Outcome<D>>>,
+    report: RobustReport,
+}
+
+impl<'c, const D: usize> EnsemblePolicy<'c, D> {
+    /// Draws the ensemble for `scene` from `cfg`'s seed.
+    pub fn new(scene: &Scene<D>, cfg: &'c PlanConfig) -> Result<EnsemblePolicy<'c, D>, PlanError> {
+        let mut rng = stream(cfg.seed, ENSEMBLE_STREAM);
+        let ensemble =
+            Ensemble::draw(scene, &cfg.robust.uncertainty, cfg.robust.members, &mut rng)?;
+        let report = RobustReport {
+            config: Some(cfg.robust.clone()),
+            member_rollout_passes: ensemble
+                .members
+                .iter()
+                .map(|m| (m.perturbation, 0))
+                .collect(),
+            ..RobustReport::default()
+        };
+        Ok(EnsemblePolicy {
+            needed: cfg.robust.needed(ensemble.len()),
+            arrival_tolerance_m: cfg.robust.arrival_tolerance_m.unwrap_or(scene.tolerance_m),
+            misses: vec![0; ensemble.len()],
+            ensemble,
+            params: &cfg.rollout,
+            threads: cfg.threads,
+            replays: None,
+            report,
+        })
+    }
+
+    /// A member landed: settled within tolerance, in the funnel at arrival (NaN:
+    /// unmeasured).
+    fn lands(&self, o: &Outcome<D>, tol: f64) -> bool {
+        lands(o, tol, self.arrival_tolerance_m)
+    }
+
+    /// Member indices by misses so far, most first (ties by index).
+    fn likeliest_misses_first(&self) -> Vec<usize> {
+        let mut order: Vec<usize> = (0..self.misses.len()).collect();
+        order.sort_by(|&a, &b| self.misses[b].cmp(&self.misses[a]).then(a.cmp(&b)));
+        order
+    }
+
+    /// Counts the candidate's member rollouts and folds the worst into `outcome`.
+    fn count_members(
+        &mut self,
+        members: &[Option<Outcome<D>>],
+        outcome: &mut Outcome<D>,
+        tol: f64,
+    ) {
+        let mut worst = outcome.clone();
+        for (k, o) in members.iter().enumerate() {
+            let Some(o) = o else { continue };
+            self.report.member_rollouts += 1;
+            self.report.member_steps += o.steps;
+            if self.lands(o, tol) {
+                self.report.member_rollout_passes[k].1 += 1;
+            } else {
+                self.misses[k] += 1;
+            }
+            worst.tip_error_m = worst.tip_error_m.max(o.tip_error_m);
+            worst.base_error_m = worst.base_error_m.max(o.base_error_m);
+            if o.status != Status::Settled {
+                worst.status = o.status.clone();
+            }
+        }
+        // The sampler learns from the worst member, not from the nominal luck.
+        *outcome = worst;
+    }
+
+    /// Why the candidate's member rollouts reject it.
+    fn members_missed(&self, members: &[Option<Outcome<D>>], tol: f64) -> Problem {
+        let ran = members.iter().flatten().count();
+        let pass = members
+            .iter()
+            .flatten()
+            .filter(|o| self.lands(o, tol))
+            .count();
+        Problem::MembersMissed {
+            pass,
+            ran,
+            needed: self.needed,
+            members: self.ensemble.len(),
+            first_miss: self.first_miss(members.iter().map(Option::as_ref), tol),
+        }
+    }
+
+    /// "<member's parameters>: <why it missed>" for the first member in `outcomes` (by
+    /// member index; `None`: not simulated) that did not land.
+    fn first_miss<'o>(
+        &self,
+        outcomes: impl Iterator<Item = Option<&'o Outcome<D>>>,
+        tol: f64,
+    ) -> String {
+        self.ensemble
+            .members
+            .iter()
+            .zip(outcomes)
+            .find_map(|(m, o)| {
+                o.filter(|o| !self.lands(o, tol))
+                    .map(|o| format!("{}: {}", m.perturbation.label(), miss(o, tol)))
+            })
+            .unwrap_or_default()
+    }
+}
+
+impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
+    fn robust(&self) -> bool {
+        true
+    }
+
+    fn admits(&self, o: &Outcome<D>) -> bool {
+        o.arrival_tip_error_m <= self.arrival_tolerance_m
+    }
+
+    fn note_turned_away(&mut self, n: usize) {
+        self.report.rejected_by_arrival += n;
+    }
+
+    /// By risk: arrival and settle, so that the part is in the funnel when the motion ends.
+    fn rank_key(&self, scene: &Scene<D>, o: &Outcome<D>) -> f64 {
+        o.risk(scene.tolerance_m, scene.max_settle_s)
+    }
+
+    /// The candidate's rollout on the members, beside the whole-plan simulation, whose
+    /// wait at p is timed for the slowest member ([`verify_robust`]).
+    fn verify<'s>(
+        &mut self,
+        scene: &'s Scene<D>,
+        c: &Candidate<D>,
+        outcome: &mut Outcome<D>,
+        path: &[Point<D>],
+        _prefix: Option<mujoco::Result<Prefix<'s, D>>>,
+        deadline: Instant,
+    ) -> Result<Result<Verified<D>, Problem>, PlanError> {
+        let tol = scene.tolerance_m;
+        let law = c.contact_phase_law(scene)?;
+        let order = self.likeliest_misses_first();
+        let screen = Screen {
+            order: &order,
+            allowed_misses: self.ensemble.len() - self.needed,
+            tolerance_m: tol,
+            arrival_tolerance_m: self.arrival_tolerance_m,
+            threads: self.threads,
+        };
+        let job = MemberRollout {
+            candidate: c,
+            law: &law,
+            dwell_steps: outcome.dwell_steps,
+            params: self.params,
+        };
+        let verdict = verify_robust(
+            scene,
+            &self.ensemble,
+            path,
+            job,
+            screen,
+            self.needed,
+            deadline,
+        )?;
+        let (members, verified) = match verdict {
+            RobustVerdict::Rejected { member_rollouts } => {
+                self.replays = None;
+                (member_rollouts, None)
+            }
+            RobustVerdict::Simulated {
+                verified,
+                member_rollouts,
+                replays,
+                nominal_dwell_s,
+                dwell_s,
+            } => {
+                self.replays = replays;
+                self.report.nominal_dwell_s = nominal_dwell_s;
+                self.report.dwell_s = dwell_s;
+                (member_rollouts, Some(*verified))
+            }
+        };
+        self.count_members(&members, outcome, tol);
+        match verified {
+            Some(v) => Ok(Ok(v)),
+            None => {
+                self.report.rejected_by_rollouts += 1;
+                Ok(Err(self.members_missed(&members, tol)))
+            }
+        }
+    }
+
+    /// The verified plan, replayed open loop on every member, lands on enough of them.
+    fn accept_plan(&mut self, tol: f64) -> Result<(), Problem> {
+        let replays = self.replays.take().expect("a nominal success is replayed");
+        let arrival = self.arrival_tolerance_m;
+        self.report
+            .record(&self.ensemble, &replays, &|o| lands(o, tol, arrival));
+        let pass = replays.iter().filter(|o| self.lands(o, tol)).count();
+        if pass >= self.needed {
+            return Ok(());
+        }
+        for (k, o) in replays.iter().enumerate() {
+            if !lands(o, tol, arrival) {
+                self.misses[k] += 1;
+            }
+        }
+        self.report.rejected_whole_plans += 1;
+        Err(Problem::ReplaysMissed {
+            pass,
+            ran: self.report.members.len(),
+            needed: self.needed,
+            members: self.ensemble.len(),
+            first_miss: self.first_miss(replays.iter().map(Some), tol),
+        })
+    }
+
+    fn report(&self) -> Option<RobustReport> {
+        Some(self.report.clone())
+    }
+
+    /// The worlds no candidate served, and what to change.
+    fn hint(&self) -> Option<RobustHint> {
+        let r = &self.report;
+        (r.rejected_by_rollouts + r.rejected_whole_plans > 0).then(|| RobustHint {
+            never_landed: r
+                .member_rollout_passes
+                .iter()
+                .filter(|(_, n)| *n == 0)
+                .map(|(p, _)| p.label())
+                .collect(),
+        })
+    }
+}
+
+/// A member landed: settled within tolerance, in the funnel at arrival (NaN: unmeasured).
+fn lands<const D: usize>(o: &Outcome<D>, tol: f64, arrival_tol: f64) -> bool {
+    o.within(tol, tol) && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= arrival_tol)
+}

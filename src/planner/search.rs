@@ -1,0 +1,410 @@
+//! The search of RRT-underactuated (Algorithm 1 of the paper), as an object: draw a batch
+//! of pseudo-goal candidates, roll them out, rank those that landed, try each (RRT to its
+//! p, then the whole-plan simulation), grow the acceptance margin from what the tries
+//! show, learn, and give up with the reason. What it accepts is its [`Policy`]'s.
+use super::failure::{miss, Best, Failure, Problem};
+use super::policy::Policy;
+use super::rrt::{self, RrtPath};
+use super::sampler::Sampler;
+use super::verify::Prefix;
+use super::{stream, Plan, PlanConfig, PlanError, RRT_STREAM, SAMPLER_STREAM};
+use crate::mujoco;
+use crate::sim::{batch, Candidate, Outcome, Status};
+use crate::world::geometry::{dist, Point};
+use crate::world::region::Keepout;
+use crate::world::scene::Scene;
+use rand_chacha::ChaCha8Rng;
+use std::time::Instant;
+
+/// The search's state between batches.
+pub struct Search<'s, 'c, const D: usize, P: Policy<D>> {
+    scene: &'s Scene<D>,
+    cfg: &'c PlanConfig,
+    deadline: Instant,
+    sampler: Sampler<D>,
+    sample_rng: ChaCha8Rng,
+    rrt_rng: ChaCha8Rng,
+    /// A rollout counts as landed within the tolerance less this, m (see
+    /// [`PlanConfig::initial_margin_fraction`]).
+    margin: f64,
+    best: Best,
+    /// The last thing that went wrong, for the failure message.
+    problem: Problem,
+    plan: Plan<D>,
+    policy: P,
+}
+
+/// Candidate 0's RRT path and the start of its whole-plan simulation, run beside its
+/// rollout.
+struct Ahead<'m, const D: usize> {
+    path: Result<RrtPath<D>, rrt::RrtError<D>>,
+    /// The RRT's random stream after it.
+    rng: ChaCha8Rng,
+    rrt_s: f64,
+    /// None: the RRT found no path.
+    prefix: Option<mujoco::Result<Prefix<'m, D>>>,
+}
+
+/// The finished part of a batch: its candidates and their outcomes, in batch order.
+struct Rolled<'m, const D: usize> {
+    candidates: Vec<Candidate<D>>,
+    outcomes: Vec<Outcome<D>>,
+    ahead: Option<Ahead<'m, D>>,
+}
+
+/// How a batch ended.
+enum BatchEnd<const D: usize> {
+    /// A plan was found and accepted.
+    Planned,
+    /// The search cannot go on.
+    Failed(Failure),
+    /// Nothing accepted: learn from what was rolled out.
+    Learn(Vec<Candidate<D>>, Vec<Outcome<D>>),
+}
+
+impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
+    /// A search on `scene` with `cfg` until `deadline`, accepting by `policy`.
+    pub fn new(scene: &'s Scene<D>, cfg: &'c PlanConfig, deadline: Instant, policy: P) -> Self {
+        // The contact phase obeys the scene's speed limit like every other motion.
+        let mut sampler_params = cfg.sampler.clone();
+        let v = scene.max_speed_mps;
+        sampler_params.speed_range_mps = sampler_params.speed_range_mps.map(|s| s.min(v));
+        Search {
+            scene,
+            cfg,
+            deadline,
+            sampler: Sampler::new(sampler_params, scene.goal_base).with_trail(scene.goal_tip),
+            sample_rng: stream(cfg.seed, SAMPLER_STREAM),
+            rrt_rng: stream(cfg.seed, RRT_STREAM),
+            margin: cfg.initial_margin_fraction * scene.tolerance_m,
+            best: Best::default(),
+            problem: Problem::None,
+            plan: Plan::empty(cfg),
+            policy,
+        }
+    }
+
+    /// Searches batch by batch until a plan is accepted or the search gives up.
+    pub fn run(mut self) -> Result<Plan<D>, PlanError> {
+        for _ in 0..self.cfg.sampler.max_batches {
+            if Instant::now() >= self.deadline {
+                self.plan.accept_margin_m = self.margin;
+                let failure = Failure::TimeLimit {
+                    limit_s: self.cfg.time_limit_s,
+                    rollouts: self.plan.stats.rollouts,
+                    batches: self.plan.stats.batches,
+                    best: self.best.clone(),
+                    problem: self.problem.clone(),
+                };
+                return Ok(self.end(Some(failure)));
+            }
+            let t = Instant::now();
+            let Some(batch) = self
+                .sampler
+                .next_batch(&self.scene.region, &mut self.sample_rng)
+            else {
+                return Ok(self.end(Some(Failure::NoPseudoGoal)));
+            };
+            self.plan.stats.batches += 1;
+            self.plan.timings.rollouts_s += t.elapsed().as_secs_f64();
+            match self.run_batch(&batch)? {
+                BatchEnd::Planned => return Ok(self.end(None)),
+                BatchEnd::Failed(f) => return Ok(self.end(Some(f))),
+                BatchEnd::Learn(seen, outcomes) => {
+                    if self.out_of_verifications() {
+                        break;
+                    }
+                    let tol = self.scene.tolerance_m;
+                    let funnel = self.policy.robust();
+                    self.sampler.update(&seen, &outcomes, tol, funnel);
+                }
+            }
+        }
+        Ok(self.give_up())
+    }
+
+    /// Rolls a batch out and tries what landed. Without an ensemble a batch is rolled out
+    /// once (stopping at its first accepted candidate); with one, a cut batch whose
+    /// accepted candidate the ensemble rejects resumes after it.
+    fn run_batch(&mut self, batch: &[Candidate<D>]) -> Result<BatchEnd<D>, PlanError> {
+        let (mut seen, mut seen_outcomes) = (Vec::new(), Vec::new());
+        let mut from = 0;
+        while from < batch.len() {
+            let t = Instant::now();
+            let mut part = self.roll_out(&batch[from..])?;
+            from += part.candidates.len().max(1);
+            self.plan.stats.count_rollouts(&part.outcomes);
+            self.plan.timings.rollouts_s += t.elapsed().as_secs_f64();
+            for o in &part.outcomes {
+                self.best.see(o, self.scene.tolerance_m);
+            }
+            if let Some(f) = all_failed(&part.outcomes) {
+                return Ok(BatchEnd::Failed(f));
+            }
+            if let Some(p) = all_diverged(&part.outcomes) {
+                self.problem = p;
+            }
+            if self.try_ranked(&mut part)? {
+                return Ok(BatchEnd::Planned);
+            }
+            seen.extend(part.candidates);
+            seen_outcomes.extend(part.outcomes);
+            if !self.policy.robust() || self.out_of_verifications() {
+                break;
+            }
+        }
+        Ok(BatchEnd::Learn(seen, seen_outcomes))
+    }
+
+    fn out_of_verifications(&self) -> bool {
+        self.plan.stats.verifications >= self.cfg.max_verifications
+    }
+
+    /// Rolls `candidates` out, stopping (with early exit) at the first accepted one (the
+    /// same one at any thread count): what follows sees the finished prefix only.
+    ///
+    /// Without an ensemble, candidate 0's RRT and whole-plan simulation up to its contact
+    /// phase run beside its rollout: they are of use if it is accepted (the verified
+    /// candidate is then candidate 0), which on the pendulum is half the time. They start
+    /// from a copy of the RRT's random stream, so the plan is the same as if they ran after.
+    fn roll_out(&self, candidates: &[Candidate<D>]) -> Result<Rolled<'s, D>, PlanError> {
+        let (scene, cfg, tol) = (self.scene, self.cfg, self.scene.tolerance_m);
+        let accept_now = tol - self.margin;
+        let policy = &self.policy;
+        let accept =
+            |o: &Outcome<D>| cfg.early_exit && o.within(accept_now, tol) && policy.admits(o);
+        let first = &candidates[0];
+        let ahead = |cancelled: &(dyn Fn() -> bool + Sync)| -> Option<Ahead<'s, D>> {
+            if cancelled() || self.out_of_verifications() {
+                return None;
+            }
+            let t = Instant::now();
+            let mut rng = self.rrt_rng.clone();
+            let path = self.rrt_to(first.p, &mut rng);
+            let rrt_s = t.elapsed().as_secs_f64();
+            let prefix = match &path {
+                Ok(p) => Some(super::verify::prefix(
+                    scene,
+                    &p.waypoints,
+                    Some(first),
+                    self.deadline,
+                    Some(cancelled),
+                )),
+                Err(_) => None,
+            };
+            // Stopped part way: of no use.
+            (!cancelled()).then_some(Ahead {
+                path,
+                rng,
+                rrt_s,
+                prefix,
+            })
+        };
+        let ahead_job: Option<&batch::Beside<'_, Option<Ahead<'s, D>>>> =
+            (!self.policy.robust() && cfg.early_exit && cfg.ahead).then_some(&ahead);
+        let (outcomes, ahead) = batch::rollout_batch_beside(
+            scene,
+            candidates,
+            &cfg.rollout,
+            cfg.threads,
+            Some(self.deadline),
+            &accept,
+            ahead_job,
+        )?;
+        let finished = outcomes.iter().take_while(|o| o.is_some()).count();
+        Ok(Rolled {
+            candidates: candidates[..finished].to_vec(),
+            outcomes: outcomes.into_iter().flatten().collect(),
+            ahead: ahead.flatten(),
+        })
+    }
+
+    /// The RRT from the start (or the point outside C it moves to) to a pseudo goal.
+    fn rrt_to(&self, p: Point<D>, rng: &mut ChaCha8Rng) -> Result<RrtPath<D>, rrt::RrtError<D>> {
+        let region = &self.scene.region;
+        let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
+        rrt::plan(
+            self.scene.escape.unwrap_or(self.scene.start),
+            p,
+            &region.bounds,
+            &free,
+            &self.cfg.rrt,
+            rng,
+            Some(self.deadline),
+        )
+    }
+
+    /// The candidates that landed, best first (ties broken by index: thread-independent).
+    fn rank(&mut self, outcomes: &[Outcome<D>]) -> Vec<usize> {
+        let tol = self.scene.tolerance_m;
+        let mut ok: Vec<usize> = (0..outcomes.len())
+            .filter(|&i| outcomes[i].within(tol - self.margin, tol))
+            .collect();
+        let before = ok.len();
+        ok.retain(|&i| self.policy.admits(&outcomes[i]));
+        self.policy.note_turned_away(before - ok.len());
+        let key = |i: usize| self.policy.rank_key(self.scene, &outcomes[i]);
+        ok.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        ok
+    }
+
+    /// Tries the landed candidates best first; true once one is accepted.
+    fn try_ranked(&mut self, part: &mut Rolled<'s, D>) -> Result<bool, PlanError> {
+        let tol = self.scene.tolerance_m;
+        for i in self.rank(&part.outcomes) {
+            if self.out_of_verifications() {
+                break;
+            }
+            // A candidate that now falls outside the grown margin waits for a better one.
+            if !part.outcomes[i].within(tol - self.margin, tol) {
+                continue;
+            }
+            // Candidate 0's RRT and the start of its simulation may have run already.
+            let ready = if i == 0 { part.ahead.take() } else { None };
+            if self.try_candidate(&part.candidates[i], &mut part.outcomes[i], ready)? {
+                return Ok(true);
+            }
+        }
+        Ok(false)
+    }
+
+    /// The RRT to `c`'s p (or the one that ran ahead), then the policy's whole-plan check;
+    /// true if the plan is accepted.
+    fn try_candidate(
+        &mut self,
+        c: &Candidate<D>,
+        outcome: &mut Outcome<D>,
+        ready: Option<Ahead<'s, D>>,
+    ) -> Result<bool, PlanError> {
+        let tol = self.scene.tolerance_m;
+        let t = Instant::now();
+        let (path, prefix) = match ready {
+            Some(a) => {
+                self.rrt_rng = a.rng;
+                self.plan.timings.rrt_s += a.rrt_s;
+                (a.path, a.prefix)
+            }
+            None => {
+                let mut rng = self.rrt_rng.clone();
+                let path = self.rrt_to(c.p, &mut rng);
+                self.rrt_rng = rng;
+                self.plan.timings.rrt_s += t.elapsed().as_secs_f64();
+                (path, None)
+            }
+        };
+        let path = match path {
+            Ok(p) => p,
+            Err(e) => {
+                self.problem = Problem::RrtFailed(e.to_string());
+                return Ok(false);
+            }
+        };
+        self.plan.stats.rrt_iterations += path.iterations;
+        let t = Instant::now();
+        let checked = self.policy.verify(
+            self.scene,
+            c,
+            outcome,
+            &path.waypoints,
+            prefix,
+            self.deadline,
+        )?;
+        self.plan.timings.verify_s += t.elapsed().as_secs_f64();
+        let verified = match checked {
+            Ok(v) => v,
+            Err(problem) => {
+                self.problem = problem;
+                return Ok(false);
+            }
+        };
+        let mut waypoints = Vec::new();
+        if self.scene.escape.is_some() {
+            waypoints.push(self.scene.start);
+        }
+        waypoints.extend_from_slice(&path.waypoints);
+        waypoints.extend_from_slice(&c.via);
+        waypoints.push(c.g);
+        self.grow_margin(dist(verified.outcome.tip, outcome.tip));
+        self.plan.candidate = Some(c.clone());
+        self.plan.accept_margin_m = self.margin;
+        if self.plan.record(waypoints, path.tree, verified, tol) {
+            match self.policy.accept_plan(tol) {
+                Ok(()) => return Ok(true),
+                Err(problem) => {
+                    self.plan.success = false;
+                    self.problem = problem;
+                    return Ok(false);
+                }
+            }
+        }
+        self.problem = Problem::WholePlanMissed(miss(self.plan.recorded_outcome(), tol));
+        Ok(false)
+    }
+
+    /// The margin is what rollout and whole-plan simulation were seen to drift apart by
+    /// (`gap` between their final tips). A gap beyond the tolerance is not drift but a
+    /// different outcome (a fragile candidate), which no margin fixes; the margin never
+    /// exceeds half the tolerance.
+    fn grow_margin(&mut self, gap: f64) {
+        let tol = self.scene.tolerance_m;
+        if gap < tol {
+            self.margin = margin_after(self.margin, gap, tol);
+        }
+    }
+
+    /// Batches or verifications ran out.
+    fn give_up(mut self) -> Plan<D> {
+        self.plan.accept_margin_m = self.margin;
+        let s = &self.plan.stats;
+        let failure = Failure::Exhausted {
+            rollouts: s.rollouts,
+            batches: s.batches,
+            verifications: s.verifications,
+            best: self.best.clone(),
+            tolerance_m: self.scene.tolerance_m,
+            problem: self.problem.clone(),
+            hint: self.policy.hint(),
+        };
+        self.end(Some(failure))
+    }
+
+    /// The plan as the search leaves it, with the policy's report.
+    fn end(mut self, failure: Option<Failure>) -> Plan<D> {
+        self.plan.failure = failure;
+        self.plan.robust = self.policy.report();
+        self.plan
+    }
+}
+
+/// The margin after a verification whose final tip was `gap` from its rollout's (within
+/// the tolerance): 1.25 times the largest such gap, at least the margin so far, at most
+/// half the tolerance.
+pub fn margin_after(margin: f64, gap: f64, tolerance_m: f64) -> f64 {
+    margin.max(1.25 * gap).min(0.5 * tolerance_m)
+}
+
+/// MuJoCo itself failed on every candidate of the batch: more batches cannot help.
+fn all_failed<const D: usize>(outcomes: &[Outcome<D>]) -> Option<Failure> {
+    let Some(Status::Failed(first)) = outcomes.first().map(|o| &o.status) else {
+        return None;
+    };
+    outcomes
+        .iter()
+        .all(|o| matches!(o.status, Status::Failed(_)))
+        .then(|| Failure::MujocoFailed {
+            batch: outcomes.len(),
+            message: first.clone(),
+        })
+}
+
+/// Every rollout of the batch diverged (or failed, with at least one divergence).
+fn all_diverged<const D: usize>(outcomes: &[Outcome<D>]) -> Option<Problem> {
+    let r = outcomes.iter().find_map(|o| match &o.status {
+        Status::Unstable(r) => Some(r),
+        _ => None,
+    })?;
+    outcomes
+        .iter()
+        .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
+        .then(|| Problem::Diverged(r.clone()))
+}

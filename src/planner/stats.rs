@@ -1,0 +1,41 @@
+//! What a search did, counted: rollouts, batches, whole-plan simulations, MuJoCo steps.
+use super::verify::VerifyPhases;
+use crate::sim::{Outcome, RolloutPhases, Status};
+
+/// A plan's counters.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+pub struct PlanStats {
+    /// Rollouts simulated.
+    pub rollouts: usize,
+    /// Rollouts that touched an obstacle with a robot geom (and were discarded).
+    pub rollouts_robot_contact: usize,
+    /// MuJoCo steps over all rollouts.
+    pub rollout_steps: usize,
+    /// Those steps by phase.
+    pub rollout_phases: RolloutPhases,
+    /// MuJoCo steps over all whole-plan simulations kept (the nominal ones).
+    pub verify_steps: usize,
+    /// Those steps by phase.
+    pub verify_phases: VerifyPhases,
+    /// Rollout batches simulated.
+    pub batches: usize,
+    /// Whole-plan simulations run.
+    pub verifications: usize,
+    /// RRT iterations over all attempts.
+    pub rrt_iterations: usize,
+}
+
+impl PlanStats {
+    /// Counts a finished part of a batch.
+    pub fn count_rollouts<const D: usize>(&mut self, outcomes: &[Outcome<D>]) {
+        self.rollouts += outcomes.len();
+        self.rollout_steps += outcomes.iter().map(|o| o.steps).sum::<usize>();
+        for o in outcomes {
+            self.rollout_phases += o.phases;
+        }
+        self.rollouts_robot_contact += outcomes
+            .iter()
+            .filter(|o| matches!(o.status, Status::RobotContact(_)))
+            .count();
+    }
+}
