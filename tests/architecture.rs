@@ -37,7 +37,7 @@ fn sources() -> Vec<Source> {
             if matches!(module.last().map(String::as_str), Some("mod" | "lib")) {
                 module.pop();
             }
-            let code = strip(&fs::read_to_string(&path).unwrap());
+            let code = without_test_modules(&strip(&fs::read_to_string(&path).unwrap()));
             Source { path, module, code }
         })
         .collect()
@@ -137,6 +137,46 @@ fn strip(s: &str) -> String {
             out.push(c);
             i += 1;
         }
+    }
+    out
+}
+
+/// The code without its `#[cfg(test)] mod ... { }` blocks (blanked, line breaks kept):
+/// unit tests are not part of the structure, and their `super::` is their own file.
+fn without_test_modules(code: &str) -> String {
+    let mut out = code.to_string();
+    let mut from = 0;
+    while let Some(k) = out[from..].find("#[cfg(test)]") {
+        let at = from + k;
+        let after = out[at + 12..].trim_start();
+        if !(after.starts_with("mod ") || after.starts_with("pub mod ")) {
+            from = at + 12;
+            continue;
+        }
+        let Some(open) = out[at..].find('{').map(|o| at + o) else {
+            break;
+        };
+        let mut depth = 0;
+        let mut end = out.len();
+        for (i, c) in out[open..].char_indices() {
+            match c {
+                '{' => depth += 1,
+                '}' => {
+                    depth -= 1;
+                    if depth == 0 {
+                        end = open + i + 1;
+                        break;
+                    }
+                }
+                _ => {}
+            }
+        }
+        let blank: String = out[at..end]
+            .chars()
+            .map(|c| if c == '\n' { '\n' } else { ' ' })
+            .collect();
+        out.replace_range(at..end, &blank);
+        from = end;
     }
     out
 }

@@ -1,9 +1,10 @@
 //! The paper's baseline: RRT over X_a alone from the start straight to X_a(g), ignoring the
 //! part, then one simulation of the whole plan.
 use super::failure::{miss, Failure};
+use super::plan::{Plan, PlanConfig, PlanError};
 use super::rrt;
+use super::streams::{stream, RRT_STREAM};
 use super::verify::verify;
-use super::{stream, Plan, PlanConfig, PlanError, RRT_STREAM};
 use crate::sim::Status;
 use crate::world::region::Keepout;
 use crate::world::scene::Scene;

@@ -274,3 +274,111 @@ pub fn miss<const D: usize>(o: &Outcome<D>, tol: f64) -> String {
         ),
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::RolloutPhases;
+
+    fn outcome(status: Status, tip_m: f64, base_m: f64) -> Outcome<2> {
+        Outcome {
+            tip: [0.0; 2],
+            base: [0.0; 2],
+            tip_error_m: tip_m,
+            base_error_m: base_m,
+            status,
+            steps: 1,
+            robot_contact_n: 0.0,
+            arrival_tip_error_m: f64::NAN,
+            settle_s: f64::NAN,
+            dwell_steps: 0,
+            phases: RolloutPhases::default(),
+        }
+    }
+
+    #[test]
+    fn best_keeps_the_lowest_errors_and_counts_robot_contacts() {
+        let mut b = Best::default();
+        assert_eq!(b.to_string(), "no rollout finished");
+        b.see(&outcome(Status::StillMoving, 0.2, 0.1), 0.03);
+        assert_eq!(
+            b.to_string(),
+            "no rollout settled with the base at X_a(g) (closest base error 0.100 m)"
+        );
+        b.see(&outcome(Status::Settled, 0.05, 0.01), 0.03);
+        b.see(&outcome(Status::Settled, 0.04, 0.05), 0.03); // base off: not a tip record
+        b.see(
+            &outcome(
+                Status::RobotContact("x".into()),
+                f64::INFINITY,
+                f64::INFINITY,
+            ),
+            0.03,
+        );
+        assert_eq!(b.tip_m, Some(0.05));
+        assert_eq!(b.base_m, Some(0.01));
+        assert_eq!(
+            b.to_string(),
+            "best rollout tip error 0.050 m; 1 of 4 rollouts drove the robot into an obstacle or other static geom"
+        );
+    }
+
+    #[test]
+    fn failures_read_as_one_line_with_the_last_problem_and_the_hint() {
+        let best = Best {
+            tip_m: Some(0.041),
+            ..Best::default()
+        };
+        let f = Failure::Exhausted {
+            rollouts: 40,
+            batches: 3,
+            verifications: 2,
+            best: best.clone(),
+            tolerance_m: 0.03,
+            problem: Problem::WholePlanMissed("it missed".into()),
+            hint: Some(RobustHint {
+                never_landed: vec!["friction x0.5".into(), "mass x2".into()],
+            }),
+        };
+        assert_eq!(
+            f.to_string(),
+            "no verified plan after 40 rollouts in 3 batches and 2 whole-plan simulations (best rollout tip error 0.041 m, tolerance 0.03 m); the whole-plan simulation missed: it missed; no candidate landed on: friction x0.5 | mass x2; narrow crrt_uncertainty (or --uncertainty), lower --robust-pass, or plan with --robust 0"
+        );
+        let t = Failure::TimeLimit {
+            limit_s: 2.5,
+            rollouts: 8,
+            batches: 1,
+            best,
+            problem: Problem::RrtFailed("no path".into()),
+        };
+        assert_eq!(
+            t.to_string(),
+            "time limit of 2.5 s reached after 8 rollouts in 1 batches (best rollout tip error 0.041 m); RRT to the pseudo goal failed: no path"
+        );
+        let hint = RobustHint {
+            never_landed: vec![],
+        };
+        assert_eq!(
+            hint.to_string(),
+            "; narrow crrt_uncertainty (or --uncertainty), lower --robust-pass, or plan with --robust 0"
+        );
+    }
+
+    #[test]
+    fn a_miss_names_what_went_wrong() {
+        let tol = 0.03;
+        assert_eq!(
+            miss(&outcome(Status::Settled, 0.05, 0.01), tol),
+            "the base reached X_a(g) but the tip ended 0.050 m from the goal tip (tolerance 0.03 m)"
+        );
+        assert_eq!(
+            miss(&outcome(Status::Settled, 0.05, 0.04), tol),
+            "the base stopped 0.040 m from X_a(g) (tolerance 0.03 m; tip error 0.050 m)"
+        );
+        assert_eq!(
+            miss(&outcome(Status::TimeLimit, 1.0, 1.0), tol),
+            "the time limit cut the simulation short"
+        );
+        assert!(miss(&outcome(Status::StillMoving, 0.01, 0.0), tol).contains("still moving"));
+    }
+}

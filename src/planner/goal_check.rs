@@ -1,6 +1,6 @@
 //! The goal, checked before any planning: a tip on an obstacle's surface that the part can
 //! reach from an X_a(g) the robot can hold, inside the bounds and out of every obstacle.
-use super::{Method, PlanError};
+use super::plan::{Method, PlanError};
 use crate::world::region::Region;
 use crate::world::scene::Scene;
 

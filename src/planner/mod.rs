@@ -8,170 +8,24 @@
 pub mod baseline;
 pub mod failure;
 pub mod goal_check;
+pub mod plan;
 pub mod policy;
 pub mod rrt;
 pub mod sampler;
 pub mod search;
 pub mod stats;
+pub mod streams;
 pub mod verify;
 pub mod verify_robust;
 
 pub use failure::Failure;
 pub use goal_check::validate;
+pub use plan::{Method, Plan, PlanConfig, PlanError, Timings};
 pub use stats::PlanStats;
 
-use crate::mujoco;
-use crate::robust::{RobustConfig, RobustReport};
-use crate::sim::{Candidate, Outcome, RolloutParams, Row};
-use crate::world::geometry::Point;
 use crate::world::scene::Scene;
 use policy::{EnsemblePolicy, Nominal};
-use rand::SeedableRng;
-use rand_chacha::ChaCha8Rng;
-use rrt::{RrtParams, Tree};
-use sampler::SamplerParams;
 use std::time::{Duration, Instant};
-use verify::Verified;
-
-/// Which planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
-#[serde(rename_all = "snake_case")]
-pub enum Method {
-    /// Pseudo goal just outside C, validated in simulation, then RRT to it (the paper's).
-    Underactuated,
-    /// RRT over X_a alone straight to X_a(g), ignoring the part (the paper's baseline).
-    Baseline,
-}
-
-impl Method {
-    /// Name as in the paper's Table I.
-    pub fn label(self) -> &'static str {
-        match self {
-            Method::Underactuated => "RRT-underactuated",
-            Method::Baseline => "RRT-baseline",
-        }
-    }
-}
-
-/// Everything a plan depends on besides the scene.
-#[derive(Debug, Clone)]
-pub struct PlanConfig {
-    /// Planner.
-    pub method: Method,
-    /// Seed of every random choice.
-    pub seed: u64,
-    /// Rollout worker threads (results do not depend on it).
-    pub threads: usize,
-    /// Wall-clock limit for the whole plan, s, counted from the start of [`plan`].
-    pub time_limit_s: f64,
-    /// An absolute deadline instead (the CLI counts from the process start).
-    pub deadline: Option<Instant>,
-    /// RRT parameters.
-    pub rrt: RrtParams,
-    /// Pseudo-goal sampler parameters.
-    pub sampler: SamplerParams,
-    /// Rollout parameters.
-    pub rollout: RolloutParams,
-    /// A rollout counts as a success when its tip error is within the tolerance less a
-    /// margin for the drift between rollout and whole-plan simulation. The margin starts
-    /// at this fraction of the tolerance and grows with the drift measured on this plan's
-    /// verifications (1.25 times the largest gap under the tolerance, at most half the
-    /// tolerance). Default 0.1.
-    pub initial_margin_fraction: f64,
-    /// Verified attempts (RRT + whole-plan simulation) before giving up. Default 8.
-    pub max_verifications: usize,
-    /// Stop each batch at its first accepted candidate instead of rolling it out whole.
-    /// Default true.
-    pub early_exit: bool,
-    /// Run the first candidate's RRT and whole-plan simulation up to its contact phase
-    /// beside its rollout (plans are the same either way). Default true.
-    pub ahead: bool,
-    /// Robust planning over an ensemble of perturbed models (members 0: off).
-    pub robust: RobustConfig,
-}
-
-impl Default for PlanConfig {
-    fn default() -> Self {
-        PlanConfig {
-            method: Method::Underactuated,
-            seed: 0,
-            threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
-            time_limit_s: 60.0,
-            deadline: None,
-            rrt: RrtParams::default(),
-            sampler: SamplerParams::default(),
-            rollout: RolloutParams::default(),
-            initial_margin_fraction: 0.1,
-            max_verifications: 8,
-            early_exit: true,
-            ahead: true,
-            robust: RobustConfig::default(),
-        }
-    }
-}
-
-/// Wall-clock time per phase, s.
-#[derive(Debug, Clone, Default, serde::Serialize)]
-pub struct Timings {
-    /// Pseudo-goal sampling and batched rollouts.
-    pub rollouts_s: f64,
-    /// RRT and shortcutting.
-    pub rrt_s: f64,
-    /// Simulating the whole plan.
-    pub verify_s: f64,
-    /// Everything, scene loading excluded.
-    pub total_s: f64,
-}
-
-/// What a planner did and how it ended.
-#[derive(Debug, Clone)]
-pub struct Plan<const D: usize = 2> {
-    /// Planner used.
-    pub method: Method,
-    /// Seed used.
-    pub seed: u64,
-    /// True only if the whole-plan simulation put tip and base within tolerance.
-    pub success: bool,
-    /// Why there is no plan (None on success).
-    pub failure: Option<Failure>,
-    /// The chosen pseudo goal, via points and contact-phase speed (RRT-underactuated).
-    pub candidate: Option<Candidate<D>>,
-    /// The actuated path: the start, the escape point out of C (if the start is in C),
-    /// the RRT waypoints, then (RRT-underactuated) the via points and g.
-    pub waypoints: Vec<Point<D>>,
-    /// The part's final pose in the verifying simulation, as segments in X_a's coordinates.
-    pub final_part: Vec<[Point<D>; 2]>,
-    /// The RRT tree that found the path.
-    pub tree: Tree<D>,
-    /// The verifying simulation's result.
-    pub outcome: Option<Outcome<D>>,
-    /// Every step of the verifying simulation.
-    pub trajectory: Vec<Row<D>>,
-    /// qpos before the first step of the verifying simulation.
-    pub initial_qpos: Vec<f64>,
-    /// What the search did: rollouts, batches, simulations, steps.
-    pub stats: PlanStats,
-    /// The acceptance margin in force at the end, m (see `initial_margin_fraction`).
-    pub accept_margin_m: f64,
-    /// Wall-clock time per phase.
-    pub timings: Timings,
-    /// What the robust planner did (None without an ensemble).
-    pub robust: Option<RobustReport>,
-}
-
-/// The input made planning impossible before it started.
-#[derive(Debug, thiserror::Error)]
-pub enum PlanError {
-    /// The start is not usable.
-    #[error("the start X_a = {0} is {1}; move it (crrt_start) out of there")]
-    BadStart(String, &'static str),
-    /// The goal is impossible as given.
-    #[error("{0}")]
-    BadGoal(String),
-    /// MuJoCo failed outside any rollout (allocating the data).
-    #[error(transparent)]
-    Mujoco(#[from] mujoco::Error),
-}
 
 /// Plans on `scene` with `cfg`.
 pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D>, PlanError> {
@@ -191,73 +45,3 @@ pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D
     plan.timings.total_s = t0.elapsed().as_secs_f64();
     Ok(plan)
 }
-
-impl<const D: usize> Plan<D> {
-    /// No plan yet: nothing simulated.
-    fn empty(cfg: &PlanConfig) -> Plan<D> {
-        Plan {
-            method: cfg.method,
-            seed: cfg.seed,
-            success: false,
-            failure: None,
-            candidate: None,
-            waypoints: Vec::new(),
-            final_part: Vec::new(),
-            tree: Tree::default(),
-            outcome: None,
-            trajectory: Vec::new(),
-            initial_qpos: Vec::new(),
-            stats: PlanStats::default(),
-            accept_margin_m: 0.0,
-            timings: Timings::default(),
-            robust: None,
-        }
-    }
-
-    /// Keeps one simulated attempt (its path, tree and verifying simulation) as the plan's
-    /// latest; returns whether that simulation met the tolerance.
-    fn record(
-        &mut self,
-        waypoints: Vec<Point<D>>,
-        tree: Tree<D>,
-        v: Verified<D>,
-        tolerance_m: f64,
-    ) -> bool {
-        self.stats.verifications += 1;
-        self.stats.verify_steps += v.rows.len();
-        self.stats.verify_phases += v.phases;
-        self.success = v.outcome.within(tolerance_m, tolerance_m);
-        self.waypoints = waypoints;
-        self.tree = tree;
-        self.initial_qpos = v.initial_qpos;
-        self.trajectory = v.rows;
-        self.final_part = v.final_part;
-        self.outcome = Some(v.outcome);
-        self.success
-    }
-
-    /// The outcome [`Plan::record`] just stored.
-    fn recorded_outcome(&self) -> &Outcome<D> {
-        self.outcome.as_ref().expect("set by Plan::record")
-    }
-
-    /// The largest robot-obstacle contact force of the verifying simulation, N (0 for a
-    /// good plan: any contact fails it).
-    pub fn max_robot_contact_n(&self) -> f64 {
-        self.outcome.as_ref().map_or(0.0, |o| o.robot_contact_n)
-    }
-}
-
-/// An RNG stream of its own for each use, derived from the seed.
-fn stream(seed: u64, id: u64) -> ChaCha8Rng {
-    let mut r = ChaCha8Rng::seed_from_u64(seed);
-    r.set_stream(id);
-    r
-}
-
-/// The pseudo-goal sampler's stream.
-const SAMPLER_STREAM: u64 = 1;
-/// The RRT's stream.
-const RRT_STREAM: u64 = 2;
-/// The ensemble draw's stream.
-const ENSEMBLE_STREAM: u64 = 3;

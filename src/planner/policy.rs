@@ -3,9 +3,10 @@
 //! model; [`EnsemblePolicy`] asks a candidate to land on most of an ensemble of perturbed
 //! models (its rollout first, then the verified plan's open-loop replay).
 use super::failure::{miss, Problem, RobustHint};
+use super::plan::{PlanConfig, PlanError};
+use super::streams::{stream, ENSEMBLE_STREAM};
 use super::verify::{self, Prefix, Verified};
 use super::verify_robust::{verify_robust, MemberRollout, RobustVerdict};
-use super::{stream, PlanConfig, PlanError, ENSEMBLE_STREAM};
 use crate::mujoco;
 use crate::robust::{Ensemble, RobustReport, Screen};
 use crate::sim::{Candidate, Outcome, RolloutParams, Status};
@@ -150,13 +151,6 @@ impl<'c, const D: usize> EnsemblePolicy<'c, D> {
         lands(o, tol, self.arrival_tolerance_m)
     }
 
-    /// Member indices by misses so far, most first (ties by index).
-    fn likeliest_misses_first(&self) -> Vec<usize> {
-        let mut order: Vec<usize> = (0..self.misses.len()).collect();
-        order.sort_by(|&a, &b| self.misses[b].cmp(&self.misses[a]).then(a.cmp(&b)));
-        order
-    }
-
     /// Counts the candidate's member rollouts and folds the worst into `outcome`.
     fn count_members(
         &mut self,
@@ -251,7 +245,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
         let tol = scene.tolerance_m;
         let law = c.contact_phase_law(scene)?;
-        let order = self.likeliest_misses_first();
+        let order = likeliest_misses_first(&self.misses);
         let screen = Screen {
             order: &order,
             allowed_misses: self.ensemble.len() - self.needed,
@@ -345,7 +339,73 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
     }
 }
 
+/// Member indices by misses so far, most first (ties by index).
+pub fn likeliest_misses_first(misses: &[usize]) -> Vec<usize> {
+    let mut order: Vec<usize> = (0..misses.len()).collect();
+    order.sort_by(|&a, &b| misses[b].cmp(&misses[a]).then(a.cmp(&b)));
+    order
+}
+
 /// A member landed: settled within tolerance, in the funnel at arrival (NaN: unmeasured).
-fn lands<const D: usize>(o: &Outcome<D>, tol: f64, arrival_tol: f64) -> bool {
+pub fn lands<const D: usize>(o: &Outcome<D>, tol: f64, arrival_tol: f64) -> bool {
     o.within(tol, tol) && (o.arrival_tip_error_m.is_nan() || o.arrival_tip_error_m <= arrival_tol)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::RolloutPhases;
+
+    fn outcome(status: Status, tip_m: f64, arrival_m: f64) -> Outcome<2> {
+        Outcome {
+            tip: [0.0; 2],
+            base: [0.0; 2],
+            tip_error_m: tip_m,
+            base_error_m: 0.0,
+            status,
+            steps: 1,
+            robot_contact_n: 0.0,
+            arrival_tip_error_m: arrival_m,
+            settle_s: 0.0,
+            dwell_steps: 0,
+            phases: RolloutPhases::default(),
+        }
+    }
+
+    #[test]
+    fn checks_run_the_members_that_missed_most_first() {
+        assert_eq!(
+            likeliest_misses_first(&[0, 3, 1, 3, 0]),
+            vec![1, 3, 2, 0, 4]
+        );
+        assert_eq!(likeliest_misses_first(&[]), Vec::<usize>::new());
+    }
+
+    #[test]
+    fn a_member_lands_settled_within_tolerance_and_in_the_funnel() {
+        let (tol, arrival) = (0.03, 0.05);
+        assert!(lands(&outcome(Status::Settled, 0.01, 0.04), tol, arrival));
+        // Unmeasured arrival (a replay stopped before the motion ended) does not count.
+        assert!(lands(
+            &outcome(Status::Settled, 0.01, f64::NAN),
+            tol,
+            arrival
+        ));
+        assert!(!lands(&outcome(Status::Settled, 0.01, 0.06), tol, arrival));
+        assert!(!lands(&outcome(Status::Settled, 0.04, 0.01), tol, arrival));
+        assert!(!lands(
+            &outcome(Status::StillMoving, 0.01, 0.01),
+            tol,
+            arrival
+        ));
+    }
+
+    #[test]
+    fn the_nominal_policy_admits_everything_and_ranks_by_tip_error() {
+        let o = outcome(Status::Settled, 0.012, 9.0);
+        assert!(Policy::<2>::admits(&Nominal, &o));
+        assert!(!Policy::<2>::robust(&Nominal));
+        assert!(Policy::<2>::report(&Nominal).is_none());
+        assert_eq!(Policy::<2>::accept_plan(&mut Nominal, 0.03), Ok(()));
+    }
 }

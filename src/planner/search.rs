@@ -3,11 +3,12 @@
 //! p, then the whole-plan simulation), grow the acceptance margin from what the tries
 //! show, learn, and give up with the reason. What it accepts is its [`Policy`]'s.
 use super::failure::{miss, Best, Failure, Problem};
+use super::plan::{Plan, PlanConfig, PlanError};
 use super::policy::Policy;
 use super::rrt::{self, RrtPath};
 use super::sampler::Sampler;
+use super::streams::{stream, RRT_STREAM, SAMPLER_STREAM};
 use super::verify::Prefix;
-use super::{stream, Plan, PlanConfig, PlanError, RRT_STREAM, SAMPLER_STREAM};
 use crate::mujoco;
 use crate::sim::{batch, Candidate, Outcome, Status};
 use crate::world::geometry::{dist, Point};
@@ -234,17 +235,17 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         )
     }
 
-    /// The candidates that landed, best first (ties broken by index: thread-independent).
+    /// The candidates that landed, best first.
     fn rank(&mut self, outcomes: &[Outcome<D>]) -> Vec<usize> {
-        let tol = self.scene.tolerance_m;
-        let mut ok: Vec<usize> = (0..outcomes.len())
-            .filter(|&i| outcomes[i].within(tol - self.margin, tol))
-            .collect();
-        let before = ok.len();
-        ok.retain(|&i| self.policy.admits(&outcomes[i]));
-        self.policy.note_turned_away(before - ok.len());
-        let key = |i: usize| self.policy.rank_key(self.scene, &outcomes[i]);
-        ok.sort_by(|&a, &b| key(a).total_cmp(&key(b)).then(a.cmp(&b)));
+        let (policy, scene) = (&self.policy, self.scene);
+        let (ok, turned_away) = rank(
+            outcomes,
+            scene.tolerance_m - self.margin,
+            scene.tolerance_m,
+            |o| policy.admits(o),
+            |o| policy.rank_key(scene, o),
+        );
+        self.policy.note_turned_away(turned_away);
         ok
     }
 
@@ -376,6 +377,30 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
     }
 }
 
+/// The indices of the outcomes that landed (settled, tip within `tip_within_m`, base within
+/// `tolerance_m`) and that `admits` accepts, by `key` (ties broken by index: the order does
+/// not depend on the thread count), and how many landed but were not admitted.
+pub fn rank<const D: usize>(
+    outcomes: &[Outcome<D>],
+    tip_within_m: f64,
+    tolerance_m: f64,
+    admits: impl Fn(&Outcome<D>) -> bool,
+    key: impl Fn(&Outcome<D>) -> f64,
+) -> (Vec<usize>, usize) {
+    let mut ok: Vec<usize> = (0..outcomes.len())
+        .filter(|&i| outcomes[i].within(tip_within_m, tolerance_m))
+        .collect();
+    let before = ok.len();
+    ok.retain(|&i| admits(&outcomes[i]));
+    let turned_away = before - ok.len();
+    ok.sort_by(|&a, &b| {
+        key(&outcomes[a])
+            .total_cmp(&key(&outcomes[b]))
+            .then(a.cmp(&b))
+    });
+    (ok, turned_away)
+}
+
 /// The margin after a verification whose final tip was `gap` from its rollout's (within
 /// the tolerance): 1.25 times the largest such gap, at least the margin so far, at most
 /// half the tolerance.
@@ -407,4 +432,95 @@ fn all_diverged<const D: usize>(outcomes: &[Outcome<D>]) -> Option<Problem> {
         .iter()
         .all(|o| matches!(o.status, Status::Unstable(_) | Status::Failed(_)))
         .then(|| Problem::Diverged(r.clone()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::RolloutPhases;
+
+    fn outcome(status: Status, tip_m: f64, base_m: f64) -> Outcome<2> {
+        Outcome {
+            tip: [0.0; 2],
+            base: [0.0; 2],
+            tip_error_m: tip_m,
+            base_error_m: base_m,
+            status,
+            steps: 10,
+            robot_contact_n: 0.0,
+            arrival_tip_error_m: tip_m,
+            settle_s: 0.1,
+            dwell_steps: 0,
+            phases: RolloutPhases::default(),
+        }
+    }
+
+    #[test]
+    fn ranking_keeps_the_landed_ones_by_key_and_breaks_ties_by_index() {
+        let tol = 0.03;
+        let o = [
+            outcome(Status::Settled, 0.020, 0.0),
+            outcome(Status::StillMoving, 0.001, 0.0),
+            outcome(Status::Settled, 0.010, 0.0),
+            outcome(Status::Settled, 0.028, 0.0), // beyond tolerance less margin
+            outcome(Status::Settled, 0.010, 0.0),
+            outcome(Status::Settled, 0.005, 0.05), // base off
+        ];
+        let (ok, away) = rank(&o, tol - 0.003, tol, |_| true, |o| o.tip_error_m);
+        assert_eq!(ok, vec![2, 4, 0]);
+        assert_eq!(away, 0);
+    }
+
+    #[test]
+    fn ranking_counts_the_landed_candidates_the_policy_turns_away() {
+        let tol = 0.03;
+        let mut o: Vec<Outcome<2>> = (0..5)
+            .map(|i| outcome(Status::Settled, 0.002 * i as f64, 0.0))
+            .collect();
+        o[1].arrival_tip_error_m = 0.5;
+        o[3].arrival_tip_error_m = 0.5;
+        let funnel = |o: &Outcome<2>| o.arrival_tip_error_m <= tol;
+        // A key that reverses the order: the key decides, not the tip error.
+        let (ok, away) = rank(&o, tol, tol, funnel, |o| -o.tip_error_m);
+        assert_eq!(ok, vec![4, 2, 0]);
+        assert_eq!(away, 2);
+    }
+
+    #[test]
+    fn the_margin_grows_to_125_percent_of_the_drift_and_stops_at_half_the_tolerance() {
+        let tol = 0.03;
+        assert!((margin_after(0.003, 0.004, tol) - 0.005).abs() < 1e-12);
+        // Never shrinks.
+        assert_eq!(margin_after(0.006, 0.001, tol), 0.006);
+        // Capped at half the tolerance.
+        assert_eq!(margin_after(0.003, 0.029, tol), 0.015);
+    }
+
+    #[test]
+    fn a_batch_fails_for_mujoco_only_when_every_rollout_failed_in_it() {
+        let failed = |m: &str| outcome(Status::Failed(m.into()), f64::INFINITY, f64::INFINITY);
+        let all = [failed("Stack overflow"), failed("other")];
+        assert_eq!(
+            all_failed(&all).map(|f| f.to_string()).as_deref(),
+            Some("every rollout of a batch of 2 failed inside MuJoCo: Stack overflow")
+        );
+        let mixed = [failed("Stack overflow"), outcome(Status::Settled, 0.0, 0.0)];
+        assert!(all_failed(&mixed).is_none());
+        let first_ok = [outcome(Status::Settled, 0.0, 0.0), failed("x")];
+        assert!(all_failed(&first_ok).is_none());
+        assert!(all_failed::<2>(&[]).is_none());
+    }
+
+    #[test]
+    fn a_batch_counts_as_diverged_when_every_rollout_diverged_or_failed() {
+        let unstable = outcome(Status::Unstable("NaN in qacc".into()), 1.0, 1.0);
+        let failed = outcome(Status::Failed("e".into()), 1.0, 1.0);
+        let p = all_diverged(&[failed.clone(), unstable.clone()]).unwrap();
+        assert_eq!(
+            p.to_string(),
+            "; every rollout of the last batch diverged: NaN in qacc"
+        );
+        assert!(all_diverged(&[failed.clone(), failed]).is_none());
+        assert!(all_diverged(&[unstable, outcome(Status::Settled, 0.0, 0.0)]).is_none());
+    }
 }
