@@ -202,3 +202,281 @@ pub fn shortcut<R: Rng, const D: usize>(
     }
     path
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    /// The unit square.
+    const BOX: Aabb<2> = Aabb {
+        min: [0.0, 0.0],
+        max: [1.0, 1.0],
+    };
+
+    /// True if segment ab meets the vertical wall piece x = `x`, y in `ys`.
+    fn meets_wall(a: Point<2>, b: Point<2>, x: f64, ys: [f64; 2]) -> bool {
+        if a[0].min(b[0]) > x || a[0].max(b[0]) < x {
+            return false;
+        }
+        if a[0] == b[0] {
+            // On the wall's line: the y intervals overlap.
+            return a[1].max(b[1]) >= ys[0] && a[1].min(b[1]) <= ys[1];
+        }
+        let y = a[1] + (x - a[0]) / (b[0] - a[0]) * (b[1] - a[1]);
+        (ys[0]..=ys[1]).contains(&y)
+    }
+
+    /// A wall at x = 0.5 across the square, open for y in (0.4, 0.6).
+    fn wall_with_gap(a: Point<2>, b: Point<2>) -> bool {
+        BOX.contains(a)
+            && BOX.contains(b)
+            && !meets_wall(a, b, 0.5, [0.0, 0.4])
+            && !meets_wall(a, b, 0.5, [0.6, 1.0])
+    }
+
+    /// A wall at x = 0.5 across the whole square.
+    fn closed_wall(a: Point<2>, b: Point<2>) -> bool {
+        BOX.contains(a) && BOX.contains(b) && !meets_wall(a, b, 0.5, [0.0, 1.0])
+    }
+
+    fn length(path: &[Point<2>]) -> f64 {
+        path.windows(2).map(|w| dist(w[0], w[1])).sum()
+    }
+
+    const START: Point<2> = [0.1, 0.1];
+    const GOAL: Point<2> = [0.9, 0.1];
+
+    fn plan_wall(seed: u64, params: &RrtParams) -> RrtPath<2> {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        plan(START, GOAL, &BOX, &wall_with_gap, params, &mut rng, None)
+            .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
+    }
+
+    #[test]
+    fn an_empty_box_is_crossed_in_one_edge_without_iterating() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let free = |a: Point<2>, b: Point<2>| BOX.contains(a) && BOX.contains(b);
+        let p = plan(
+            [0.05, 0.05],
+            [0.95, 0.95],
+            &BOX,
+            &free,
+            &RrtParams::default(),
+            &mut rng,
+            None,
+        )
+        .unwrap();
+        assert_eq!(p.waypoints, vec![[0.05, 0.05], [0.95, 0.95]]);
+        assert_eq!(p.iterations, 0);
+        assert_eq!(p.tree.nodes.len(), 1);
+    }
+
+    #[test]
+    fn a_three_dimensional_box_with_a_slab_is_crossed() {
+        // A slab at z = 0.5 with a hole over x, y in (0.4, 0.6).
+        let b3 = Aabb {
+            min: [0.0; 3],
+            max: [1.0; 3],
+        };
+        let free = |a: Point<3>, b: Point<3>| {
+            if !(b3.contains(a) && b3.contains(b)) {
+                return false;
+            }
+            if (a[2] - 0.5) * (b[2] - 0.5) > 0.0 {
+                return true;
+            }
+            if a[2] == b[2] {
+                return false; // along the slab's plane
+            }
+            let t = (0.5 - a[2]) / (b[2] - a[2]);
+            let q = lerp(a, b, t);
+            (0.4..0.6).contains(&q[0]) && (0.4..0.6).contains(&q[1])
+        };
+        let (start, goal) = ([0.1, 0.1, 0.1], [0.9, 0.1, 0.9]);
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let p = plan(
+            start,
+            goal,
+            &b3,
+            &free,
+            &RrtParams::default(),
+            &mut rng,
+            None,
+        )
+        .unwrap();
+        assert!(p.iterations > 0);
+        assert_eq!(p.waypoints.first(), Some(&start));
+        assert_eq!(p.waypoints.last(), Some(&goal));
+        assert!(p.waypoints.windows(2).all(|w| free(w[0], w[1])));
+        // The straight line is walled, so the path bends.
+        assert!(!free(start, goal));
+        assert!(p.waypoints.len() >= 3);
+    }
+
+    #[test]
+    fn paths_around_a_wall_start_and_end_right_pass_the_gap_and_every_edge_is_free() {
+        for seed in 0..10 {
+            let p = plan_wall(seed, &RrtParams::default());
+            let w = &p.waypoints;
+            assert_eq!(w.first(), Some(&START), "seed {seed}");
+            assert_eq!(w.last(), Some(&GOAL), "seed {seed}");
+            assert!(p.iterations > 0, "the straight line is walled");
+            for s in w.windows(2) {
+                assert!(wall_with_gap(s[0], s[1]), "seed {seed}: {s:?}");
+                assert!(!meets_wall(s[0], s[1], 0.5, [0.0, 0.4]), "seed {seed}");
+                assert!(!meets_wall(s[0], s[1], 0.5, [0.6, 1.0]), "seed {seed}");
+            }
+            // Some leg goes through the gap.
+            assert!(
+                w.windows(2)
+                    .any(|s| meets_wall(s[0], s[1], 0.5, [0.4, 0.6])),
+                "seed {seed}: {w:?}"
+            );
+            // The tree's edges are free too, and none is longer than a step.
+            for (a, b) in p.tree.edges() {
+                assert!(wall_with_gap(a, b));
+                assert!(dist(a, b) <= 0.15 + 1e-12);
+            }
+        }
+    }
+
+    #[test]
+    fn without_shortcuts_the_path_is_a_chain_of_steps_through_the_tree() {
+        let params = RrtParams {
+            shortcut_attempts: 0,
+            ..RrtParams::default()
+        };
+        let p = plan_wall(4, &params);
+        assert!(
+            p.waypoints.len() >= 7,
+            "0.8 m around a wall in 0.15 m steps"
+        );
+        for s in p.waypoints.windows(2) {
+            assert!(dist(s[0], s[1]) <= params.step_m + 1e-12, "{s:?}");
+        }
+        // Every waypoint but the goal is a tree node.
+        let n = p.waypoints.len();
+        assert!(p.waypoints[..n - 1]
+            .iter()
+            .all(|w| p.tree.nodes.contains(w)));
+    }
+
+    #[test]
+    fn a_goal_walled_off_exhausts_the_iterations() {
+        let params = RrtParams {
+            max_iterations: 3000,
+            ..RrtParams::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(1);
+        let r = plan(START, GOAL, &BOX, &closed_wall, &params, &mut rng, None);
+        match r {
+            Err(RrtError::Exhausted {
+                iterations,
+                nodes,
+                closest_m,
+            }) => {
+                assert_eq!(iterations, 3000);
+                assert!(nodes > 1 && nodes <= 3001, "{nodes}");
+                // The tree stays left of the wall: at least 0.4 m from the goal.
+                assert!((0.4..0.5).contains(&closest_m), "{closest_m}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_deadline_already_passed_stops_at_the_first_clock_check() {
+        let params = RrtParams {
+            max_iterations: usize::MAX,
+            ..RrtParams::default()
+        };
+        let mut rng = ChaCha8Rng::seed_from_u64(2);
+        let deadline = Some(Instant::now());
+        let r = plan(START, GOAL, &BOX, &closed_wall, &params, &mut rng, deadline);
+        match r {
+            Err(RrtError::TimeLimit {
+                iterations,
+                closest_m,
+            }) => {
+                assert_eq!(iterations, 64);
+                assert!(closest_m >= 0.4, "{closest_m}");
+            }
+            other => panic!("{other:?}"),
+        }
+    }
+
+    #[test]
+    fn a_start_or_goal_outside_free_space_is_refused() {
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let params = RrtParams::default();
+        let on_wall = [0.5, 0.2];
+        assert!(matches!(
+            plan(on_wall, GOAL, &BOX, &wall_with_gap, &params, &mut rng, None),
+            Err(RrtError::StartNotFree(p)) if p == on_wall
+        ));
+        let outside = [1.5, 0.2];
+        assert!(matches!(
+            plan(START, outside, &BOX, &wall_with_gap, &params, &mut rng, None),
+            Err(RrtError::GoalNotFree(p)) if p == outside
+        ));
+    }
+
+    #[test]
+    fn the_same_seed_gives_the_same_path_and_other_seeds_other_trees() {
+        let params = RrtParams::default();
+        let a = plan_wall(7, &params);
+        let b = plan_wall(7, &params);
+        assert_eq!(a.waypoints, b.waypoints);
+        assert_eq!(a.tree.nodes, b.tree.nodes);
+        assert_eq!(a.tree.parent, b.tree.parent);
+        assert_eq!(a.iterations, b.iterations);
+        let mut paths_differ = 0;
+        for seed in [8, 9, 10, 11, 12] {
+            let c = plan_wall(seed, &params);
+            assert_ne!(c.tree.nodes, a.tree.nodes, "seed {seed}");
+            paths_differ += usize::from(c.waypoints != a.waypoints);
+        }
+        assert!(paths_differ >= 4, "{paths_differ} of 5");
+    }
+
+    #[test]
+    fn shortcutting_keeps_the_ends_and_free_edges_and_never_lengthens() {
+        let raw = RrtParams {
+            shortcut_attempts: 0,
+            ..RrtParams::default()
+        };
+        let mut shortened = 0;
+        for seed in 0..20 {
+            let before = plan_wall(seed, &raw).waypoints;
+            let mut rng = ChaCha8Rng::seed_from_u64(100 + seed);
+            let after = shortcut(before.clone(), &wall_with_gap, 60, &mut rng);
+            assert_eq!(after.first(), before.first());
+            assert_eq!(after.last(), before.last());
+            assert!(length(&after) <= length(&before) + 1e-12, "seed {seed}");
+            assert!(after.windows(2).all(|s| wall_with_gap(s[0], s[1])));
+            // A subsequence of the input: waypoints are only dropped.
+            let mut it = before.iter();
+            assert!(after.iter().all(|w| it.any(|v| v == w)), "seed {seed}");
+            shortened += usize::from(after.len() < before.len());
+        }
+        assert!(shortened >= 18, "{shortened} of 20 shortened");
+    }
+
+    #[test]
+    fn shortcutting_in_open_space_leaves_one_edge_and_in_closed_space_nothing_changes() {
+        let mut rng = ChaCha8Rng::seed_from_u64(5);
+        let zigzag: Vec<Point<2>> = (0..10)
+            .map(|k| [0.1 * k as f64, if k % 2 == 0 { 0.2 } else { 0.8 }])
+            .collect();
+        let open = |a: Point<2>, b: Point<2>| BOX.contains(a) && BOX.contains(b);
+        // Every attempt succeeds and drops at least one of the 8 inner points.
+        let s = shortcut(zigzag.clone(), &open, 8, &mut rng);
+        assert_eq!(s, vec![zigzag[0], zigzag[9]]);
+        let s = shortcut(zigzag.clone(), &open, 3, &mut rng);
+        assert!(s.len() <= 7 && s.len() >= 2, "{}", s.len());
+        let closed = |_: Point<2>, _: Point<2>| false;
+        assert_eq!(shortcut(zigzag.clone(), &closed, 100, &mut rng), zigzag);
+    }
+}

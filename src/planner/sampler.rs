@@ -369,3 +369,281 @@ impl<const D: usize> Sampler<D> {
         }
     }
 }
+
+// A `Region` with obstacles needs a `Solid`, which only `Solid::of_geom` (a MuJoCo model
+// and data) can make: these tests cover the sampler's pure parts, and `next_batch` only
+// where the band is empty.
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sim::Stop;
+    use crate::world::geometry::Aabb;
+    use rand::SeedableRng;
+    use rand_chacha::ChaCha8Rng;
+
+    const GOAL: Point<2> = [0.0, 0.0];
+
+    fn cand(p: Point<2>, via: Vec<Point<2>>, speed_mps: f64) -> Candidate<2> {
+        Candidate {
+            p,
+            via,
+            g: GOAL,
+            speed_mps,
+        }
+    }
+
+    /// An outcome with these errors and status.
+    fn outcome(tip: f64, arrival: f64, status: Status) -> Outcome<2> {
+        Outcome {
+            tip: [0.0; 2],
+            base: [0.0; 2],
+            tip_error_m: tip,
+            base_error_m: 0.0,
+            status,
+            steps: 100,
+            robot_contact_n: 0.0,
+            arrival_tip_error_m: arrival,
+            settle_s: 0.1,
+            dwell_steps: 0,
+            phase_steps: [0, 50, 50],
+        }
+    }
+
+    fn settled(tip: f64) -> Outcome<2> {
+        outcome(tip, tip, Status::Settled)
+    }
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() < 1e-12
+    }
+
+    /// The square [-1, 1]² with no obstacles: C is empty, and so is the band around it.
+    fn open_region() -> Region<2> {
+        Region {
+            bounds: Aabb {
+                min: [-1.0, -1.0],
+                max: [1.0, 1.0],
+            },
+            obstacles: Vec::new(),
+            reach_m: 0.05,
+            carrier: Vec::new(),
+            reachable: None,
+        }
+    }
+
+    #[test]
+    fn the_trail_score_is_the_cosine_from_the_part_direction_to_the_last_leg_start() {
+        // The part should hang below g.
+        let s = Sampler::new(SamplerParams::default(), GOAL).with_trail([0.0, -0.3]);
+        let score = |p: Point<2>, via: Vec<Point<2>>| s.trail_score(&cand(p, via, 0.3));
+        assert!(close(score([0.0, -0.5], vec![]), 1.0));
+        assert!(close(score([0.0, 0.5], vec![]), -1.0));
+        assert!(close(score([0.7, 0.0], vec![]), 0.0));
+        assert!(close(score([0.2, -0.2], vec![]), 0.5f64.sqrt()));
+        // The last via point, not p, is where the last leg comes from.
+        assert!(close(score([0.0, 0.5], vec![[0.3, 0.0], [0.0, -0.1]]), 1.0));
+        // A last leg starting at g itself has no direction.
+        assert_eq!(score([0.0, 0.5], vec![GOAL]), 0.0);
+    }
+
+    #[test]
+    fn without_a_trail_every_candidate_scores_zero() {
+        let plain = Sampler::new(SamplerParams::default(), GOAL);
+        let at_goal = Sampler::new(SamplerParams::default(), GOAL).with_trail(GOAL);
+        for p in [[0.0, -0.5], [0.3, 0.4], [-1.0, 0.0]] {
+            assert_eq!(plain.trail_score(&cand(p, vec![], 0.3)), 0.0);
+            assert_eq!(at_goal.trail_score(&cand(p, vec![], 0.3)), 0.0);
+        }
+    }
+
+    #[test]
+    fn via_points_join_after_the_straight_batches_half_one_and_two() {
+        let mut s = Sampler::new(SamplerParams::default(), GOAL);
+        let counts = |s: &Sampler<2>| (0..8).map(|i| s.via_count(i)).collect::<Vec<_>>();
+        assert_eq!(counts(&s), vec![0; 8]);
+        s.batches = 3;
+        assert_eq!(counts(&s), vec![0; 8]);
+        s.batches = 4;
+        assert_eq!(counts(&s), vec![0, 0, 1, 2, 0, 0, 1, 2]);
+        let mut one = Sampler::new(
+            SamplerParams {
+                max_via: 1,
+                ..SamplerParams::default()
+            },
+            GOAL,
+        );
+        one.batches = 10;
+        assert_eq!(counts(&one), vec![0, 0, 1, 1, 0, 0, 1, 1]);
+        let mut none = Sampler::new(
+            SamplerParams {
+                max_via: 0,
+                ..SamplerParams::default()
+            },
+            GOAL,
+        );
+        none.batches = 10;
+        assert_eq!(counts(&none), vec![0; 8]);
+    }
+
+    #[test]
+    fn uniform_via_points_stay_in_bounds_approach_g_and_repeat_per_seed() {
+        let region = open_region();
+        let s = Sampler::new(SamplerParams::default(), GOAL);
+        let p = [0.9, 0.9];
+        let (mut full, mut short) = (0, 0);
+        for seed in 0..200 {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let via = s.uniform_via(&region, p, 2, &mut rng);
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            assert_eq!(via, s.uniform_via(&region, p, 2, &mut rng));
+            assert!(!via.is_empty() && via.len() <= 2);
+            assert!(via.iter().all(|&v| region.bounds.contains(v)));
+            let mut chain = vec![p];
+            chain.extend(&via);
+            let closer: Vec<bool> = chain
+                .windows(2)
+                .map(|w| dist(w[1], GOAL) <= dist(w[0], GOAL))
+                .collect();
+            if via.len() == 2 && closer[1] {
+                full += 1;
+            } else {
+                short += 1;
+            }
+            // Every via point but a last, rejected one is closer to g than the one before.
+            let last = closer.len() - 1;
+            assert!(closer[..last].iter().all(|&c| c), "seed {seed}: {via:?}");
+            if via.len() < 2 {
+                assert!(!closer[last], "a short list ends with a farther point");
+            }
+        }
+        assert!(full > 20 && short > 20, "{full} full, {short} short");
+    }
+
+    #[test]
+    fn a_workspace_without_obstacles_has_no_band_and_so_no_batch() {
+        let region = open_region();
+        let mut rng = ChaCha8Rng::seed_from_u64(0);
+        let mut s = Sampler::new(SamplerParams::default(), GOAL).with_trail([0.0, -0.3]);
+        assert!(s.next_batch(&region, &mut rng).is_none());
+        // Nor once a Gaussian is learned (its draws fall back on uniform ones).
+        let batch = vec![cand([0.1, 0.1], vec![], 0.3), cand([0.2, 0.1], vec![], 0.3)];
+        s.update(&batch, &[settled(0.01), settled(0.02)], 0.03, false);
+        assert!(s.gaussians[0].is_some());
+        assert!(s.next_batch(&region, &mut rng).is_none());
+    }
+
+    #[test]
+    fn a_lone_success_centres_the_refined_gaussian_on_it() {
+        let mut s = Sampler::new(SamplerParams::default(), GOAL);
+        let batch: Vec<Candidate<2>> = (0..8)
+            .map(|k| {
+                cand(
+                    [0.1 * k as f64, 0.5 - 0.05 * k as f64],
+                    vec![],
+                    0.2 + 0.02 * k as f64,
+                )
+            })
+            .collect();
+        // Candidate 5 lands; the others stopped early (infinitely far, left out).
+        let outcomes: Vec<Outcome<2>> = (0..8)
+            .map(|k| {
+                if k == 5 {
+                    settled(0.004)
+                } else {
+                    Outcome::stopped(Stop::TimeLimit, 10)
+                }
+            })
+            .collect();
+        s.update(&batch, &outcomes, 0.03, true);
+        let (mean, std) = s.gaussians[0].clone().expect("refined");
+        assert!(s.gaussians[1].is_none() && s.gaussians[2].is_none());
+        assert_eq!(mean.len(), 3);
+        assert!(close(mean[0], 0.5) && close(mean[1], 0.25) && close(mean[2], 0.3));
+        // One elite: no spread of its own, 0.3 of the initial 0.15 is kept.
+        assert!(std.iter().all(|&v| close(v, 0.045)), "{std:?}");
+        // A second lone success elsewhere: 0.7 new + 0.3 old, spreads at their floors.
+        let batch2 = vec![cand([-0.5, 0.5], vec![], 0.5)];
+        s.update(&batch2, &[settled(0.001)], 0.03, true);
+        let (mean, std) = s.gaussians[0].clone().unwrap();
+        assert!(close(mean[0], -0.2) && close(mean[1], 0.425) && close(mean[2], 0.44));
+        assert!(close(std[0], 0.02) && close(std[1], 0.02) && close(std[2], 0.03));
+    }
+
+    #[test]
+    fn the_elite_is_the_best_two_and_unsettled_ones_rank_a_tolerance_worse() {
+        let batch = vec![
+            cand([0.1, 0.0], vec![], 0.3),
+            cand([0.2, 0.0], vec![], 0.3),
+            cand([0.4, 0.0], vec![], 0.3),
+            cand([0.8, 0.0], vec![], 0.3),
+        ];
+        let outcomes = vec![
+            outcome(0.01, 0.01, Status::StillMoving),
+            settled(0.02),
+            settled(0.025),
+            settled(0.5),
+        ];
+        let elite_x = |tolerance: f64| {
+            let mut s = Sampler::new(SamplerParams::default(), GOAL);
+            s.update(&batch, &outcomes, tolerance, false);
+            s.gaussians[0].clone().unwrap().0[0]
+        };
+        // Unsettled counts 0.03 worse: the elite is candidates 1 and 2.
+        assert!(close(elite_x(0.03), 0.3));
+        // With no penalty, candidates 0 and 1.
+        assert!(close(elite_x(0.0), 0.15));
+    }
+
+    #[test]
+    fn the_funnel_ranks_by_the_worse_of_the_final_and_arrival_tip_errors() {
+        let batch = vec![
+            cand([0.1, 0.0], vec![], 0.3),
+            cand([0.2, 0.0], vec![], 0.3),
+            cand([0.4, 0.0], vec![], 0.3),
+        ];
+        // Candidate 0 ends best but arrived far: a late creep.
+        let outcomes = vec![
+            outcome(0.01, 0.2, Status::Settled),
+            settled(0.02),
+            settled(0.03),
+        ];
+        let elite_x = |funnel: bool| {
+            let mut s = Sampler::new(SamplerParams::default(), GOAL);
+            s.update(&batch, &outcomes, 0.03, funnel);
+            s.gaussians[0].clone().unwrap().0[0]
+        };
+        assert!(close(elite_x(true), 0.3));
+        assert!(close(elite_x(false), 0.15));
+    }
+
+    #[test]
+    fn each_via_count_is_refined_on_its_own_and_uniform_resampling_learns_nothing() {
+        let batch = vec![
+            cand([0.1, 0.1], vec![], 0.2),
+            cand([0.3, 0.1], vec![], 0.4),
+            cand([0.5, 0.5], vec![[0.2, 0.2]], 0.3),
+            cand([0.7, 0.5], vec![[0.4, 0.2]], 0.5),
+        ];
+        let outcomes: Vec<Outcome<2>> = [0.01, 0.02, 0.01, 0.02].map(settled).to_vec();
+        let mut s = Sampler::new(SamplerParams::default(), GOAL);
+        s.update(&batch, &outcomes, 0.03, false);
+        let (m0, _) = s.gaussians[0].clone().unwrap();
+        let (m1, _) = s.gaussians[1].clone().unwrap();
+        assert!(s.gaussians[2].is_none());
+        assert_eq!(m0.len(), 3);
+        assert_eq!(m1.len(), 5);
+        assert!(close(m0[0], 0.2) && close(m0[2], 0.3));
+        // (p, speed, via): only the one-via candidates.
+        assert!(close(m1[0], 0.6) && close(m1[1], 0.5) && close(m1[2], 0.4));
+        assert!(close(m1[3], 0.3) && close(m1[4], 0.2));
+        let mut blind = Sampler::new(
+            SamplerParams {
+                refine: false,
+                ..SamplerParams::default()
+            },
+            GOAL,
+        );
+        blind.update(&batch, &outcomes, 0.03, false);
+        assert!(blind.gaussians.iter().all(Option::is_none));
+    }
+}

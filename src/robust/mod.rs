@@ -135,3 +135,53 @@ impl RobustReport {
             .fold(0.0, f64::max);
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn with_fraction(pass_fraction: f64) -> RobustConfig {
+        RobustConfig {
+            pass_fraction,
+            ..RobustConfig::default()
+        }
+    }
+
+    #[test]
+    fn the_default_needs_all_but_one_of_four_and_all_of_three_or_fewer() {
+        let c = RobustConfig::default();
+        assert_eq!(c.pass_fraction, 0.75);
+        let needed: Vec<usize> = (0..=8).map(|k| c.needed(k)).collect();
+        assert_eq!(needed, vec![0, 1, 2, 3, 3, 4, 5, 6, 6]);
+        assert_eq!(c.needed(20), 15);
+        assert_eq!(c.needed(64), 48);
+    }
+
+    #[test]
+    fn a_fraction_of_one_needs_every_member_and_of_zero_none() {
+        for k in 0..=64 {
+            assert_eq!(with_fraction(1.0).needed(k), k);
+            assert_eq!(with_fraction(0.0).needed(k), 0);
+        }
+    }
+
+    #[test]
+    fn fractions_round_up_but_not_past_an_exact_product() {
+        let half = with_fraction(0.5);
+        assert_eq!(
+            (0..=5).map(|k| half.needed(k)).collect::<Vec<_>>(),
+            vec![0, 1, 1, 2, 2, 3]
+        );
+        // 0.07 x 100 is 7.000000000000001 in floating point: still 7, not 8.
+        let c = with_fraction(0.07);
+        assert!(c.pass_fraction * 100.0 > 7.0);
+        assert_eq!(c.needed(100), 7);
+        assert_eq!(with_fraction(0.7).needed(10), 7);
+        assert_eq!(with_fraction(0.7).needed(11), 8);
+        // 0.1 x 3 is 0.30000000000000004: 1 of 3.
+        assert_eq!(with_fraction(0.1).needed(3), 1);
+        assert_eq!(with_fraction(0.1).needed(30), 3);
+        // A tiny fraction still needs one member of any ensemble.
+        assert_eq!(with_fraction(0.01).needed(4), 1);
+    }
+}

@@ -222,6 +222,9 @@ impl Pool {
 
 #[cfg(test)]
 mod tests {
+    use std::sync::Mutex;
+    use std::time::Duration;
+
     #[test]
     fn results_keep_index_order() {
         for threads in [1, 2, 5] {
@@ -271,5 +274,136 @@ mod tests {
             super::map(3, 2, |j| i * 3 + j).iter().sum::<usize>()
         });
         assert_eq!(v, vec![3, 12, 21, 30]);
+    }
+
+    #[test]
+    fn uneven_jobs_keep_index_order_and_worker_state_is_made_once_per_worker() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        for threads in [1, 2, 4] {
+            // Early indices are the slow ones, so later ones finish first.
+            let v = super::map(12, threads, |i| {
+                std::thread::sleep(Duration::from_micros(200 * (12 - i) as u64));
+                3 * i + 1
+            });
+            assert_eq!(
+                v,
+                (0..12).map(|i| 3 * i + 1).collect::<Vec<_>>(),
+                "{threads}"
+            );
+            let inits = AtomicUsize::new(0);
+            let w = super::map_until_with(
+                9,
+                threads,
+                || {
+                    inits.fetch_add(1, Ordering::SeqCst);
+                },
+                |_, i, _| i * 10,
+                |_: &[usize]| false,
+            );
+            assert_eq!(w, (0..9).map(|i| Some(i * 10)).collect::<Vec<_>>());
+            let made = inits.load(Ordering::SeqCst);
+            assert!(
+                (1..=threads).contains(&made),
+                "{threads} threads, {made} states"
+            );
+        }
+        // No work: no state made; threads 0 counts as 1.
+        let inits = AtomicUsize::new(0);
+        let none = super::map_until_with(
+            0,
+            4,
+            || {
+                inits.fetch_add(1, Ordering::SeqCst);
+            },
+            |_, i, _| i,
+            |_: &[usize]| true,
+        );
+        assert!(none.is_empty());
+        assert_eq!(inits.load(Ordering::SeqCst), 0);
+        assert_eq!(super::map(3, 0, |i| i), vec![0, 1, 2]);
+    }
+
+    #[test]
+    fn the_cut_keeps_exactly_the_prefix_through_the_first_accepted_item() {
+        // Items at or past index k are "accepted"; stop at the first one in the prefix.
+        for threads in [1, 2, 4] {
+            for k in 0..8 {
+                let v = super::map_until(
+                    8,
+                    threads,
+                    |i| (i, i >= k),
+                    |p: &[(usize, bool)]| p.last().is_some_and(|&(_, ok)| ok),
+                );
+                assert_eq!(v.len(), 8);
+                for (i, r) in v.iter().enumerate() {
+                    if i <= k {
+                        assert_eq!(*r, Some((i, i >= k)), "{threads} threads, k {k}");
+                    } else {
+                        assert_eq!(*r, None, "{threads} threads, k {k}, index {i}");
+                    }
+                }
+            }
+            // Nothing accepted: every item is kept.
+            let v = super::map_until(8, threads, |i| i, |_: &[usize]| false);
+            assert_eq!(v, (0..8).map(Some).collect::<Vec<_>>());
+        }
+    }
+
+    #[test]
+    fn the_stop_test_sees_each_prefix_once_in_order_and_later_jobs_are_dropped() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        for threads in [1, 2, 4] {
+            let seen = Mutex::new(Vec::new());
+            let runs = AtomicUsize::new(0);
+            let v = super::map_until(
+                10,
+                threads,
+                |i| {
+                    runs.fetch_add(1, Ordering::SeqCst);
+                    // Index 3 is slow: other workers run past it meanwhile.
+                    if i == 3 {
+                        std::thread::sleep(Duration::from_millis(20));
+                    }
+                    i
+                },
+                |p: &[usize]| {
+                    seen.lock().unwrap().push(p.to_vec());
+                    p.len() == 4
+                },
+            );
+            let seen = seen.into_inner().unwrap();
+            let want: Vec<Vec<usize>> = (1..=4).map(|n| (0..n).collect()).collect();
+            assert_eq!(seen, want, "{threads} threads");
+            assert_eq!(v[..4], [Some(0), Some(1), Some(2), Some(3)]);
+            // Whatever ran past the cut while index 3 slept is dropped.
+            assert!(v[4..].iter().all(Option::is_none), "{threads}: {v:?}");
+            let runs = runs.load(Ordering::SeqCst);
+            if threads == 1 {
+                // One worker takes indices in order and stops at the cut.
+                assert_eq!(runs, 4);
+            } else {
+                assert!((4..=10).contains(&runs), "{runs}");
+            }
+        }
+    }
+
+    #[test]
+    fn one_worker_never_starts_a_job_past_the_cut() {
+        for k in 0..6 {
+            let started = Mutex::new(Vec::new());
+            let v = super::map_until_with(
+                6,
+                1,
+                || (),
+                |_, i, cut| {
+                    started.lock().unwrap().push(i);
+                    assert!(!cut.passed(), "index {i} started past the cut");
+                    i
+                },
+                |p: &[usize]| p.len() == k + 1,
+            );
+            assert_eq!(started.into_inner().unwrap(), (0..=k).collect::<Vec<_>>());
+            assert_eq!(v.iter().filter(|r| r.is_some()).count(), k + 1);
+        }
     }
 }

@@ -292,6 +292,92 @@ mod tests {
         // The first axis varies fastest, as the planar grid's rows of x cells always did.
         assert_eq!(g.index([1, 1, 0]), 4);
     }
+
+    #[test]
+    fn box_samples_stay_inside_fill_it_and_repeat_per_seed() {
+        use rand::SeedableRng;
+        use rand_chacha::ChaCha8Rng;
+        let b = Aabb {
+            min: [-0.3, 1.0, 0.5],
+            max: [0.2, 1.5, 0.5], // flat in z
+        };
+        let draw = |seed: u64| {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            (0..2000).map(|_| b.sample(&mut rng)).collect::<Vec<_>>()
+        };
+        let pts = draw(11);
+        assert!(pts.iter().all(|&p| b.contains(p)));
+        assert!(pts.iter().all(|p| p[2] == 0.5));
+        // Both halves of each free axis are hit, about evenly.
+        for i in 0..2 {
+            let mid = 0.5 * (b.min[i] + b.max[i]);
+            let low = pts.iter().filter(|p| p[i] < mid).count();
+            assert!((800..1200).contains(&low), "axis {i}: {low} of 2000 low");
+        }
+        assert_eq!(pts, draw(11));
+        assert_ne!(pts, draw(12));
+        assert!(pts.iter().zip(draw(12)).all(|(a, b)| *a != b));
+    }
+
+    #[test]
+    fn point_to_segment_distances_use_the_nearest_point_of_the_segment() {
+        let (a, b) = ([0.0, 0.0], [2.0, 0.0]);
+        assert!((dist_point_segment([1.0, 0.5], a, b) - 0.5).abs() < 1e-12);
+        assert!((dist_point_segment([3.0, 0.0], a, b) - 1.0).abs() < 1e-12);
+        assert!((dist_point_segment([-3.0, 4.0], a, b) - 5.0).abs() < 1e-12);
+        assert_eq!(dist_point_segment([1.5, 0.0], a, b), 0.0);
+        // A point-sized segment is a point.
+        assert!((dist_point_segment([3.0, 4.0], a, a) - 5.0).abs() < 1e-12);
+        let d3 = dist_point_segment([1.0, 1.0, 1.0], [0.0; 3], [0.0, 0.0, 2.0]);
+        assert!((d3 - 2f64.sqrt()).abs() < 1e-12);
+        assert!((dist([1.0, 2.0, 2.0], [0.0; 3]) - 3.0).abs() < 1e-12);
+        assert_eq!(lerp([0.0, 2.0], [4.0, 4.0], 0.25), [1.0, 2.5]);
+        assert_eq!(cross([1.0, 0.0, 0.0], [0.0, 1.0, 0.0]), [0.0, 0.0, 1.0]);
+        assert_eq!(fmt_point([0.3, 1.18]), "(0.300, 1.180)");
+    }
+
+    #[test]
+    fn signed_box_distance_is_negative_inside_zero_on_the_boundary_positive_outside() {
+        let b = Aabb {
+            min: [0.0, 0.0],
+            max: [2.0, 1.0],
+        };
+        assert_eq!(b.signed_distance([1.0, 0.5]), -0.5);
+        assert_eq!(b.signed_distance([0.25, 0.5]), -0.25);
+        assert_eq!(b.signed_distance([2.0, 0.5]), 0.0);
+        assert!((b.signed_distance([3.0, 0.5]) - 1.0).abs() < 1e-12);
+        assert!((b.signed_distance([-3.0, 5.0]) - 5.0).abs() < 1e-12);
+        // A segment touching a corner meets the box; one passing it does not.
+        assert!(b.intersects_segment([1.0, 2.0], [3.0, 0.0]));
+        assert!(!b.intersects_segment([1.5, 2.0], [3.0, 0.5]));
+        // Segments wholly inside, and lying along an edge.
+        assert!(b.intersects_segment([0.5, 0.5], [1.5, 0.6]));
+        assert!(b.intersects_segment([0.0, -1.0], [0.0, 2.0]));
+    }
+
+    #[test]
+    fn the_grid_marks_cells_and_segments_through_an_unreachable_cell_fail() {
+        let bounds = Aabb {
+            min: [0.0, 0.0],
+            max: [0.3, 0.3],
+        };
+        let mut g = Grid::covering(&bounds, 0.1);
+        assert_eq!(g.n, [3, 3]);
+        assert!(!g.reachable([0.05, 0.05]), "a new grid reaches nothing");
+        g.ok.iter_mut().for_each(|c| *c = true);
+        let centre = g.index([1, 1]);
+        g.ok[centre] = false;
+        assert!(g.reachable([0.05, 0.15]));
+        assert!(!g.reachable([0.15, 0.15]));
+        assert!(!g.reachable([-0.01, 0.05]) && !g.reachable([0.05, 0.31]));
+        assert_eq!(g.center([2, 0]), [0.25, 0.05]);
+        // Along the bottom row: fine; across the middle: blocked.
+        assert!(g.segment_reachable([0.02, 0.05], [0.28, 0.05]));
+        assert!(!g.segment_reachable([0.02, 0.15], [0.28, 0.15]));
+        assert!(!g.segment_reachable([0.05, 0.05], [0.25, 0.25]));
+        // Around the hole through the corners is fine.
+        assert!(g.segment_reachable([0.05, 0.05], [0.05, 0.25]));
+    }
 }
 
 /// Serializers for points, whatever D (serde implements arrays only for fixed lengths): a
