@@ -114,10 +114,10 @@ fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: us
             let mut d = Data::new(m).unwrap();
             let mut sim = Sim::start(scene, &mut d, c.p, None).unwrap().recorded();
             let q0 = sim.data.qpos().to_vec();
-            sim.hold_until_rest(c.p, scene.max_dwell_s, &rp.rest)
+            sim.hold_until_rest(c.p, scene.limits.max_dwell_s, &rp.rest)
                 .unwrap();
             sim.follow(&c.contact_phase_law(scene).unwrap()).unwrap();
-            sim.hold_until_rest(c.g, scene.max_settle_s, &rp.rest)
+            sim.hold_until_rest(c.g, scene.limits.max_settle_s, &rp.rest)
                 .unwrap();
             (
                 q0,

@@ -36,11 +36,11 @@ fn main() -> Result<(), String> {
     let rest = Rest::default();
     let end = *points.last().expect("at least one point");
     let law = scene
-        .law(points, speed, scene.max_accel_mps2)
+        .law(points, speed, scene.limits.max_accel_mps2)
         .map_err(|e| e.to_string())?;
     let rested = sim
         .follow(&law)
-        .and_then(|_| sim.hold_until_rest(end, 3.0 * scene.max_dwell_s, &rest));
+        .and_then(|_| sim.hold_until_rest(end, 3.0 * scene.limits.max_dwell_s, &rest));
     let at_rest = matches!(rested, Ok(true));
     let t = sim.data.time_s();
     let tip = scene.tip(sim.data);

@@ -31,7 +31,9 @@ fn main() -> Result<(), String> {
     let mut counts = [[0usize; 2]; 4];
     for seed in 0..seeds {
         let mut params = SamplerParams::default();
-        params.speed_range_mps = params.speed_range_mps.map(|v| v.min(scene.max_speed_mps));
+        params.speed_range_mps = params
+            .speed_range_mps
+            .map(|v| v.min(scene.limits.max_speed_mps));
         // Scored by the sampler's own trail score, drawn and run in the order drawn.
         params.trail_first = false;
         let mut sampler = Sampler::new(params, g).with_trail(scene.goal_tip);

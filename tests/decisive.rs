@@ -23,7 +23,9 @@ fn compare(path: &str, seeds: u64, batches: usize) -> (usize, usize, usize) {
     let (mut n, mut accepted, mut stopped) = (0, 0, 0);
     for seed in 0..seeds {
         let mut params = SamplerParams::default();
-        params.speed_range_mps = params.speed_range_mps.map(|v| v.min(scene.max_speed_mps));
+        params.speed_range_mps = params
+            .speed_range_mps
+            .map(|v| v.min(scene.limits.max_speed_mps));
         let mut sampler = Sampler::new(params, scene.goal_base);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         for _ in 0..batches {

@@ -94,9 +94,9 @@ fn check_plans<const D: usize>(scene: &Scene<D>) -> usize {
         let (v, a) = commanded_limits(scene, &rows);
         let name = f.file_name().unwrap().to_string_lossy().to_string();
         let (v_max, a_max) = if scene.actuation.is_arm() {
-            scene.max_joint
+            scene.limits.joint()
         } else {
-            (scene.max_speed_mps, scene.max_accel_mps2)
+            (scene.limits.max_speed_mps, scene.limits.max_accel_mps2)
         };
         assert!(
             v <= v_max * (1.0 + 1e-6),

@@ -254,8 +254,10 @@ fn spec_holds<const D: usize>(c: &Custom) -> Result<bool, TestCaseError> {
     match SceneSpec::<D>::parse(c, &Overrides::default()) {
         Ok(s) => {
             prop_assert!((0..D).all(|i| s.bounds.min[i] < s.bounds.max[i]));
-            prop_assert!(s.tolerance_m > 0.0 && s.max_dwell_s > 0.0 && s.max_settle_s > 0.0);
-            prop_assert!(s.max_speed_mps > 0.0 && s.max_accel_mps2 > 0.0);
+            prop_assert!(
+                s.tolerance_m > 0.0 && s.limits.max_dwell_s > 0.0 && s.limits.max_settle_s > 0.0
+            );
+            prop_assert!(s.limits.max_speed_mps > 0.0 && s.limits.max_accel_mps2 > 0.0);
             prop_assert!(s.arm.is_some() || s.actuators.len() == D);
             prop_assert!(!s.obstacles.is_empty());
             prop_assert!(s

@@ -266,7 +266,7 @@ fn first_batches_try_candidates_that_trail_the_part_into_place_first() {
         let tol = scene.tolerance_m;
         let params = || {
             let mut p = SamplerParams::default();
-            p.speed_range_mps = p.speed_range_mps.map(|v| v.min(scene.max_speed_mps));
+            p.speed_range_mps = p.speed_range_mps.map(|v| v.min(scene.limits.max_speed_mps));
             p
         };
         let (mut first_ordered, mut first_drawn) = (0, 0);

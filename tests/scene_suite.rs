@@ -118,7 +118,7 @@ fn the_cubby_needs_a_via_point_and_gets_one() {
 #[test]
 fn a_swinging_rope_is_waited_for_and_a_short_dwell_says_so() {
     let scene = load("rope_dwell", &Overrides::default());
-    assert_eq!(scene.max_dwell_s, 30.0);
+    assert_eq!(scene.limits.max_dwell_s, 30.0);
     let p = plan(&scene, &cfg(0)).unwrap();
     check_plan(&scene, "rope_dwell", &p);
     // The same plan with the old 4 s dwell: the rope still swings when p -> g would start.

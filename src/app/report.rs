@@ -130,7 +130,7 @@ impl<'a> PlanJson<'a> {
             transfer_speed_mps: plan.candidate.as_ref().map(|c| c.speed_mps),
             escape_point: scene.escape.as_ref().map(v),
             max_robot_contact_force_n: plan.max_robot_contact_n(),
-            max_dwell_s: scene.max_dwell_s,
+            max_dwell_s: scene.limits.max_dwell_s,
             waypoints: plan.waypoints.iter().map(v).collect(),
             rollouts: plan.rollouts,
             rollouts_robot_contact: plan.rollouts_robot_contact,

@@ -301,7 +301,7 @@ fn underactuated<'s, const D: usize>(
     let mut plan = empty(cfg);
     // The contact phase obeys the scene's speed limit like every other motion.
     let mut sampler_params = cfg.sampler.clone();
-    let v = scene.max_speed_mps;
+    let v = scene.limits.max_speed_mps;
     sampler_params.speed_range_mps = sampler_params.speed_range_mps.map(|s| s.min(v));
     let mut sampler = Sampler::new(sampler_params, scene.goal_base).with_trail(scene.goal_tip);
     let mut sample_rng = stream(cfg.seed, SAMPLER_STREAM);
@@ -488,7 +488,7 @@ fn underactuated<'s, const D: usize>(
             }
             let key = |i: usize| {
                 if robust {
-                    outcomes[i].risk(tol, scene.max_settle_s)
+                    outcomes[i].risk(tol, scene.limits.max_settle_s)
                 } else {
                     outcomes[i].tip_error_m
                 }

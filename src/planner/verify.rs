@@ -90,7 +90,7 @@ pub fn prefix<'m, const D: usize>(
     let so_far = to_path_end(scene, &mut sim, path).and_then(|_| {
         ends[0] = Some(sim.steps);
         if let Some(c) = c {
-            sim.wait_for_rest(c.p, scene.max_dwell_s, &Rest::default(), PSEUDO_GOAL)?;
+            sim.wait_for_rest(c.p, scene.limits.max_dwell_s, &Rest::default(), PSEUDO_GOAL)?;
         }
         ends[1] = Some(sim.steps);
         Ok(())
@@ -127,7 +127,7 @@ pub fn finish<const D: usize>(
             sim.follow(&c.contact_phase_law(scene)?)?;
         }
         contact_end = Some(sim.steps);
-        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &Rest::default())
+        sim.hold_until_rest(scene.goal_base, scene.limits.max_settle_s, &Rest::default())
     });
     let mut v = into_verified(scene, sim, settled, initial_qpos);
     v.split_at([ends[0], ends[1], contact_end]);
@@ -164,12 +164,18 @@ fn to_path_end<const D: usize>(
     sim: &mut Sim<'_, '_, D>,
     path: &[Point<D>],
 ) -> Result<(), Stop> {
-    let law = |points: Vec<Point<D>>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
+    let law = |points: Vec<Point<D>>| {
+        scene.law(
+            points,
+            scene.limits.max_speed_mps,
+            scene.limits.max_accel_mps2,
+        )
+    };
     if let Some(e) = scene.escape {
         sim.follow(&law(vec![scene.start, e])?)?;
         sim.wait_for_rest(
             e,
-            scene.max_dwell_s,
+            scene.limits.max_dwell_s,
             &Rest::default(),
             "the point outside C the start moves to",
         )?;
@@ -341,7 +347,7 @@ pub fn verify_robust<const D: usize>(
     };
     let wait = |sim: &mut Sim<'_, '_, D>, rest: &Rest| -> Result<(bool, usize), Stop> {
         let before = sim.steps;
-        let at_rest = sim.settle(scene.max_dwell_s, rest)?;
+        let at_rest = sim.settle(scene.limits.max_dwell_s, rest)?;
         Ok((at_rest, sim.steps - before))
     };
     let waits: Vec<Result<(bool, usize), Stop>> =
@@ -360,7 +366,7 @@ pub fn verify_robust<const D: usize>(
         not_at_rest => {
             let stop = match not_at_rest {
                 Err(stop) => stop.clone(),
-                Ok(_) => nominal.not_at_rest(scene.max_dwell_s, PSEUDO_GOAL),
+                Ok(_) => nominal.not_at_rest(scene.limits.max_dwell_s, PSEUDO_GOAL),
             };
             let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
             verified.split_at([Some(rows_to_p.len()), None, None]);
@@ -376,7 +382,7 @@ pub fn verify_robust<const D: usize>(
     let settled = (|| -> Result<bool, Stop> {
         nominal.hold_steps(dwell - nominal_dwell)?;
         nominal.follow(job.law)?;
-        nominal.hold_until_rest(scene.goal_base, scene.max_settle_s, &rest)
+        nominal.hold_until_rest(scene.goal_base, scene.limits.max_settle_s, &rest)
     })();
     let mut verified = into_verified(scene, nominal, settled, initial_qpos);
     let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
@@ -406,7 +412,10 @@ pub fn verify_robust<const D: usize>(
                 sim.replay_rows(contact_phase)?;
                 arrival = sim.tip_error_now()?;
                 sim.replay_rows(settle)?;
-                sim.settle(rollout::MEMBER_SETTLE_FACTOR * scene.max_settle_s, &rest)
+                sim.settle(
+                    rollout::MEMBER_SETTLE_FACTOR * scene.limits.max_settle_s,
+                    &rest,
+                )
             })(),
         };
         let mut o = sim.finish(settled);

@@ -53,7 +53,7 @@ pub struct Candidate<const D: usize = 2> {
 impl<const D: usize> Candidate<D> {
     /// The contact phase's time law: p, the via points, g, at the candidate's speed.
     pub fn contact_phase_law(&self, scene: &Scene<D>) -> mujoco::Result<Schedule<D>> {
-        scene.law(self.polyline(), self.speed_mps, scene.max_accel_mps2)
+        scene.law(self.polyline(), self.speed_mps, scene.limits.max_accel_mps2)
     }
 
     /// p, the via points, g.
@@ -100,7 +100,7 @@ pub(super) fn rollout_cancellable<const D: usize>(
         Some(&mut *data),
         c.polyline(),
         c.speed_mps,
-        scene.max_accel_mps2,
+        scene.limits.max_accel_mps2,
     ) {
         Ok(law) => law,
         Err(e) => return Outcome::stopped(e.into(), 0),
@@ -157,7 +157,7 @@ fn run_candidate<'a, const D: usize>(
         match dwell_steps {
             Some(n) => sim.hold_for(c.p, n)?,
             None => {
-                sim.hold_until_rest(c.p, scene.max_dwell_s, &params.rest)?;
+                sim.hold_until_rest(c.p, scene.limits.max_dwell_s, &params.rest)?;
             }
         }
         dwell = sim.steps;
@@ -171,8 +171,8 @@ fn run_candidate<'a, const D: usize>(
         let before = sim.steps;
         // A perturbed world may settle slower than the nominal one; it gets twice as long.
         let max_settle = match dwell_steps {
-            Some(_) => MEMBER_SETTLE_FACTOR * scene.max_settle_s,
-            None => scene.max_settle_s,
+            Some(_) => MEMBER_SETTLE_FACTOR * scene.limits.max_settle_s,
+            None => scene.limits.max_settle_s,
         };
         let r = match (dwell_steps, &params.decisive) {
             (None, Some(rule)) => sim.hold_until_decided(c.g, max_settle, &params.rest, rule),
@@ -205,9 +205,12 @@ pub fn replay<const D: usize>(
         Ok(sim) => sim,
         Err(e) => return Outcome::stopped(e.into(), 0),
     };
-    let settled = sim
-        .replay_rows(rows)
-        .and_then(|_| sim.settle(MEMBER_SETTLE_FACTOR * scene.max_settle_s, &Rest::default()));
+    let settled = sim.replay_rows(rows).and_then(|_| {
+        sim.settle(
+            MEMBER_SETTLE_FACTOR * scene.limits.max_settle_s,
+            &Rest::default(),
+        )
+    });
     sim.finish(settled)
 }
 

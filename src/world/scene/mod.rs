@@ -8,13 +8,16 @@ use crate::mujoco::{self, Data, Model, ObjType};
 use crate::world::actuation::Actuation;
 use crate::world::geometry::{fmt_point, project, Aabb, Point};
 use crate::world::region::{Keepout, Region};
-use crate::world::rest::{Rest, RestWatch};
+use crate::world::rest::Rest;
 use crate::world::schedule::Schedule;
 use crate::world::shape::Solid;
 use crate::world::uncertainty::Uncertainty;
 use std::path::{Path, PathBuf};
 
+mod build;
+pub mod limits;
 pub mod spec;
+pub use limits::MotionLimits;
 pub use spec::{dimension, ArmSpec, Custom, Overrides, SceneSpec, SpecError};
 
 /// Why a scene could not be used.
@@ -170,10 +173,6 @@ impl ContactWatch {
     }
 }
 
-/// Deepest a point of the part may sit inside an obstacle in the initial state, m: resting
-/// contact sinks a few millimetres into soft MuJoCo contacts; more means it started inside.
-const PENETRATION_LIMIT_M: f64 = 0.01;
-
 /// A planning problem: the compiled model and everything the planner needs from it.
 #[derive(Debug)]
 pub struct Scene<const D: usize = 2> {
@@ -203,16 +202,8 @@ pub struct Scene<const D: usize = 2> {
     pub goal_base: Point<D>,
     /// Success tolerance on tip and base, m.
     pub tolerance_m: f64,
-    /// Speed limit of the actuated motion, m/s.
-    pub max_speed_mps: f64,
-    /// Acceleration limit of the actuated motion, m/s².
-    pub max_accel_mps2: f64,
-    /// Longest wait for the part to come to rest at a pseudo goal, s.
-    pub max_dwell_s: f64,
-    /// Longest settle at the goal, s.
-    pub max_settle_s: f64,
-    /// Arms: joint speed and acceleration limits (rad/s, rad/s²).
-    pub max_joint: (f64, f64),
+    /// Speed, acceleration, dwell, settle and joint limits, as the spec gives them.
+    pub limits: MotionLimits,
     /// The world y of the plane of motion (the X_a point's y at the start).
     pub plane_y: f64,
     /// Robot and obstacle geoms, for contact checks.
@@ -300,271 +291,6 @@ impl<const D: usize> Scene<D> {
         Scene::build(path.to_path_buf(), model, spec)
     }
 
-    /// Builds a scene from a compiled model and a spec (no `<custom>` needed).
-    pub fn build(path: PathBuf, model: Model, spec: SceneSpec<D>) -> Result<Scene<D>, SceneError> {
-        let p = path.display().to_string();
-        let mj = |error| SceneError::Mujoco {
-            path: p.clone(),
-            error,
-        };
-        let invalid = |message: String| SceneError::Invalid {
-            path: p.clone(),
-            message,
-        };
-        let resolve = |key: &'static str, kind: ObjType, what: &'static str, names: &[String]| {
-            names
-                .iter()
-                .map(|n| {
-                    model.id(kind, n).map(|id| (id, n.clone())).ok_or_else(|| {
-                        SceneError::UnknownName {
-                            path: p.clone(),
-                            key,
-                            kind: what,
-                            name: n.clone(),
-                        }
-                    })
-                })
-                .collect::<Result<Vec<_>, _>>()
-        };
-
-        // MuJoCo 2.2 skips collision (or constraints) entirely at a zero buffer size.
-        for (n, what) in [(model.nconmax(), "nconmax"), (model.njmax(), "njmax")] {
-            if n == 0 {
-                return Err(invalid(format!(
-                    "<size {what}=\"0\"> makes MuJoCo 2.2 skip every contact; raise it (or leave it out)"
-                )));
-            }
-        }
-        let actuators = resolve(
-            "crrt_actuators",
-            ObjType::Actuator,
-            "actuator",
-            &spec.actuators,
-        )?;
-        let named: Vec<(usize, &str)> = actuators.iter().map(|(i, n)| (*i, n.as_str())).collect();
-        let mut actuation = match &spec.arm {
-            Some(arm) => {
-                let site = resolve(
-                    "crrt_ik_site",
-                    ObjType::Site,
-                    "site",
-                    std::slice::from_ref(&arm.site),
-                )?;
-                Actuation::ik(&model, site[0].0, &named, &arm.home, D)
-            }
-            None => Actuation::direct(&model, &named),
-        }
-        .map_err(&invalid)?;
-        let tip = resolve(
-            "crrt_tip_site",
-            ObjType::Site,
-            "site",
-            std::slice::from_ref(&spec.tip_site),
-        )?;
-        let obstacle_names = resolve("crrt_obstacles", ObjType::Geom, "geom", &spec.obstacles)?;
-        let b = spec.bounds;
-        actuation
-            .check_holds(&model, b.min, "crrt_bounds", "_min")
-            .and_then(|_| actuation.check_holds(&model, b.max, "crrt_bounds", "_max"))
-            .map_err(&invalid)?;
-
-        // Where an arm reaches, then the geometry at the start.
-        let mut data = Data::new(&model).map_err(mj)?;
-        let reachable = actuation.reachability(&mut data, &b, 0.02).map_err(mj)?;
-        let start = spec.start;
-        actuation.place(&mut data, start).map_err(mj)?;
-        let plane_y = actuation.anchor(&data)[1];
-        let mut obstacles = Vec::new();
-        for (geom, name) in obstacle_names {
-            let body = model.geom_body(geom);
-            if model.body_weld(body) != 0 {
-                return Err(invalid(format!(
-                    "obstacle geom `{name}` moves (its body `{}` has joints); obstacles must be static",
-                    model.name(ObjType::Body, body).unwrap_or("(unnamed)")
-                )));
-            }
-            let solid = Solid::of_geom(&model, &data, geom, plane_y)
-                .map_err(|why| invalid(format!("obstacle geom `{name}` {why}")))?;
-            obstacles.push(Obstacle { geom, name, solid });
-        }
-        let roles = (0..model.ngeom())
-            .map(|g| {
-                let body = model.geom_body(g);
-                if obstacles.iter().any(|o| o.geom == g) {
-                    GeomRole::Obstacle
-                } else if actuation.in_part(&model, body) {
-                    GeomRole::Part
-                } else if model.body_weld(body) != 0 {
-                    GeomRole::Robot
-                } else {
-                    GeomRole::Other
-                }
-            })
-            .collect();
-        let roles: Vec<GeomRole> = roles;
-        let mut unseen = Vec::new();
-        for g in (0..model.ngeom()).filter(|&g| roles[g] == GeomRole::Robot) {
-            let hidden: Vec<(usize, Solid)> = obstacles
-                .iter()
-                .filter(|o| !model.geoms_collide(g, o.geom))
-                .map(|o| (o.geom, o.solid.clone()))
-                .collect();
-            if hidden.is_empty() {
-                continue;
-            }
-            // A shape the planner cannot measure (a height field) stays unchecked.
-            let Ok((_, local)) = crate::world::shape::local_shape(&model, g) else {
-                continue;
-            };
-            let Ok(solid) = Solid::of_geom(&model, &data, g, plane_y) else {
-                continue;
-            };
-            unseen.push(Unseen {
-                geom: g,
-                solid,
-                local,
-                obstacles: hidden,
-            });
-        }
-        let contacts = ContactWatch { roles, unseen };
-        let (_, carrier) = actuation.reach(&model, &data);
-        let mut region = Region {
-            bounds: b,
-            obstacles: obstacles.iter().map(|o| o.solid.clone()).collect(),
-            reach_m: 0.0,
-            carrier,
-            reachable,
-        };
-        let bad_start = |why: &str| {
-            invalid(format!(
-                "the start X_a = {} is {why}; move it (crrt_start)",
-                fmt_point(start)
-            ))
-        };
-        if !b.contains(start) {
-            return Err(bad_start("outside crrt_bounds"));
-        }
-        if !region.in_bounds(start) {
-            return Err(bad_start("out of the arm's reach"));
-        }
-        if region.in_obstacle(start) {
-            return Err(bad_start("inside an obstacle"));
-        }
-        actuation
-            .check_holds(&model, start, "crrt_start", "")
-            .map_err(&invalid)?;
-
-        // The initial state: the part let go from the model's reference pose at the start.
-        let rest = Rest::default();
-        actuation.clear_rest_posture();
-        actuation.place(&mut data, start).map_err(mj)?;
-        let mut watch = rest.watch(model.timestep_s());
-        let settle_s = spec.max_dwell_s.max(5.0);
-        let steps = (settle_s / model.timestep_s()).ceil() as usize;
-        let mut rested = false;
-        for _ in 0..steps {
-            data.step().map_err(mj)?;
-            if watch.update(data.qvel()) {
-                rested = true;
-                break;
-            }
-        }
-        if !rested {
-            return Err(invalid(format!(
-                "the underactuated part does not come to rest within {settle_s} s at the start {}; still moving at {:.3} (crrt_max_dwell sets how long to wait)",
-                fmt_point(start),
-                RestWatch::fastest(data.qvel())
-            )));
-        }
-        if let Some(t) = contacts.touch(&data) {
-            return Err(invalid(format!(
-                "at the start the robot touches an obstacle ({}); move the start (crrt_start)",
-                describe_touch(&model, &t)
-            )));
-        }
-        // The servos must hold the start: a part stuck in an obstacle props the robot up.
-        let held = actuation.measure(&data);
-        let off = crate::world::geometry::dist(held, start);
-        if off > spec.tolerance_m {
-            return Err(invalid(format!(
-                "at the start {} the part, let go from the model's pose, pushes X_a to {}, {off:.3} m away (it starts inside or on an obstacle); move the start (crrt_start)",
-                fmt_point(start),
-                fmt_point(held)
-            )));
-        }
-        // A part let go inside an obstacle can stay stuck there (MuJoCo's contact depth
-        // saturates at a geom's radius), so look at the part's own points: its bodies, geom
-        // centres and tip, measured against the exact solids.
-        let mut points: Vec<(String, [f64; 3])> = Vec::new();
-        for g in 0..model.ngeom() {
-            if contacts.roles[g] == GeomRole::Part {
-                let name = model.name(ObjType::Geom, g).unwrap_or("(unnamed)");
-                points.push((format!("geom `{name}`"), data.geom_xpos(g)));
-            }
-        }
-        points.push((
-            format!("tip site `{}`", spec.tip_site),
-            data.site_xpos(tip[0].0),
-        ));
-        for (what, p) in &points {
-            let q = parry3d_f64::math::Point::new(p[0], p[1], p[2]);
-            for o in &obstacles {
-                let depth = -o.solid.signed_distance_3d(q);
-                if depth > PENETRATION_LIMIT_M {
-                    return Err(invalid(format!(
-                        "at the start {} the part's {what} rests {depth:.3} m deep inside obstacle `{}`; move the start (crrt_start) so the part hangs free or rests on the surface",
-                        fmt_point(start),
-                        o.name
-                    )));
-                }
-            }
-        }
-        let initial_qpos = data.qpos().to_vec();
-        actuation.set_rest_posture(&initial_qpos);
-        actuation.place(&mut data, start).map_err(mj)?;
-        let (reach_m, _) = actuation.reach(&model, &data);
-        if reach_m <= 0.0 {
-            return Err(invalid(
-                "the actuated body carries no underactuated part with geoms".into(),
-            ));
-        }
-        region.reach_m = reach_m;
-        drop(data);
-
-        let mut scene = Scene {
-            path,
-            tip_site: (tip[0].0, tip[0].1.clone()),
-            model,
-            actuation,
-            obstacles,
-            region,
-            start,
-            initial_qpos,
-            escape: None,
-            goal_tip: spec.goal_tip,
-            goal_base: spec.goal_base,
-            tolerance_m: spec.tolerance_m,
-            max_speed_mps: spec.max_speed_mps,
-            max_accel_mps2: spec.max_accel_mps2,
-            max_dwell_s: spec.max_dwell_s,
-            uncertainty: spec.uncertainty,
-            max_settle_s: spec.max_settle_s,
-            max_joint: (spec.max_joint_speed, spec.max_joint_accel),
-            plane_y,
-            contacts,
-        };
-        if scene.region.in_contact_region(start) {
-            scene.leave_contact_region().map_err(|e| match e {
-                Escape::Mujoco(error) => SceneError::Mujoco {
-                    path: p.clone(),
-                    error,
-                },
-                Escape::None(why) => invalid(why),
-            })?;
-        }
-        Ok(scene)
-    }
-
     /// For a start inside C: tries straight moves out of C (16 directions in a plane, 26 in
     /// space; nearest first),
     /// simulating each from the initial state; keeps the first that leaves the part at
@@ -632,10 +358,14 @@ impl<const D: usize> Scene<D> {
     fn simulate_escape(&self, data: &mut Data, e: Point<D>) -> mujoco::Result<Result<(), String>> {
         self.start_initial(data)?;
         let dt = self.model.timestep_s();
-        let law = self.law(vec![self.start, e], self.max_speed_mps, self.max_accel_mps2)?;
+        let law = self.law(
+            vec![self.start, e],
+            self.limits.max_speed_mps,
+            self.limits.max_accel_mps2,
+        )?;
         let n = (law.duration_s() / dt).ceil() as usize;
         let mut watch = Rest::default().watch(dt);
-        let hold = (self.max_dwell_s / dt).ceil() as usize;
+        let hold = (self.limits.max_dwell_s / dt).ceil() as usize;
         for k in 0..n + hold {
             let target = if k < n { law.at(k as f64 * dt) } else { e };
             self.actuation.command(data, target)?;
@@ -654,7 +384,7 @@ impl<const D: usize> Scene<D> {
         Ok(Err(format!(
             "after the move to {} the part does not come to rest within {} s",
             fmt_point(e),
-            self.max_dwell_s
+            self.limits.max_dwell_s
         )))
     }
 
@@ -681,7 +411,7 @@ impl<const D: usize> Scene<D> {
         let limits = match data {
             Some(d) if self.actuation.is_arm() => {
                 self.actuation
-                    .leg_limits(d, &points, v, a, self.max_joint)?
+                    .leg_limits(d, &points, v, a, self.limits.joint())?
             }
             _ => vec![(v, a); points.len().saturating_sub(1)],
         };

@@ -1,6 +1,7 @@
 //! The pure half of loading a scene: the `<custom>` metadata (texts and numbers) -> a
 //! [`SceneSpec`], with every count, sign and order checked. No MuJoCo here, so it can be
 //! fuzzed and a Rust caller can build a spec by hand.
+use super::limits::MotionLimits;
 use crate::world::geometry::{axis_name, Aabb, Point};
 use crate::world::uncertainty::Uncertainty;
 use std::collections::BTreeMap;
@@ -80,18 +81,8 @@ pub struct SceneSpec<const D: usize = 2> {
     pub goal_base: Point<D>,
     /// Success tolerance on tip and base, m.
     pub tolerance_m: f64,
-    /// Speed limit of the actuated motion, m/s (default 0.8).
-    pub max_speed_mps: f64,
-    /// Acceleration limit, m/s² (default 3).
-    pub max_accel_mps2: f64,
-    /// Longest wait for the part to come to rest at a pseudo goal, s (default 20).
-    pub max_dwell_s: f64,
-    /// Longest settle at the goal after the motion, s (default 4).
-    pub max_settle_s: f64,
-    /// Arms: joint speed limit, rad/s (default π: the UR5 datasheet's 180 degrees/s).
-    pub max_joint_speed: f64,
-    /// Arms: joint acceleration limit, rad/s² (default π; datasheets give none).
-    pub max_joint_accel: f64,
+    /// Speed, acceleration, dwell and settle limits (defaults where a key is absent).
+    pub limits: MotionLimits,
     /// Arm actuation, if `crrt_ik_site` is given.
     pub arm: Option<ArmSpec>,
     /// What robust planning must tolerate (`crrt_uncertainty` over the defaults).
@@ -184,116 +175,178 @@ fn override_point<const D: usize>(v: &[f64], what: &str) -> Result<Point<D>, Spe
 
 impl<const D: usize> SceneSpec<D> {
     /// Reads and checks the metadata, then applies the overrides. The metadata must ask
-    /// for dimension D ([`dimension`]).
+    /// for dimension D ([`dimension`]). The checks run in a fixed order (the first error
+    /// is the one reported): dimension, arm, actuators, obstacles, bounds, tolerance,
+    /// dwell, uncertainty, tip site, points, the other limits.
     pub fn parse(c: &Custom, over: &Overrides) -> Result<SceneSpec<D>, SpecError> {
-        let dims = dimension(c)?;
-        if dims != D {
-            return Err(SpecError::Invalid(format!(
-                "the scene's X_a has {dims} dimensions, not {D}"
-            )));
-        }
-        let arm = match c.texts.get("crrt_ik_site") {
-            Some(_) => Some(ArmSpec {
-                site: one_name(c, "crrt_ik_site")?,
-                home: c
-                    .numerics
-                    .get("crrt_home")
-                    .ok_or(SpecError::MissingKey { key: "crrt_home" })?
-                    .clone(),
-            }),
-            None => None,
-        };
+        check_dimension::<D>(c)?;
+        let arm = arm_spec(c)?;
         let actuators = names(c, "crrt_actuators")?;
         if let Some(a) = &arm {
-            if let Some(bad) = a.home.iter().find(|v| !v.is_finite()) {
-                return Err(SpecError::Invalid(format!(
-                    "`crrt_home` holds a non-finite value {bad}"
-                )));
-            }
+            check_home_finite(a)?;
         }
-        let obstacles = names(c, "crrt_obstacles")?;
-        if obstacles.is_empty() {
-            return Err(SpecError::WrongCount {
-                key: "crrt_obstacles",
-                expected: "at least 1",
-                found: 0,
-            });
-        }
-        // A count that fits the other dimension says how the dimension is chosen.
-        let b = numbers(c, "crrt_bounds", 2 * D).map_err(|e| match e {
-            SpecError::WrongCount { found, .. } if found == 2 * (5 - D) => {
-                SpecError::Invalid(if D == 2 {
-                    "`crrt_bounds` has 6 values, as a 3-D scene's, but this scene is planar (two slide actuators, or an arm without crrt_task_dims xyz); write x_min z_min x_max z_max, or make the scene 3-D".into()
-                } else {
-                    "`crrt_bounds` has 4 values, as a planar scene's, but this scene is 3-D; write x_min y_min z_min x_max y_max z_max".into()
-                })
-            }
-            other => other,
-        })?;
-        let bounds = Aabb {
-            min: std::array::from_fn(|i| b[i]),
-            max: std::array::from_fn(|i| b[D + i]),
-        };
-        if !(0..D).all(|i| bounds.min[i] < bounds.max[i]) {
-            let axes: Vec<String> = (0..D)
-                .map(|i| format!("{} {}..{}", axis_name::<D>(i), b[i], b[D + i]))
-                .collect();
-            let order: Vec<String> = ["min", "max"]
-                .iter()
-                .flat_map(|e| (0..D).map(move |i| format!("{}_{e}", axis_name::<D>(i))))
-                .collect();
-            return Err(SpecError::Invalid(format!(
-                "`crrt_bounds` is inverted or empty: {} (write {})",
-                axes.join(", "),
-                order.join(" ")
-            )));
-        }
-        let point = |key| numbers(c, key, D).map(|v| std::array::from_fn(|i| v[i]));
-        let given = |v: &Option<Vec<f64>>, what| v.as_deref().map(|v| override_point::<D>(v, what));
-        let tolerance_m = match over.tolerance_m {
-            Some(t) => t,
-            None => numbers(c, "crrt_tolerance", 1)?[0],
-        };
-        if tolerance_m.is_nan() || tolerance_m <= 0.0 {
-            return Err(SpecError::Invalid(format!(
-                "tolerance must be positive, got {tolerance_m}"
-            )));
-        }
+        let obstacles = obstacle_names(c)?;
+        let bounds = read_bounds::<D>(c)?;
+        let tolerance_m = read_tolerance(c, over)?;
         let max_dwell_s = match over.max_dwell_s {
             Some(v) => v,
-            None => optional(c, "crrt_max_dwell", 20.0)?,
+            None => optional(c, "crrt_max_dwell", MotionLimits::default().max_dwell_s)?,
         };
-        let mut uncertainty = Uncertainty::default();
-        if let Some(t) = c.texts.get("crrt_uncertainty") {
-            uncertainty = uncertainty
-                .with(t, "crrt_uncertainty")
-                .map_err(SpecError::Invalid)?;
-        }
-        if let Some(t) = &over.uncertainty {
-            uncertainty = uncertainty
-                .with(t, "--uncertainty")
-                .map_err(SpecError::Invalid)?;
-        }
+        let uncertainty = read_uncertainty(c, over)?;
+        let tip_site = one_name(c, "crrt_tip_site")?;
+        let point = |key| numbers(c, key, D).map(|v| std::array::from_fn(|i| v[i]));
+        let given = |v: &Option<Vec<f64>>, what| v.as_deref().map(|v| override_point::<D>(v, what));
+        let start = given(&over.start, "the start").unwrap_or_else(|| point("crrt_start"))?;
+        let goal_tip = given(&over.goal_tip, "--goal").unwrap_or_else(|| point("crrt_goal_tip"))?;
+        let goal_base =
+            given(&over.goal_base, "--goal-base").unwrap_or_else(|| point("crrt_goal_base"))?;
+        let limits = read_limits(c, max_dwell_s)?;
         Ok(SceneSpec {
             actuators,
-            tip_site: one_name(c, "crrt_tip_site")?,
+            tip_site,
             obstacles,
             bounds,
-            start: given(&over.start, "the start").unwrap_or_else(|| point("crrt_start"))?,
-            goal_tip: given(&over.goal_tip, "--goal").unwrap_or_else(|| point("crrt_goal_tip"))?,
-            goal_base: given(&over.goal_base, "--goal-base")
-                .unwrap_or_else(|| point("crrt_goal_base"))?,
+            start,
+            goal_tip,
+            goal_base,
             tolerance_m,
-            max_speed_mps: optional(c, "crrt_max_speed", 0.8)?,
-            max_accel_mps2: optional(c, "crrt_max_accel", 3.0)?,
-            max_dwell_s,
-            max_settle_s: optional(c, "crrt_max_settle", 4.0)?,
-            max_joint_speed: optional(c, "crrt_max_joint_speed", std::f64::consts::PI)?,
-            max_joint_accel: optional(c, "crrt_max_joint_accel", std::f64::consts::PI)?,
+            limits,
             arm,
             uncertainty,
         })
     }
+}
+
+/// The metadata's dimension ([`dimension`]) must be D.
+fn check_dimension<const D: usize>(c: &Custom) -> Result<(), SpecError> {
+    let dims = dimension(c)?;
+    if dims != D {
+        return Err(SpecError::Invalid(format!(
+            "the scene's X_a has {dims} dimensions, not {D}"
+        )));
+    }
+    Ok(())
+}
+
+/// An arm's IK site and home, if `crrt_ik_site` is given (the home is checked later, after
+/// the actuators are read).
+fn arm_spec(c: &Custom) -> Result<Option<ArmSpec>, SpecError> {
+    if !c.texts.contains_key("crrt_ik_site") {
+        return Ok(None);
+    }
+    Ok(Some(ArmSpec {
+        site: one_name(c, "crrt_ik_site")?,
+        home: c
+            .numerics
+            .get("crrt_home")
+            .ok_or(SpecError::MissingKey { key: "crrt_home" })?
+            .clone(),
+    }))
+}
+
+fn check_home_finite(a: &ArmSpec) -> Result<(), SpecError> {
+    match a.home.iter().find(|v| !v.is_finite()) {
+        Some(bad) => Err(SpecError::Invalid(format!(
+            "`crrt_home` holds a non-finite value {bad}"
+        ))),
+        None => Ok(()),
+    }
+}
+
+/// The obstacle geoms' names: at least one.
+fn obstacle_names(c: &Custom) -> Result<Vec<String>, SpecError> {
+    let obstacles = names(c, "crrt_obstacles")?;
+    if obstacles.is_empty() {
+        return Err(SpecError::WrongCount {
+            key: "crrt_obstacles",
+            expected: "at least 1",
+            found: 0,
+        });
+    }
+    Ok(obstacles)
+}
+
+/// `crrt_bounds`: 2D values, min before max on every axis.
+fn read_bounds<const D: usize>(c: &Custom) -> Result<Aabb<D>, SpecError> {
+    // A count that fits the other dimension says how the dimension is chosen.
+    let b = numbers(c, "crrt_bounds", 2 * D).map_err(|e| match e {
+        SpecError::WrongCount { found, .. } if found == 2 * (5 - D) => {
+            SpecError::Invalid(if D == 2 {
+                "`crrt_bounds` has 6 values, as a 3-D scene's, but this scene is planar (two slide actuators, or an arm without crrt_task_dims xyz); write x_min z_min x_max z_max, or make the scene 3-D".into()
+            } else {
+                "`crrt_bounds` has 4 values, as a planar scene's, but this scene is 3-D; write x_min y_min z_min x_max y_max z_max".into()
+            })
+        }
+        other => other,
+    })?;
+    let bounds = Aabb {
+        min: std::array::from_fn(|i| b[i]),
+        max: std::array::from_fn(|i| b[D + i]),
+    };
+    if !(0..D).all(|i| bounds.min[i] < bounds.max[i]) {
+        let axes: Vec<String> = (0..D)
+            .map(|i| format!("{} {}..{}", axis_name::<D>(i), b[i], b[D + i]))
+            .collect();
+        let order: Vec<String> = ["min", "max"]
+            .iter()
+            .flat_map(|e| (0..D).map(move |i| format!("{}_{e}", axis_name::<D>(i))))
+            .collect();
+        return Err(SpecError::Invalid(format!(
+            "`crrt_bounds` is inverted or empty: {} (write {})",
+            axes.join(", "),
+            order.join(" ")
+        )));
+    }
+    Ok(bounds)
+}
+
+/// The success tolerance, the override's or `crrt_tolerance`: positive.
+fn read_tolerance(c: &Custom, over: &Overrides) -> Result<f64, SpecError> {
+    let tolerance_m = match over.tolerance_m {
+        Some(t) => t,
+        None => numbers(c, "crrt_tolerance", 1)?[0],
+    };
+    if tolerance_m.is_nan() || tolerance_m <= 0.0 {
+        return Err(SpecError::Invalid(format!(
+            "tolerance must be positive, got {tolerance_m}"
+        )));
+    }
+    Ok(tolerance_m)
+}
+
+/// The defaults, then the scene's `crrt_uncertainty`, then the override's entries.
+fn read_uncertainty(c: &Custom, over: &Overrides) -> Result<Uncertainty, SpecError> {
+    let mut uncertainty = Uncertainty::default();
+    if let Some(t) = c.texts.get("crrt_uncertainty") {
+        uncertainty = uncertainty
+            .with(t, "crrt_uncertainty")
+            .map_err(SpecError::Invalid)?;
+    }
+    if let Some(t) = &over.uncertainty {
+        uncertainty = uncertainty
+            .with(t, "--uncertainty")
+            .map_err(SpecError::Invalid)?;
+    }
+    Ok(uncertainty)
+}
+
+/// The motion limits, each key optional and positive; the dwell, read earlier (it comes
+/// before the uncertainty in the order of checks), passed in.
+fn read_limits(c: &Custom, max_dwell_s: f64) -> Result<MotionLimits, SpecError> {
+    let d = MotionLimits::default();
+    let max_speed_mps = optional(c, "crrt_max_speed", d.max_speed_mps)?;
+    let max_accel_mps2 = optional(c, "crrt_max_accel", d.max_accel_mps2)?;
+    let max_settle_s = optional(c, "crrt_max_settle", d.max_settle_s)?;
+    let max_joint_speed_radps = optional(c, "crrt_max_joint_speed", d.max_joint_speed_radps)?;
+    let max_joint_accel_radps2 = optional(c, "crrt_max_joint_accel", d.max_joint_accel_radps2)?;
+    Ok(MotionLimits {
+        max_speed_mps,
+        max_accel_mps2,
+        max_dwell_s,
+        max_settle_s,
+        max_joint_speed_radps,
+        max_joint_accel_radps2,
+    })
 }
 
 fn names(c: &Custom, key: &'static str) -> Result<Vec<String>, SpecError> {
