@@ -133,12 +133,36 @@ fn depth(model: &Model, mut b: usize) -> usize {
     n
 }
 
+/// A slide joint driven by a position servo of `crrt_actuators`, not yet given its axis.
+struct Slide<'n> {
+    actuator: usize,
+    name: &'n str,
+    joint: usize,
+    joint_name: String,
+    servo: Servo,
+}
+
 /// The axes in coordinate order ((x, z) for two servos, (x, y, z) for three) and the
 /// carrier body of two or three slide servos.
 pub fn axes(model: &Model, actuators: &[(usize, &str)]) -> Result<(Vec<Axis>, usize), String> {
     let dims = actuators.len();
-    // World axes of X_a's coordinates: x and z in a plane, or all three.
-    let world: &[usize] = if dims == 2 { &[0, 2] } else { &[0, 1, 2] };
+    let slides = slides(model, actuators, dims)?;
+    let carrier = slides
+        .iter()
+        .map(|f| model.joint_body(f.joint))
+        .max_by_key(|&b| depth(model, b))
+        .expect("two or three actuators");
+    check_chain(model, &slides, carrier, dims)?;
+    let axes = order_by_world_axis(model, slides, carrier, dims)?;
+    Ok((axes, carrier))
+}
+
+/// Each actuator as a position servo on a slide joint.
+fn slides<'n>(
+    model: &Model,
+    actuators: &[(usize, &'n str)],
+    dims: usize,
+) -> Result<Vec<Slide<'n>>, String> {
     let plane = if dims == 2 { "x and z" } else { "x, y and z" };
     let mut found = Vec::new();
     for &(id, name) in actuators {
@@ -157,21 +181,38 @@ pub fn axes(model: &Model, actuators: &[(usize, &str)]) -> Result<(Vec<Axis>, us
                 kind.name()
             ));
         }
-        found.push((id, name, joint, jname, servo));
+        found.push(Slide {
+            actuator: id,
+            name,
+            joint,
+            joint_name: jname,
+            servo,
+        });
     }
-    let carrier = found
-        .iter()
-        .map(|f| model.joint_body(f.2))
-        .max_by_key(|&b| depth(model, b))
-        .expect("two or three actuators");
-    // Every joint between the world and the carrier must be one of the slides, or X_a
-    // would not be set by them alone.
+    Ok(found)
+}
+
+/// True if `joint` moves `carrier` (lies on the chain from the world to it).
+fn moves(model: &Model, carrier: usize, joint: usize) -> bool {
+    let mut b = carrier;
+    while b != 0 {
+        if model.body_joints(b).contains(&joint) {
+            return true;
+        }
+        b = model.body_parent(b);
+    }
+    false
+}
+
+/// Every joint between the world and the carrier must be one of the slides, and every
+/// slide one of them, or X_a would not be set by the slides alone.
+fn check_chain(model: &Model, found: &[Slide], carrier: usize, dims: usize) -> Result<(), String> {
     let mut b = carrier;
     let mut seen = 0;
     while b != 0 {
         for j in model.body_joints(b) {
-            seen += usize::from(found.iter().any(|f| f.2 == j));
-            if !found.iter().any(|f| f.2 == j) {
+            seen += usize::from(found.iter().any(|f| f.joint == j));
+            if !found.iter().any(|f| f.joint == j) {
                 return Err(format!(
                     "body `{}` carries X_a but also moves on joint `{}`, which no actuator of `crrt_actuators` drives",
                     model.name(ObjType::Body, b).unwrap_or("(unnamed)"),
@@ -184,35 +225,46 @@ pub fn axes(model: &Model, actuators: &[(usize, &str)]) -> Result<(Vec<Axis>, us
     if seen < found.len() {
         let off = found
             .iter()
-            .find(|f| {
-                let mut b = carrier;
-                while b != 0 {
-                    if model.body_joints(b).contains(&f.2) {
-                        return false;
-                    }
-                    b = model.body_parent(b);
-                }
-                true
-            })
+            .find(|f| !moves(model, carrier, f.joint))
             .expect("one joint is off the chain");
         return Err(format!(
             "slide joint `{}` (actuator `{}`) does not move body `{}`, which carries X_a; {} slides must lie on the chain from the world to the carrier",
-            off.3,
-            off.1,
+            off.joint_name,
+            off.name,
             model.name(ObjType::Body, carrier).unwrap_or("(unnamed)"),
             if dims == 2 { "both" } else { "all three" }
         ));
     }
-    // Axes and offsets from the model's kinematics with every slide at 0.
+    Ok(())
+}
+
+/// The slides as axes of X_a in coordinate order, with signs and offsets from the model's
+/// kinematics with every slide at 0: each exactly along a world axis of X_a, no two along
+/// the same.
+fn order_by_world_axis(
+    model: &Model,
+    found: Vec<Slide>,
+    carrier: usize,
+    dims: usize,
+) -> Result<Vec<Axis>, String> {
+    // World axes of X_a's coordinates: x and z in a plane, or all three.
+    let world: &[usize] = if dims == 2 { &[0, 2] } else { &[0, 1, 2] };
     let mut data = Data::new(model).map_err(|e| e.to_string())?;
     data.reset().map_err(|e| e.to_string())?;
     for f in &found {
-        data.qpos_mut()[model.joint_qpos_adr(f.2)] = 0.0;
+        data.qpos_mut()[model.joint_qpos_adr(f.joint)] = 0.0;
     }
     data.kinematics().map_err(|e| e.to_string())?;
     let origin = data.body_xpos(carrier);
     let mut slots: Vec<Option<Axis>> = vec![None; dims];
-    for (id, name, joint, jname, servo) in found {
+    for f in found {
+        let Slide {
+            actuator: id,
+            name,
+            joint,
+            joint_name: jname,
+            servo,
+        } = f;
         let a = data.joint_xaxis(joint);
         // Exactly along an axis: X_a is read as offset + sign * q, with no cross-axis term.
         let along = |w: usize| (0..3).all(|i| i == w || a[i].abs() < 1e-9);
@@ -257,6 +309,5 @@ pub fn axes(model: &Model, actuators: &[(usize, &str)]) -> Result<(Vec<Axis>, us
         });
     }
     // As many actuators as slots, on distinct axes: every slot is filled.
-    let axes = slots.into_iter().flatten().collect();
-    Ok((axes, carrier))
+    Ok(slots.into_iter().flatten().collect())
 }

@@ -122,71 +122,94 @@ pub fn reachability_solved<const D: usize>(
     let rows = grid.ok.len() / n[0];
     for row in 0..rows {
         for k in 0..n[0] {
-            let ix = if row % 2 == 0 { k } else { n[0] - 1 - k };
+            // Even rows run up the first axis, odd rows down.
+            let up = row % 2 == 0;
+            let ix = if up { k } else { n[0] - 1 - k };
             let cell = grid.cell(row * n[0] + ix);
             let at = grid.index(cell);
             seeds.clear();
             seeds.push(home.clone());
-            // Solved neighbours: the row's previous cell and the cell below along each
-            // other axis (later rows and the row's next cell are not solved yet).
-            let prev = if row % 2 == 0 {
-                ix.checked_sub(1)
-            } else {
-                (ix + 1 < n[0]).then_some(ix + 1)
-            };
-            let mut neighbours = vec![prev.map(|x| at - ix + x)];
-            for axis in 1..D {
-                neighbours.push(cell[axis].checked_sub(1).map(|c| {
-                    let mut below = cell;
-                    below[axis] = c;
-                    grid.index(below)
-                }));
-            }
-            for nb in neighbours.into_iter().flatten() {
+            for nb in solved_neighbours(&grid, up, ix, cell).into_iter().flatten() {
                 if let Some(q) = &solutions[nb] {
                     seeds.push(q.clone());
                 }
             }
-            found.clear();
-            for seed in &seeds {
-                // A seed this close to a solution already found would converge to it.
-                if found.iter().any(|(_, _, q)| linf(q, seed) < SAME_BRANCH) {
-                    continue;
-                }
-                for (j, &q) in ik.joints.iter().zip(seed) {
-                    data.ctrl_mut()[j.actuator] = q;
-                }
-                let r = solve(
-                    ik,
-                    data,
-                    lift(grid.center(cell), ik.y),
-                    GRID_ITERATIONS,
-                    GRID_TOL,
-                    true,
-                );
-                let q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
-                if r.error < REACHED && within_limits(ik, model, &q) {
-                    let d = q
-                        .iter()
-                        .zip(seed)
-                        .map(|(a, b)| (a - b).powi(2))
-                        .sum::<f64>()
-                        .sqrt();
-                    // Residuals at the solver's tolerance are equally good.
-                    found.push((r.error.max(10.0 * GRID_TOL), d, q));
-                }
-            }
-            found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
-            for (_, _, q) in found.drain(..) {
-                if sigma_min_at(ik, data, &q) >= MIN_SIGMA {
-                    grid.ok[at] = true;
-                    solutions[at] = Some(q);
-                    break;
-                }
+            let target = lift(grid.center(cell), ik.y);
+            if let Some(q) = solve_cell(ik, data, target, &seeds, &mut found) {
+                grid.ok[at] = true;
+                solutions[at] = Some(q);
             }
         }
     }
     Ok(Reach { grid, solutions })
+}
+
+/// The neighbours of `cell` (at `ix` in a row running `up` the first axis or down it)
+/// already solved: the row's previous cell and the cell below along each other axis
+/// (later rows and the row's next cell are not solved yet).
+fn solved_neighbours<const D: usize>(
+    grid: &Grid<D>,
+    up: bool,
+    ix: usize,
+    cell: [usize; D],
+) -> Vec<Option<usize>> {
+    let n = grid.n;
+    let at = grid.index(cell);
+    let prev = if up {
+        ix.checked_sub(1)
+    } else {
+        (ix + 1 < n[0]).then_some(ix + 1)
+    };
+    let mut neighbours = vec![prev.map(|x| at - ix + x)];
+    for axis in 1..D {
+        neighbours.push(cell[axis].checked_sub(1).map(|c| {
+            let mut below = cell;
+            below[axis] = c;
+            grid.index(below)
+        }));
+    }
+    neighbours
+}
+
+/// The solution of one cell, whose centre is the world point `target`: solved from each
+/// seed (skipping seeds close to a solution already found), the valid solutions
+/// (converged, within limits) ordered by residual, then distance to their seed; the first
+/// away from singularities. `found` is scratch space.
+fn solve_cell(
+    ik: &Ik,
+    data: &mut Data,
+    target: [f64; 3],
+    seeds: &[Vec<f64>],
+    found: &mut Vec<(f64, f64, Vec<f64>)>,
+) -> Option<Vec<f64>> {
+    let model = data.model();
+    found.clear();
+    for seed in seeds {
+        // A seed this close to a solution already found would converge to it.
+        if found.iter().any(|(_, _, q)| linf(q, seed) < SAME_BRANCH) {
+            continue;
+        }
+        for (j, &q) in ik.joints.iter().zip(seed) {
+            data.ctrl_mut()[j.actuator] = q;
+        }
+        let r = solve(ik, data, target, GRID_ITERATIONS, GRID_TOL, true);
+        let q: Vec<f64> = ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect();
+        if r.error < REACHED && within_limits(ik, model, &q) {
+            let d = q
+                .iter()
+                .zip(seed)
+                .map(|(a, b)| (a - b).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            // Residuals at the solver's tolerance are equally good.
+            found.push((r.error.max(10.0 * GRID_TOL), d, q));
+        }
+    }
+    found.sort_by(|a, b| a.0.total_cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    found
+        .drain(..)
+        .find(|(_, _, q)| sigma_min_at(ik, data, q) >= MIN_SIGMA)
+        .map(|(_, _, q)| q)
 }
 
 /// Largest difference of two joint vectors (rad).

@@ -9,16 +9,17 @@
 //!   position actuators (the UR5).
 use crate::mujoco::{self, Data, JointType, Model, ObjType};
 use crate::world::geometry::{lift, project, Aabb, Ball, Grid, Point};
-use crate::world::schedule::Trapezoid;
 
 pub mod chain;
 pub mod direct;
 pub mod ik;
 pub mod joint;
+mod leg;
 use direct::{Axis, Servo};
 use ik::solve_ik;
 pub use ik::Ik;
 pub use joint::ActuatedJoint;
+use leg::{JointCaps, JointPath};
 
 /// The actuation of a scene.
 #[derive(Debug, Clone)]
@@ -156,11 +157,11 @@ impl Actuation {
         let Kind::Ik(ik) = &self.kind else {
             return Ok(vec![(v, a); n]);
         };
-        let (qd_max, qdd_max) = (0.9 * joint.0, 0.9 * joint.1);
-        self.place(data, points[0])?;
-        let joints_now = |data: &Data| -> Vec<f64> {
-            ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect()
+        let caps = JointCaps {
+            qd_max: 0.9 * joint.0,
+            qdd_max: 0.9 * joint.1,
         };
+        self.place(data, points[0])?;
         let mut out = Vec::with_capacity(n);
         for w in points.windows(2) {
             let len = crate::world::geometry::dist(w[0], w[1]);
@@ -168,83 +169,8 @@ impl Actuation {
                 out.push((v, a));
                 continue;
             }
-            let m = (len / 0.01).ceil().max(4.0) as usize;
-            let h = len / m as f64;
-            let mut qs = Vec::with_capacity(m + 1);
-            for k in 0..=m {
-                solve_ik(
-                    ik,
-                    data,
-                    lift(
-                        crate::world::geometry::lerp(w[0], w[1], k as f64 / m as f64),
-                        ik.y,
-                    ),
-                    10,
-                    1e-9,
-                );
-                qs.push(joints_now(data));
-            }
-            // q' and q'' at each sample: central differences inside, one-sided at the ends.
-            let nj = ik.joints.len();
-            let (mut d1, mut d2) = (vec![0.0; (m + 1) * nj], vec![0.0; (m + 1) * nj]);
-            for k in 0..=m {
-                let (k0, k1, kc) = (k.saturating_sub(1), (k + 1).min(m), k.clamp(1, m - 1));
-                for j in 0..nj {
-                    d1[k * nj + j] = ((qs[k1][j] - qs[k0][j]) / ((k1 - k0) as f64 * h)).abs();
-                    d2[k * nj + j] =
-                        ((qs[kc + 1][j] - 2.0 * qs[kc][j] + qs[kc - 1][j]) / (h * h)).abs();
-                }
-            }
-            // Within the limits at every sample, on the profile with cruise speed vc and
-            // ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac).
-            let fits = |vc: f64, ac: f64| {
-                let profile = Trapezoid::new(len, vc, ac);
-                let ramp = profile.ramp();
-                (0..=m).all(|k| {
-                    let s = k as f64 * h;
-                    let sd = profile.speed_at(s);
-                    let on_ramp = s <= ramp + 0.5 * h || s >= len - ramp - 0.5 * h;
-                    let sdd = if on_ramp { ac } else { 0.0 };
-                    (0..nj).all(|j| {
-                        let (q1, q2) = (d1[k * nj + j], d2[k * nj + j]);
-                        q1 * sd <= qd_max && q2 * sd * sd + q1 * sdd <= qdd_max
-                    })
-                })
-            };
-            let duration = |vc: f64, ac: f64| Trapezoid::new(len, vc, ac).duration;
-            // The bound of the leg's largest q' and q'' together always fits: the fallback.
-            let (q1, q2) = (
-                d1.iter().fold(1e-9f64, |x, &y| x.max(y)),
-                d2.iter().fold(1e-9f64, |x, &y| x.max(y)),
-            );
-            let mut vl = v.min(qd_max / q1);
-            if q2 * vl * vl > 0.5 * qdd_max {
-                vl = (0.5 * qdd_max / q2).sqrt();
-            }
-            let mut best = (vl, a.min((qdd_max - q2 * vl * vl) / q1));
-            // The fastest profile that fits: for each cruise speed of a geometric ladder
-            // below v, the largest ramp acceleration that fits (bisection: fitting only
-            // gets harder as either grows).
-            for i in 0..40 {
-                let vc = v * 0.92f64.powi(i);
-                let (mut lo, mut hi) = (0.0, a);
-                if fits(vc, a) {
-                    lo = a;
-                } else {
-                    for _ in 0..20 {
-                        let mid = 0.5 * (lo + hi);
-                        if fits(vc, mid) {
-                            lo = mid;
-                        } else {
-                            hi = mid;
-                        }
-                    }
-                }
-                if lo > 0.0 && duration(vc, lo) < duration(best.0, best.1) {
-                    best = (vc, lo);
-                }
-            }
-            out.push(best);
+            let path = JointPath::sample(ik, data, w[0], w[1], len);
+            out.push(path.fastest_fit(v, a, caps));
         }
         Ok(out)
     }
