@@ -229,7 +229,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
 
     /// By risk: arrival and settle, so that the part is in the funnel when the motion ends.
     fn rank_key(&self, scene: &Scene<D>, o: &Outcome<D>) -> f64 {
-        o.risk(scene.tolerance_m, scene.max_settle_s)
+        o.risk(scene.tolerance_m, scene.limits.max_settle_s)
     }
 
     /// The candidate's rollout on the members, beside the whole-plan simulation, whose

@@ -405,7 +405,11 @@ mod tests {
             arrival_tip_error_m: arrival,
             settle_s: 0.1,
             dwell_steps: 0,
-            phase_steps: [0, 50, 50],
+            phases: crate::sim::RolloutPhases {
+                dwell: 0,
+                contact: 50,
+                settle: 50,
+            },
         }
     }
 

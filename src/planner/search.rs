@@ -68,7 +68,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
     pub fn new(scene: &'s Scene<D>, cfg: &'c PlanConfig, deadline: Instant, policy: P) -> Self {
         // The contact phase obeys the scene's speed limit like every other motion.
         let mut sampler_params = cfg.sampler.clone();
-        let v = scene.max_speed_mps;
+        let v = scene.limits.max_speed_mps;
         sampler_params.speed_range_mps = sampler_params.speed_range_mps.map(|s| s.min(v));
         Search {
             scene,

@@ -119,7 +119,7 @@ pub fn prefix<'m, const D: usize>(
     let so_far = to_path_end(scene, &mut sim, path).and_then(|_| {
         ends[0] = Some(sim.steps);
         if let Some(c) = c {
-            sim.wait_for_rest(c.p, scene.max_dwell_s, &Rest::default(), PSEUDO_GOAL)?;
+            sim.wait_for_rest(c.p, scene.limits.max_dwell_s, &Rest::default(), PSEUDO_GOAL)?;
         }
         ends[1] = Some(sim.steps);
         Ok(())
@@ -156,7 +156,7 @@ pub fn finish<const D: usize>(
             sim.follow(&c.contact_phase_law(scene)?)?;
         }
         contact_end = Some(sim.steps);
-        sim.hold_until_rest(scene.goal_base, scene.max_settle_s, &Rest::default())
+        sim.hold_until_rest(scene.goal_base, scene.limits.max_settle_s, &Rest::default())
     });
     let mut v = into_verified(scene, sim, settled, initial_qpos);
     v.split_at([ends[0], ends[1], contact_end]);
@@ -196,12 +196,18 @@ pub(super) fn to_path_end<const D: usize>(
     sim: &mut Sim<'_, '_, D>,
     path: &[Point<D>],
 ) -> Result<(), Stop> {
-    let law = |points: Vec<Point<D>>| scene.law(points, scene.max_speed_mps, scene.max_accel_mps2);
+    let law = |points: Vec<Point<D>>| {
+        scene.law(
+            points,
+            scene.limits.max_speed_mps,
+            scene.limits.max_accel_mps2,
+        )
+    };
     if let Some(e) = scene.escape {
         sim.follow(&law(vec![scene.start, e])?)?;
         sim.wait_for_rest(
             e,
-            scene.max_dwell_s,
+            scene.limits.max_dwell_s,
             &Rest::default(),
             "the point outside C the start moves to",
         )?;

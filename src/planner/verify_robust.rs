@@ -139,7 +139,7 @@ pub fn verify_robust<const D: usize>(
         not_at_rest => {
             let stop = match not_at_rest {
                 Err(stop) => stop.clone(),
-                Ok(_) => nominal.not_at_rest(scene.max_dwell_s, PSEUDO_GOAL),
+                Ok(_) => nominal.not_at_rest(scene.limits.max_dwell_s, PSEUDO_GOAL),
             };
             let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
             verified.split_at([Some(rows_to_p.len()), None, None]);
@@ -260,7 +260,7 @@ impl<const D: usize> Check<'_, D> {
         };
         let wait = |sim: &mut Sim<'_, '_, D>, rest: &Rest| -> Wait {
             let before = sim.steps;
-            let at_rest = sim.settle(scene.max_dwell_s, rest)?;
+            let at_rest = sim.settle(scene.limits.max_dwell_s, rest)?;
             Ok((at_rest, sim.steps - before))
         };
         let waits = pool::map(1 + members.len(), self.screen.threads, |k| {
@@ -290,7 +290,7 @@ impl<const D: usize> Check<'_, D> {
         nominal.follow(law)?;
         nominal.hold_until_rest(
             self.scene.goal_base,
-            self.scene.max_settle_s,
+            self.scene.limits.max_settle_s,
             &Rest::default(),
         )
     }
@@ -305,7 +305,7 @@ impl<const D: usize> Check<'_, D> {
         contact_phase: &[Row<D>],
         settle: &[Row<D>],
     ) -> Vec<Outcome<D>> {
-        let max_settle = rollout::MEMBER_SETTLE_FACTOR * self.scene.max_settle_s;
+        let max_settle = rollout::MEMBER_SETTLE_FACTOR * self.scene.limits.max_settle_s;
         pool::map(members.len(), self.screen.threads, |k| {
             let mut sim = lock(&members[k]);
             let mut arrival = f64::NAN;
