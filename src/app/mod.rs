@@ -1,7 +1,9 @@
 //! What front ends build on plans: argument checks, the benchmark (Table I), held-out
-//! robustness, reports and figures, atomic publishing of output sets, rendering.
+//! robustness, reports and figures, atomic publishing of output sets, rendering, and the
+//! command line's commands.
 pub mod args;
 pub mod bench;
+pub mod cli;
 pub mod heldout;
 pub mod plot;
 pub mod publish;

@@ -5,6 +5,7 @@ use crate::planner::{Method, Plan};
 use crate::world::geometry::{axis_name, lift, world_axis, Aabb, Point};
 use crate::world::region::Region;
 use crate::world::scene::Scene;
+use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 type DrawResult<T> = Result<T, Box<dyn std::error::Error>>;
@@ -147,69 +148,18 @@ fn runs_of<const D: usize>(
 pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<String> {
     let mut svg = String::new();
     {
-        let region = &scene.region;
-        let b = region.bounds;
-        // The view: the bounds, the goal tip and the simulated traces, padded.
-        let mut view = b;
-        let traced = plan.trajectory.iter().flat_map(|r| [r.tip, r.base]);
-        for p in traced
-            .chain([scene.goal_tip])
-            .filter(|p| p.iter().all(|v| v.is_finite()))
-        {
-            for (k, v) in p.iter().enumerate() {
-                view.min[k] = view.min[k].min(*v);
-                view.max[k] = view.max[k].max(*v);
-            }
-        }
-        let extent = (0..D)
-            .map(|k| view.max[k] - view.min[k])
-            .fold(0.0, f64::max);
-        let pad = 0.04 * extent;
-        let view = Aabb {
-            min: view.min.map(|v| v - pad),
-            max: view.max.map(|v| v + pad),
-        };
+        let view = padded_view(scene, plan);
         // Sections through the pseudo goal (else the goal) in 3-D.
         let cut = plan.candidate.as_ref().map_or(scene.goal_base, |c| c.p);
         let views = View::of(cut);
         // Equal metres per pixel on both axes; a column on the right for the legend.
         let (plot_w, legend_w) = (if D == 2 { 760.0f64 } else { 560.0 }, 230u32);
-        let py = views
-            .iter()
-            .map(|v| {
-                (plot_w * (view.max[v.up] - view.min[v.up])
-                    / (view.max[v.across] - view.min[v.across])
-                    + 100.0)
-                    .round()
-                    .max(440.0) as u32
-            })
-            .max()
-            .unwrap_or(440);
+        let py = figure_height(&views, &view, plot_w);
         let panel_w = plot_w as u32 + 70;
         let root = SVGBackend::with_string(&mut svg, (panel_w * views.len() as u32 + legend_w, py))
             .into_drawing_area();
         root.fill(&WHITE)?;
-        let verdict = match &plan.outcome {
-            Some(o) if plan.success => format!("verified, tip error {:.1} mm", 1e3 * o.tip_error_m),
-            Some(o) if o.tip_error_m.is_finite() => {
-                format!("failed, tip error {:.1} mm", 1e3 * o.tip_error_m)
-            }
-            Some(_) => "failed: the simulation stopped early".into(),
-            None if plan.rollouts > 0 && plan.verifications == 0 => {
-                format!("no plan: no rollout of {} landed", plan.rollouts)
-            }
-            None => "no plan".into(),
-        };
-        let title = format!(
-            "{} on {} (seed {}): {verdict}",
-            plan.method.label(),
-            scene
-                .path
-                .file_name()
-                .map(|f| f.to_string_lossy().into_owned())
-                .unwrap_or_default(),
-            plan.seed,
-        );
+        let title = plan_title(scene, plan);
         // A planar plan's title is its chart's caption; a 3-D plan's spans both views.
         let root = if D == 2 {
             root
@@ -220,17 +170,7 @@ pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<
         let panels = charts.split_evenly((1, views.len()));
         let mut legend: Vec<(Swatch, String)> = Vec::new();
         for (i, (v, area)) in views.iter().zip(&panels).enumerate() {
-            let caption = match v.other() {
-                None => title.clone(),
-                Some(o) => format!(
-                    "{} view ({}-{}), C cut at {} = {:.2} m",
-                    if i == 0 { "top" } else { "side" },
-                    v.name(v.across),
-                    v.name(v.up),
-                    v.name(o),
-                    v.cut[o]
-                ),
-            };
+            let caption = view_caption(&title, i, v);
             let first = i == 0;
             draw_view(
                 area,
@@ -242,34 +182,126 @@ pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<
                 if first { Some(&mut legend) } else { None },
             )?;
         }
-
-        // The legend, in its own column.
-        let style = ("sans-serif", 13).into_font();
-        for (i, (swatch, text)) in legend.iter().enumerate() {
-            let y = 56 + 22 * i as i32;
-            let x = 8;
-            match swatch {
-                Swatch::Fill(c) => {
-                    right.draw(&Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled()))?
-                }
-                Swatch::Line(c, w) => right.draw(&PathElement::new(
-                    vec![(x, y), (x + 16, y)],
-                    c.stroke_width(*w),
-                ))?,
-                Swatch::Dot(c) => right.draw(&Circle::new((x + 8, y), 5, c.filled()))?,
-                Swatch::Triangle(c) => {
-                    right.draw(&TriangleMarker::new((x + 8, y), 6, c.filled()))?
-                }
-            }
-            right.draw(&Text::new(text.clone(), (x + 24, y - 7), style.clone()))?;
-        }
+        draw_legend(&right, &legend)?;
         root.present()?;
     }
     Ok(svg)
 }
 
+/// What the figure shows: the bounds, the goal tip and the simulated traces, padded.
+fn padded_view<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> Aabb<D> {
+    let mut view = scene.region.bounds;
+    let traced = plan.trajectory.iter().flat_map(|r| [r.tip, r.base]);
+    for p in traced
+        .chain([scene.goal_tip])
+        .filter(|p| p.iter().all(|v| v.is_finite()))
+    {
+        for (k, v) in p.iter().enumerate() {
+            view.min[k] = view.min[k].min(*v);
+            view.max[k] = view.max[k].max(*v);
+        }
+    }
+    let extent = (0..D)
+        .map(|k| view.max[k] - view.min[k])
+        .fold(0.0, f64::max);
+    let pad = 0.04 * extent;
+    Aabb {
+        min: view.min.map(|v| v - pad),
+        max: view.max.map(|v| v + pad),
+    }
+}
+
+/// The figure's height in pixels: the tallest view at `plot_w` pixels across, with equal
+/// metres per pixel on both axes, and at least 440.
+fn figure_height<const D: usize>(views: &[View<D>], view: &Aabb<D>, plot_w: f64) -> u32 {
+    views
+        .iter()
+        .map(|v| {
+            (plot_w * (view.max[v.up] - view.min[v.up]) / (view.max[v.across] - view.min[v.across])
+                + 100.0)
+                .round()
+                .max(440.0) as u32
+        })
+        .max()
+        .unwrap_or(440)
+}
+
+/// The figure's title: method, scene file, seed and how the plan ended.
+fn plan_title<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
+    let verdict = match &plan.outcome {
+        Some(o) if plan.success => format!("verified, tip error {:.1} mm", 1e3 * o.tip_error_m),
+        Some(o) if o.tip_error_m.is_finite() => {
+            format!("failed, tip error {:.1} mm", 1e3 * o.tip_error_m)
+        }
+        Some(_) => "failed: the simulation stopped early".into(),
+        None if plan.rollouts > 0 && plan.verifications == 0 => {
+            format!("no plan: no rollout of {} landed", plan.rollouts)
+        }
+        None => "no plan".into(),
+    };
+    format!(
+        "{} on {} (seed {}): {verdict}",
+        plan.method.label(),
+        scene
+            .path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
+        plan.seed,
+    )
+}
+
+/// The caption of view `i`: the title in a plane, else which view and where C is cut.
+fn view_caption<const D: usize>(title: &str, i: usize, v: &View<D>) -> String {
+    match v.other() {
+        None => title.to_string(),
+        Some(o) => format!(
+            "{} view ({}-{}), C cut at {} = {:.2} m",
+            if i == 0 { "top" } else { "side" },
+            v.name(v.across),
+            v.name(v.up),
+            v.name(o),
+            v.cut[o]
+        ),
+    }
+}
+
+/// The legend, in its own column `right`.
+fn draw_legend<DB: DrawingBackend>(
+    right: &DrawingArea<DB, plotters::coord::Shift>,
+    legend: &[(Swatch, String)],
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let style = ("sans-serif", 13).into_font();
+    for (i, (swatch, text)) in legend.iter().enumerate() {
+        let y = 56 + 22 * i as i32;
+        let x = 8;
+        match swatch {
+            Swatch::Fill(c) => {
+                right.draw(&Rectangle::new([(x, y - 6), (x + 16, y + 6)], c.filled()))?
+            }
+            Swatch::Line(c, w) => right.draw(&PathElement::new(
+                vec![(x, y), (x + 16, y)],
+                c.stroke_width(*w),
+            ))?,
+            Swatch::Dot(c) => right.draw(&Circle::new((x + 8, y), 5, c.filled()))?,
+            Swatch::Triangle(c) => right.draw(&TriangleMarker::new((x + 8, y), 6, c.filled()))?,
+        }
+        right.draw(&Text::new(text.clone(), (x + 24, y - 7), style.clone()))?;
+    }
+    Ok(())
+}
+
+/// A chart of the plan figure: metres across and up.
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
+
+/// Legend entries, in the order the figure draws them.
+type Entries = Vec<(Swatch, String)>;
+
 /// One chart of the plan figure in `area`, seen through `v`; adds the legend's entries if
-/// `legend` is given.
+/// `legend` is given. The stages draw over one another in this order.
 fn draw_view<const D: usize, DB: DrawingBackend>(
     area: &DrawingArea<DB, plotters::coord::Shift>,
     scene: &Scene<D>,
@@ -277,13 +309,38 @@ fn draw_view<const D: usize, DB: DrawingBackend>(
     v: &View<D>,
     view: &Aabb<D>,
     caption: String,
-    mut legend: Option<&mut Vec<(Swatch, String)>>,
+    legend: Option<&mut Entries>,
 ) -> DrawResult<()>
 where
     DB::ErrorType: 'static,
 {
-    let region = &scene.region;
-    let b = region.bounds;
+    let mut chart = chart_frame(area, v, view, caption)?;
+    let mut entries = Entries::new();
+    let e = &mut entries;
+    draw_unreachable(&mut chart, &scene.region, v, e)?;
+    draw_sections(&mut chart, &scene.region, v, view, e)?;
+    draw_shadows(&mut chart, scene, v, view, e)?;
+    draw_bounds(&mut chart, &scene.region.bounds, v, e)?;
+    draw_tree_and_path(&mut chart, plan, v, e)?;
+    draw_traces(&mut chart, plan, v, e)?;
+    draw_final_part(&mut chart, plan, v, e)?;
+    draw_markers(&mut chart, scene, plan, v, e)?;
+    if let Some(l) = legend {
+        l.extend(entries);
+    }
+    Ok(())
+}
+
+/// The chart's frame: caption, axes with their labels, a faint grid.
+fn chart_frame<'a, const D: usize, DB: DrawingBackend>(
+    area: &DrawingArea<DB, plotters::coord::Shift>,
+    v: &View<D>,
+    view: &Aabb<D>,
+    caption: String,
+) -> DrawResult<Chart<'a, DB>>
+where
+    DB::ErrorType: 'static,
+{
     let (a, u) = (v.across, v.up);
     let mut chart = ChartBuilder::on(area)
         .caption(caption, ("sans-serif", 18))
@@ -298,28 +355,50 @@ where
         .light_line_style(WHITE.mix(0.0))
         .bold_line_style(BLACK.mix(0.08))
         .draw()?;
-    let mut add = |s: Swatch, t: &str| {
-        if let Some(l) = legend.as_mut() {
-            l.push((s, t.into()));
-        }
-    };
+    Ok(chart)
+}
 
-    // Where an arm cannot reach (IK), in grey: the cells the section cuts.
-    if let Some(g) = &region.reachable {
-        let h = 0.5 * g.cell_m;
-        for k in (0..g.ok.len()).filter(|&k| !g.ok[k]) {
-            let c = g.center(g.cell(k));
-            if v.other().is_some_and(|o| (c[o] - v.cut[o]).abs() > h) {
-                continue;
-            }
-            chart.draw_series(std::iter::once(Rectangle::new(
-                [(c[a] - h, c[u] - h), (c[a] + h, c[u] + h)],
-                BLACK.mix(0.12).filled(),
-            )))?;
+/// Where an arm cannot reach (IK), in grey: the cells the section cuts.
+fn draw_unreachable<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    region: &Region<D>,
+    v: &View<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let Some(g) = &region.reachable else {
+        return Ok(());
+    };
+    let (a, u) = (v.across, v.up);
+    let h = 0.5 * g.cell_m;
+    for k in (0..g.ok.len()).filter(|&k| !g.ok[k]) {
+        let c = g.center(g.cell(k));
+        if v.other().is_some_and(|o| (c[o] - v.cut[o]).abs() > h) {
+            continue;
         }
-        add(Swatch::Fill(BLACK.mix(0.12)), "unreachable (IK)");
+        chart.draw_series(std::iter::once(Rectangle::new(
+            [(c[a] - h, c[u] - h), (c[a] + h, c[u] + h)],
+            BLACK.mix(0.12).filled(),
+        )))?;
     }
-    // Region C and the obstacles: their true sections in the view's plane.
+    legend.push((Swatch::Fill(BLACK.mix(0.12)), "unreachable (IK)".into()));
+    Ok(())
+}
+
+/// Region C and the obstacles: their true sections in the view's plane.
+fn draw_sections<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    region: &Region<D>,
+    v: &View<D>,
+    view: &Aabb<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (a, u) = (v.across, v.up);
     let runs = section_runs(
         region,
         v,
@@ -331,43 +410,74 @@ where
         let color = if k == 2 { RED.mix(0.55) } else { RED.mix(0.09) };
         Rectangle::new([p, q], color.filled())
     }))?;
-    add(Swatch::Fill(RED.mix(0.12)), "contact region C");
-    add(Swatch::Fill(RED.mix(0.55)), "obstacle (section)");
-    // In 3-D, every obstacle as seen along the cut axis (its shadow: a ray along that axis
-    // through the cell hits it), outlined, so that obstacles the cut misses show too.
-    if let Some(o) = v.other() {
-        let axis = world_axis::<D>(o);
-        let solids: Vec<_> = scene
-            .obstacles
-            .iter()
-            .filter_map(|ob| ob.solid.world_box().map(|b| (&ob.solid, b)))
-            .collect();
-        let dark = RGBColor(150, 30, 30);
-        // One obstacle at a time, translucent: where shadows overlap, it is darker.
-        for (solid, (lo, hi)) in &solids {
-            let seen = |p: Point<D>| {
-                let mut from = lift(p, 0.0);
-                from[axis] = lo[axis] - 1.0;
-                let mut dir = [0.0; 3];
-                dir[axis] = 1.0;
-                u8::from(solid.ray_hits(from, dir, hi[axis] - lo[axis] + 2.0))
-            };
-            let shadows = runs_of(
-                v,
-                (view.min[a], view.min[u]),
-                (view.max[a], view.max[u]),
-                160,
-                &seen,
-            );
-            chart.draw_series(
-                shadows
-                    .iter()
-                    .map(|&(p, q, _)| Rectangle::new([p, q], dark.mix(0.15).filled())),
-            )?;
-        }
-        add(Swatch::Fill(dark.mix(0.15)), "obstacle seen along the cut");
+    legend.push((Swatch::Fill(RED.mix(0.12)), "contact region C".into()));
+    legend.push((Swatch::Fill(RED.mix(0.55)), "obstacle (section)".into()));
+    Ok(())
+}
+
+/// In 3-D, every obstacle as seen along the cut axis (its shadow: a ray along that axis
+/// through the cell hits it), so that obstacles the cut misses show too.
+fn draw_shadows<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    scene: &Scene<D>,
+    v: &View<D>,
+    view: &Aabb<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let Some(o) = v.other() else {
+        return Ok(());
+    };
+    let (a, u) = (v.across, v.up);
+    let axis = world_axis::<D>(o);
+    let solids: Vec<_> = scene
+        .obstacles
+        .iter()
+        .filter_map(|ob| ob.solid.world_box().map(|b| (&ob.solid, b)))
+        .collect();
+    let dark = RGBColor(150, 30, 30);
+    // One obstacle at a time, translucent: where shadows overlap, it is darker.
+    for (solid, (lo, hi)) in &solids {
+        let seen = |p: Point<D>| {
+            let mut from = lift(p, 0.0);
+            from[axis] = lo[axis] - 1.0;
+            let mut dir = [0.0; 3];
+            dir[axis] = 1.0;
+            u8::from(solid.ray_hits(from, dir, hi[axis] - lo[axis] + 2.0))
+        };
+        let shadows = runs_of(
+            v,
+            (view.min[a], view.min[u]),
+            (view.max[a], view.max[u]),
+            160,
+            &seen,
+        );
+        chart.draw_series(
+            shadows
+                .iter()
+                .map(|&(p, q, _)| Rectangle::new([p, q], dark.mix(0.15).filled())),
+        )?;
     }
-    // Workspace bounds.
+    legend.push((
+        Swatch::Fill(dark.mix(0.15)),
+        "obstacle seen along the cut".into(),
+    ));
+    Ok(())
+}
+
+/// The workspace bounds, outlined.
+fn draw_bounds<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    b: &Aabb<D>,
+    v: &View<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let (a, u) = (v.across, v.up);
     let bounds = [
         (b.min[a], b.min[u]),
         (b.max[a], b.min[u]),
@@ -379,21 +489,49 @@ where
         bounds.to_vec(),
         BLACK.mix(0.3).stroke_width(1),
     )))?;
-    add(Swatch::Line(BLACK.mix(0.3), 1), "workspace bounds");
-    // The RRT tree, light.
+    legend.push((Swatch::Line(BLACK.mix(0.3), 1), "workspace bounds".into()));
+    Ok(())
+}
+
+/// The green of the planned path and the actuated goal.
+const PATH_GREEN: RGBColor = RGBColor(20, 150, 60);
+
+/// The RRT tree, light, and the chosen path, bold.
+fn draw_tree_and_path<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    plan: &Plan<D>,
+    v: &View<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
     let tree_color = RGBColor(230, 180, 40);
     chart.draw_series(plan.tree.edges().map(|(p, q)| {
         PathElement::new(vec![v.pt(p), v.pt(q)], tree_color.mix(0.45).stroke_width(1))
     }))?;
-    add(Swatch::Line(tree_color.to_rgba(), 2), "RRT tree");
-    // The chosen path, bold.
-    let green = RGBColor(20, 150, 60);
+    legend.push((Swatch::Line(tree_color.to_rgba(), 2), "RRT tree".into()));
     chart.draw_series(std::iter::once(PathElement::new(
         plan.waypoints.iter().map(|&p| v.pt(p)).collect::<Vec<_>>(),
-        green.stroke_width(3),
+        PATH_GREEN.stroke_width(3),
     )))?;
-    add(Swatch::Line(green.to_rgba(), 3), "planned path (X_a)");
-    // Simulated traces.
+    legend.push((
+        Swatch::Line(PATH_GREEN.to_rgba(), 3),
+        "planned path (X_a)".into(),
+    ));
+    Ok(())
+}
+
+/// The simulated base and tip traces (at most about 600 points each).
+fn draw_traces<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    plan: &Plan<D>,
+    v: &View<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
     let every = (plan.trajectory.len() / 600).max(1);
     let purple = RGBColor(140, 60, 170);
     chart.draw_series(std::iter::once(PathElement::new(
@@ -404,7 +542,7 @@ where
             .collect::<Vec<_>>(),
         purple.stroke_width(2),
     )))?;
-    add(Swatch::Line(purple.to_rgba(), 2), "simulated base");
+    legend.push((Swatch::Line(purple.to_rgba(), 2), "simulated base".into()));
     chart.draw_series(std::iter::once(PathElement::new(
         plan.trajectory
             .iter()
@@ -413,8 +551,20 @@ where
             .collect::<Vec<_>>(),
         BLACK.mix(0.6).stroke_width(1),
     )))?;
-    add(Swatch::Line(BLACK.mix(0.6), 1), "simulated tip");
-    // The part's final pose, as the simulation left it (a rope bends, a rod does not).
+    legend.push((Swatch::Line(BLACK.mix(0.6), 1), "simulated tip".into()));
+    Ok(())
+}
+
+/// The part's final pose, as the simulation left it (a rope bends, a rod does not).
+fn draw_final_part<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    plan: &Plan<D>,
+    v: &View<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
     let blue = RGBColor(40, 80, 200);
     let segs: Vec<_> = plan
         .final_part
@@ -426,9 +576,27 @@ where
             segs.iter()
                 .map(|s| PathElement::new(vec![v.pt(s[0]), v.pt(s[1])], blue.stroke_width(3))),
         )?;
-        add(Swatch::Line(blue.to_rgba(), 3), "final pose of the part");
+        legend.push((
+            Swatch::Line(blue.to_rgba(), 3),
+            "final pose of the part".into(),
+        ));
     }
-    // Markers.
+    Ok(())
+}
+
+/// The markers: start, move out of C, pseudo goal and via points, actuated goal, goal tip
+/// and the simulated final tip.
+fn draw_markers<const D: usize, DB: DrawingBackend>(
+    chart: &mut Chart<'_, DB>,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+    v: &View<D>,
+    legend: &mut Entries,
+) -> DrawResult<()>
+where
+    DB::ErrorType: 'static,
+{
+    let mut add = |s: Swatch, t: &str| legend.push((s, t.into()));
     chart.draw_series(std::iter::once(Circle::new(
         v.pt(scene.start),
         6,
@@ -460,9 +628,9 @@ where
     chart.draw_series(std::iter::once(Circle::new(
         v.pt(scene.goal_base),
         7,
-        green.filled(),
+        PATH_GREEN.filled(),
     )))?;
-    add(Swatch::Dot(green.to_rgba()), "actuated goal X_a(g)");
+    add(Swatch::Dot(PATH_GREEN.to_rgba()), "actuated goal X_a(g)");
     chart.draw_series(std::iter::once(TriangleMarker::new(
         v.pt(scene.goal_tip),
         9,

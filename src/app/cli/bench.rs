@@ -1,0 +1,123 @@
+//! `contact-rrt bench`: seeded trials of each method on each scene, Table I (or a suite's
+//! table) and JSON, and `--out`'s set with the plan-time plots.
+use super::common::Common;
+use super::output::{check_writable, emit, progress_bar, publish_set};
+use crate::app::bench::{self, BenchReport};
+use crate::app::plot;
+use crate::planner::{Method, PlanConfig};
+use crate::with_scene;
+use clap::ValueEnum;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+
+/// Which planners a bench runs.
+#[derive(Clone, Copy, ValueEnum)]
+enum Methods {
+    Underactuated,
+    Baseline,
+    Both,
+}
+
+/// `contact-rrt bench`.
+#[derive(clap::Args)]
+pub struct BenchArgs {
+    /// MJCF scenes, or directories whose *.xml files are scenes (a suite): one row each.
+    #[arg(required = true)]
+    scenes: Vec<PathBuf>,
+    #[command(flatten)]
+    common: Common,
+    /// Trials per method.
+    #[arg(long, value_parser = crate::app::args::at_least_one, default_value = "20", allow_negative_numbers = true)]
+    trials: usize,
+    /// Which planners.
+    #[arg(long, value_enum, default_value = "both")]
+    method: Methods,
+}
+
+/// Runs `bench`.
+pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
+    let methods: &[Method] = match a.method {
+        Methods::Underactuated => &[Method::Underactuated],
+        Methods::Baseline => &[Method::Baseline],
+        Methods::Both => &[Method::Underactuated, Method::Baseline],
+    };
+    if let Some(dir) = &a.common.out {
+        check_writable(dir)?;
+    }
+    let cfg = a.common.config(methods[0]);
+    crate::sim::pool::prepare(cfg.threads);
+    let scenes = a.common.load_scenes(&a.scenes)?;
+    let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
+    let mut reports = Vec::new();
+    for scene in &scenes {
+        reports.push(with_scene!(scene, scene => {
+            let cfg = PlanConfig {
+                robust: a.common.robust_config(scene, a.common.robust),
+                ..cfg.clone()
+            };
+            bench::run(scene, methods, a.trials, a.common.seed, &cfg, || bar.inc(1))
+        })?);
+    }
+    bar.finish_and_clear();
+    let footer = format!(
+        "{} trials per method and scene, seeds {}..{}, {} threads\n",
+        a.trials,
+        a.common.seed,
+        a.common.seed + a.trials as u64 - 1,
+        cfg.threads
+    );
+    let (table, json) = table_and_json(&reports, &footer);
+    if let Some(dir) = &a.common.out {
+        let files = out_files(&reports, &table, &json)?;
+        let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
+        publish_set(dir, &files)?;
+    }
+    emit(&if a.common.json { json + "\n" } else { table })?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The table to print (one scene's Table I, or a suite's) with `footer`, and the JSON.
+fn table_and_json(reports: &[BenchReport], footer: &str) -> (String, String) {
+    if reports.len() == 1 {
+        let r = &reports[0];
+        (
+            format!("{}\n{} on {}\n", r.markdown(), footer.trim_end(), r.scene),
+            serde_json::to_string_pretty(r).expect("bench report serializes"),
+        )
+    } else {
+        (
+            format!("{}\n{footer}", bench::suite_markdown(reports)),
+            serde_json::to_string_pretty(&reports).expect("bench reports serialize"),
+        )
+    }
+}
+
+/// `--out`'s set: table.md, bench.json and the plots, published together.
+fn out_files(
+    reports: &[BenchReport],
+    table: &str,
+    json: &str,
+) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
+    let mut files = vec![
+        ("table.md".to_string(), table.as_bytes().to_vec()),
+        ("bench.json".to_string(), json.as_bytes().to_vec()),
+    ];
+    for r in reports {
+        let svg = plot::bench_svg(r).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
+        let name = if reports.len() == 1 {
+            "plan_time.svg".to_string()
+        } else {
+            let stem = Path::new(&r.scene)
+                .file_stem()
+                .map(|s| s.to_string_lossy().into_owned())
+                .unwrap_or_default();
+            format!("plan_time_{stem}.svg")
+        };
+        // Two scenes with one file stem: the last one's plot, as before.
+        match files.iter_mut().find(|(n, _)| *n == name) {
+            Some(f) => f.1 = svg.into_bytes(),
+            None => files.push((name, svg.into_bytes())),
+        }
+    }
+    Ok(files)
+}

@@ -1,0 +1,75 @@
+//! `contact-rrt plan`: one plan on a scene, its `--out` files and video, the summary or
+//! JSON; exit code 1 without a verified plan.
+use super::common::Common;
+use super::output::emit;
+use crate::app::{plot, render, report};
+use crate::planner::{self, Method, PlanConfig};
+use crate::with_scene;
+use crate::world::scene::Scene;
+use anyhow::Context;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::time::{Duration, Instant};
+
+/// `contact-rrt plan`.
+#[derive(clap::Args)]
+pub struct PlanArgs {
+    /// The MJCF scene (its <custom> metadata is the planning problem).
+    scene: PathBuf,
+    #[command(flatten)]
+    common: Common,
+    /// Planner.
+    #[arg(long, value_enum, default_value = "underactuated")]
+    method: Method,
+    /// Also render the plan to DIR/plan.gif (needs --out; see `render`).
+    #[arg(long, requires = "out")]
+    video: bool,
+}
+
+/// Runs `plan`; the time limit counts from `started`.
+pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
+    let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
+    // The limit covers the whole command, scene loading included.
+    cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
+    let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
+    if let (Some(dir), true) = (&a.common.out, a.video) {
+        eprintln!(
+            "{}",
+            with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir))?
+        );
+    }
+    emit(&text)?;
+    match failure {
+        None => Ok(ExitCode::SUCCESS),
+        Some(why) => {
+            eprintln!("no plan: {why}");
+            Ok(ExitCode::from(1))
+        }
+    }
+}
+
+/// Plans, writes `--out`'s files, and returns the text to print and, without a plan, why.
+fn plan_in<const D: usize>(
+    scene: &Scene<D>,
+    a: &PlanArgs,
+    cfg: &PlanConfig,
+) -> anyhow::Result<(String, Option<String>)> {
+    let plan = planner::plan(scene, cfg)?;
+    if let Some(dir) = &a.common.out {
+        let svg =
+            plot::plan_svg(scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
+        report::write_plan_set(dir, scene, &plan, &svg)
+            .with_context(|| format!("cannot write into {}", dir.display()))?;
+    }
+    let text = if a.common.json {
+        report::PlanJson::new(scene, &plan).to_string_pretty() + "\n"
+    } else {
+        report::summary(scene, &plan)
+    };
+    let failure = (!plan.success).then(|| {
+        plan.failure
+            .clone()
+            .unwrap_or_else(|| "unknown reason".into())
+    });
+    Ok((text, failure))
+}
