@@ -168,7 +168,7 @@ pub fn plan_svg<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> DrawResult<
         };
         let (charts, right) = root.split_horizontally(panel_w * views.len() as u32);
         let panels = charts.split_evenly((1, views.len()));
-        let mut legend: Vec<(Swatch, String)> = Vec::new();
+        let mut legend = Entries::new();
         for (i, (v, area)) in views.iter().zip(&panels).enumerate() {
             let caption = view_caption(&title, i, v);
             let first = i == 0;

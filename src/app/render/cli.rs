@@ -6,7 +6,6 @@ use super::{render_video, CameraChoice, Output, VideoOptions, VideoStats};
 use crate::with_scene;
 use crate::world::scene::{AnyScene, Overrides, Scene};
 use anyhow::Context;
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 
 /// `contact-rrt render`.
@@ -117,17 +116,7 @@ fn render_with_bar<const D: usize>(
     opts: &VideoOptions,
     out: &Output,
 ) -> anyhow::Result<VideoStats> {
-    let bar = indicatif::ProgressBar::new(0);
-    if std::io::stderr().is_terminal() {
-        bar.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{bar:40} {pos}/{len} frames, {elapsed} elapsed, eta {eta}",
-            )
-            .expect("the template is valid"),
-        );
-    } else {
-        bar.set_draw_target(indicatif::ProgressDrawTarget::hidden());
-    }
+    let bar = crate::app::cli::output::progress_bar(0, "frames");
     let stats = render_video(scene, plan, opts, out, &|done, total| {
         bar.set_length(total as u64);
         bar.set_position(done as u64);
