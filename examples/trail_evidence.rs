@@ -1,4 +1,4 @@
-//! The evidence behind the sampler's trail order (`src/pseudo_goal.rs`): rolls out the
+//! The evidence behind the sampler's trail order (`src/planner/sampler.rs`): rolls out the
 //! first batches of SEEDS seeds in the order drawn (no trail order, full settles) and
 //! counts, by the cosine between where each candidate's contact phase comes from (seen from
 //! X_a(g)) and the goal tip's direction from X_a(g), how many were accepted.

@@ -214,7 +214,7 @@ fn a_rollout_that_drives_the_base_into_the_shelf_is_a_robot_contact() {
     let mut data = Data::new(model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
     let _ = sim.follow(&c.contact_phase_law(&scene).unwrap());
-    let o = sim.finish(Ok(true));
+    let o = sim.conclude(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)
     };
@@ -403,7 +403,7 @@ fn the_robot_may_not_touch_static_geoms_that_are_not_listed_obstacles() {
     let mut data = Data::new(&scene.model).unwrap();
     let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
     let _ = sim.follow(&c.contact_phase_law(&scene).unwrap());
-    let o = sim.finish(Ok(true));
+    let o = sim.conclude(Ok(true));
     let Status::RobotContact(why) = &o.status else {
         panic!("{:?}", o.status)
     };

@@ -1,4 +1,4 @@
-//! Plan -> `plan.json`, `trajectory.csv` (formats in README.md, "Outputs"), and
+//! Plan -> `plan.json`, `trajectory.csv` (formats in docs/outputs.md), and
 //! the writers of `--out` files.
 use crate::planner::{Method, Plan, Timings};
 use crate::sim::Status;

@@ -81,7 +81,7 @@ impl<const D: usize> Policy<D> for Nominal {
         deadline: Instant,
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
         Ok(Ok(match prefix {
-            Some(p) => verify::finish(scene, p?, Some(c), deadline),
+            Some(p) => verify::complete(scene, p?, Some(c), deadline),
             None => verify::verify(scene, path, Some(c), deadline)?,
         }))
     }

@@ -110,7 +110,7 @@ pub fn plan<R: Rng, const D: usize>(
     kd.add(&start, 0);
     let mut closest = dist(start, goal);
     if free(start, goal) {
-        return Ok(finish(tree, 0, 0, goal, free, params, rng));
+        return Ok(extract_path(tree, 0, 0, goal, free, params, rng));
     }
     for it in 1..=params.max_iterations {
         if it.is_multiple_of(64) && deadline.is_some_and(|d| Instant::now() >= d) {
@@ -145,7 +145,7 @@ pub fn plan<R: Rng, const D: usize>(
         let to_goal = dist(new, goal);
         closest = closest.min(to_goal);
         if to_goal <= params.step_m && free(new, goal) {
-            return Ok(finish(tree, id, it, goal, free, params, rng));
+            return Ok(extract_path(tree, id, it, goal, free, params, rng));
         }
     }
     Err(RrtError::Exhausted {
@@ -156,7 +156,7 @@ pub fn plan<R: Rng, const D: usize>(
 }
 
 /// Walks back from `last` to the root, appends the goal, and shortcuts the path.
-fn finish<R: Rng, const D: usize>(
+fn extract_path<R: Rng, const D: usize>(
     tree: Tree<D>,
     last: usize,
     iterations: usize,

@@ -1,6 +1,6 @@
 //! The whole-plan simulation that decides success (its robust form is
 //! [`super::verify_robust`]): from the initial state, the path, the wait at p, the contact
-//! phase, the settle. It can run in two parts ([`prefix`], [`finish`]) so that the first
+//! phase, the settle. It can run in two parts ([`prefix`], [`complete`]) so that the first
 //! runs beside the candidate's rollout.
 use crate::mujoco::{self, Data};
 use crate::sim::{Candidate, Outcome, Row, Sim, Stop, Suspended};
@@ -81,7 +81,7 @@ pub fn verify<const D: usize>(
     c: Option<&Candidate<D>>,
     deadline: Instant,
 ) -> mujoco::Result<Verified<D>> {
-    Ok(finish(
+    Ok(complete(
         scene,
         prefix(scene, path, c, deadline, None)?,
         c,
@@ -90,7 +90,7 @@ pub fn verify<const D: usize>(
 }
 
 /// The first part of [`verify`]'s simulation: up to the end of the path, and with a
-/// candidate the wait at p. [`finish`] goes on from it, bit for bit as one [`verify`], so
+/// candidate the wait at p. [`complete`] goes on from it, bit for bit as one [`verify`], so
 /// that it can run beside the candidate's rollout, before the rollout is known to pass.
 pub struct Prefix<'m, const D: usize> {
     data: Data<'m>,
@@ -136,7 +136,7 @@ pub fn prefix<'m, const D: usize>(
 
 /// The rest of [`verify`]'s simulation after its [`prefix`]: the contact phase of `c` (if
 /// any) and the settle at the goal.
-pub fn finish<const D: usize>(
+pub fn complete<const D: usize>(
     scene: &Scene<D>,
     prefix: Prefix<'_, D>,
     c: Option<&Candidate<D>>,
@@ -173,9 +173,9 @@ pub(super) fn into_verified<const D: usize>(
     settled: Result<bool, Stop>,
     initial_qpos: Vec<f64>,
 ) -> Verified<D> {
-    let outcome = sim.finish(settled);
+    let outcome = sim.conclude(settled);
     let final_part = scene.part_segments(sim.data);
-    // finish() completed the last row: no poses are left to compute, so nothing can fail.
+    // conclude() completed the last row: no poses are left to compute, so nothing can fail.
     let rows = sim.into_rows().unwrap_or_default();
     let phases = VerifyPhases {
         settle: rows.len(),

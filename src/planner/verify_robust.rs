@@ -319,7 +319,7 @@ impl<const D: usize> Check<'_, D> {
                     sim.settle(max_settle, &Rest::default())
                 })(),
             };
-            let mut o = sim.finish(settled);
+            let mut o = sim.conclude(settled);
             o.arrival_tip_error_m = arrival;
             o
         })

@@ -366,7 +366,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     }
 
     /// The outcome of a run that ended with `settled` (came to rest or not) or stopped.
-    pub fn finish(&mut self, settled: Result<bool, Stop>) -> Outcome<D> {
+    pub fn conclude(&mut self, settled: Result<bool, Stop>) -> Outcome<D> {
         // The final state's own poses (after mj_step they lag one step), which also complete
         // the last row, whether the run settled or stopped.
         let posed = self.pose_now();

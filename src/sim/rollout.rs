@@ -181,7 +181,7 @@ fn run_candidate<'a, const D: usize>(
         settle_steps = Some(sim.steps - before);
         r
     })();
-    let mut o = sim.finish(settled);
+    let mut o = sim.conclude(settled);
     let total = o.steps;
     let (d, m) = (dwell_end.unwrap_or(total), motion_end.unwrap_or(total));
     o.phases = RolloutPhases {
@@ -215,7 +215,7 @@ pub fn replay<const D: usize>(
             &Rest::default(),
         )
     });
-    sim.finish(settled)
+    sim.conclude(settled)
 }
 
 /// How much longer than `crrt_max_settle` a perturbed model may take to come to rest:

@@ -1,5 +1,5 @@
-//! A saved plan (`plan.json` + `trajectory.csv`, README "Outputs") read back and replayed
-//! in MuJoCo exactly as the README prescribes: `mj_resetData`, `qpos = initial_qpos`, then
+//! A saved plan (`plan.json` + `trajectory.csv`, docs/outputs.md) read back and replayed
+//! in MuJoCo exactly as docs/outputs.md prescribes: `mj_resetData`, `qpos = initial_qpos`, then
 //! for each row `ctrl = row; mj_step`.
 use crate::mujoco::{self, Data, Model};
 use crate::world::scene::Scene;

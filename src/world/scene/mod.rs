@@ -3,7 +3,7 @@
 //! model: names resolved, actuation checked, obstacles measured, the initial state
 //! simulated and, for a start inside C, a move out of it found by simulation).
 //!
-//! Keys are documented in README.md, "Scene metadata".
+//! Keys are documented in docs/scene-format.md.
 use crate::mujoco::{self, Data, Model, ObjType};
 use crate::world::actuation::Actuation;
 use crate::world::geometry::{fmt_point, project, Aabb, Point};
