@@ -24,6 +24,35 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// The longest time limit, s: 10^6 s (11.6 days). Far beyond any plan, and far inside what
+/// `Instant + Duration` holds (a time limit of 10^19 s overflowed it and panicked).
+pub const MAX_TIME_LIMIT_S: f64 = 1e6;
+
+/// A time limit: a finite number of seconds > 0 and at most [`MAX_TIME_LIMIT_S`].
+pub fn time_limit(s: &str) -> Result<f64, String> {
+    let v = positive(s)?;
+    if v <= MAX_TIME_LIMIT_S {
+        Ok(v)
+    } else {
+        Err(format!(
+            "`{s}` s is more than the {MAX_TIME_LIMIT_S:.0} s (11.6 days) a time limit may be"
+        ))
+    }
+}
+
+/// The most trials or seeds a `bench` or `robustness` run takes: 10^5 (each is a whole plan).
+pub const MAX_RUNS: usize = 100_000;
+
+/// A number of trials or seeds: 1 to [`MAX_RUNS`].
+pub fn runs(s: &str) -> Result<usize, String> {
+    let v = at_least_one(s)?;
+    if v <= MAX_RUNS {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` is more than the {MAX_RUNS} runs allowed"))
+    }
+}
+
 /// A fraction in (0, 1].
 pub fn fraction(s: &str) -> Result<f64, String> {
     let v = finite(s)?;
@@ -104,5 +133,9 @@ mod tests {
         assert_eq!(fraction("0.9"), Ok(0.9));
         assert_eq!(ensemble_size("0"), Ok(0));
         assert!(ensemble_size("65").is_err() && ensemble_size("-1").is_err());
+        assert!(time_limit("1e19").is_err() && time_limit("1e308").is_err());
+        assert!(time_limit("nan").is_err() && time_limit("-0").is_err());
+        assert_eq!(time_limit("1000000"), Ok(1e6));
+        assert!(runs("100001").is_err() && runs("0").is_err());
     }
 }

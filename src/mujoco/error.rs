@@ -13,6 +13,16 @@ pub enum Error {
         /// MuJoCo's parser or compiler message.
         message: String,
     },
+    /// The file was refused before or after MuJoCo compiled it: a named file that is not a
+    /// regular file (a FIFO would block the loader forever), or a timestep that cannot be
+    /// simulated. `message` says which and what to do.
+    #[error("cannot load {}: {message}", path.display())]
+    Refused {
+        /// The scene file given.
+        path: PathBuf,
+        /// What is wrong.
+        message: String,
+    },
     /// MuJoCo raised a fatal error (`mju_error`) inside a guarded call.
     #[error("MuJoCo error in {call}: {message}")]
     Fatal {

@@ -22,6 +22,7 @@ mod data;
 mod egl;
 mod error;
 mod ffi;
+mod files;
 mod keys;
 mod model;
 mod render;

@@ -171,9 +171,31 @@ impl std::fmt::Debug for Model {
 impl Model {
     /// Loads and compiles an MJCF (or URDF) file. A parse or compile failure is
     /// [`Error::Load`] with MuJoCo's message.
+    ///
+    /// Before MuJoCo opens anything, the file and every file it names (includes, meshes,
+    /// height fields, textures, skins; see `src/mujoco/files.rs`) must be regular files where they
+    /// exist: opening a FIFO or a device would block forever ([`Error::Refused`]). After
+    /// compiling, `<option timestep>` must be positive and finite.
     pub fn from_xml(path: impl AsRef<Path>) -> Result<Model> {
         init()?;
         let path = path.as_ref();
+        let refused = |message: String| Error::Refused {
+            path: path.to_path_buf(),
+            message,
+        };
+        super::files::check(path).map_err(refused)?;
+        let model = Model::load_xml(path)?;
+        let dt = model.timestep_s();
+        if !(dt.is_finite() && dt > 0.0) {
+            return Err(refused(format!(
+                "<option timestep> is {dt}; it must be a positive number of seconds (e.g. 0.002)"
+            )));
+        }
+        Ok(model)
+    }
+
+    /// `mj_loadXML` on `path`, its errors as [`Error::Load`].
+    fn load_xml(path: &Path) -> Result<Model> {
         let load_err = |message: String| Error::Load {
             path: path.to_path_buf(),
             message,

@@ -26,8 +26,8 @@ pub struct BenchArgs {
     scenes: Vec<PathBuf>,
     #[command(flatten)]
     common: Common,
-    /// Trials per method.
-    #[arg(long, value_parser = crate::app::args::at_least_one, default_value = "20", allow_negative_numbers = true)]
+    /// Trials per method (at most 100000).
+    #[arg(long, value_parser = crate::app::args::runs, default_value = "20", allow_negative_numbers = true)]
     trials: usize,
     /// Which planners.
     #[arg(long, value_enum, default_value = "both")]

@@ -8,6 +8,8 @@ use crate::with_scene;
 use crate::world::scene::{AnyScene, Overrides, Scene};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use std::sync::mpsc::{self, RecvTimeoutError};
+use std::time::{Duration, Instant};
 
 /// The help heading of the flags that plan robustly.
 const ROBUST: &str = "Robust planning";
@@ -39,8 +41,8 @@ pub struct Common {
     /// Whole-plan simulations (each after an RRT to an accepted pseudo goal) before giving up.
     #[arg(long, value_parser = args::at_least_one, default_value = "8", allow_negative_numbers = true)]
     pub max_verifications: usize,
-    /// Wall-clock limit per plan (s).
-    #[arg(long, value_parser = args::positive, default_value = "60", allow_negative_numbers = true)]
+    /// Wall-clock limit per plan (s, at most 1000000); it covers loading the scene too.
+    #[arg(long, value_parser = args::time_limit, default_value = "60", allow_negative_numbers = true)]
     pub time_limit: f64,
     /// Output directory (created if needed).
     #[arg(long)]
@@ -133,10 +135,11 @@ impl Common {
         if let Some(dir) = &self.out {
             check_writable(dir)?;
         }
+        let deadline = self.deadline(Instant::now());
         let mut cfg = self.config(method);
         // The workers start while the scene loads.
         crate::sim::pool::prepare(cfg.threads);
-        let scene = AnyScene::load(scene, &self.overrides())?;
+        let scene = load_within(scene, &self.overrides(), self.time_limit, deadline)?;
         cfg.robust = with_scene!(&scene, s => self.robust_config(s, self.robust));
         Ok((scene, cfg))
     }
@@ -144,10 +147,61 @@ impl Common {
     /// Every scene of `args`, loaded (or the first error) before any trial runs.
     pub fn load_scenes(&self, args: &[PathBuf]) -> anyhow::Result<Vec<AnyScene>> {
         let over = self.overrides();
-        Ok(scene_files(args)?
+        // Each scene's load has the time limit of one plan.
+        scene_files(args)?
             .iter()
-            .map(|f| AnyScene::load(f, &over))
-            .collect::<Result<Vec<_>, _>>()?)
+            .map(|f| load_within(f, &over, self.time_limit, self.deadline(Instant::now())))
+            .collect()
+    }
+
+    /// When `--time-limit` runs out for a command started at `started`. Cannot overflow:
+    /// the limit is at most [`args::MAX_TIME_LIMIT_S`].
+    pub fn deadline(&self, started: Instant) -> Instant {
+        let limit = self.time_limit.clamp(0.0, args::MAX_TIME_LIMIT_S);
+        started + Duration::from_secs_f64(limit)
+    }
+}
+
+/// Stack of the thread that loads a scene: MuJoCo's XML reader recurses into nested
+/// elements, so it gets more than a spawned thread's default 2 MiB (reserved, not used).
+const LOADER_STACK: usize = 64 << 20;
+
+/// Loads `path` on a thread of its own and waits for it until `deadline`. MuJoCo's
+/// `mj_loadXML` cannot be interrupted (and a huge model sits in it for minutes), so past the
+/// deadline the process ends here: "no plan: time limit ... while loading" and exit code 1,
+/// as for any plan the time limit stops (the scene is not bad input; a longer limit loads
+/// it). Only the command line may do this; the library's `AnyScene::load` is unchanged.
+fn load_within(
+    path: &Path,
+    over: &Overrides,
+    limit_s: f64,
+    deadline: Instant,
+) -> anyhow::Result<AnyScene> {
+    let (tx, rx) = mpsc::channel();
+    let (p, o) = (path.to_path_buf(), over.clone());
+    let spawned = std::thread::Builder::new()
+        .name("scene-load".into())
+        .stack_size(LOADER_STACK)
+        .spawn(move || {
+            let _ = tx.send(AnyScene::load(&p, &o));
+        });
+    if spawned.is_err() {
+        // No thread to spare: load here, without the watch.
+        return Ok(AnyScene::load(path, over)?);
+    }
+    match rx.recv_timeout(deadline.saturating_duration_since(Instant::now())) {
+        Ok(loaded) => Ok(loaded?),
+        Err(RecvTimeoutError::Timeout) => {
+            eprintln!(
+                "no plan: time limit of {limit_s} s reached while loading the scene {} (raise --time-limit)",
+                path.display()
+            );
+            std::process::exit(1)
+        }
+        Err(RecvTimeoutError::Disconnected) => Err(anyhow::anyhow!(
+            "loading the scene {} stopped without a result",
+            path.display()
+        )),
     }
 }
 

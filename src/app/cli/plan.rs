@@ -9,7 +9,7 @@ use crate::world::scene::Scene;
 use anyhow::Context;
 use std::path::PathBuf;
 use std::process::ExitCode;
-use std::time::{Duration, Instant};
+use std::time::Instant;
 
 /// `contact-rrt plan`.
 #[derive(clap::Args)]
@@ -30,7 +30,7 @@ pub struct PlanArgs {
 pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
     // The limit covers the whole command, scene loading included.
-    cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
+    cfg.deadline = Some(a.common.deadline(started));
     let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
     if let (Some(dir), true) = (&a.common.out, a.video) {
         eprintln!(

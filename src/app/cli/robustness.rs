@@ -16,8 +16,8 @@ pub struct RobustnessArgs {
     scenes: Vec<PathBuf>,
     #[command(flatten)]
     common: Common,
-    /// Seeds per scene (each planned nominally and robustly).
-    #[arg(long, value_parser = crate::app::args::at_least_one, default_value = "20", allow_negative_numbers = true)]
+    /// Seeds per scene (each planned nominally and robustly; at most 100000).
+    #[arg(long, value_parser = crate::app::args::runs, default_value = "20", allow_negative_numbers = true)]
     seeds: usize,
 }
 

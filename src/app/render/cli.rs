@@ -51,7 +51,8 @@ pub struct KeyframesArgs {
     pub scene: PathBuf,
     /// The plan's output directory (plan.json, trajectory.csv).
     pub plan_dir: PathBuf,
-    /// Seconds of simulated time between keys (the initial and final states are always keys).
+    /// Seconds of simulated time between keys, at least the scene's timestep (the initial
+    /// and final states are always keys).
     #[arg(long, value_parser = crate::app::args::positive, default_value = "0.5", allow_negative_numbers = true)]
     pub every: f64,
     /// The scene copy with keys [default: SCENE's directory, <stem>.keyframes.xml].
@@ -187,6 +188,15 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
         .unwrap_or_else(|| keyframes::default_path(&a.scene));
     keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
     let model = with_scene!(&scene, s => &s.model);
+    // Keys are states after whole steps: a shorter interval would only repeat them (and
+    // one of 1e-12 s never got past the first: `next += every` stopped growing).
+    if a.every < model.timestep_s() {
+        anyhow::bail!(
+            "--every {} s is shorter than the scene's <option timestep> of {} s",
+            a.every,
+            model.timestep_s()
+        );
+    }
     let (states, stopped) = keyframes::replay_states(model, &plan)?;
     let keys = keyframes::every(&states, a.every);
     let text = keyframes::with_keyframes(&xml, &keys).map_err(anyhow::Error::msg)?;

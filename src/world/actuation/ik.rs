@@ -35,6 +35,22 @@ const MIN_SIGMA: f64 = 0.05;
 /// Iterations and tolerance of each solve of the reachability grid.
 const GRID_ITERATIONS: usize = 60;
 const GRID_TOL: f64 = 1e-10;
+/// Side of a reachability grid cell that a scene computes at load, m.
+pub const REACH_CELL_M: f64 = 0.02;
+/// Most cells a scene's reachability grid may have: 10^6 (20 m x 20 m of 2 cm cells in a
+/// plane, 2 m x 2 m x 2 m in space, beyond an arm's reach either way). Each cell costs a
+/// few IK solves and its solution is kept: about 25 MB and a minute of solving at the
+/// limit, where bounds of +-5 m held 2.9 GB and +-10^4 m aborted allocating.
+pub const MAX_REACH_CELLS: f64 = 1e6;
+
+/// The number of cells of a grid of `cell_m` cells covering `bounds`, as
+/// [`Grid::covering`] makes it (in floating point: it may be far beyond `usize`).
+pub fn grid_cells<const D: usize>(bounds: &Aabb<D>, cell_m: f64) -> f64 {
+    (0..D)
+        .map(|i| ((bounds.max[i] - bounds.min[i]) / cell_m).ceil().max(1.0))
+        .product()
+}
+
 /// Largest joint change of one IK iteration (rad).
 const MAX_STEP: f64 = 0.5;
 /// Seeds within this of a solution (largest joint difference, rad) converge to it.

@@ -294,19 +294,31 @@ impl<const D: usize> Stages<'_, D> {
     }
 
     /// Lets the part go from the model's reference pose at the start (no rest posture) and
-    /// waits, at most the dwell limit and at least 5 s, for it to come to rest.
+    /// waits, at most the dwell limit and at least 5 s, for it to come to rest. The wait
+    /// takes at most `MAX_STEPS` steps: a timestep too small for even 5 s of it is refused
+    /// before the first step, and a dwell limit longer than the steps allow is cut to them.
     fn settle_at_start(
         &self,
         data: &mut Data,
         actuation: &mut Actuation,
     ) -> Result<(), SceneError> {
+        /// Most steps of the wait: 2*10^6 (5 s at a timestep of 2.5 µs, 4000 s at 2 ms).
+        const MAX_STEPS: f64 = 2e6;
         let (model, start) = (self.model, self.spec.start);
         let rest = Rest::default();
+        let settle_s = self.spec.limits.max_dwell_s.max(5.0);
+        let dt = model.timestep_s();
+        if 5.0 / dt > MAX_STEPS {
+            return Err(self.invalid(format!(
+                "<option timestep> {dt} s is too small: the wait of at least 5 s for the part to come to rest at the start would take {:.3e} steps, more than the {MAX_STEPS:.0} allowed; raise the timestep",
+                5.0 / dt
+            )));
+        }
+        let needed = (settle_s / dt).ceil();
         actuation.clear_rest_posture();
         actuation.place(data, start).map_err(|e| self.mj(e))?;
-        let mut watch = rest.watch(model.timestep_s());
-        let settle_s = self.spec.limits.max_dwell_s.max(5.0);
-        let steps = (settle_s / model.timestep_s()).ceil() as usize;
+        let mut watch = rest.watch(dt);
+        let steps = needed.min(MAX_STEPS) as usize;
         let mut rested = false;
         for _ in 0..steps {
             data.step().map_err(|e| self.mj(e))?;
@@ -316,8 +328,13 @@ impl<const D: usize> Stages<'_, D> {
             }
         }
         if !rested {
+            let waited = if needed > MAX_STEPS {
+                format!("{MAX_STEPS:.0} steps ({} s, the most a wait may take; crrt_max_dwell asks for {settle_s} s)", MAX_STEPS * dt)
+            } else {
+                format!("{settle_s} s")
+            };
             return Err(self.invalid(format!(
-                "the underactuated part does not come to rest within {settle_s} s at the start {}; still moving at {:.3} (crrt_max_dwell sets how long to wait)",
+                "the underactuated part does not come to rest within {waited} at the start {}; still moving at {:.3} (crrt_max_dwell sets how long to wait)",
                 fmt_point(start),
                 RestWatch::fastest(data.qvel())
             )));

@@ -551,6 +551,13 @@ fn describe_touch(model: &Model, t: &Touch) -> String {
 fn load_error(path: &Path, e: mujoco::Error) -> SceneError {
     let message = match e {
         mujoco::Error::Load { message, .. } => message,
+        // Already in the user's terms (a file that is not a regular file, a bad timestep).
+        mujoco::Error::Refused { message, .. } => {
+            return SceneError::Invalid {
+                path: path.display().to_string(),
+                message,
+            }
+        }
         other => other.to_string(),
     };
     let hint = if path.is_dir() {

@@ -2,6 +2,7 @@
 //! [`SceneSpec`], with every count, sign and order checked. No MuJoCo here, so it can be
 //! fuzzed and a Rust caller can build a spec by hand.
 use super::limits::MotionLimits;
+use crate::world::actuation::ik;
 use crate::world::geometry::{axis_name, Aabb, Point};
 use crate::world::uncertainty::Uncertainty;
 use std::collections::BTreeMap;
@@ -187,6 +188,9 @@ impl<const D: usize> SceneSpec<D> {
         }
         let obstacles = obstacle_names(c)?;
         let bounds = read_bounds::<D>(c)?;
+        if arm.is_some() {
+            check_reach_grid(&bounds)?;
+        }
         let tolerance_m = read_tolerance(c, over)?;
         let max_dwell_s = match over.max_dwell_s {
             Some(v) => v,
@@ -267,6 +271,20 @@ fn obstacle_names(c: &Custom) -> Result<Vec<String>, SpecError> {
 }
 
 /// `crrt_bounds`: 2D values, min before max on every axis.
+/// An arm's reachability grid over `bounds` ([`ik::REACH_CELL_M`] cells) must fit in
+/// [`ik::MAX_REACH_CELLS`]; checked before anything is allocated.
+fn check_reach_grid<const D: usize>(bounds: &Aabb<D>) -> Result<(), SpecError> {
+    let cells = ik::grid_cells(bounds, ik::REACH_CELL_M);
+    if cells <= ik::MAX_REACH_CELLS {
+        return Ok(());
+    }
+    Err(SpecError::Invalid(format!(
+        "`crrt_bounds` spans {cells:.3e} cells of the arm's {} cm reachability grid, more than the {:.0} allowed; narrow crrt_bounds to where the arm reaches",
+        ik::REACH_CELL_M * 100.0,
+        ik::MAX_REACH_CELLS
+    )))
+}
+
 fn read_bounds<const D: usize>(c: &Custom) -> Result<Aabb<D>, SpecError> {
     // A count that fits the other dimension says how the dimension is chosen.
     let b = numbers(c, "crrt_bounds", 2 * D).map_err(|e| match e {
