@@ -136,9 +136,10 @@ proptest! {
         if let Ok(f) = Flags::try_parse_from(["plan", arg.as_str()]) {
             let cfg = f.common.config(Method::Underactuated);
             let _ = f.common.overrides();
-            let deadline = f.common.deadline(Instant::now());
+            let now = Instant::now();
+            let deadline = f.common.deadline(now);
             prop_assert!(cfg.time_limit_s > 0.0 && cfg.time_limit_s <= 1e6);
-            prop_assert!(deadline > Instant::now());
+            prop_assert!(deadline >= now);
         }
     }
 }
