@@ -42,6 +42,10 @@ pub struct RenderArgs {
     /// <visual><quality offsamples>, MuJoCo's default 4]; 0 is about twice as fast.
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub samples: Option<u8>,
+    /// Draw the plan even if its set is incomplete (no manifest.json, or files not matching
+    /// it) or it does not replay to plan.json's final tip in this scene.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `contact-rrt keyframes`.
@@ -60,6 +64,10 @@ pub struct KeyframesArgs {
     /// Where qpos.csv (the state after each step) goes [default: PLAN_DIR/qpos.csv].
     #[arg(long)]
     pub qpos: Option<PathBuf>,
+    /// Write keys for a plan whose set is incomplete or that does not replay to plan.json's
+    /// final tip in this scene, and replace existing files keyframes did not write.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Frames per second: finite, 1 to 100.
@@ -91,13 +99,41 @@ pub fn size(s: &str) -> Result<(usize, usize), String> {
 /// a third of each frame; 2048 looks the same at video sizes.
 pub const VIDEO_SHADOW_SIZE: usize = 2048;
 
-/// Loads the scene (of either dimension) and the plan; errors are bad input.
-fn load(scene: &Path, plan_dir: &Path) -> anyhow::Result<(AnyScene, PlanFiles)> {
+/// Loads the scene (of either dimension) and the plan of a complete set made on it
+/// ([`PlanFiles::check_scene`]); errors are bad input. With `force`, an incomplete set or
+/// a plan that does not replay in the scene is used anyway, and the note says so.
+fn load(
+    scene: &Path,
+    plan_dir: &Path,
+    force: bool,
+) -> anyhow::Result<(AnyScene, PlanFiles, Option<String>)> {
     let mut scene = AnyScene::load(scene, &Overrides::default())?;
     with_scene!(&mut scene, s => s.model.set_shadow_size(VIDEO_SHADOW_SIZE));
-    let plan = PlanFiles::read(plan_dir).map_err(anyhow::Error::msg)?;
+    let (plan, mut note) = PlanFiles::read_set(plan_dir, force).map_err(anyhow::Error::msg)?;
     with_scene!(&scene, s => plan.check_against(s)).map_err(anyhow::Error::msg)?;
-    Ok((scene, plan))
+    match with_scene!(&scene, s => plan.check_scene(s, plan_dir)) {
+        Ok(()) => {}
+        Err(e) if force => {
+            let forced = format!("{e} (used anyway: --force)");
+            note = Some(note.map_or(forced.clone(), |n| format!("{n}\nnote: {forced}")));
+        }
+        Err(e) => anyhow::bail!("{e}; --force uses it anyway"),
+    }
+    Ok((scene, plan, note))
+}
+
+/// The files a command reads: the scene and the plan's set (and its directory).
+fn inputs(scene: &Path, plan_dir: &Path) -> Vec<(&'static str, PathBuf)> {
+    let mut v = vec![
+        ("the scene", scene.to_path_buf()),
+        ("the plan directory", plan_dir.to_path_buf()),
+    ];
+    v.extend(
+        super::replay::set_paths(plan_dir)
+            .into_iter()
+            .map(|p| ("the plan's", p)),
+    );
+    v
 }
 
 /// Mesa's llvmpipe takes its thread count from LP_NUM_THREADS when it starts: set it
@@ -144,11 +180,13 @@ fn describe(out: &Output, s: &VideoStats) -> String {
 /// Runs `render`: prints one line about the video written.
 pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
     set_llvmpipe_threads(a.threads);
-    let (mut scene, plan) = load(&a.scene, &a.plan_dir)?;
+    let (mut scene, plan, note) = load(&a.scene, &a.plan_dir, a.force)?;
     if let Some(n) = a.samples {
         with_scene!(&mut scene, s => s.model.set_offscreen_samples(n.into()));
     }
     let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
+    super::replay::refuse_input("--out", out.path(), &inputs(&a.scene, &a.plan_dir))
+        .map_err(anyhow::Error::msg)?;
     let opts = VideoOptions {
         width: a.size.0,
         height: a.size.1,
@@ -158,7 +196,10 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
         shadows: !a.no_shadows,
         threads: a.threads,
     };
-    let stats = with_scene!(&scene, s => render_with_bar(s, &plan, &opts, &out))?;
+    let mut stats = with_scene!(&scene, s => render_with_bar(s, &plan, &opts, &out))?;
+    if note.is_some() {
+        stats.note = note; // says more than the renderer's own note on the same replay
+    }
     Ok(describe(&out, &stats))
 }
 
@@ -176,30 +217,72 @@ pub fn video_after_plan<const D: usize>(
     Ok(describe(&out, &stats))
 }
 
+/// Refuses keyframes outputs that are inputs, the same file twice, or existing files it
+/// did not write (unless `force`).
+fn check_keyframes_outputs(
+    a: &KeyframesArgs,
+    xml: &str,
+    model: &crate::mujoco::Model,
+    out: &Path,
+    qpos: &Path,
+) -> Result<(), String> {
+    let mut ins = inputs(&a.scene, &a.plan_dir);
+    ins.extend(
+        keyframes::referenced_files(&a.scene, xml)
+            .into_iter()
+            .map(|p| ("a file the scene refers to,", p)),
+    );
+    super::replay::refuse_input("--out", out, &ins)?;
+    super::replay::refuse_input("--qpos", qpos, &ins)?;
+    if super::replay::same_file(out, qpos) {
+        return Err(format!(
+            "--out {} and --qpos {} are the same file: give two paths",
+            out.display(),
+            qpos.display()
+        ));
+    }
+    let foreign = |p: &Path, ours: bool, what: &str| {
+        (p.exists() && !ours && !a.force).then(|| {
+            format!(
+                "{} exists and is not {what} written by keyframes: not replaced (remove it, choose another path, or --force)",
+                p.display()
+            )
+        })
+    };
+    let scene_ok = keyframes::written_by_keyframes(out);
+    let qpos_ok = keyframes::is_qpos_csv(model, qpos);
+    match foreign(out, scene_ok, "a scene")
+        .or_else(|| foreign(qpos, qpos_ok, "a qpos.csv of this scene"))
+    {
+        Some(e) => Err(e),
+        None => Ok(()),
+    }
+}
+
 /// Runs `keyframes`: prints what it wrote.
 pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
-    let (scene, plan) = load(&a.scene, &a.plan_dir)?;
+    let (scene, plan, note) = load(&a.scene, &a.plan_dir, a.force)?;
     let xml = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("cannot read {}", a.scene.display()))?;
     let out = a
         .out
         .clone()
         .unwrap_or_else(|| keyframes::default_path(&a.scene));
-    keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
-    let model = with_scene!(&scene, s => &s.model);
-    let (states, stopped) = keyframes::replay_states(model, &plan)?;
-    let keys = keyframes::every(&states, a.every);
-    let text = keyframes::with_keyframes(&xml, &keys).map_err(anyhow::Error::msg)?;
     let qpos_path = a
         .qpos
         .clone()
         .unwrap_or_else(|| a.plan_dir.join("qpos.csv"));
-    for (path, bytes) in [
-        (&out, text.into_bytes()),
-        (&qpos_path, keyframes::qpos_csv(model, &states).into_bytes()),
-    ] {
-        write(path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    let model = with_scene!(&scene, s => &s.model);
+    keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
+    check_keyframes_outputs(a, &xml, model, &out, &qpos_path).map_err(anyhow::Error::msg)?;
+    let (states, stopped) = keyframes::replay_states(model, &plan)?;
+    let keys = keyframes::every(&states, a.every);
+    let text = keyframes::with_keyframes(&xml, &keys)
+        .map_err(|e| anyhow::anyhow!("cannot add keys to {}: {e}", a.scene.display()))?;
+    keyframes::publish_scene(&out, &text).map_err(anyhow::Error::msg)?;
+    let csv = keyframes::qpos_csv(model, &states);
+    write(&qpos_path, csv.as_bytes())
+        .with_context(|| format!("cannot write {}", qpos_path.display()))?;
     let mut line = format!(
         "wrote {} ({} keys, every {} s) and {} ({} rows)",
         out.display(),
@@ -208,8 +291,11 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
         qpos_path.display(),
         states.len().saturating_sub(1)
     );
-    if let Some(s) = stopped {
-        line += &format!("\nnote: the replay stopped at {s}");
+    for n in note
+        .iter()
+        .chain(stopped.map(|s| format!("the replay stopped at {s}")).iter())
+    {
+        line += &format!("\nnote: {n}");
     }
     Ok(line)
 }

@@ -4,7 +4,7 @@
 use crate::mujoco::{self, Data, Model};
 use crate::world::scene::Scene;
 use serde::Deserialize;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 /// The fields of `plan.json` that a replay and its overlays need. Points are as plan.json
 /// writes them: (x, z) for a planar scene, (x, y, z) for a 3-D one ([`world`]).
@@ -28,7 +28,33 @@ pub struct PlanInfo {
     pub initial_qpos: Vec<f64>,
     /// The ctrl columns of trajectory.csv.
     pub actuator_names: Vec<String>,
+    /// The scene file, as the `plan` command was given it.
+    #[serde(default)]
+    pub scene: Option<String>,
+    /// Tip site name.
+    #[serde(default)]
+    pub tip_site: Option<String>,
+    /// Obstacle geoms: name and MuJoCo shape.
+    #[serde(default)]
+    pub obstacles: Option<Vec<ObstacleInfo>>,
+    /// Rows of trajectory.csv.
+    #[serde(default)]
+    pub sim_steps: Option<usize>,
 }
+
+/// One obstacle of `plan.json`.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct ObstacleInfo {
+    /// Geom name.
+    pub name: String,
+    /// MuJoCo shape.
+    pub shape: String,
+}
+
+/// How far the replayed final tip may be from plan.json's `final_tip` (and from the last
+/// row of trajectory.csv), m. The replay is bit for bit on the same MuJoCo; a different
+/// scene or a mixed set misses by far more.
+pub const REPLAY_TOLERANCE_M: f64 = 1e-6;
 
 /// A plan read from its output directory.
 #[derive(Debug, Clone)]
@@ -53,34 +79,38 @@ pub fn world(p: &[f64], y: f64) -> [f64; 3] {
 }
 
 impl PlanFiles {
-    /// Reads `dir/plan.json` and `dir/trajectory.csv`, through the manifest when there is
-    /// one (the reader's rule of [`crate::app::publish`]), else the files as they are.
+    /// Reads `dir/plan.json` and `dir/trajectory.csv` of a complete set: `manifest.json`
+    /// present, naming both, every file it lists matching its length and hash (the reader's
+    /// rule of [`crate::app::publish`]).
     pub fn read(dir: &Path) -> Result<PlanFiles, String> {
+        Self::read_set(dir, false).map(|(p, _)| p)
+    }
+
+    /// [`PlanFiles::read`]; with `force`, an incomplete set (no manifest, a file missing
+    /// or not matching it) is read as its files are, and the note says what was wrong.
+    pub fn read_set(dir: &Path, force: bool) -> Result<(PlanFiles, Option<String>), String> {
         let shown = dir.display();
         if !dir.is_dir() {
             return Err(format!(
                 "{shown} is not a directory; give the --out DIR of a `plan` run (it holds plan.json and trajectory.csv)"
             ));
         }
-        let (json, csv) = match crate::app::publish::read_set(dir) {
-            Ok(Some((m, contents))) => {
-                let get = |name: &str| {
-                    m.files
-                        .iter()
-                        .position(|f| f.name == name)
-                        .map(|i| contents[i].clone())
-                        .ok_or_else(|| format!("{shown}/manifest.json names no {name}"))
-                };
-                (get("plan.json")?, get("trajectory.csv")?)
+        let (json, csv, note) = match complete_set(dir) {
+            Ok((json, csv)) => (json, csv, None),
+            Err(SetError::Other(e)) => return Err(e),
+            Err(SetError::Incomplete(why)) if !force => {
+                return Err(format!(
+                    "{shown} holds no complete plan set: {why}; run `plan --out {shown}` again (--force uses the files as they are)"
+                ))
             }
-            Ok(None) => {
+            Err(SetError::Incomplete(why)) => {
                 let read = |name: &str| {
                     std::fs::read(dir.join(name))
                         .map_err(|e| format!("cannot read {shown}/{name}: {e}"))
                 };
-                (read("plan.json")?, read("trajectory.csv")?)
+                let note = format!("{shown} holds no complete plan set ({why}): used as it is (--force)");
+                (read("plan.json")?, read("trajectory.csv")?, Some(note))
             }
-            Err(e) => return Err(format!("cannot read the plan in {shown}: {e}")),
         };
         let info: PlanInfo = serde_json::from_slice(&json)
             .map_err(|e| format!("{shown}/plan.json is not a contact-rrt plan: {e}"))?;
@@ -88,7 +118,7 @@ impl PlanFiles {
             .map_err(|_| format!("{shown}/trajectory.csv is not UTF-8 text"))?;
         let (ctrl, t, tip) = parse_trajectory(&text, &info.actuator_names)
             .map_err(|e| format!("{shown}/trajectory.csv: {e}"))?;
-        Ok(PlanFiles { info, ctrl, t, tip })
+        Ok((PlanFiles { info, ctrl, t, tip }, note))
     }
 
     /// Checks that the plan belongs to this scene's model: actuators, qpos size, timestep,
@@ -124,9 +154,236 @@ impl PlanFiles {
         Ok(())
     }
 
+    /// Checks that the plan was made on this scene and that its files belong together:
+    /// trajectory.csv has plan.json's `sim_steps` rows, the tip site and the obstacles
+    /// (names and shapes) are the scene's, and replaying trajectory.csv in the scene ends
+    /// where plan.json's `final_tip` and the last row's tip say (within
+    /// [`REPLAY_TOLERANCE_M`]). plan.json records the scene only by the path `plan` was
+    /// given, so a plan moved with its scene, or drawn on a copy of it, passes: what counts
+    /// is what the scene does. Call after [`PlanFiles::check_against`].
+    pub fn check_scene<const D: usize>(&self, scene: &Scene<D>, dir: &Path) -> Result<(), String> {
+        let made_on = self.made_on(scene);
+        if let Some(n) = self.info.sim_steps.filter(|&n| n != self.ctrl.len()) {
+            return Err(format!(
+                "{}/trajectory.csv has {} rows, plan.json's sim_steps says {n}: the plan's files do not belong together",
+                dir.display(),
+                self.ctrl.len()
+            ));
+        }
+        if let Some(t) = self
+            .info
+            .tip_site
+            .as_ref()
+            .filter(|t| **t != scene.tip_site.1)
+        {
+            return Err(format!(
+                "plan.json's tip site `{t}` is not the scene's `{}`: {made_on}",
+                scene.tip_site.1
+            ));
+        }
+        let ours: Vec<ObstacleInfo> = scene
+            .obstacles
+            .iter()
+            .map(|o| ObstacleInfo {
+                name: o.name.clone(),
+                shape: o.solid.kind.to_string(),
+            })
+            .collect();
+        if let Some(o) = self.info.obstacles.as_ref().filter(|o| **o != ours) {
+            let list = |v: &[ObstacleInfo]| {
+                v.iter()
+                    .map(|o| format!("{} ({})", o.name, o.shape))
+                    .collect::<Vec<_>>()
+                    .join(", ")
+            };
+            return Err(format!(
+                "plan.json's obstacles [{}] are not the scene's [{}]: {made_on}",
+                list(o),
+                list(&ours)
+            ));
+        }
+        self.check_replay(scene, dir, &made_on)
+    }
+
+    /// Where plan.json says the plan was made, against the scene given.
+    fn made_on<const D: usize>(&self, scene: &Scene<D>) -> String {
+        let given = scene.path.display();
+        match &self.info.scene {
+            Some(s) => format!("the plan was made on `{s}`, not on {given} (or not as it is now)"),
+            None => format!("the plan was not made on {given}"),
+        }
+    }
+
+    /// Replays trajectory.csv in the scene: it must end where plan.json and the last row
+    /// say.
+    fn check_replay<const D: usize>(
+        &self,
+        scene: &Scene<D>,
+        dir: &Path,
+        made_on: &str,
+    ) -> Result<(), String> {
+        let mujoco = |e: mujoco::Error| format!("replaying {}/trajectory.csv: {e}", dir.display());
+        let mut r = Replay::new(&scene.model, self).map_err(mujoco)?;
+        r.advance_to(self, self.ctrl.len()).map_err(mujoco)?;
+        if let Some(s) = r.stopped() {
+            return Err(format!(
+                "replaying {}/trajectory.csv in {} stopped at {s}: {made_on}",
+                dir.display(),
+                scene.path.display()
+            ));
+        }
+        let tip = r.data.site_xpos(scene.tip_site.0);
+        let targets = [
+            ("plan.json's final_tip", self.info.final_tip.as_deref()),
+            ("the last row's tip", self.tip.last().map(Vec::as_slice)),
+        ];
+        for (what, p) in targets {
+            let Some(p) = p else { continue };
+            let want = world(p, tip[1]);
+            let err = (0..3)
+                .map(|i| (tip[i] - want[i]).powi(2))
+                .sum::<f64>()
+                .sqrt();
+            if err.is_nan() || err > REPLAY_TOLERANCE_M {
+                let ours: Vec<f64> = match p.len() {
+                    2 => vec![tip[0], tip[2]],
+                    _ => tip.to_vec(),
+                };
+                let show = |v: &[f64]| {
+                    v.iter()
+                        .map(|x| format!("{x:.6}"))
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                };
+                return Err(format!(
+                    "replaying {}/trajectory.csv in {} ends with the tip at ({}), {err:.2e} m from {what} ({}): {made_on}",
+                    dir.display(),
+                    scene.path.display(),
+                    show(&ours),
+                    show(p)
+                ));
+            }
+        }
+        Ok(())
+    }
+
     /// Simulated duration of the plan, s.
     pub fn duration_s(&self) -> f64 {
         self.t.last().copied().unwrap_or(0.0)
+    }
+}
+
+/// Why a plan directory's set could not be read.
+enum SetError {
+    /// No complete set: no manifest, a listed file missing or not matching (`--force`
+    /// may read the files as they are).
+    Incomplete(String),
+    /// Anything else (unreadable directory, a bad manifest).
+    Other(String),
+}
+
+/// plan.json and trajectory.csv of the complete set in `dir`.
+fn complete_set(dir: &Path) -> Result<(Vec<u8>, Vec<u8>), SetError> {
+    use crate::app::publish::{self, MANIFEST};
+    use std::io::ErrorKind;
+    let shown = dir.display();
+    let (m, contents) = match publish::read_set(dir) {
+        Ok(Some(set)) => set,
+        Ok(None) => {
+            return Err(SetError::Incomplete(format!(
+                "there is no {MANIFEST} (none was published, or a run was killed while publishing)"
+            )))
+        }
+        Err(e) if e.kind() == ErrorKind::NotFound => {
+            return Err(SetError::Incomplete(missing_listed(dir)))
+        }
+        Err(e) if e.kind() == ErrorKind::InvalidData => {
+            return Err(SetError::Incomplete(e.to_string()))
+        }
+        Err(e) => {
+            return Err(SetError::Other(format!(
+                "cannot read the plan in {shown}: {e}"
+            )))
+        }
+    };
+    let get = |name: &str| {
+        m.files
+            .iter()
+            .position(|f| f.name == name)
+            .map(|i| contents[i].clone())
+            .ok_or_else(|| SetError::Incomplete(format!("{MANIFEST} lists no {name}")))
+    };
+    Ok((get("plan.json")?, get("trajectory.csv")?))
+}
+
+/// Which file the manifest of `dir` lists that is missing.
+fn missing_listed(dir: &Path) -> String {
+    let listed = std::fs::read(dir.join(crate::app::publish::MANIFEST))
+        .ok()
+        .and_then(|t| serde_json::from_slice::<crate::app::publish::Manifest>(&t).ok());
+    let missing = listed
+        .into_iter()
+        .flat_map(|m| m.files)
+        .find(|f| !dir.join(&f.name).is_file());
+    match missing {
+        Some(f) => format!("manifest.json lists {}, which is missing", f.name),
+        None => "a file manifest.json lists is missing".to_string(),
+    }
+}
+
+/// The files of a plan directory that a command reads or that belong to its set:
+/// plan.json, trajectory.csv, plan.svg, manifest.json and whatever the manifest lists.
+pub fn set_paths(dir: &Path) -> Vec<PathBuf> {
+    let mut names: Vec<String> = ["plan.json", "trajectory.csv", "plan.svg", "manifest.json"]
+        .map(String::from)
+        .to_vec();
+    if let Some(m) = std::fs::read(dir.join(crate::app::publish::MANIFEST))
+        .ok()
+        .and_then(|t| serde_json::from_slice::<crate::app::publish::Manifest>(&t).ok())
+    {
+        names.extend(m.files.into_iter().map(|f| f.name));
+    }
+    names.into_iter().map(|n| dir.join(n)).collect()
+}
+
+/// True when `a` and `b` name the same file or directory: the same canonical path (of
+/// the parent, for a path that does not exist yet), or the same device and inode (hard
+/// links).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    let canon = |p: &Path| {
+        std::fs::canonicalize(p).ok().or_else(|| {
+            let parent = p.parent().filter(|d| !d.as_os_str().is_empty());
+            Some(
+                std::fs::canonicalize(parent.unwrap_or(Path::new(".")))
+                    .ok()?
+                    .join(p.file_name()?),
+            )
+        })
+    };
+    if let (Some(x), Some(y)) = (canon(a), canon(b)) {
+        if x == y {
+            return true;
+        }
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    false
+}
+
+/// Refuses an output (`flag` names it) that is one of the command's inputs.
+pub fn refuse_input(flag: &str, out: &Path, inputs: &[(&str, PathBuf)]) -> Result<(), String> {
+    match inputs.iter().find(|(_, p)| same_file(out, p)) {
+        Some((what, p)) => Err(format!(
+            "{flag} {} is {what} {}, an input of this command: write it elsewhere",
+            out.display(),
+            p.display()
+        )),
+        None => Ok(()),
     }
 }
 
