@@ -318,8 +318,16 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
         }
     }
     let t = &plan.timings;
+    let members = if plan.robust.is_some() {
+        format!(
+            ", member rollouts of rejected candidates {:.1}",
+            1e3 * t.members_s
+        )
+    } else {
+        String::new()
+    };
     s += &format!(
-        "  time {:.1} ms (rollouts {:.1}, rrt {:.1}, verify {:.1})\n",
+        "  time {:.1} ms (rollouts {:.1}, rrt {:.1}, verify {:.1}{members})\n",
         1e3 * t.total_s,
         1e3 * t.rollouts_s,
         1e3 * t.rrt_s,

@@ -128,6 +128,8 @@ pub enum Field {
     BodyInertia,
     /// `dof_damping` (1 per degree of freedom).
     DofDamping,
+    /// `dof_armature` (1 per degree of freedom).
+    DofArmature,
     /// `jnt_stiffness` (1 per joint).
     JntStiffness,
     /// `actuator_gainprm` (10 per actuator in 2.2).
@@ -246,6 +248,7 @@ impl Model {
             Field::BodyMass => (m.body_mass, nbody),
             Field::BodyInertia => (m.body_inertia, 3 * nbody),
             Field::DofDamping => (m.dof_damping, self.nv()),
+            Field::DofArmature => (m.dof_armature, self.nv()),
             Field::JntStiffness => (m.jnt_stiffness, self.njnt()),
             Field::ActuatorGainprm => (m.actuator_gainprm, 10 * nu),
             Field::ActuatorBiasprm => (m.actuator_biasprm, 10 * nu),

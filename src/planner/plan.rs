@@ -97,6 +97,10 @@ pub struct Timings {
     pub rrt_s: f64,
     /// Simulating the whole plan.
     pub verify_s: f64,
+    /// Robust plans: rolling candidates out on the ensemble's members (the nominal
+    /// simulation to p beside them) when the members rejected the candidate before any
+    /// whole-plan simulation ended (0 for nominal plans).
+    pub members_s: f64,
     /// Everything, scene loading excluded.
     pub total_s: f64,
 }

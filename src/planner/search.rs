@@ -310,7 +310,12 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             prefix,
             self.deadline,
         )?;
-        self.plan.timings.verify_s += t.elapsed().as_secs_f64();
+        // A candidate the ensemble's member rollouts rejected had no whole-plan verification.
+        let spent = t.elapsed().as_secs_f64();
+        match &checked {
+            Ok(_) => self.plan.timings.verify_s += spent,
+            Err(_) => self.plan.timings.members_s += spent,
+        }
         let verified = match checked {
             Ok(v) => v,
             Err(problem) => {

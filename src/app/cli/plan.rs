@@ -1,5 +1,6 @@
 //! `contact-rrt plan`: one plan on a scene, its `--out` files and video, the summary or
-//! JSON; exit code 1 without a verified plan.
+//! JSON; exit code 1 without a verified plan. A `--video` that fails after the plan is
+//! written is a warning on stderr: the exit code is the plan's.
 use super::common::Common;
 use super::output::emit;
 use crate::app::{plot, render, report};
@@ -32,13 +33,22 @@ pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
-    if let (Some(dir), true) = (&a.common.out, a.video) {
-        eprintln!(
-            "{}",
-            with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir))?
-        );
-    }
+    // The plan is published: a video that fails is a warning, never the plan's exit code.
+    let video = match (&a.common.out, a.video) {
+        (Some(dir), true) => {
+            Some(with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir)))
+        }
+        _ => None,
+    };
     emit(&text)?;
+    match video {
+        Some(Ok(line)) => eprintln!("{line}"),
+        Some(Err(e)) => eprintln!(
+            "warning: the plan is written but plan.gif is not: {}",
+            format!("{e:#}").replace('\n', " ")
+        ),
+        None => {}
+    }
     match failure {
         None => Ok(ExitCode::SUCCESS),
         Some(why) => {

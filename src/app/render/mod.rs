@@ -14,7 +14,7 @@ pub use camera::CameraChoice;
 pub use encode::Output;
 use overlay::Overlay;
 use replay::{PlanFiles, Replay};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// How a plan is rendered.
@@ -214,6 +214,7 @@ pub fn render_video<const D: usize>(
         path: out.path().to_path_buf(),
         io,
     };
+    check_writable(out).map_err(out_err)?;
     let mut pr = PlanRenderer::new(scene, plan, opts, &GlLibraries::from_env())?;
     let mut sink = encode::open(out, opts.width, opts.height, opts.fps).map_err(out_err)?;
     let steps = frame_steps(plan, opts.fps, opts.speed);
@@ -271,4 +272,35 @@ pub fn render_video<const D: usize>(
         wall_s: started.elapsed().as_secs_f64(),
         note: pr.note(),
     })
+}
+
+/// Fails before any frame is rendered if `out` cannot be written: the nearest existing
+/// directory it would go in (its parent; for PNG frames the directory itself, which is
+/// created) must take a new file.
+fn check_writable(out: &Output) -> std::io::Result<()> {
+    let mut dir = match out {
+        Output::Frames(d) => d.as_path(),
+        Output::Gif(f) | Output::Mp4(f) => f.parent().unwrap_or(Path::new("")),
+    };
+    while !dir.as_os_str().is_empty() && !dir.exists() {
+        dir = dir.parent().unwrap_or(Path::new(""));
+    }
+    if dir.as_os_str().is_empty() {
+        dir = Path::new(".");
+    }
+    if !dir.is_dir() {
+        return Err(std::io::Error::new(
+            std::io::ErrorKind::NotADirectory,
+            format!("{} is not a directory", dir.display()),
+        ));
+    }
+    let probe = dir.join(crate::app::publish::probe_name());
+    std::fs::File::create_new(&probe).map_err(|e| {
+        std::io::Error::new(
+            e.kind(),
+            format!("cannot create a file in {} ({e})", dir.display()),
+        )
+    })?;
+    let _ = std::fs::remove_file(probe);
+    Ok(())
 }

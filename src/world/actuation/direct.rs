@@ -26,7 +26,9 @@ impl Servo {
             bias,
             gear,
         } = model.actuator_law(id);
-        let what = if !affine_bias || bias[1] == 0.0 {
+        let what = if fixed_gain && gain == 0.0 {
+            Some("a servo with kp = 0 (it exerts no force, so it holds no position)")
+        } else if !affine_bias || bias[1] == 0.0 {
             if bias[2] < 0.0 {
                 Some("a velocity servo")
             } else {

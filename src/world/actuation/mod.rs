@@ -70,11 +70,36 @@ fn actuated_joint(
     ))
 }
 
+/// Each actuator of `crrt_actuators` listed once, and no two driving the same joint (two
+/// servos fighting over one coordinate leave another coordinate undriven).
+fn check_distinct(model: &Model, actuators: &[(usize, &str)]) -> Result<(), String> {
+    for (k, &(a, name)) in actuators.iter().enumerate() {
+        for &(b, other) in &actuators[..k] {
+            if a == b {
+                return Err(format!(
+                    "actuator `{name}` is listed twice in `crrt_actuators`; list each actuator once"
+                ));
+            }
+            let joint = model.actuator_joint(a);
+            if joint.is_some() && joint == model.actuator_joint(b) {
+                return Err(format!(
+                    "actuators `{other}` and `{name}` of `crrt_actuators` both drive joint `{}`; each actuator must drive a joint of its own",
+                    joint
+                        .and_then(|j| model.name(ObjType::Joint, j))
+                        .unwrap_or("(unnamed)")
+                ));
+            }
+        }
+    }
+    Ok(())
+}
+
 impl Actuation {
     /// Direct actuation by two slide-joint position servos, one along world x and one
     /// along z, or three along x, y and z, in any order; errors say which actuator is wrong
     /// and why.
     pub fn direct(model: &Model, actuators: &[(usize, &str)]) -> Result<Actuation, String> {
+        check_distinct(model, actuators)?;
         let (axes, carrier) = direct::axes(model, actuators)?;
         Ok(Actuation {
             kind: Kind::Direct(axes),
@@ -92,6 +117,7 @@ impl Actuation {
         home: &[f64],
         task_dims: usize,
     ) -> Result<Actuation, String> {
+        check_distinct(model, actuators)?;
         if home.len() != actuators.len() {
             return Err(format!(
                 "`crrt_home` needs one value per actuator of `crrt_actuators` ({}), found {}",

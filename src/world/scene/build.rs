@@ -4,7 +4,7 @@
 use super::{
     describe_touch, ContactWatch, Escape, GeomRole, Obstacle, Scene, SceneError, SceneSpec, Unseen,
 };
-use crate::mujoco::{self, Data, Model, ObjType};
+use crate::mujoco::{self, Data, Field, Model, ObjType};
 use crate::world::actuation::Actuation;
 use crate::world::geometry::{fmt_point, Aabb, Point};
 use crate::world::region::Region;
@@ -32,7 +32,9 @@ impl<const D: usize> Scene<D> {
             model: &model,
             spec: &spec,
         };
+        st.check_timestep()?;
         st.check_buffers()?;
+        st.check_joint_parameters()?;
         let mut actuation = st.actuation()?;
         let tip = st.resolve(
             "crrt_tip_site",
@@ -40,6 +42,7 @@ impl<const D: usize> Scene<D> {
             "site",
             std::slice::from_ref(&spec.tip_site),
         )?;
+        st.check_tip_on_part(&actuation, tip[0].0)?;
         let obstacle_names =
             st.resolve("crrt_obstacles", ObjType::Geom, "geom", &spec.obstacles)?;
         let b = spec.bounds;
@@ -149,6 +152,86 @@ impl<const D: usize> Stages<'_, D> {
                     })
             })
             .collect()
+    }
+
+    /// A timestep that is not positive (MuJoCo 2.2 compiles it) would step time backwards
+    /// or not at all: every wait at load and in planning would then never end.
+    fn check_timestep(&self) -> Result<(), SceneError> {
+        let dt = self.model.timestep_s();
+        if dt > 0.0 && dt.is_finite() {
+            return Ok(());
+        }
+        Err(self.invalid(format!(
+            "<option timestep=\"{dt}\"> must be a positive number of seconds (MuJoCo's default is 0.002)"
+        )))
+    }
+
+    /// Joint damping, armature and stiffness must not be negative (MuJoCo 2.2 compiles
+    /// them): negative damping feeds energy in, negative armature can make the inertia
+    /// matrix singular, negative stiffness pushes a joint away from its spring position.
+    fn check_joint_parameters(&self) -> Result<(), SceneError> {
+        let model = self.model;
+        let joint_name = |j: usize| model.name(ObjType::Joint, j).unwrap_or("(unnamed)");
+        let per_dof = [
+            (Field::DofDamping, "damping"),
+            (Field::DofArmature, "armature"),
+        ];
+        let per_joint = [(Field::JntStiffness, "stiffness")];
+        let negative = per_dof
+            .iter()
+            .flat_map(|&(f, what)| {
+                let values = model.field(f);
+                (0..model.nv()).map(move |d| (model.dof_joint(d), what, values[d]))
+            })
+            .chain(per_joint.iter().flat_map(|&(f, what)| {
+                let values = model.field(f);
+                (0..model.njnt()).map(move |j| (j, what, values[j]))
+            }))
+            .find(|&(_, _, v)| v < 0.0 || !v.is_finite());
+        match negative {
+            None => Ok(()),
+            Some((joint, what, v)) => Err(self.invalid(format!(
+                "joint `{}` has {what}=\"{v}\"; joint damping, armature and stiffness must be zero or positive",
+                joint_name(joint)
+            ))),
+        }
+    }
+
+    /// The tip must move with the underactuated part: a tip on the robot (its carrier, a
+    /// body welded to it, the arm) or on the world body is never placed by the part.
+    fn check_tip_on_part(&self, actuation: &Actuation, tip: usize) -> Result<(), SceneError> {
+        let model = self.model;
+        let body = model.site_body(tip);
+        if actuation.in_part(model, body) {
+            return Ok(());
+        }
+        let name = |b: usize| model.name(ObjType::Body, b).unwrap_or("(unnamed)");
+        let carrier = actuation.carrier();
+        let on = if body == 0 {
+            "on the world body, which never moves".to_string()
+        } else if body == carrier {
+            format!(
+                "on body `{}`, the robot body that carries the part",
+                name(body)
+            )
+        } else if actuation.rigid_with_carrier(model, body) {
+            format!(
+                "on body `{}`, welded to the robot body `{}` that carries the part",
+                name(body),
+                name(carrier)
+            )
+        } else {
+            format!(
+                "on body `{}`, which is not below the robot body `{}` that carries the part",
+                name(body),
+                name(carrier)
+            )
+        };
+        Err(self.invalid(format!(
+            "tip site `{}` (crrt_tip_site) is {on}; the tip must be on the underactuated part (a body below `{}` that moves on joints of its own)",
+            self.spec.tip_site,
+            name(carrier)
+        )))
     }
 
     /// MuJoCo 2.2 skips collision (or constraints) entirely at a zero buffer size.

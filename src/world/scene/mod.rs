@@ -29,7 +29,7 @@ pub enum SceneError {
         /// Scene file.
         path: String,
         /// What is wrong, in the user's terms, and what to do.
-        hint: &'static str,
+        hint: String,
         /// MuJoCo's own message (with the line number where it gives one).
         message: String,
     },
@@ -564,13 +564,87 @@ fn load_error(path: &Path, e: mujoco::Error) -> SceneError {
     } else if message.contains("Stack overflow") {
         "MuJoCo's stack is too small for this model; raise <size nstack>"
     } else if message.contains("could not create mjData") || message.contains("allocate") {
-        "MuJoCo cannot allocate the model's data; lower <size nstack> / <size nuserdata>"
+        return SceneError::Load {
+            path: path.display().to_string(),
+            hint: oversized_buffers(path).unwrap_or_else(|| {
+                "MuJoCo cannot allocate the model's data; lower <size nstack> / <size nuserdata>"
+                    .into()
+            }),
+            message,
+        };
     } else {
         "the MJCF does not compile; fix the element MuJoCo names"
     };
     SceneError::Load {
         path: path.display().to_string(),
-        hint,
+        hint: hint.into(),
         message,
     }
+}
+
+/// Bytes of mjData each unit of a `<size>` attribute costs in MuJoCo 2.2: an mjContact
+/// (about 0.5 kB) per nconmax; per njmax², the njmax × njmax arrays efc_AR (8 bytes) and
+/// efc_AR_colind (4 bytes); a number per nstack and nuserdata.
+const SIZE_COSTS: [(&str, bool, f64); 4] = [
+    ("nconmax", false, 560.0),
+    ("njmax", true, 12.0),
+    ("nstack", false, 8.0),
+    ("nuserdata", false, 8.0),
+];
+
+/// Data MuJoCo could not allocate: the `<size>` attribute of the scene file that asks
+/// for the most memory, named if it asks for more than 1 GB.
+fn oversized_buffers(path: &Path) -> Option<String> {
+    use std::io::Read;
+    let mut xml = String::new();
+    std::fs::File::open(path)
+        .ok()?
+        .take(64 << 20)
+        .read_to_string(&mut xml)
+        .ok()?;
+    let mut worst: Option<(f64, &str, f64)> = None;
+    for element in xml.split("<size").skip(1) {
+        let element = element.split('>').next().unwrap_or("");
+        for (name, squared, cost) in SIZE_COSTS {
+            let Some(n) = attribute(element, name).and_then(|v| v.trim().parse::<f64>().ok())
+            else {
+                continue;
+            };
+            let bytes = if squared { n * n * cost } else { n * cost };
+            if bytes > 1e9 && worst.is_none_or(|(b, _, _)| bytes > b) {
+                worst = Some((bytes, name, n));
+            }
+        }
+    }
+    let (bytes, name, n) = worst?;
+    let squared = if name == "njmax" {
+        " (MuJoCo 2.2 allocates njmax × njmax numbers)"
+    } else {
+        ""
+    };
+    Some(format!(
+        "MuJoCo cannot allocate the model's data: <size {name}=\"{n}\"> asks for about {:.0} GB{squared}; lower {name}",
+        bytes / 1e9
+    ))
+}
+
+/// The value of attribute `name` in the text of one element's attributes.
+fn attribute<'x>(element: &'x str, name: &str) -> Option<&'x str> {
+    let mut rest = element;
+    while let Some(i) = rest.find(name) {
+        let before = rest[..i].chars().last();
+        let after = rest[i + name.len()..].trim_start();
+        rest = &rest[i + name.len()..];
+        if before.is_some_and(|c| !c.is_whitespace()) {
+            continue;
+        }
+        if let Some(v) = after.strip_prefix('=') {
+            let v = v.trim_start();
+            let quote = v.chars().next()?;
+            if quote == '"' || quote == '\'' {
+                return v[1..].split(quote).next();
+            }
+        }
+    }
+    None
 }
