@@ -113,12 +113,12 @@ fn bad_physics_is_refused_naming_the_attribute() {
         (
             "neg_dt.xml",
             ("timestep=\"0.005\"", "timestep=\"-0.005\""),
-            &["<option timestep=\"-0.005\">", "positive"],
+            &["<option timestep> is -0.005", "positive"],
         ),
         (
             "zero_dt.xml",
             ("timestep=\"0.005\"", "timestep=\"0\""),
-            &["<option timestep=\"0\">", "positive"],
+            &["<option timestep> is 0", "positive"],
         ),
         (
             "neg_damping.xml",

@@ -32,7 +32,6 @@ impl<const D: usize> Scene<D> {
             model: &model,
             spec: &spec,
         };
-        st.check_timestep()?;
         st.check_buffers()?;
         st.check_joint_parameters()?;
         let mut actuation = st.actuation()?;
@@ -152,18 +151,6 @@ impl<const D: usize> Stages<'_, D> {
                     })
             })
             .collect()
-    }
-
-    /// A timestep that is not positive (MuJoCo 2.2 compiles it) would step time backwards
-    /// or not at all: every wait at load and in planning would then never end.
-    fn check_timestep(&self) -> Result<(), SceneError> {
-        let dt = self.model.timestep_s();
-        if dt > 0.0 && dt.is_finite() {
-            return Ok(());
-        }
-        Err(self.invalid(format!(
-            "<option timestep=\"{dt}\"> must be a positive number of seconds (MuJoCo's default is 0.002)"
-        )))
     }
 
     /// Joint damping, armature and stiffness must not be negative (MuJoCo 2.2 compiles
