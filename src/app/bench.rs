@@ -314,17 +314,50 @@ fn percent(v: f64) -> String {
     }
 }
 
+/// Each scene's label in a suite: the shortest tail of its path (the file name, else
+/// with as many folders as it takes) that no other scene's path ends with; a scene given
+/// twice gets ` #2`, ` #3`, ... after its path.
+pub fn labels(scenes: &[String]) -> Vec<String> {
+    let parts: Vec<Vec<String>> = scenes
+        .iter()
+        .map(|s| {
+            let p = std::path::Path::new(s);
+            let v: Vec<String> = p.iter().map(|c| c.to_string_lossy().into_owned()).collect();
+            v.into_iter().rev().collect()
+        })
+        .collect();
+    let tail = |i: usize, k: usize| -> String {
+        let v: Vec<&str> = parts[i].iter().take(k).rev().map(String::as_str).collect();
+        v.join("/")
+    };
+    let mut out: Vec<String> = Vec::new();
+    for (i, p) in parts.iter().enumerate() {
+        let n = p.len().max(1);
+        let unique = |k: usize| (0..scenes.len()).all(|j| j == i || tail(j, k) != tail(i, k));
+        let label = (1..=n)
+            .find(|&k| unique(k))
+            .map_or_else(|| tail(i, n), |k| tail(i, k));
+        let copies = out
+            .iter()
+            .filter(|l| l.split(" #").next() == Some(&label))
+            .count();
+        out.push(if copies == 0 {
+            label
+        } else {
+            format!("{label} #{}", copies + 1)
+        });
+    }
+    out
+}
+
 /// One row per scene and method: the suite table.
 pub fn suite_markdown(reports: &[BenchReport]) -> String {
     let mut s = String::from(
         "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within |\n\
          |---|---|---|---|---|---|---|---|---|\n",
     );
-    for rep in reports {
-        let name = std::path::Path::new(&rep.scene)
-            .file_name()
-            .map(|f| f.to_string_lossy().into_owned())
-            .unwrap_or_else(|| rep.scene.clone());
+    let scenes: Vec<String> = reports.iter().map(|r| r.scene.clone()).collect();
+    for (rep, name) in reports.iter().zip(labels(&scenes)) {
         for r in &rep.summary {
             s += &format!(
                 "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} |\n",
@@ -346,6 +379,21 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
 
 #[cfg(test)]
 mod tests {
+    use super::labels;
+
+    #[test]
+    fn labels_tell_scenes_of_one_name_apart() {
+        let s = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
+        assert_eq!(
+            labels(&s(&["m/a/p.xml", "m/b/p.xml", "m/q.xml"])),
+            ["a/p.xml", "b/p.xml", "q.xml"]
+        );
+        assert_eq!(
+            labels(&s(&["x/p.xml", "x/p.xml"])),
+            ["x/p.xml", "x/p.xml #2"]
+        );
+    }
+
     #[test]
     fn quantiles_interpolate() {
         let v = [4.0, 1.0, 3.0, 2.0];

@@ -6,14 +6,19 @@
 //! phases:
 //!
 //! 1. **Stage.** The files go into a fresh hidden directory `DIR/.contact-rrt-<run>.tmp`
-//!    (`<run>` = pid, a counter and 64 random bits), each fsynced, together with the run's
-//!    `manifest.json`: the run id and each file's name, length and FNV-1a 64 hash. The run
-//!    holds an exclusive `flock` on its staging directory while it lives.
-//! 2. **Publish**, under an exclusive `flock` on `DIR` itself (publishers take turns):
-//!    remove `DIR/manifest.json`, rename each staged file over its final name, fsync `DIR`,
-//!    rename the staged manifest to `DIR/manifest.json` (last), fsync `DIR`, remove the
-//!    staging directory. Staging directories whose owner died (their lock is free) are
-//!    removed at this point too.
+//!    (`<run>` = pid, a counter and 64 random bits) holding the marker file
+//!    `.contact-rrt-stage`, each fsynced, together with the run's `manifest.json`: the
+//!    command, the run id and each file's name, length and FNV-1a 64 hash. The run holds an
+//!    exclusive `flock` on its staging directory while it lives.
+//! 2. **Publish**, under an exclusive `flock` on `DIR` itself (publishers take turns, and
+//!    wait at most a few seconds for it): check that the directory's set (if any) is this
+//!    command's and that no file to be replaced is foreign (else refuse, unless forced),
+//!    write the journal `DIR/.contact-rrt-publishing.json` (every name the old and the new
+//!    set own), remove `DIR/manifest.json`, rename each staged file over its final name,
+//!    remove the files of the previous set that this one does not write, fsync `DIR`,
+//!    rename the staged manifest to `DIR/manifest.json` (last), remove the journal, fsync
+//!    `DIR`, remove the staging directory. Staging directories whose owner died (their lock
+//!    is free, and they hold the marker) are removed at this point too, file by file.
 //!
 //! Every rename is atomic, so a final name always holds a whole file; and whenever no run
 //! is publishing, `DIR/manifest.json`, if present, names exactly the files of one run, and
@@ -22,13 +27,18 @@
 //! means a run is publishing right now; read again). A reader may instead hold a shared
 //! `flock` on `DIR` while reading ([`read_set`] does both): then no run publishes
 //! meanwhile. Without `manifest.json`, `DIR` holds no complete set (none yet, or a run was
-//! killed while publishing; the next run publishes a whole one). Files of earlier runs that
-//! the manifest does not name are left alone.
+//! killed while publishing; the next run publishes a whole one).
+//!
+//! A file written beside a set by a later command (a video, `qpos.csv`; [`place`]) is
+//! recorded in the set's manifest under `attached`: the set owns it, and the next set of
+//! the directory removes it. Nothing else is ever replaced or removed without a
+//! [`Claim`] with `force`.
 use serde::{Deserialize, Serialize};
-use std::fs::{self, File};
+use std::fs::{self, File, TryLockError};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicU64, Ordering};
+use std::time::{Duration, Instant};
 
 /// The name of the manifest, written last.
 pub const MANIFEST: &str = "manifest.json";
@@ -37,14 +47,67 @@ pub const MANIFEST: &str = "manifest.json";
 const PREFIX: &str = ".contact-rrt-";
 /// Suffix of staging directories.
 const SUFFIX: &str = ".tmp";
+/// The marker file every staging directory holds from its creation on: the cleanup
+/// removes only directories that hold it.
+const STAGE_MARKER: &str = ".contact-rrt-stage";
+/// The journal of a publish in progress: what the old and the new set own.
+const JOURNAL: &str = ".contact-rrt-publishing.json";
+/// The longest wait for the lock on an output directory, unless
+/// `CONTACT_RRT_LOCK_WAIT_S` says otherwise.
+const LOCK_WAIT_S: f64 = 5.0;
+
+/// Who writes: the command (`plan`, `bench`, `robustness`, `render`, `keyframes`), and
+/// whether it may replace what it did not write (`--force`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Claim<'a> {
+    /// The command writing.
+    pub command: &'a str,
+    /// Replace another command's set, or files no set of the directory names.
+    pub force: bool,
+}
 
 /// `manifest.json`: which files make up the set of one run.
 #[derive(Debug, Clone, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Manifest {
+    /// The command that wrote the set; empty in sets of older versions (see [`Manifest::owner`]).
+    #[serde(default)]
+    pub command: String,
     /// The run's id: pid, counter and random suffix.
     pub run: String,
     /// The files of the set, in the order they were given.
     pub files: Vec<FileEntry>,
+    /// Files written beside the set later ([`place`]): owned by the set, not part of its
+    /// contents.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub attached: Vec<FileEntry>,
+}
+
+impl Manifest {
+    /// The command that wrote the set; for a manifest without `command` (older versions),
+    /// the command whose file it names: `plan` (plan.json), `bench` (bench.json),
+    /// `robustness` (robustness.json) or `render` (frame_*.png).
+    pub fn owner(&self) -> &str {
+        if !self.command.is_empty() {
+            return &self.command;
+        }
+        let has = |n: &str| self.files.iter().any(|f| f.name == n);
+        if has("plan.json") {
+            "plan"
+        } else if has("bench.json") {
+            "bench"
+        } else if has("robustness.json") {
+            "robustness"
+        } else if self.files.iter().any(|f| f.name.starts_with("frame_")) {
+            "render"
+        } else {
+            "an unknown command"
+        }
+    }
+
+    /// Every file the set owns: its own and the attached ones.
+    fn owned(&self) -> impl Iterator<Item = &FileEntry> {
+        self.files.iter().chain(&self.attached)
+    }
 }
 
 /// One file of a set.
@@ -65,6 +128,14 @@ impl FileEntry {
             bytes: bytes.len() as u64,
             fnv1a64: format!("{:016x}", fnv1a64(bytes)),
         }
+    }
+
+    /// Whether `path` (a regular file, not a link) holds exactly this entry's contents.
+    fn matches(&self, path: &Path) -> bool {
+        let regular = path
+            .symlink_metadata()
+            .is_ok_and(|m| m.is_file() && m.len() == self.bytes);
+        regular && fs::read(path).is_ok_and(|b| FileEntry::of(&self.name, &b) == *self)
     }
 }
 
@@ -92,8 +163,8 @@ pub fn temp_name(tag: &str) -> String {
 }
 
 /// The name of a write probe: an empty file created and removed at once to test that a
-/// directory is writable. One left by a run killed in between is removed by the next
-/// publish into that directory.
+/// directory is writable. One left by a run killed in between (still empty) is removed by
+/// the next publish into that directory.
 pub fn probe_name() -> String {
     temp_name(PROBE_TAG)
 }
@@ -105,11 +176,67 @@ pub fn sync_dir(dir: &Path) -> io::Result<()> {
     File::open(dir)?.sync_all()
 }
 
-/// `flock` (shared or exclusive), blocking; a platform without it publishes unlocked.
-fn lock(f: &File, exclusive: bool) -> io::Result<()> {
-    match if exclusive { f.lock() } else { f.lock_shared() } {
-        Err(e) if e.kind() == io::ErrorKind::Unsupported => Ok(()),
-        r => r,
+/// How long a lock on an output directory is waited for.
+fn lock_wait() -> Duration {
+    let s = std::env::var("CONTACT_RRT_LOCK_WAIT_S")
+        .ok()
+        .and_then(|v| v.parse::<f64>().ok())
+        .filter(|v| v.is_finite() && *v >= 0.0)
+        .unwrap_or(LOCK_WAIT_S);
+    Duration::from_secs_f64(s.min(3600.0))
+}
+
+/// `flock` (shared or exclusive) on `f`, the handle of `dir`, waiting at most
+/// [`lock_wait`]; then a `TimedOut` error naming the holder. A platform without `flock`
+/// publishes unlocked.
+fn lock(f: &File, exclusive: bool, dir: &Path) -> io::Result<()> {
+    let wait = lock_wait();
+    let deadline = Instant::now() + wait;
+    loop {
+        let r = if exclusive {
+            f.try_lock()
+        } else {
+            f.try_lock_shared()
+        };
+        match r {
+            Ok(()) => return Ok(()),
+            Err(TryLockError::Error(e)) if e.kind() == io::ErrorKind::Unsupported => return Ok(()),
+            Err(TryLockError::Error(e)) => return Err(e),
+            Err(TryLockError::WouldBlock) if Instant::now() >= deadline => {
+                return Err(io::Error::new(
+                    io::ErrorKind::TimedOut,
+                    format!(
+                        "{} is locked by {} (a flock on the directory, held for more than {:.1} s); let it finish or end it, or give another --out",
+                        dir.display(),
+                        lock_holder(dir),
+                        wait.as_secs_f64()
+                    ),
+                ))
+            }
+            Err(TryLockError::WouldBlock) => std::thread::sleep(Duration::from_millis(10)),
+        }
+    }
+}
+
+/// Who holds a `flock` on `dir`, from `/proc/locks` (Linux): `pid N (name)`.
+fn lock_holder(dir: &Path) -> String {
+    use std::os::unix::fs::MetadataExt;
+    let (Ok(meta), Ok(locks)) = (fs::metadata(dir), fs::read_to_string("/proc/locks")) else {
+        return "another process".into();
+    };
+    let inode = format!(":{}", meta.ino());
+    let holder = locks.lines().find_map(|l| {
+        let f: Vec<&str> = l.split_whitespace().collect();
+        (f.get(1) == Some(&"FLOCK") && f.get(5).is_some_and(|d| d.ends_with(&inode)))
+            .then(|| f.get(4).map(|p| p.to_string()))
+            .flatten()
+    });
+    match holder {
+        Some(pid) => match fs::read_to_string(format!("/proc/{pid}/comm")) {
+            Ok(name) => format!("pid {pid} ({})", name.trim()),
+            Err(_) => format!("pid {pid}"),
+        },
+        None => "another process".into(),
     }
 }
 
@@ -135,12 +262,146 @@ fn check_name(name: &str) -> io::Result<()> {
     }
 }
 
-/// Publishes `files` (name, contents) into `dir` (created if needed) as one set, with its
-/// `manifest.json` last (see the module documentation); returns the manifest.
+fn refused(msg: String) -> io::Error {
+    io::Error::new(io::ErrorKind::AlreadyExists, msg)
+}
+
+/// A dangling symlink at `path`, as an error naming it and its target.
+pub fn dangling(path: &Path) -> Option<io::Error> {
+    let link = path.symlink_metadata().ok()?.file_type().is_symlink() && !path.exists();
+    link.then(|| {
+        let target = fs::read_link(path).unwrap_or_default();
+        io::Error::new(
+            io::ErrorKind::NotFound,
+            format!(
+                "{} is a dangling symlink (to {}, which does not exist); remove it, or point it at a directory",
+                path.display(),
+                target.display()
+            ),
+        )
+    })
+}
+
+/// What a directory holds of earlier publishes: its manifest and the journal of a publish
+/// that was killed.
+#[derive(Debug, Default)]
+struct Previous {
+    manifest: Option<Manifest>,
+    journal: Option<Manifest>,
+    /// `manifest.json` exists but is not a manifest.
+    unreadable: bool,
+}
+
+impl Previous {
+    fn read(dir: &Path) -> Previous {
+        let parse = |name: &str| -> Result<Option<Manifest>, ()> {
+            match fs::read(dir.join(name)) {
+                Err(e) if e.kind() == io::ErrorKind::NotFound => Ok(None),
+                Err(_) => Err(()),
+                Ok(t) => serde_json::from_slice(&t).map(Some).map_err(|_| ()),
+            }
+        };
+        let manifest = parse(MANIFEST);
+        Previous {
+            unreadable: manifest.is_err(),
+            manifest: manifest.unwrap_or(None),
+            journal: parse(JOURNAL).unwrap_or(None),
+        }
+    }
+
+    /// The command whose set the directory holds.
+    fn owner(&self) -> Option<&str> {
+        self.manifest
+            .as_ref()
+            .or(self.journal.as_ref())
+            .map(Manifest::owner)
+    }
+
+    /// Every entry the directory's sets own (a name may come twice).
+    fn entries(&self) -> impl Iterator<Item = &FileEntry> {
+        let m = self.manifest.iter().flat_map(Manifest::owned);
+        m.chain(self.journal.iter().flat_map(|j| &j.files))
+    }
+
+    fn owns(&self, name: &str) -> bool {
+        self.entries().any(|e| e.name == name)
+    }
+
+    /// Refuses, unless forced, a directory holding another command's set (or an
+    /// unreadable manifest).
+    fn refuse_other_set(&self, dir: &Path, claim: &Claim) -> io::Result<()> {
+        if claim.force {
+            return Ok(());
+        }
+        let d = dir.display();
+        if self.unreadable {
+            return Err(refused(format!(
+                "{d}/{MANIFEST} is not a contact-rrt manifest; give another --out, or --force to replace it"
+            )));
+        }
+        match self.owner() {
+            Some(owner) if owner != claim.command => Err(refused(format!(
+                "{d} holds the output set of `{owner}` (see its {MANIFEST}), which `{}` does not replace; give another --out, or --force to replace that set",
+                claim.command
+            ))),
+            _ => Ok(()),
+        }
+    }
+
+    /// Refuses, unless forced, to replace `dir/name` when no set of the directory owns it
+    /// and `ours` does not recognise it.
+    fn refuse_foreign(
+        &self,
+        dir: &Path,
+        name: &str,
+        claim: &Claim,
+        ours: &dyn Fn(&Path) -> bool,
+    ) -> io::Result<()> {
+        let path = dir.join(name);
+        if claim.force || path.symlink_metadata().is_err() || self.owns(name) || ours(&path) {
+            return Ok(());
+        }
+        if let Some(e) = dangling(&path) {
+            return Err(refused(format!("{e}, or --force to replace it")));
+        }
+        Err(refused(format!(
+            "{} exists and was not written by `{}` here (no {MANIFEST} of {} names it); move it away, give another --out, or --force to replace it",
+            path.display(),
+            claim.command,
+            dir.display()
+        )))
+    }
+}
+
+/// Checks, before any work, that `claim` may publish `names` into `dir` (holding a shared
+/// lock on it meanwhile); creates nothing. A missing `dir` passes.
+pub fn check(dir: &Path, claim: &Claim, names: &[&str]) -> io::Result<()> {
+    if let Some(e) = dangling(dir) {
+        return Err(e);
+    }
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    let handle = File::open(dir)?;
+    lock(&handle, false, dir)?;
+    let prev = Previous::read(dir);
+    let result = prev.refuse_other_set(dir, claim).and_then(|_| {
+        names
+            .iter()
+            .try_for_each(|n| prev.refuse_foreign(dir, n, claim, &|_| false))
+    });
+    handle.unlock()?;
+    result
+}
+
+/// Publishes `files` (name, contents) into `dir` (created if needed) as one set of
+/// `claim`'s command, with its `manifest.json` last (see the module documentation);
+/// returns the manifest. Refuses (`AlreadyExists`), unless forced, a directory holding
+/// another command's set or a file to replace that no set of the directory owns.
 ///
 /// On an error, no final name holds a partial file and `manifest.json` names no file of
 /// this run; the staging directory is removed.
-pub fn publish(dir: &Path, files: &[(&str, &[u8])]) -> io::Result<Manifest> {
+pub fn publish(dir: &Path, claim: &Claim, files: &[(&str, &[u8])]) -> io::Result<Manifest> {
     for (i, (name, _)) in files.iter().enumerate() {
         check_name(name)?;
         if files[..i].iter().any(|(n, _)| n == name) {
@@ -149,6 +410,9 @@ pub fn publish(dir: &Path, files: &[(&str, &[u8])]) -> io::Result<Manifest> {
                 format!("`{name}` is given twice"),
             ));
         }
+    }
+    if let Some(e) = dangling(dir) {
+        return Err(e);
     }
     if !dir.is_dir() {
         fs::create_dir_all(dir)?;
@@ -159,12 +423,13 @@ pub fn publish(dir: &Path, files: &[(&str, &[u8])]) -> io::Result<Manifest> {
     let handle = File::open(dir)?;
     let run = unique_id();
     let stage = dir.join(format!("{PREFIX}{run}{SUFFIX}"));
-    // Create and lock the staging directory under a shared lock, so that a publisher
-    // (exclusive) never sees it unlocked and takes it for a dead run's.
-    lock(&handle, false)?;
+    // Create, mark and lock the staging directory under a shared lock, so that a
+    // publisher (exclusive) never sees it unlocked and takes it for a dead run's.
+    lock(&handle, false, dir)?;
     let staged = fs::create_dir(&stage).and_then(|_| {
         let s = File::open(&stage)?;
-        lock(&s, true)?;
+        lock(&s, true, &stage)?;
+        write_synced(&stage.join(STAGE_MARKER), run.as_bytes())?;
         Ok(s)
     });
     handle.unlock()?;
@@ -175,56 +440,180 @@ pub fn publish(dir: &Path, files: &[(&str, &[u8])]) -> io::Result<Manifest> {
             return Err(e);
         }
     };
-    let result = stage_and_publish(dir, &handle, &stage, &run, files);
+    let manifest = Manifest {
+        command: claim.command.to_string(),
+        run,
+        files: files.iter().map(|(n, b)| FileEntry::of(n, b)).collect(),
+        attached: Vec::new(),
+    };
+    let result = stage_and_publish(dir, &handle, &stage, claim, &manifest, files);
     if result.is_err() {
         let _ = fs::remove_dir_all(&stage);
     }
     drop(stage_lock);
-    result
+    result.map(|_| manifest)
 }
 
 fn stage_and_publish(
     dir: &Path,
     handle: &File,
     stage: &Path,
-    run: &str,
+    claim: &Claim,
+    manifest: &Manifest,
     files: &[(&str, &[u8])],
-) -> io::Result<Manifest> {
-    let manifest = Manifest {
-        run: run.to_string(),
-        files: files.iter().map(|(n, b)| FileEntry::of(n, b)).collect(),
-    };
+) -> io::Result<()> {
     for (name, bytes) in files {
         write_synced(&stage.join(name), bytes)?;
     }
-    let text = serde_json::to_string_pretty(&manifest).expect("the manifest serializes") + "\n";
-    write_synced(&stage.join(MANIFEST), text.as_bytes())?;
+    write_synced(&stage.join(MANIFEST), &to_json(manifest))?;
     sync_dir(stage)?;
 
-    lock(handle, true)?;
+    lock(handle, true, dir)?;
     let result = (|| {
         collect_dead_stages(dir, stage);
-        match fs::remove_file(dir.join(MANIFEST)) {
-            Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
-            _ => {}
-        }
-        sync_dir(dir)?;
+        let prev = Previous::read(dir);
+        prev.refuse_other_set(dir, claim)?;
         for (name, _) in files {
-            fs::rename(stage.join(name), dir.join(name))?;
+            prev.refuse_foreign(dir, name, claim, &|_| false)?;
         }
-        sync_dir(dir)?;
-        fs::rename(stage.join(MANIFEST), dir.join(MANIFEST))?;
-        sync_dir(dir)?;
-        fs::remove_dir(stage)?;
-        sync_dir(dir)
+        swap_in(dir, stage, &prev, manifest)
     })();
     handle.unlock()?;
-    result.map(|_| manifest)
+    result
+}
+
+fn to_json(m: &Manifest) -> Vec<u8> {
+    (serde_json::to_string_pretty(m).expect("the manifest serializes") + "\n").into_bytes()
+}
+
+/// The publish proper (under the exclusive lock): journal, old manifest out, files in,
+/// the previous set's other files out, manifest in, journal out.
+fn swap_in(dir: &Path, stage: &Path, prev: &Previous, manifest: &Manifest) -> io::Result<()> {
+    let journal = Manifest {
+        files: prev.entries().chain(&manifest.files).cloned().collect(),
+        attached: Vec::new(),
+        ..manifest.clone()
+    };
+    write_synced(&stage.join("journal.json"), &to_json(&journal))?;
+    fs::rename(stage.join("journal.json"), dir.join(JOURNAL))?;
+    match fs::remove_file(dir.join(MANIFEST)) {
+        Err(e) if e.kind() != io::ErrorKind::NotFound => return Err(e),
+        _ => {}
+    }
+    sync_dir(dir)?;
+    for f in &manifest.files {
+        fs::rename(stage.join(&f.name), dir.join(&f.name))?;
+    }
+    // The previous set's files that this one does not write, if they are still as the
+    // previous set left them.
+    for e in prev.entries() {
+        let path = dir.join(&e.name);
+        if check_name(&e.name).is_ok()
+            && !manifest.files.iter().any(|f| f.name == e.name)
+            && e.matches(&path)
+        {
+            let _ = fs::remove_file(&path);
+        }
+    }
+    sync_dir(dir)?;
+    fs::rename(stage.join(MANIFEST), dir.join(MANIFEST))?;
+    fs::remove_file(dir.join(JOURNAL))?;
+    sync_dir(dir)?;
+    fs::remove_file(stage.join(STAGE_MARKER))?;
+    fs::remove_dir(stage)?;
+    sync_dir(dir)
+}
+
+/// Writes the lone file `dir/name` (a video, `qpos.csv`) by `write` (which must write it
+/// whole, e.g. through a temporary and a rename), under the exclusive lock of `dir`. It
+/// replaces an existing file only if a set of `dir` owns it, `ours` recognises it, or
+/// `claim` is forced; and if `dir` holds a set, the file is recorded in its manifest
+/// (`attached`), so that the directory's next set removes it.
+pub fn place(
+    dir: &Path,
+    name: &str,
+    claim: &Claim,
+    ours: &dyn Fn(&Path) -> bool,
+    write: &mut dyn FnMut(&Path) -> io::Result<()>,
+) -> io::Result<()> {
+    check_name(name)?;
+    let handle = File::open(dir)?;
+    lock(&handle, true, dir)?;
+    let result = (|| {
+        let prev = Previous::read(dir);
+        refuse_place(dir, name, claim, ours, &prev)?;
+        let path = dir.join(name);
+        write(&path)?;
+        if let Some(mut m) = prev.manifest {
+            m.attached.retain(|e| e.name != name);
+            m.attached.push(FileEntry::of(name, &fs::read(&path)?));
+            write_atomic(dir, MANIFEST, &to_json(&m))?;
+        }
+        Ok(())
+    })();
+    handle.unlock()?;
+    result
+}
+
+fn refuse_place(
+    dir: &Path,
+    name: &str,
+    claim: &Claim,
+    ours: &dyn Fn(&Path) -> bool,
+    prev: &Previous,
+) -> io::Result<()> {
+    if let Some(m) = prev
+        .manifest
+        .as_ref()
+        .filter(|m| m.files.iter().any(|f| f.name == name))
+    {
+        return Err(refused(format!(
+            "{} is a file of the `{}` set in {}; give another name",
+            dir.join(name).display(),
+            m.owner(),
+            dir.display()
+        )));
+    }
+    prev.refuse_foreign(dir, name, claim, ours)
+}
+
+/// Checks, before any work, that [`place`] may write `dir/name` (under a shared lock);
+/// creates nothing. A missing `dir` passes.
+pub fn check_place(
+    dir: &Path,
+    name: &str,
+    claim: &Claim,
+    ours: &dyn Fn(&Path) -> bool,
+) -> io::Result<()> {
+    check_name(name)?;
+    if !dir.is_dir() {
+        return Ok(());
+    }
+    let handle = File::open(dir)?;
+    lock(&handle, false, dir)?;
+    let result = refuse_place(dir, name, claim, ours, &Previous::read(dir));
+    handle.unlock()?;
+    result
+}
+
+/// Writes `bytes` to `dir/name` alone: through a uniquely named temporary in `dir`
+/// (fsynced), a rename, and an fsync of `dir`, so a failure or a crash leaves no partial
+/// file under `name`.
+pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
+    let tmp = dir.join(temp_name(name));
+    let result = write_synced(&tmp, bytes)
+        .and_then(|_| fs::rename(&tmp, dir.join(name)))
+        .and_then(|_| sync_dir(dir));
+    if result.is_err() {
+        let _ = fs::remove_file(&tmp);
+    }
+    result
 }
 
 /// Removes the staging directories in `dir` (other than `own`) whose run died (nobody
-/// holds their lock), and write probes left behind. Called under the exclusive lock of
-/// `dir`; best effort.
+/// holds their lock, and they hold the marker; an unmarked one only if empty), and empty
+/// write probes left behind.
+/// Called under the exclusive lock of `dir`; best effort.
 fn collect_dead_stages(dir: &Path, own: &Path) {
     let Ok(entries) = fs::read_dir(dir) else {
         return;
@@ -236,22 +625,47 @@ fn collect_dead_stages(dir: &Path, own: &Path) {
         if !name.starts_with(PREFIX) || !name.ends_with(SUFFIX) || path == own {
             continue;
         }
-        if name.starts_with(&format!("{PREFIX}{PROBE_TAG}-"))
-            && e.file_type().is_ok_and(|t| t.is_file())
-        {
+        let Ok(meta) = path.symlink_metadata() else {
+            continue;
+        };
+        if name.starts_with(&format!("{PREFIX}{PROBE_TAG}-")) && meta.is_file() && meta.len() == 0 {
             // A probe lives for microseconds; removing a live one only makes its own
             // (ignored) removal fail.
             let _ = fs::remove_file(&path);
             continue;
         }
-        if !e.file_type().is_ok_and(|t| t.is_dir()) {
-            continue;
-        }
-        let free = File::open(&path).is_ok_and(|f| f.try_lock().is_ok());
-        if free {
-            let _ = fs::remove_dir_all(&path);
+        let marked = path
+            .join(STAGE_MARKER)
+            .symlink_metadata()
+            .is_ok_and(|m| m.is_file());
+        if meta.is_dir() && File::open(&path).is_ok_and(|f| f.try_lock().is_ok()) {
+            if marked {
+                remove_stage(&path);
+            } else {
+                // Killed between creating and marking it: empty (else this fails).
+                let _ = fs::remove_dir(&path);
+            }
         }
     }
+}
+
+/// Removes a dead run's staging directory: only the files a staging directory holds
+/// (plain output names, the manifest, the journal, the marker; no links, no
+/// subdirectories), then the directory if that emptied it.
+fn remove_stage(stage: &Path) {
+    let Ok(entries) = fs::read_dir(stage) else {
+        return;
+    };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let expected = name == MANIFEST || check_name(&name).is_ok();
+        if expected && e.file_type().is_ok_and(|t| t.is_file()) {
+            let _ = fs::remove_file(e.path());
+        }
+    }
+    // The marker last, so that a cleanup killed halfway leaves a marked directory.
+    let _ = fs::remove_file(stage.join(STAGE_MARKER));
+    let _ = fs::remove_dir(stage);
 }
 
 /// Reads the set in `dir` by the reader's rule, holding a shared lock on `dir`: the
@@ -260,7 +674,7 @@ fn collect_dead_stages(dir: &Path, own: &Path) {
 /// something that does not take the lock).
 pub fn read_set(dir: &Path) -> io::Result<Option<(Manifest, Vec<Vec<u8>>)>> {
     let handle = File::open(dir)?;
-    lock(&handle, false)?;
+    lock(&handle, false, dir)?;
     let result = read_unlocked(dir);
     handle.unlock()?;
     result
@@ -323,8 +737,13 @@ mod tests {
 
     fn publish_set(dir: &Path, s: &[(String, Vec<u8>)]) -> Manifest {
         let v: Vec<(&str, &[u8])> = s.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
-        publish(dir, &v).unwrap()
+        publish(dir, &TEST, &v).unwrap()
     }
+
+    const TEST: Claim = Claim {
+        command: "test",
+        force: false,
+    };
 
     /// The set found must be exactly one of the given sets.
     fn check_one_of(dir: &Path, sets: &[Vec<(String, Vec<u8>)>]) -> Manifest {
@@ -400,19 +819,25 @@ mod tests {
         // What a run killed while staging leaves: an unlocked staging directory.
         let dead = dir.join(temp_name("dead"));
         fs::create_dir(&dead).unwrap();
+        fs::write(dead.join(STAGE_MARKER), "run").unwrap();
         fs::write(dead.join("a.json"), "partial").unwrap();
+        // A directory of the user's that only looks like one: no marker, kept.
+        let mine = dir.join(".contact-rrt-mine.tmp");
+        fs::create_dir_all(mine.join("sub")).unwrap();
+        fs::write(mine.join("sub/data"), "precious").unwrap();
         // And a run killed between creating and removing its write probe.
         let probe = dir.join(probe_name());
         fs::write(&probe, "").unwrap();
         publish_set(dir, &set("live"));
         assert!(!dead.exists());
         assert!(!probe.exists());
-        assert!(temporaries(dir).unwrap().is_empty());
+        assert_eq!(temporaries(dir).unwrap(), std::slice::from_ref(&mine));
+        fs::remove_dir_all(&mine).unwrap();
         for bad in [MANIFEST, ".hidden", "x/y", ""] {
-            let e = publish(dir, &[(bad, b"x")]).unwrap_err();
+            let e = publish(dir, &TEST, &[(bad, b"x")]).unwrap_err();
             assert_eq!(e.kind(), io::ErrorKind::InvalidInput, "{bad}");
         }
-        assert!(publish(dir, &[("a", b"x"), ("a", b"y")]).is_err());
+        assert!(publish(dir, &TEST, &[("a", b"x"), ("a", b"y")]).is_err());
         check_one_of(dir, &[set("live")]);
         // A file changed behind the publisher's back is refused.
         fs::write(dir.join("b.csv"), "tampered").unwrap();

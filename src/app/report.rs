@@ -198,36 +198,33 @@ pub fn write_trajectory_csv<const D: usize>(
 /// file under `name`. A set of files that belong together goes through
 /// [`crate::app::publish::publish`] instead.
 pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
-    let tmp = dir.join(crate::app::publish::temp_name(name));
-    let result = (|| {
-        let mut f = std::fs::File::options()
-            .write(true)
-            .create_new(true)
-            .open(&tmp)?;
-        f.write_all(bytes)?;
-        f.sync_all()?;
-        std::fs::rename(&tmp, dir.join(name))?;
-        crate::app::publish::sync_dir(dir)
-    })();
-    if result.is_err() {
-        let _ = std::fs::remove_file(&tmp);
-    }
-    result
+    crate::app::publish::write_atomic(dir, name, bytes)
 }
 
+/// The files of a plan's set, in the manifest's order.
+pub const PLAN_FILES: [&str; 3] = ["plan.json", "trajectory.csv", "plan.svg"];
+
 /// Publishes plan.json, trajectory.csv and plan.svg into `dir` (created if needed) as one
-/// set with its `manifest.json` ([`crate::app::publish`]); `svg` is [`crate::app::plot::plan_svg`]'s.
+/// set of the `plan` command with its `manifest.json` ([`crate::app::publish`]); `svg` is
+/// [`crate::app::plot::plan_svg`]'s. `force`: replace another command's set or files no set
+/// of `dir` names.
 pub fn write_plan_set<const D: usize>(
     dir: &Path,
     scene: &Scene<D>,
     plan: &Plan<D>,
     svg: &str,
+    force: bool,
 ) -> io::Result<crate::app::publish::Manifest> {
     let json = PlanJson::new(scene, plan).to_string_pretty();
     let mut csv = Vec::new();
     write_trajectory_csv(&mut csv, scene, plan)?;
+    let claim = crate::app::publish::Claim {
+        command: "plan",
+        force,
+    };
     crate::app::publish::publish(
         dir,
+        &claim,
         &[
             ("plan.json", json.as_bytes()),
             ("trajectory.csv", &csv),
@@ -244,7 +241,7 @@ pub fn write_plan_files<const D: usize>(
 ) -> io::Result<crate::app::publish::Manifest> {
     let svg = crate::app::plot::plan_svg(scene, plan)
         .map_err(|e| io::Error::other(format!("drawing plan.svg: {e}")))?;
-    write_plan_set(dir, scene, plan, &svg)
+    write_plan_set(dir, scene, plan, &svg, false)
 }
 
 /// The human summary printed by `plan`.

@@ -1,13 +1,13 @@
 //! `contact-rrt bench`: seeded trials of each method on each scene, Table I (or a suite's
 //! table) and JSON, and `--out`'s set with the plan-time plots.
 use super::common::Common;
-use super::output::{check_writable, emit, progress_bar, publish_set};
+use super::output::{check_out, emit, progress_bar, publish_set};
 use crate::app::bench::{self, BenchReport};
 use crate::app::plot;
 use crate::planner::{Method, PlanConfig};
 use crate::with_scene;
 use clap::ValueEnum;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// Which planners a bench runs.
@@ -42,11 +42,20 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         Methods::Both => &[Method::Underactuated, Method::Baseline],
     };
     if let Some(dir) = &a.common.out {
-        check_writable(dir)?;
+        check_out(dir, "bench", a.common.force, &["table.md", "bench.json"])?;
     }
     let cfg = a.common.config(methods[0]);
     crate::sim::pool::prepare(cfg.threads);
     let scenes = a.common.load_scenes(&a.scenes)?;
+    let paths: Vec<String> = scenes
+        .iter()
+        .map(|s| with_scene!(s, s => s.path.display().to_string()))
+        .collect();
+    let names = out_names(&paths);
+    if let Some(dir) = &a.common.out {
+        let names: Vec<&str> = names.iter().map(String::as_str).collect();
+        check_out(dir, "bench", a.common.force, &names)?;
+    }
     let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
     let mut reports = Vec::new();
     for scene in &scenes {
@@ -68,9 +77,9 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     );
     let (table, json) = table_and_json(&reports, &footer);
     if let Some(dir) = &a.common.out {
-        let files = out_files(&reports, &table, &json)?;
+        let files = out_files(&reports, &names, &table, &json)?;
         let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
-        publish_set(dir, &files)?;
+        publish_set(dir, "bench", a.common.force, &files)?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)
@@ -92,32 +101,47 @@ fn table_and_json(reports: &[BenchReport], footer: &str) -> (String, String) {
     }
 }
 
-/// `--out`'s set: table.md, bench.json and the plots, published together.
+/// The names of `--out`'s set for the scenes at `paths`: table.md, bench.json, then
+/// plan_time.svg for one scene, else plan_time_<label>.svg each (the label of
+/// [`bench::labels`] without `.xml`, `/` as `_`; distinct, a `-2`.. added if need be).
+fn out_names(paths: &[String]) -> Vec<String> {
+    let mut names = vec!["table.md".to_string(), "bench.json".to_string()];
+    if paths.len() == 1 {
+        names.push("plan_time.svg".into());
+        return names;
+    }
+    for label in bench::labels(paths) {
+        let stem = label
+            .trim_end_matches(".xml")
+            .replace(['/', '\\', ' ', '#'], "_");
+        let stem: String = stem.chars().filter(|c| !c.is_control()).collect();
+        let stem = stem.trim_start_matches('.');
+        let mut name = format!("plan_time_{stem}.svg");
+        let mut k = 2;
+        while names.contains(&name) {
+            name = format!("plan_time_{stem}-{k}.svg");
+            k += 1;
+        }
+        names.push(name);
+    }
+    names
+}
+
+/// `--out`'s set: table.md, bench.json and the plots (named by [`out_names`]), published
+/// together.
 fn out_files(
     reports: &[BenchReport],
+    names: &[String],
     table: &str,
     json: &str,
 ) -> anyhow::Result<Vec<(String, Vec<u8>)>> {
     let mut files = vec![
-        ("table.md".to_string(), table.as_bytes().to_vec()),
-        ("bench.json".to_string(), json.as_bytes().to_vec()),
+        (names[0].clone(), table.as_bytes().to_vec()),
+        (names[1].clone(), json.as_bytes().to_vec()),
     ];
-    for r in reports {
+    for (r, name) in reports.iter().zip(&names[2..]) {
         let svg = plot::bench_svg(r).map_err(|e| anyhow::anyhow!("drawing plan_time.svg: {e}"))?;
-        let name = if reports.len() == 1 {
-            "plan_time.svg".to_string()
-        } else {
-            let stem = Path::new(&r.scene)
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_default();
-            format!("plan_time_{stem}.svg")
-        };
-        // Two scenes with one file stem: the last one's plot, as before.
-        match files.iter_mut().find(|(n, _)| *n == name) {
-            Some(f) => f.1 = svg.into_bytes(),
-            None => files.push((name, svg.into_bytes())),
-        }
+        files.push((name.clone(), svg.into_bytes()));
     }
     Ok(files)
 }

@@ -1,6 +1,6 @@
 //! The options `plan`, `bench` and `robustness` share, and what they give: the scene
 //! overrides, the planner and robust configurations, the scenes loaded.
-use super::output::check_writable;
+use super::output::check_out;
 use crate::app::args;
 use crate::planner::{Method, PlanConfig};
 use crate::robust::RobustConfig;
@@ -45,6 +45,9 @@ pub struct Common {
     /// Output directory (created if needed).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Replace, in --out, another command's output set or files no set there names.
+    #[arg(long)]
+    pub force: bool,
     /// Print JSON instead of the human summary.
     #[arg(long)]
     pub json: bool,
@@ -131,7 +134,7 @@ impl Common {
     /// Validates the options and loads the scene; errors here are bad input.
     pub fn setup(&self, scene: &Path, method: Method) -> anyhow::Result<(AnyScene, PlanConfig)> {
         if let Some(dir) = &self.out {
-            check_writable(dir)?;
+            check_out(dir, "plan", self.force, &crate::app::report::PLAN_FILES)?;
         }
         let mut cfg = self.config(method);
         // The workers start while the scene loads.
@@ -161,6 +164,7 @@ pub fn scene_files(args: &[PathBuf]) -> anyhow::Result<Vec<PathBuf>> {
                 .with_context(|| format!("cannot read the suite directory {}", a.display()))?
                 .filter_map(|e| e.ok().map(|e| e.path()))
                 .filter(|p| p.is_file() && p.extension().is_some_and(|x| x == "xml"))
+                .filter(|p| !p.to_string_lossy().ends_with(".keyframes.xml"))
                 .collect();
             if v.is_empty() {
                 anyhow::bail!("the suite directory {} holds no .xml scene", a.display());

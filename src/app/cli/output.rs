@@ -39,9 +39,13 @@ pub fn progress_bar(len: u64, what: &str) -> indicatif::ProgressBar {
 
 /// Fails before any planning if `dir` cannot be created or written; creates nothing.
 pub fn check_writable(dir: &Path) -> anyhow::Result<()> {
-    // The nearest existing ancestor must be a writable directory.
+    // The nearest existing ancestor must be a writable directory; a dangling symlink on
+    // the way is named.
     let mut existing = dir;
     while !existing.exists() {
+        if let Some(e) = publish::dangling(existing) {
+            anyhow::bail!("--out {}: {e}", dir.display());
+        }
         existing = match existing.parent() {
             Some(p) if !p.as_os_str().is_empty() => p,
             _ => Path::new("."),
@@ -66,9 +70,23 @@ pub fn check_writable(dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Publishes `files` into `dir` as one set.
-pub fn publish_set(dir: &Path, files: &[(&str, &[u8])]) -> anyhow::Result<()> {
-    publish::publish(dir, files)
+/// Fails before any work if `command` may not publish `names` into `dir`: not writable,
+/// another command's set there, or a file to replace that no set of `dir` names (unless
+/// `force`); creates nothing.
+pub fn check_out(dir: &Path, command: &str, force: bool, names: &[&str]) -> anyhow::Result<()> {
+    check_writable(dir)?;
+    publish::check(dir, &publish::Claim { command, force }, names)
+        .with_context(|| format!("cannot write into {}", dir.display()))
+}
+
+/// Publishes `files` into `dir` as one set of `command`.
+pub fn publish_set(
+    dir: &Path,
+    command: &str,
+    force: bool,
+    files: &[(&str, &[u8])],
+) -> anyhow::Result<()> {
+    publish::publish(dir, &publish::Claim { command, force }, files)
         .map(drop)
         .with_context(|| format!("cannot write into {}", dir.display()))
 }

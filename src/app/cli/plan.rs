@@ -29,13 +29,16 @@ pub struct PlanArgs {
 /// Runs `plan`; the time limit counts from `started`.
 pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
+    if let (Some(dir), true) = (&a.common.out, a.video) {
+        render::cli::check_video_after_plan(dir, a.common.force)?;
+    }
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(started + Duration::from_secs_f64(a.common.time_limit));
     let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
     if let (Some(dir), true) = (&a.common.out, a.video) {
         eprintln!(
             "{}",
-            with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir))?
+            with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir, a.common.force, cfg.deadline))?
         );
     }
     emit(&text)?;
@@ -58,7 +61,7 @@ fn plan_in<const D: usize>(
     if let Some(dir) = &a.common.out {
         let svg =
             plot::plan_svg(scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-        report::write_plan_set(dir, scene, &plan, &svg)
+        report::write_plan_set(dir, scene, &plan, &svg, a.common.force)
             .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     let text = if a.common.json {

@@ -1,12 +1,15 @@
 //! `contact-rrt robustness`: seeds planned nominally and robustly, every verified plan
 //! replayed on a held-out grid of perturbed models; the table or JSON, and `--out`'s set.
 use super::common::Common;
-use super::output::{check_writable, emit, progress_bar, publish_set};
+use super::output::{check_out, emit, progress_bar, publish_set};
 use crate::app::heldout;
 use crate::planner::Method;
 use crate::with_scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
+
+/// The files of `--out`'s set.
+const NAMES: [&str; 2] = ["table.md", "robustness.json"];
 
 /// `contact-rrt robustness`.
 #[derive(clap::Args)]
@@ -24,7 +27,7 @@ pub struct RobustnessArgs {
 /// Runs `robustness`.
 pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.common.out {
-        check_writable(dir)?;
+        check_out(dir, "robustness", a.common.force, &NAMES)?;
     }
     let scenes = a.common.load_scenes(&a.scenes)?;
     let k = if a.common.robust == 0 {
@@ -53,11 +56,8 @@ pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
     );
     let json = serde_json::to_string_pretty(&reports).expect("robustness reports serialize");
     if let Some(dir) = &a.common.out {
-        let files: [(&str, &[u8]); 2] = [
-            ("table.md", table.as_bytes()),
-            ("robustness.json", json.as_bytes()),
-        ];
-        publish_set(dir, &files)?;
+        let files: [(&str, &[u8]); 2] = [(NAMES[0], table.as_bytes()), (NAMES[1], json.as_bytes())];
+        publish_set(dir, "robustness", a.common.force, &files)?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)

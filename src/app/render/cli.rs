@@ -1,12 +1,15 @@
 //! The `render` and `keyframes` commands (and `plan --video`): their flags and what they
 //! run, kept here so that `main.rs` only dispatches.
+use super::encode;
 use super::keyframes;
 use super::replay::PlanFiles;
 use super::{render_video, CameraChoice, Output, VideoOptions, VideoStats};
+use crate::app::publish;
 use crate::with_scene;
 use crate::world::scene::{AnyScene, Overrides, Scene};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// `contact-rrt render`.
 #[derive(Debug, clap::Args)]
@@ -42,6 +45,10 @@ pub struct RenderArgs {
     /// <visual><quality offsamples>, MuJoCo's default 4]; 0 is about twice as fast.
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub samples: Option<u8>,
+    /// Replace an existing --out file that is not a contact-rrt video, or another
+    /// command's output set in the --out directory.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// `contact-rrt keyframes`.
@@ -60,6 +67,9 @@ pub struct KeyframesArgs {
     /// Where qpos.csv (the state after each step) goes [default: PLAN_DIR/qpos.csv].
     #[arg(long)]
     pub qpos: Option<PathBuf>,
+    /// Replace an existing --qpos file that no output set of its directory names.
+    #[arg(long)]
+    pub force: bool,
 }
 
 /// Frames per second: finite, 1 to 100.
@@ -138,17 +148,55 @@ fn describe(out: &Output, s: &VideoStats) -> String {
     if let Some(n) = &s.note {
         line += &format!("\nnote: {n}");
     }
+    if let Some(all) = s.cut_from {
+        line += &format!(
+            "\nwarning: the video was cut at frame {} of {all} by the time limit (--time-limit); the plan is written whole, `contact-rrt render` makes the whole video",
+            s.frames
+        );
+    }
     line
+}
+
+/// Whether `a` and `b` name one existing file or directory.
+fn same(a: &Path, b: &Path) -> bool {
+    match (std::fs::canonicalize(a), std::fs::canonicalize(b)) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => false,
+    }
+}
+
+/// Refuses an output path (`flag`) that is one of the command's inputs: the scene, the
+/// plan directory or a file of it.
+fn not_an_input(flag: &str, out: &Path, scene: &Path, plan_dir: &Path) -> anyhow::Result<()> {
+    let plan_files = ["plan.json", "trajectory.csv", publish::MANIFEST].map(|n| plan_dir.join(n));
+    let input = [scene.to_path_buf(), plan_dir.to_path_buf()]
+        .iter()
+        .chain(&plan_files)
+        .find(|i| same(out, i))
+        .cloned();
+    match input {
+        Some(i) => anyhow::bail!(
+            "{flag} {} is {}, an input of this command; write elsewhere",
+            out.display(),
+            i.display()
+        ),
+        None => Ok(()),
+    }
 }
 
 /// Runs `render`: prints one line about the video written.
 pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
     set_llvmpipe_threads(a.threads);
+    let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
+    if !matches!(out, Output::Frames(_)) {
+        not_an_input("--out", out.path(), &a.scene, &a.plan_dir)?;
+    }
+    encode::check(&out, a.force)
+        .with_context(|| format!("cannot write {}", out.path().display()))?;
     let (mut scene, plan) = load(&a.scene, &a.plan_dir)?;
     if let Some(n) = a.samples {
         with_scene!(&mut scene, s => s.model.set_offscreen_samples(n.into()));
     }
-    let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
     let opts = VideoOptions {
         width: a.size.0,
         height: a.size.1,
@@ -157,27 +205,61 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
         camera: a.camera.clone(),
         shadows: !a.no_shadows,
         threads: a.threads,
+        force: a.force,
+        deadline: None,
     };
     let stats = with_scene!(&scene, s => render_with_bar(s, &plan, &opts, &out))?;
     Ok(describe(&out, &stats))
 }
 
+/// `plan --out DIR --video`'s check before planning: DIR/plan.gif may be written.
+pub fn check_video_after_plan(dir: &Path, force: bool) -> anyhow::Result<()> {
+    let out = Output::Gif(dir.join("plan.gif"));
+    encode::check(&out, force).with_context(|| format!("cannot write {}", out.path().display()))
+}
+
 /// `plan --out DIR --video`: renders the plan just written to DIR/plan.gif with the
-/// default options; returns the line to print.
+/// default options, stopping at `deadline` (the frames so far make the video, with a
+/// warning); returns the lines to print.
 pub fn video_after_plan<const D: usize>(
     scene: &mut Scene<D>,
     dir: &Path,
+    force: bool,
+    deadline: Option<Instant>,
 ) -> anyhow::Result<String> {
+    let out = Output::Gif(dir.join("plan.gif"));
+    if deadline.is_some_and(|d| Instant::now() >= d) {
+        return Ok(format!(
+            "warning: no video: the time limit (--time-limit) was spent before {} was rendered; the plan is written, `contact-rrt render` makes the video",
+            out.path().display()
+        ));
+    }
     set_llvmpipe_threads(2);
     scene.model.set_shadow_size(VIDEO_SHADOW_SIZE);
     let plan = PlanFiles::read(dir).map_err(anyhow::Error::msg)?;
-    let out = Output::Gif(dir.join("plan.gif"));
-    let stats = render_with_bar(scene, &plan, &VideoOptions::default(), &out)?;
+    let opts = VideoOptions {
+        force,
+        deadline,
+        ..VideoOptions::default()
+    };
+    let stats = render_with_bar(scene, &plan, &opts, &out)?;
     Ok(describe(&out, &stats))
 }
 
 /// Runs `keyframes`: prints what it wrote.
 pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
+    let qpos_path = a
+        .qpos
+        .clone()
+        .unwrap_or_else(|| a.plan_dir.join("qpos.csv"));
+    not_an_input("--qpos", &qpos_path, &a.scene, &a.plan_dir)?;
+    let (qpos_dir, qpos_name) = split(&qpos_path)?;
+    let claim = publish::Claim {
+        command: "keyframes",
+        force: a.force,
+    };
+    publish::check_place(&qpos_dir, &qpos_name, &claim, &|_| false)
+        .with_context(|| format!("cannot write {}", qpos_path.display()))?;
     let (scene, plan) = load(&a.scene, &a.plan_dir)?;
     let xml = std::fs::read_to_string(&a.scene)
         .with_context(|| format!("cannot read {}", a.scene.display()))?;
@@ -186,20 +268,22 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
         .clone()
         .unwrap_or_else(|| keyframes::default_path(&a.scene));
     keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
+    if same(&out, &qpos_path) || out == qpos_path {
+        anyhow::bail!(
+            "--out and --qpos both name {}; give them different files",
+            out.display()
+        );
+    }
     let model = with_scene!(&scene, s => &s.model);
     let (states, stopped) = keyframes::replay_states(model, &plan)?;
     let keys = keyframes::every(&states, a.every);
     let text = keyframes::with_keyframes(&xml, &keys).map_err(anyhow::Error::msg)?;
-    let qpos_path = a
-        .qpos
-        .clone()
-        .unwrap_or_else(|| a.plan_dir.join("qpos.csv"));
-    for (path, bytes) in [
-        (&out, text.into_bytes()),
-        (&qpos_path, keyframes::qpos_csv(model, &states).into_bytes()),
-    ] {
-        write(path, &bytes).with_context(|| format!("cannot write {}", path.display()))?;
-    }
+    write(&out, text.as_bytes()).with_context(|| format!("cannot write {}", out.display()))?;
+    let csv = keyframes::qpos_csv(model, &states);
+    publish::place(&qpos_dir, &qpos_name, &claim, &|_| false, &mut |p| {
+        write(p, csv.as_bytes())
+    })
+    .with_context(|| format!("cannot write {}", qpos_path.display()))?;
     let mut line = format!(
         "wrote {} ({} keys, every {} s) and {} ({} rows)",
         out.display(),
@@ -214,15 +298,21 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
     Ok(line)
 }
 
-/// Writes a file through a temporary and a rename.
-fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// The directory and the file name of an output path.
+fn split(path: &Path) -> std::io::Result<(PathBuf, String)> {
     let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
     };
     let name = path
         .file_name()
         .and_then(|n| n.to_str())
         .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
-    crate::app::report::write_atomic(dir, name, bytes)
+    Ok((dir, name.to_string()))
+}
+
+/// Writes a file through a temporary and a rename.
+fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let (dir, name) = split(path)?;
+    crate::app::publish::write_atomic(&dir, &name, bytes)
 }

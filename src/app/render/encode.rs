@@ -1,10 +1,67 @@
 //! Frames to files: an animated GIF (always available), numbered PNG frames in a
 //! directory, or an MP4 through `ffmpeg` when it is on the PATH. Every output is written
 //! through a temporary and a rename (PNG frames as one published set with a manifest), so
-//! a killed run leaves no partial file under the final name.
+//! a killed run leaves no partial file under the final name. An existing file is replaced
+//! only if it is a contact-rrt video ([`MARK`]) or owned by the set of its directory, or
+//! with `--force` ([`crate::app::publish::place`]).
+use crate::app::publish::{self, Claim};
 use std::io::{self, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
+
+/// The mark in every video `render` writes (a GIF comment, MP4 `comment` metadata): an
+/// existing file that carries it may be replaced.
+pub const MARK: &str = "written by contact-rrt render";
+
+/// The command's claim on what it writes.
+fn claim(force: bool) -> Claim<'static> {
+    Claim {
+        command: "render",
+        force,
+    }
+}
+
+/// Whether `path` is a video `render` wrote (it carries [`MARK`] in its first MiB).
+pub fn is_ours(path: &Path) -> bool {
+    use std::io::Read;
+    let mut head = Vec::new();
+    let read = std::fs::File::open(path).and_then(|f| f.take(1 << 20).read_to_end(&mut head));
+    read.is_ok() && head.windows(MARK.len()).any(|w| w == MARK.as_bytes())
+}
+
+/// The directory and file name of a video path.
+fn split(p: &Path) -> io::Result<(PathBuf, String)> {
+    let dir = match p.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    let name = p.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
+        io::Error::new(io::ErrorKind::InvalidInput, "the output needs a file name")
+    })?;
+    Ok((dir, name.to_string()))
+}
+
+/// Checks, before any frame is rendered, that `out` may be written (see [`open`]).
+pub fn check(out: &Output, force: bool) -> io::Result<()> {
+    match out {
+        Output::Frames(d) => {
+            if d.symlink_metadata().is_ok_and(|m| m.is_file()) {
+                return Err(io::Error::new(
+                    io::ErrorKind::AlreadyExists,
+                    format!(
+                        "{} is a file, not a directory for PNG frames; name a directory, a .gif or a .mp4",
+                        d.display()
+                    ),
+                ));
+            }
+            publish::check(d, &claim(force), &[])
+        }
+        Output::Gif(p) | Output::Mp4(p) => {
+            let (dir, name) = split(p)?;
+            publish::check_place(&dir, &name, &claim(force), &is_ours)
+        }
+    }
+}
 
 /// Where the frames go, chosen by the `--out` name.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -48,8 +105,16 @@ pub trait FrameSink: Send {
 }
 
 /// Opens the sink for `out`; checks what can be checked before any frame is rendered
-/// (ffmpeg on the PATH, the parent directory).
-pub fn open(out: &Output, width: usize, height: usize, fps: f64) -> io::Result<Box<dyn FrameSink>> {
+/// (ffmpeg on the PATH, the parent directory, an existing file, [`check`]). `force`:
+/// replace what is not a contact-rrt output there.
+pub fn open(
+    out: &Output,
+    width: usize,
+    height: usize,
+    fps: f64,
+    force: bool,
+) -> io::Result<Box<dyn FrameSink>> {
+    check(out, force)?;
     let parent = |p: &Path| -> PathBuf {
         match p.parent() {
             Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
@@ -65,15 +130,25 @@ pub fn open(out: &Output, width: usize, height: usize, fps: f64) -> io::Result<B
                     format!("directory {} does not exist", dir.display()),
                 ));
             }
-            Ok(Box::new(GifSink::new(p.clone(), width, height, fps)?))
+            Ok(Box::new(GifSink::new(
+                p.clone(),
+                width,
+                height,
+                fps,
+                force,
+            )?))
         }
         Output::Frames(d) => Ok(Box::new(PngSink {
             dir: d.clone(),
             width,
             height,
             files: Vec::new(),
+            force,
         })),
-        Output::Mp4(p) => Ok(Box::new(Mp4Sink::spawn(p, &parent(p), width, height, fps)?)),
+        Output::Mp4(p) => {
+            let sink = Mp4Sink::spawn(p, &parent(p), (width, height), fps, force)?;
+            Ok(Box::new(sink))
+        }
     }
 }
 
@@ -90,10 +165,17 @@ struct GifSink {
     /// The latest frame's indices, written when its successor (or the end) comes.
     pending: Option<Vec<u8>>,
     written: usize,
+    force: bool,
 }
 
 impl GifSink {
-    fn new(path: PathBuf, width: usize, height: usize, fps: f64) -> io::Result<GifSink> {
+    fn new(
+        path: PathBuf,
+        width: usize,
+        height: usize,
+        fps: f64,
+        force: bool,
+    ) -> io::Result<GifSink> {
         if width > u16::MAX as usize || height > u16::MAX as usize {
             return Err(io::Error::new(
                 io::ErrorKind::InvalidInput,
@@ -108,6 +190,7 @@ impl GifSink {
             enc: None,
             pending: None,
             written: 0,
+            force,
         })
     }
 
@@ -182,6 +265,8 @@ impl FrameSink for GifSink {
                     .map_err(io::Error::other)?;
             enc.set_repeat(gif::Repeat::Infinite)
                 .map_err(io::Error::other)?;
+            enc.write_raw_extension(gif::Extension::Comment.into(), &[MARK.as_bytes()])
+                .map_err(io::Error::other)?;
             self.enc = Some((enc, lut));
         }
         self.flush(0)?;
@@ -205,20 +290,12 @@ impl FrameSink for GifSink {
             return Err(io::Error::other("no frame was rendered"));
         };
         let bytes = enc.into_inner().map_err(io::Error::other)?;
-        write_file(&self.path, &bytes)
+        let (dir, name) = split(&self.path)?;
+        publish::place(&dir, &name, &claim(self.force), &is_ours, &mut |p| {
+            let (d, n) = split(p)?;
+            publish::write_atomic(&d, &n, &bytes)
+        })
     }
-}
-
-/// Writes a file through a temporary in its directory and a rename.
-fn write_file(path: &Path, bytes: &[u8]) -> io::Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().and_then(|n| n.to_str()).ok_or_else(|| {
-        io::Error::new(io::ErrorKind::InvalidInput, "the output needs a file name")
-    })?;
-    crate::app::report::write_atomic(dir, name, bytes)
 }
 
 /// PNG frames, published into the directory as one set (with `manifest.json`).
@@ -227,6 +304,7 @@ struct PngSink {
     width: usize,
     height: usize,
     files: Vec<(String, Vec<u8>)>,
+    force: bool,
 }
 
 /// One RGB frame as PNG bytes.
@@ -257,7 +335,7 @@ impl FrameSink for PngSink {
             .iter()
             .map(|(n, b)| (n.as_str(), &b[..]))
             .collect();
-        crate::app::publish::publish(&self.dir, &files).map(|_| ())
+        publish::publish(&self.dir, &claim(self.force), &files).map(|_| ())
     }
 }
 
@@ -266,15 +344,16 @@ struct Mp4Sink {
     child: Child,
     tmp: PathBuf,
     path: PathBuf,
+    force: bool,
 }
 
 impl Mp4Sink {
     fn spawn(
         path: &Path,
         dir: &Path,
-        width: usize,
-        height: usize,
+        (width, height): (usize, usize),
         fps: f64,
+        force: bool,
     ) -> io::Result<Mp4Sink> {
         let tmp = dir.join(crate::app::publish::temp_name("video") + ".mp4");
         let child = Command::new("ffmpeg")
@@ -282,7 +361,7 @@ impl Mp4Sink {
             .args(["-s", &format!("{width}x{height}"), "-r", &format!("{fps}")])
             .args(["-i", "-", "-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2"])
             .args(["-c:v", "libx264", "-pix_fmt", "yuv420p", "-movflags", "+faststart"])
-            .args(["-f", "mp4"])
+            .args(["-metadata", &format!("comment={MARK}"), "-f", "mp4"])
             .arg(&tmp)
             .stdin(Stdio::piped())
             .stdout(Stdio::null())
@@ -302,6 +381,7 @@ impl Mp4Sink {
             child,
             tmp,
             path: path.to_path_buf(),
+            force,
         })
     }
 }
@@ -319,7 +399,12 @@ impl FrameSink for Mp4Sink {
         drop(self.child.stdin.take());
         let out = self.child.wait_with_output()?;
         let result = if out.status.success() {
-            std::fs::rename(&self.tmp, &self.path)
+            let tmp = self.tmp.clone();
+            split(&self.path).and_then(|(dir, name)| {
+                publish::place(&dir, &name, &claim(self.force), &is_ours, &mut |p| {
+                    std::fs::rename(&tmp, p)
+                })
+            })
         } else {
             let msg = String::from_utf8_lossy(&out.stderr);
             Err(io::Error::other(format!(

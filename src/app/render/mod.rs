@@ -35,6 +35,11 @@ pub struct VideoOptions {
     /// 1: render and encode on one thread; 2 or more: encode on a second thread while
     /// the next frame is simulated and rendered (default 2).
     pub threads: usize,
+    /// Replace an existing file (or another command's set) that is not a contact-rrt
+    /// output of its directory (default off; `--force`).
+    pub force: bool,
+    /// Stop rendering here, keeping the frames so far (`plan --video`'s time limit).
+    pub deadline: Option<Instant>,
 }
 
 impl Default for VideoOptions {
@@ -47,6 +52,8 @@ impl Default for VideoOptions {
             camera: CameraChoice::Auto,
             shadows: true,
             threads: 2,
+            force: false,
+            deadline: None,
         }
     }
 }
@@ -78,6 +85,8 @@ pub enum VideoError {
 pub struct VideoStats {
     /// Frames written.
     pub frames: usize,
+    /// The frames of the whole video, when the deadline cut it short.
+    pub cut_from: Option<usize>,
     /// Simulated duration of the plan, s.
     pub plan_s: f64,
     /// Wall-clock time of the whole run (replay, rendering, encoding), s.
@@ -215,11 +224,19 @@ pub fn render_video<const D: usize>(
         io,
     };
     let mut pr = PlanRenderer::new(scene, plan, opts, &GlLibraries::from_env())?;
-    let mut sink = encode::open(out, opts.width, opts.height, opts.fps).map_err(out_err)?;
-    let steps = frame_steps(plan, opts.fps, opts.speed);
+    let mut sink =
+        encode::open(out, opts.width, opts.height, opts.fps, opts.force).map_err(out_err)?;
+    let mut steps = frame_steps(plan, opts.fps, opts.speed);
+    let all = steps.len();
+    // Past the deadline, no frame after the first is rendered.
+    let late = |k: usize| k > 0 && opts.deadline.is_some_and(|d| Instant::now() >= d);
     let total = steps.len();
     if opts.threads <= 1 {
-        for (k, &s) in steps.iter().enumerate() {
+        for (k, &s) in steps.clone().iter().enumerate() {
+            if late(k) {
+                steps.truncate(k);
+                break;
+            }
             sink.push(pr.frame(s)?).map_err(out_err)?;
             progress(k + 1, total);
         }
@@ -240,7 +257,11 @@ pub fn render_video<const D: usize>(
                 Err(std::io::Error::other("rendering stopped"))
             });
             let mut rendered = Ok(());
-            for (k, &s) in steps.iter().enumerate() {
+            for (k, &s) in steps.clone().iter().enumerate() {
+                if late(k) {
+                    steps.truncate(k);
+                    break;
+                }
                 match pr.frame(s) {
                     Ok(rgb) => {
                         if tx.send(Some(rgb.to_vec())).is_err() {
@@ -266,7 +287,8 @@ pub fn render_video<const D: usize>(
         })?;
     }
     Ok(VideoStats {
-        frames: total,
+        frames: steps.len(),
+        cut_from: (steps.len() < all).then_some(all),
         plan_s: plan.duration_s(),
         wall_s: started.elapsed().as_secs_f64(),
         note: pr.note(),
