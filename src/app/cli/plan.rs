@@ -30,14 +30,17 @@ pub struct PlanArgs {
 /// Runs `plan`; the time limit counts from `started`.
 pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
+    if let (Some(dir), true) = (&a.common.out, a.video) {
+        render::cli::check_video_after_plan(dir, a.common.force)?;
+    }
     // The limit covers the whole command, scene loading included.
     cfg.deadline = Some(a.common.deadline(started));
     let (text, failure) = with_scene!(&scene, s => plan_in(s, &a, &cfg))?;
     // The plan is published: a video that fails is a warning, never the plan's exit code.
     let video = match (&a.common.out, a.video) {
-        (Some(dir), true) => {
-            Some(with_scene!(&mut scene, s => render::cli::video_after_plan(s, dir)))
-        }
+        (Some(dir), true) => Some(with_scene!(&mut scene, s => {
+            render::cli::video_after_plan(s, dir, a.common.force, cfg.deadline)
+        })),
         _ => None,
     };
     emit(&text)?;
@@ -68,7 +71,7 @@ fn plan_in<const D: usize>(
     if let Some(dir) = &a.common.out {
         let svg =
             plot::plan_svg(scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-        report::write_plan_set(dir, scene, &plan, &svg)
+        report::write_plan_set(dir, scene, &plan, &svg, a.common.force)
             .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     let text = if a.common.json {

@@ -1,12 +1,15 @@
 //! The `render` and `keyframes` commands (and `plan --video`): their flags and what they
 //! run, kept here so that `main.rs` only dispatches.
+use super::encode;
 use super::keyframes;
 use super::replay::PlanFiles;
 use super::{render_video, CameraChoice, Output, VideoOptions, VideoStats};
+use crate::app::publish;
 use crate::with_scene;
 use crate::world::scene::{AnyScene, Overrides, Scene};
 use anyhow::Context;
 use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 /// `contact-rrt render`.
 #[derive(Debug, clap::Args)]
@@ -43,7 +46,9 @@ pub struct RenderArgs {
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub samples: Option<u8>,
     /// Draw the plan even if its set is incomplete (no manifest.json, or files not matching
-    /// it) or it does not replay to plan.json's final tip in this scene.
+    /// it) or it does not replay to plan.json's final tip in this scene; replace an
+    /// existing --out file that is not a contact-rrt video, or another command's output set
+    /// in the --out directory.
     #[arg(long)]
     pub force: bool,
 }
@@ -175,19 +180,27 @@ fn describe(out: &Output, s: &VideoStats) -> String {
     if let Some(n) = &s.note {
         line += &format!("\nnote: {n}");
     }
+    if let Some(all) = s.cut_from {
+        line += &format!(
+            "\nwarning: the video was cut at frame {} of {all} by the time limit (--time-limit); the plan is written whole, `contact-rrt render` makes the whole video",
+            s.frames
+        );
+    }
     line
 }
 
 /// Runs `render`: prints one line about the video written.
 pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
     set_llvmpipe_threads(a.threads);
+    let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
+    super::replay::refuse_input("--out", out.path(), &inputs(&a.scene, &a.plan_dir))
+        .map_err(anyhow::Error::msg)?;
+    encode::check(&out, a.force)
+        .with_context(|| format!("cannot write {}", out.path().display()))?;
     let (mut scene, plan, note) = load(&a.scene, &a.plan_dir, a.force)?;
     if let Some(n) = a.samples {
         with_scene!(&mut scene, s => s.model.set_offscreen_samples(n.into()));
     }
-    let out = Output::from_path(&a.out.clone().unwrap_or_else(|| a.plan_dir.join("plan.gif")));
-    super::replay::refuse_input("--out", out.path(), &inputs(&a.scene, &a.plan_dir))
-        .map_err(anyhow::Error::msg)?;
     let opts = VideoOptions {
         width: a.size.0,
         height: a.size.1,
@@ -196,6 +209,8 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
         camera: a.camera.clone(),
         shadows: !a.no_shadows,
         threads: a.threads,
+        force: a.force,
+        deadline: None,
     };
     let mut stats = with_scene!(&scene, s => render_with_bar(s, &plan, &opts, &out))?;
     if note.is_some() {
@@ -204,17 +219,37 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
     Ok(describe(&out, &stats))
 }
 
+/// `plan --out DIR --video`'s check before planning: DIR/plan.gif may be written.
+pub fn check_video_after_plan(dir: &Path, force: bool) -> anyhow::Result<()> {
+    let out = Output::Gif(dir.join("plan.gif"));
+    encode::check(&out, force).with_context(|| format!("cannot write {}", out.path().display()))
+}
+
 /// `plan --out DIR --video`: renders the plan just written to DIR/plan.gif with the
-/// default options; returns the line to print.
+/// default options, stopping at `deadline` (the frames so far make the video, with a
+/// warning); returns the lines to print.
 pub fn video_after_plan<const D: usize>(
     scene: &mut Scene<D>,
     dir: &Path,
+    force: bool,
+    deadline: Option<Instant>,
 ) -> anyhow::Result<String> {
+    let out = Output::Gif(dir.join("plan.gif"));
+    if deadline.is_some_and(|d| Instant::now() >= d) {
+        return Ok(format!(
+            "warning: no video: the time limit (--time-limit) was spent before {} was rendered; the plan is written, `contact-rrt render` makes the video",
+            out.path().display()
+        ));
+    }
     set_llvmpipe_threads(2);
     scene.model.set_shadow_size(VIDEO_SHADOW_SIZE);
     let plan = PlanFiles::read(dir).map_err(anyhow::Error::msg)?;
-    let out = Output::Gif(dir.join("plan.gif"));
-    let stats = render_with_bar(scene, &plan, &VideoOptions::default(), &out)?;
+    let opts = VideoOptions {
+        force,
+        deadline,
+        ..VideoOptions::default()
+    };
+    let stats = render_with_bar(scene, &plan, &opts, &out)?;
     Ok(describe(&out, &stats))
 }
 
@@ -285,14 +320,26 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
     }
     keyframes::check_output_dir(&a.scene, &xml, &out).map_err(anyhow::Error::msg)?;
     check_keyframes_outputs(a, &xml, model, &out, &qpos_path).map_err(anyhow::Error::msg)?;
+    // qpos.csv joins the output set of its directory (a plan's, say), so that a new set
+    // there removes it; a qpos.csv of this scene counts as this command's own.
+    let (qpos_dir, qpos_name) = split(&qpos_path)?;
+    let claim = publish::Claim {
+        command: "keyframes",
+        force: a.force,
+    };
+    let ours = |p: &Path| keyframes::is_qpos_csv(model, p);
+    publish::check_place(&qpos_dir, &qpos_name, &claim, &ours)
+        .with_context(|| format!("cannot write {}", qpos_path.display()))?;
     let (states, stopped) = keyframes::replay_states(model, &plan)?;
     let keys = keyframes::every(&states, a.every);
     let text = keyframes::with_keyframes(&xml, &keys)
         .map_err(|e| anyhow::anyhow!("cannot add keys to {}: {e}", a.scene.display()))?;
     keyframes::publish_scene(&out, &text).map_err(anyhow::Error::msg)?;
     let csv = keyframes::qpos_csv(model, &states);
-    write(&qpos_path, csv.as_bytes())
-        .with_context(|| format!("cannot write {}", qpos_path.display()))?;
+    publish::place(&qpos_dir, &qpos_name, &claim, &ours, &mut |p| {
+        write(p, csv.as_bytes())
+    })
+    .with_context(|| format!("cannot write {}", qpos_path.display()))?;
     let mut line = format!(
         "wrote {} ({} keys, every {} s) and {} ({} rows)",
         out.display(),
@@ -310,15 +357,21 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
     Ok(line)
 }
 
-/// Writes a file through a temporary and a rename.
-fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+/// The directory and the file name of an output path.
+fn split(path: &Path) -> std::io::Result<(PathBuf, String)> {
     let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
     };
     let name = path
         .file_name()
         .and_then(|n| n.to_str())
         .ok_or_else(|| std::io::Error::new(std::io::ErrorKind::InvalidInput, "not a file name"))?;
-    crate::app::report::write_atomic(dir, name, bytes)
+    Ok((dir, name.to_string()))
+}
+
+/// Writes a file through a temporary and a rename.
+fn write(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let (dir, name) = split(path)?;
+    crate::app::publish::write_atomic(&dir, &name, bytes)
 }
