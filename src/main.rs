@@ -2,7 +2,7 @@
 //! module in `contact_rrt::app::cli`, which does the work and prints.
 //!
 //! Exit codes: 0 a verified plan (or a finished bench), 1 no plan within the limits,
-//! 2 bad input.
+//! 2 bad input, 3 a regression against `bench --compare`'s baseline.
 use clap::{Parser, Subcommand};
 use contact_rrt::app::cli::{self, bench::BenchArgs, plan::PlanArgs, robustness::RobustnessArgs};
 use contact_rrt::app::render::cli::{KeyframesArgs, RenderArgs};

@@ -32,6 +32,8 @@ pub struct BenchArgs {
     /// Which planners.
     #[arg(long, value_enum, default_value = "both")]
     method: Methods,
+    #[command(flatten)]
+    gate: crate::app::gate::GateArgs,
 }
 
 /// Runs `bench`.
@@ -82,7 +84,8 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         publish_set(dir, "bench", a.common.force, &files)?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
-    Ok(ExitCode::SUCCESS)
+    let out = a.common.out.as_deref();
+    crate::app::gate::finish(&a.gate, &reports, out, a.common.force, a.common.json)
 }
 
 /// The table to print (one scene's Table I, or a suite's) with `footer`, and the JSON.

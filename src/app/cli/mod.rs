@@ -3,7 +3,8 @@
 //! [`crate::app::render::cli`]).
 //!
 //! Exit codes: 0 a verified plan (or a finished bench), 1 no plan within the limits,
-//! 2 bad input (a `plan --video` that fails after the plan is written is a warning).
+//! 2 bad input (a `plan --video` that fails after the plan is written is a warning),
+//! 3 a regression against `bench --compare`'s baseline ([`crate::app::gate`]).
 pub mod bench;
 pub mod common;
 pub mod output;
