@@ -17,22 +17,24 @@
      the same rollouts per plan and mean tip error (bench --trials 20); the 20 verified plans
      replayed open loop with integrator="implicit" all land, their final tips within 0.08 mm
      of Euler's (cargo run --release --example integrator_evidence -- SCENE implicit 20).
-     Contacts are the explicit pairs of <contact> (collision="predefined"): the shelf against
-     each arm geom and paper segment, the only pairs contype/conaffinity allow, each with the
-     max of its geoms' frictions (a 2.2 pair does not mix them). It skips the dynamic
-     broadphase. Evidence (10 segments): over 19541 states of 8 rollouts the contact sets
-     equal the dynamic ones and one step differs by at most 3e-14 in qvel; with the pairs'
-     default friction of 1 instead, by up to 2 rad/s. bench --trials 40 --threads 2, two
-     interleaved rounds: the same 40/40, 5.9 rollouts a plan and 0.0034 m tip error, median
-     417 / 412 -> 324 / 302 ms. -->
+     Contacts are the explicit pairs of <contact>: the shelf against each arm geom and paper
+     segment, each with the max of its geoms' frictions (a 2.2 pair does not mix them). Every
+     geom has contype = conaffinity = 0, so no dynamic contact is possible: MuJoCo 2.2 and
+     3.x / 4.x read the scene alike (2.x's collision="predefined" is gone from 3.0), and
+     contact-rrt's loader then skips 2.2's dynamic broadphase (mjCOL_PAIR, the same contacts
+     in the same order). Evidence (10 segments): over 19541 states of 8 rollouts the contact
+     sets equal the dynamic ones of contype 4 / 2 / 1 bits and one step differs by at most
+     3e-14 in qvel; with the pairs' default friction of 1 instead, by up to 2 rad/s. bench
+     --trials 40 --threads 2, two interleaved rounds: the same 40/40, 5.9 rollouts a plan and
+     0.0034 m tip error, median 417 / 412 -> 324 / 302 ms with the broadphase skipped. -->
 <mujoco model="ur5_paper_shelf">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="Euler" collision="predefined" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
   <size nconmax="100" njmax="400"/>
 
   <default>
     <joint armature="0.1" damping="60"/>
-    <geom contype="4" conaffinity="1" rgba="0.7 0.7 0.75 1"/>
+    <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
     <position kp="20000" forcerange="-150 150"/>
     <default class="wrist">
       <joint damping="8"/>
@@ -40,7 +42,7 @@
     </default>
     <default class="paper">
       <joint type="hinge" axis="1 0 0" stiffness="0.000833333" damping="0.0001" armature="1e-7" range="-1.8 1.8"/>
-      <geom type="capsule" size="0.002" mass="8e-05" contype="2" conaffinity="1"
+      <geom type="capsule" size="0.002" mass="8e-05" contype="0" conaffinity="0"
             friction="0.5 0.005 0.0001" rgba="0.97 0.97 0.92 1"/>
     </default>
   </default>
@@ -55,7 +57,7 @@
     <light pos="0.4 -1.5 2" dir="0 1 -1"/>
     <geom name="floor" type="plane" size="2 2 0.05" pos="0 0 -0.2" material="grid" contype="0" conaffinity="0"/>
     <!-- The shelf: top at z = 0.2 m, x = 0.45 .. 0.75 m, centred on the arm's plane y = 0. -->
-    <geom name="shelf" type="box" pos="0.6 0 0" size="0.15 0.15 0.2" contype="1" conaffinity="1"
+    <geom name="shelf" type="box" pos="0.6 0 0" size="0.15 0.15 0.2" contype="0" conaffinity="0"
           friction="0.5 0.005 0.0001" rgba="0.8 0.3 0.3 1"/>
 
     <!-- The base stands on a 0.25 m pedestal at y = -d4, so that the arm's working plane is

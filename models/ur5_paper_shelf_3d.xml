@@ -37,12 +37,12 @@
      holding the twist (friction 0.5). -->
 <mujoco model="ur5_paper_shelf_3d">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="Euler" collision="predefined" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
   <size nconmax="100" njmax="400"/>
 
   <default>
     <joint armature="0.1" damping="60"/>
-    <geom contype="4" conaffinity="1" rgba="0.7 0.7 0.75 1"/>
+    <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
     <position kp="20000" forcerange="-150 150"/>
     <default class="wrist">
       <joint damping="8"/>
@@ -50,7 +50,7 @@
     </default>
     <default class="paper">
       <joint type="hinge" axis="1 0 0" stiffness="0.000833333" damping="0.0001" armature="1e-7" range="-1.8 1.8"/>
-      <geom type="capsule" size="0.002" mass="8e-05" contype="2" conaffinity="1"
+      <geom type="capsule" size="0.002" mass="8e-05" contype="0" conaffinity="0"
             friction="0.5 0.005 0.0001" rgba="0.97 0.97 0.92 1"/>
       <!-- Twist about the segment's long axis: G*J/l (G = E/(2*(1+nu)), nu = 0.3,
            J = w*t^3/3), damping with the same 0.12 s loss time, the same armature. -->
@@ -72,7 +72,7 @@
     <!-- The shelf: top at z = 0.2 m, 0.3 x 0.3 m, centred at (0.55, 0.18) and
          turned 40 degrees about z, off the arm's plane y = 0. -->
     <geom name="shelf" type="box" pos="0.55 0.18 0" euler="0 0 0.698132" size="0.15 0.15 0.2"
-          contype="1" conaffinity="1" friction="0.5 0.005 0.0001" rgba="0.8 0.3 0.3 1"/>
+          contype="0" conaffinity="0" friction="0.5 0.005 0.0001" rgba="0.8 0.3 0.3 1"/>
 
     <!-- The base stands on a 0.25 m pedestal at y = -d4, so that the arm's working plane is
          y = 0 and the shelf lies in easy reach. -->

@@ -81,9 +81,9 @@ ARM_GEOMS = ["link_base", "link_shoulder", "link_upper_arm", "link_forearm", "li
 
 def contact_pairs():
     """The only contacts the scene can have, as explicit pairs: the shelf against every arm
-    geom and every paper segment (contype/conaffinity allow nothing else). MuJoCo 2.2's
-    dynamic broadphase (a covariance frame by mju_eig3 and a qsort every step) is then
-    skipped. A pair's friction does not mix from its geoms in 2.2 (it defaults to 1), so
+    geom and every paper segment; every geom has contype = conaffinity = 0, so nothing else
+    collides, in MuJoCo 2.2 and in 3.x / 4.x alike. contact-rrt's loader then skips 2.2's
+    dynamic broadphase (a covariance frame by mju_eig3 and a qsort every step). A pair's friction does not mix from its geoms in 2.2 (it defaults to 1), so
     each pair gives the max of its two geoms' frictions, as a dynamic contact would: 1 for
     the arm (MuJoCo's default), 0.5 for the paper against the 0.5 shelf."""
     rows = [f'    <pair geom1="shelf" geom2="{g}" friction="1 1 0.005 0.0001 0.0001"/>'
@@ -140,7 +140,7 @@ def three_d_parts():
 """
     paper_default = f"""    <default class="paper">
       <joint type="hinge" axis="1 0 0" stiffness="{k:.6g}" damping="{c:.6g}" armature="1e-7" range="-1.8 1.8"/>
-      <geom type="capsule" size="0.002" mass="{m:.6g}" contype="2" conaffinity="1"
+      <geom type="capsule" size="0.002" mass="{m:.6g}" contype="0" conaffinity="0"
             friction="0.5 0.005 0.0001" rgba="0.97 0.97 0.92 1"/>
       <!-- Twist about the segment's long axis: G*J/l (G = E/(2*(1+nu)), nu = {nu},
            J = w*t^3/3), damping with the same 0.12 s loss time, the same armature. -->
@@ -155,7 +155,7 @@ def three_d_parts():
     shelf = f"""    <!-- The shelf: top at z = {top:g} m, {2 * hx:g} x {2 * hy:g} m, centred at ({cx:g}, {cy:g}) and
          turned {SHELF_YAW_DEG:g} degrees about z, off the arm's plane y = 0. -->
     <geom name="shelf" type="box" pos="{cx:g} {cy:g} {top - 0.2:g}" euler="0 0 {yaw:.6g}" size="{hx:g} {hy:g} 0.2"
-          contype="1" conaffinity="1" friction="0.5 0.005 0.0001" rgba="0.8 0.3 0.3 1"/>
+          contype="0" conaffinity="0" friction="0.5 0.005 0.0001" rgba="0.8 0.3 0.3 1"/>
 """
     task = f"""    <text name="crrt_task_dims" data="xyz"/>
     <numeric name="crrt_bounds" data="{nums(BOUNDS_3D)}"/>
@@ -190,23 +190,25 @@ else:
      the same rollouts per plan and mean tip error (bench --trials 20); the 20 verified plans
      replayed open loop with integrator="implicit" all land, their final tips within 0.08 mm
      of Euler's (cargo run --release --example integrator_evidence -- SCENE implicit 20).
-     Contacts are the explicit pairs of <contact> (collision="predefined"): the shelf against
-     each arm geom and paper segment, the only pairs contype/conaffinity allow, each with the
-     max of its geoms' frictions (a 2.2 pair does not mix them). It skips the dynamic
-     broadphase. Evidence (10 segments): over 19541 states of 8 rollouts the contact sets
-     equal the dynamic ones and one step differs by at most 3e-14 in qvel; with the pairs'
-     default friction of 1 instead, by up to 2 rad/s. bench --trials 40 --threads 2, two
-     interleaved rounds: the same 40/40, 5.9 rollouts a plan and 0.0034 m tip error, median
-     417 / 412 -> 324 / 302 ms. -->
+     Contacts are the explicit pairs of <contact>: the shelf against each arm geom and paper
+     segment, each with the max of its geoms' frictions (a 2.2 pair does not mix them). Every
+     geom has contype = conaffinity = 0, so no dynamic contact is possible: MuJoCo 2.2 and
+     3.x / 4.x read the scene alike (2.x's collision="predefined" is gone from 3.0), and
+     contact-rrt's loader then skips 2.2's dynamic broadphase (mjCOL_PAIR, the same contacts
+     in the same order). Evidence (10 segments): over 19541 states of 8 rollouts the contact
+     sets equal the dynamic ones of contype 4 / 2 / 1 bits and one step differs by at most
+     3e-14 in qvel; with the pairs' default friction of 1 instead, by up to 2 rad/s. bench
+     --trials 40 --threads 2, two interleaved rounds: the same 40/40, 5.9 rollouts a plan and
+     0.0034 m tip error, median 417 / 412 -> 324 / 302 ms with the broadphase skipped. -->
 """
     paper_default = f"""    <default class="paper">
       <joint type="hinge" axis="1 0 0" stiffness="{k:.6g}" damping="{c:.6g}" armature="1e-7" range="-1.8 1.8"/>
-      <geom type="capsule" size="0.002" mass="{m:.6g}" contype="2" conaffinity="1"
+      <geom type="capsule" size="0.002" mass="{m:.6g}" contype="0" conaffinity="0"
             friction="0.5 0.005 0.0001" rgba="0.97 0.97 0.92 1"/>
     </default>
 """
     shelf = f"""    <!-- The shelf: top at z = 0.2 m, x = 0.45 .. 0.75 m, centred on the arm's plane y = 0. -->
-    <geom name="shelf" type="box" pos="0.6 0 0" size="0.15 0.15 0.2" contype="1" conaffinity="1"
+    <geom name="shelf" type="box" pos="0.6 0 0" size="0.15 0.15 0.2" contype="0" conaffinity="0"
           friction="0.5 0.005 0.0001" rgba="0.8 0.3 0.3 1"/>
 """
     task = f"""    <numeric name="crrt_bounds" data="0.1 0.25 0.85 0.75"/>
@@ -216,12 +218,12 @@ else:
 """
 print(f"""{header}<mujoco model="{model}">
   <compiler angle="radian" autolimits="true"/>
-  <option timestep="0.002" integrator="Euler" collision="predefined" gravity="0 0 -9.81"/>
+  <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>
   <size nconmax="100" njmax="400"/>
 
   <default>
     <joint armature="0.1" damping="60"/>
-    <geom contype="4" conaffinity="1" rgba="0.7 0.7 0.75 1"/>
+    <geom contype="0" conaffinity="0" rgba="0.7 0.7 0.75 1"/>
     <position kp="20000" forcerange="-150 150"/>
     <default class="wrist">
       <joint damping="8"/>

@@ -1,6 +1,7 @@
 //! `Model::geoms_collide` against MuJoCo itself: in scenes where every geom overlaps every
 //! other, the geom pairs MuJoCo reports contacts for must be exactly those the rule says
-//! collide. The scenes cover explicit pairs, `collision="predefined"` and `"dynamic"`,
+//! collide. The scenes cover explicit pairs, `collision="predefined"` and `"dynamic"`, pairs
+//! with every geom's contype and conaffinity zero,
 //! `<exclude>`, contype/conaffinity, parent and child bodies with `filterparent` on and off,
 //! bodies welded together, and plane-plane.
 use contact_rrt::mujoco::{Data, Model};
@@ -83,6 +84,20 @@ fn the_collision_rule_matches_mujocos_contacts() {
         ("pairs and excludes", scene("", pairs)),
         ("predefined", scene(r#"collision="predefined""#, pairs)),
         ("dynamic", scene(r#"collision="dynamic""#, pairs)),
+        (
+            // Pair-only collision as MuJoCo 3 reads it too (its `collision` attribute is
+            // gone): every geom's bits zero, so only the explicit pairs collide (the loader
+            // then skips 2.2's broadphase).
+            "pairs, all bits zero",
+            scene("", pairs)
+                .replace(
+                    "<mujoco>",
+                    r#"<mujoco><default><geom contype="0" conaffinity="0"/></default>"#,
+                )
+                .replace(r#"contype="2" conaffinity="2""#, "")
+                .replace(r#"contype="2" conaffinity="1""#, "")
+                .replace(r#"contype="4" conaffinity="4""#, ""),
+        ),
         (
             "filterparent off",
             scene(r#""#, "").replace(

@@ -178,6 +178,12 @@ impl Model {
     /// height fields, textures, skins; see `src/mujoco/files.rs`) must be regular files where they
     /// exist: opening a FIFO or a device would block forever ([`Error::Refused`]). After
     /// compiling, `<option timestep>` must be positive and finite.
+    ///
+    /// A model in which no geom's contype meets any geom's conaffinity can have no dynamic
+    /// contact, only its explicit `<pair>`s: it is switched to `collision="predefined"`
+    /// (mjCOL_PAIR), which makes the same contacts in the same order and skips 2.2's
+    /// broadphase. Scenes state pair-only collision that way (contype = conaffinity = 0),
+    /// which 3.0 and later read the same; 2.x's `collision` attribute is gone from them.
     pub fn from_xml(path: impl AsRef<Path>) -> Result<Model> {
         init()?;
         let path = path.as_ref();
@@ -193,7 +199,26 @@ impl Model {
                 "<option timestep> is {dt}; it must be a positive number of seconds (e.g. 0.002)"
             )));
         }
+        let mut model = model;
+        model.skip_empty_broadphase();
         Ok(model)
+    }
+
+    /// `collision="predefined"` when the default mode's dynamic half can make no contact:
+    /// no geom's contype meets any geom's conaffinity, so every body pair the broadphase
+    /// finds is dropped by the bitmask filter and only the explicit pairs collide.
+    fn skip_empty_broadphase(&mut self) {
+        let ngeom = self.ngeom();
+        let types = self.array(self.m().geom_contype, ngeom);
+        let affinities = self.array(self.m().geom_conaffinity, ngeom);
+        let any_type = types.iter().fold(0, |acc, &t| acc | t);
+        let any_affinity = affinities.iter().fold(0, |acc, &a| acc | a);
+        if self.m().opt.collision as u32 == sys::mjtCollision__mjCOL_ALL
+            && any_type & any_affinity == 0
+        {
+            // SAFETY: &mut self proves no Data borrows this model; writing a plain field.
+            unsafe { self.raw.as_mut().opt.collision = sys::mjtCollision__mjCOL_PAIR as _ };
+        }
     }
 
     /// `mj_loadXML` on `path`, its errors as [`Error::Load`].
