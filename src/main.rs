@@ -4,7 +4,9 @@
 //! Exit codes: 0 a verified plan (or a finished bench), 1 no plan within the limits,
 //! 2 bad input.
 use clap::{Parser, Subcommand};
-use contact_rrt::app::cli::{self, bench::BenchArgs, plan::PlanArgs, robustness::RobustnessArgs};
+use contact_rrt::app::cli::{
+    self, bench::BenchArgs, merge::MergeArgs, plan::PlanArgs, robustness::RobustnessArgs,
+};
 use contact_rrt::app::render::cli::{KeyframesArgs, RenderArgs};
 use std::process::ExitCode;
 use std::time::Instant;
@@ -29,6 +31,9 @@ enum Command {
     /// Plans seeds nominally and robustly (--robust K, default 4), then replays every
     /// verified plan on a held-out grid of perturbed models and counts what still lands.
     Robustness(RobustnessArgs),
+    /// Merges the --out sets of the shards of one `bench --shard I/N` or `robustness
+    /// --shard I/N` run into the whole run's report, tables and figures.
+    Merge(MergeArgs),
     /// Renders a saved plan to a GIF, PNG frames or an MP4 (headless MuJoCo on EGL).
     Render(RenderArgs),
     /// Writes a copy of the scene with <keyframe> entries of a saved plan, and its qpos.csv.
@@ -50,6 +55,7 @@ fn run(command: Command, started: Instant) -> ExitCode {
         Command::Plan(a) => cli::plan::run(a, started),
         Command::Bench(a) => cli::bench::run(a),
         Command::Robustness(a) => cli::robustness::run(a),
+        Command::Merge(a) => cli::merge::run(a),
         Command::Render(a) => cli::render(&a),
         Command::Keyframes(a) => cli::keyframes(&a),
     };

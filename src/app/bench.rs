@@ -1,11 +1,12 @@
 //! The `bench` job: N seeded trials of each method on one scene, summarised as the paper's
 //! Table I (plus median and p90 plan time, rollouts per plan and final tip error).
+use crate::app::shard::ShardInfo;
 use crate::planner::{self, Method, PlanConfig, PlanError, Timings};
 use crate::world::scene::Scene;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One trial.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct Trial {
     /// Planner.
     pub method: Method,
@@ -88,66 +89,106 @@ pub struct BenchReport {
     pub summary: Vec<Summary>,
     /// One record per trial.
     pub trials: Vec<Trial>,
+    /// With `--shard I/N`: which shard of which run (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<ShardInfo>,
 }
 
-/// Runs `trials` seeds (seed, seed+1, ...) of each method; `progress` is called after
-/// each trial.
+/// Runs the trials of `seeds` (seed, seed+1, ... for a whole run) of each method;
+/// `progress` is called after each trial.
 pub fn run<const D: usize>(
     scene: &Scene<D>,
     methods: &[Method],
-    trials: usize,
-    seed: u64,
+    seeds: &[u64],
     base: &PlanConfig,
     mut progress: impl FnMut(),
 ) -> Result<BenchReport, PlanError> {
     let mut all = Vec::new();
     for &method in methods {
-        for i in 0..trials as u64 {
-            let cfg = PlanConfig {
-                method,
-                seed: seed + i,
-                ..base.clone()
-            };
-            let p = planner::plan(scene, &cfg)?;
-            all.push(Trial {
-                method,
-                seed: cfg.seed,
-                success: p.success,
-                time_s: p.timings.total_s,
-                timings: p.timings.clone(),
-                rollouts: p.stats.rollouts,
-                rollout_steps: p.stats.rollout_steps,
-                phase_steps: [
-                    p.stats.rollout_phases.dwell,
-                    p.stats.rollout_phases.contact,
-                    p.stats.rollout_phases.settle,
-                    p.stats.verify_steps,
-                    p.robust.as_ref().map_or(0, |r| r.member_steps),
-                ],
-                verify_phase_steps: p.stats.verify_phases.to_array(),
-                tip_error_m: p
-                    .outcome
-                    .as_ref()
-                    .map(|o| o.tip_error_m)
-                    .filter(|e| e.is_finite()),
-                robot_contact_n: p.max_robot_contact_n(),
-                via_points: p.candidate.as_ref().map_or(0, |c| c.via.len()),
-                failure: p.failure.as_ref().map(ToString::to_string),
-                ensemble_within: p
-                    .robust
-                    .as_ref()
-                    .filter(|r| !r.members.is_empty())
-                    .map(|r| r.fraction_within),
-            });
+        for &seed in seeds {
+            all.push(trial(scene, method, seed, base)?);
             progress();
         }
     }
-    let summary = methods.iter().map(|&m| summarise(m, &all)).collect();
-    Ok(BenchReport {
-        scene: scene.path.display().to_string(),
-        threads: base.threads,
+    Ok(report(
+        scene.path.display().to_string(),
+        base.threads,
+        methods,
+        all,
+    ))
+}
+
+/// The report of `trials` (method by method in the order of `methods`, each by seed):
+/// the summaries recomputed from the trials alone, as `merge` does for shards.
+pub fn report(
+    scene: String,
+    threads: usize,
+    methods: &[Method],
+    trials: Vec<Trial>,
+) -> BenchReport {
+    let summary = methods.iter().map(|&m| summarise(m, &trials)).collect();
+    BenchReport {
+        scene,
+        threads,
         summary,
-        trials: all,
+        trials,
+        shard: None,
+    }
+}
+
+/// The footer line under a bench's table: the trials, seeds and threads of the run.
+pub fn footer(trials: usize, seed: u64, threads: usize) -> String {
+    format!(
+        "{} trials per method and scene, seeds {}..{}, {} threads\n",
+        trials,
+        seed,
+        seed + trials as u64 - 1,
+        threads
+    )
+}
+
+/// One trial: `method` planned with `seed`.
+fn trial<const D: usize>(
+    scene: &Scene<D>,
+    method: Method,
+    seed: u64,
+    base: &PlanConfig,
+) -> Result<Trial, PlanError> {
+    let cfg = PlanConfig {
+        method,
+        seed,
+        ..base.clone()
+    };
+    let p = planner::plan(scene, &cfg)?;
+    Ok(Trial {
+        method,
+        seed: cfg.seed,
+        success: p.success,
+        time_s: p.timings.total_s,
+        timings: p.timings.clone(),
+        rollouts: p.stats.rollouts,
+        rollout_steps: p.stats.rollout_steps,
+        phase_steps: [
+            p.stats.rollout_phases.dwell,
+            p.stats.rollout_phases.contact,
+            p.stats.rollout_phases.settle,
+            p.stats.verify_steps,
+            p.robust.as_ref().map_or(0, |r| r.member_steps),
+        ],
+        verify_phase_steps: p.stats.verify_phases.to_array(),
+        tip_error_m: p
+            .outcome
+            .as_ref()
+            .map(|o| o.tip_error_m)
+            .filter(|e| e.is_finite()),
+        robot_contact_n: p.max_robot_contact_n(),
+        via_points: p.candidate.as_ref().map_or(0, |c| c.via.len()),
+        failure: p.failure.as_ref().map(ToString::to_string),
+        ensemble_within: p
+            .robust
+            .as_ref()
+            .filter(|r| !r.members.is_empty())
+            .map(|r| r.fraction_within),
     })
 }
 

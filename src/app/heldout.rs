@@ -3,13 +3,14 @@
 //! parameter changed per cell, none of them drawn for planning), and count the (plan,
 //! cell) pairs that still land within tolerance.
 use crate::app::bench::quantile;
+use crate::app::shard::ShardInfo;
 use crate::planner::{self, PlanConfig, PlanError};
 use crate::robust::{replay_on, Member, Perturbation};
 use crate::world::scene::Scene;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// One plan's record.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct PlanRecord {
     /// Seed.
     pub seed: u64,
@@ -26,7 +27,7 @@ pub struct PlanRecord {
 }
 
 /// One held-out cell's tally.
-#[derive(Debug, Clone, Serialize)]
+#[derive(Debug, Clone, Serialize, Deserialize)]
 pub struct CellRecord {
     /// What the cell changes.
     pub label: String,
@@ -67,16 +68,18 @@ pub struct ModeReport {
     pub cells: Vec<CellRecord>,
     /// Per plan.
     pub plans: Vec<PlanRecord>,
+    /// With `--shard I/N`: which shard of which run (absent otherwise).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub shard: Option<ShardInfo>,
 }
 
-/// Plans `seeds` seeds from `seed` with `base` nominally and with an ensemble of `k`
+/// Plans the seeds of `seeds` with `base` nominally and with an ensemble of `k`
 /// members, and replays each verified plan on the held-out grid; `progress` is called
 /// after each seed.
 pub fn run<const D: usize>(
     scene: &Scene<D>,
     base: &PlanConfig,
-    seeds: usize,
-    seed: u64,
+    seeds: &[u64],
     k: usize,
     mut progress: impl FnMut(),
 ) -> Result<Vec<ModeReport>, PlanError> {
@@ -86,10 +89,10 @@ pub fn run<const D: usize>(
         .collect::<Result<_, crate::mujoco::Error>>()?;
     let tol = scene.tolerance_m;
     let mut modes: Vec<(usize, Vec<PlanRecord>)> = vec![(0, Vec::new()), (k, Vec::new())];
-    for i in 0..seeds as u64 {
+    for &seed in seeds {
         for (members, records) in modes.iter_mut() {
             let mut cfg = PlanConfig {
-                seed: seed + i,
+                seed,
                 ..base.clone()
             };
             cfg.robust.members = *members;
@@ -117,15 +120,19 @@ pub fn run<const D: usize>(
         }
         progress();
     }
+    let cells: Vec<Perturbation> = grid.iter().map(|m| m.perturbation).collect();
+    let path = scene.path.display().to_string();
     Ok(modes
         .into_iter()
-        .map(|(members, plans)| summarise(scene, &grid, members, plans))
+        .map(|(members, plans)| report(path.clone(), &cells, members, plans))
         .collect())
 }
 
-fn summarise<const D: usize>(
-    scene: &Scene<D>,
-    grid: &[Member],
+/// The report of one scene and mode from its plans (by seed) and the held-out grid's
+/// `cells`: every tally recomputed from the plans alone, as `merge` does for shards.
+pub fn report(
+    scene: String,
+    grid: &[Perturbation],
     members: usize,
     plans: Vec<PlanRecord>,
 ) -> ModeReport {
@@ -135,19 +142,19 @@ fn summarise<const D: usize>(
     let cells: Vec<CellRecord> = grid
         .iter()
         .map(|c| {
-            let label = c.perturbation.label();
+            let label = c.label();
             CellRecord {
                 within: verified
                     .iter()
                     .filter(|p| !p.failed_cells.contains(&label))
                     .count(),
                 label,
-                perturbation: c.perturbation,
+                perturbation: *c,
             }
         })
         .collect();
     ModeReport {
-        scene: scene.path.display().to_string(),
+        scene,
         mode: if members == 0 {
             "nominal".into()
         } else {
@@ -168,6 +175,7 @@ fn summarise<const D: usize>(
             .count(),
         cells,
         plans,
+        shard: None,
     }
 }
 

@@ -12,7 +12,9 @@ use crate::world::geometry::Point;
 use std::time::Instant;
 
 /// Which planner.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, clap::ValueEnum)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
     /// Pseudo goal just outside C, validated in simulation, then RRT to it (the paper's).
@@ -89,7 +91,7 @@ impl Default for PlanConfig {
 }
 
 /// Wall-clock time per phase, s.
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Timings {
     /// Pseudo-goal sampling and batched rollouts.
     pub rollouts_s: f64,

@@ -137,7 +137,7 @@ impl Uncertainty {
 }
 
 /// One perturbed world: factors on the nominal parameters and a shift of the obstacles.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Perturbation {
     /// Friction factor (every geom and pair).
     pub friction: f64,
@@ -152,7 +152,7 @@ pub struct Perturbation {
     /// Shift of every obstacle in world x and z, m.
     pub obstacle_shift_m: [f64; 2],
     /// Shift of every obstacle in world y, m (3-D scenes; absent from JSON when 0).
-    #[serde(skip_serializing_if = "is_zero")]
+    #[serde(default, skip_serializing_if = "is_zero")]
     pub obstacle_shift_y_m: f64,
 }
 

@@ -4,6 +4,7 @@ use super::common::Common;
 use super::output::{check_out, emit, progress_bar, publish_set};
 use crate::app::bench::{self, BenchReport};
 use crate::app::plot;
+use crate::app::shard::{RunInfo, Shard, ShardInfo};
 use crate::planner::{Method, PlanConfig};
 use crate::with_scene;
 use clap::ValueEnum;
@@ -32,6 +33,10 @@ pub struct BenchArgs {
     /// Which planners.
     #[arg(long, value_enum, default_value = "both")]
     method: Methods,
+    /// Run only shard I of N (from 0) of the trials: trial i (seed S+i) if i mod N = I,
+    /// for every scene and method (a job array's task; `merge` joins the shards' --out).
+    #[arg(long, value_name = "I/N", value_parser = Shard::parse, allow_hyphen_values = true)]
+    shard: Option<Shard>,
 }
 
 /// Runs `bench`.
@@ -56,7 +61,14 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
         check_out(dir, "bench", a.common.force, &names)?;
     }
-    let bar = progress_bar((a.trials * methods.len() * scenes.len()) as u64, "trials");
+    let seeds = a
+        .shard
+        .unwrap_or(Shard::whole())
+        .seeds(a.trials, a.common.seed);
+    let bar = progress_bar(
+        (seeds.len() * methods.len() * scenes.len()) as u64,
+        "trials",
+    );
     let mut reports = Vec::new();
     for scene in &scenes {
         reports.push(with_scene!(scene, scene => {
@@ -64,17 +76,40 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 robust: a.common.robust_config(scene, a.common.robust),
                 ..cfg.clone()
             };
-            bench::run(scene, methods, a.trials, a.common.seed, &cfg, || bar.inc(1))
+            bench::run(scene, methods, &seeds, &cfg, || bar.inc(1))
         })?);
     }
     bar.finish_and_clear();
-    let footer = format!(
-        "{} trials per method and scene, seeds {}..{}, {} threads\n",
-        a.trials,
-        a.common.seed,
-        a.common.seed + a.trials as u64 - 1,
-        cfg.threads
-    );
+    let footer = match a.shard {
+        Some(shard) => {
+            let run = RunInfo {
+                command: "bench".into(),
+                scenes: paths.clone(),
+                methods: methods.to_vec(),
+                runs: a.trials,
+                seed: a.common.seed,
+                options: a.common.plan_options(),
+            };
+            let (threads, info) = (
+                cfg.threads,
+                ShardInfo {
+                    shard,
+                    threads: cfg.threads,
+                    run,
+                },
+            );
+            reports
+                .iter_mut()
+                .for_each(|r| r.shard = Some(info.clone()));
+            shard.footer(
+                a.trials,
+                "trials per method and scene",
+                a.common.seed,
+                threads,
+            )
+        }
+        None => bench::footer(a.trials, a.common.seed, cfg.threads),
+    };
     let (table, json) = table_and_json(&reports, &footer);
     if let Some(dir) = &a.common.out {
         let files = out_files(&reports, &names, &table, &json)?;
@@ -86,7 +121,7 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
 }
 
 /// The table to print (one scene's Table I, or a suite's) with `footer`, and the JSON.
-fn table_and_json(reports: &[BenchReport], footer: &str) -> (String, String) {
+pub(super) fn table_and_json(reports: &[BenchReport], footer: &str) -> (String, String) {
     if reports.len() == 1 {
         let r = &reports[0];
         (
@@ -104,7 +139,7 @@ fn table_and_json(reports: &[BenchReport], footer: &str) -> (String, String) {
 /// The names of `--out`'s set for the scenes at `paths`: table.md, bench.json, then
 /// plan_time.svg for one scene, else plan_time_<label>.svg each (the label of
 /// [`bench::labels`] without `.xml`, `/` as `_`; distinct, a `-2`.. added if need be).
-fn out_names(paths: &[String]) -> Vec<String> {
+pub(super) fn out_names(paths: &[String]) -> Vec<String> {
     let mut names = vec!["table.md".to_string(), "bench.json".to_string()];
     if paths.len() == 1 {
         names.push("plan_time.svg".into());
@@ -129,7 +164,7 @@ fn out_names(paths: &[String]) -> Vec<String> {
 
 /// `--out`'s set: table.md, bench.json and the plots (named by [`out_names`]), published
 /// together.
-fn out_files(
+pub(super) fn out_files(
     reports: &[BenchReport],
     names: &[String],
     table: &str,

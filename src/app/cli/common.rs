@@ -123,6 +123,27 @@ impl Common {
         cfg
     }
 
+    /// Every option that shapes the plans, by flag name (`--threads` and the outputs'
+    /// options do not): what a sharded run records, so that `merge` can tell its shards.
+    pub fn plan_options(&self) -> serde_json::Value {
+        serde_json::json!({
+            "goal": self.goal.as_ref().map(|c| &c.0),
+            "goal_base": self.goal_base.as_ref().map(|c| &c.0),
+            "tolerance": self.tolerance,
+            "max_dwell": self.max_dwell,
+            "max_verifications": self.max_verifications,
+            "time_limit": self.time_limit,
+            "robust": self.robust,
+            "uncertainty": self.uncertainty,
+            "robust_pass": self.robust_pass,
+            "arrival_tolerance": self.arrival_tolerance,
+            "full_batches": self.full_batches,
+            "full_settles": self.full_settles,
+            "no_ahead": self.no_ahead,
+            "drawn_order": self.drawn_order,
+        })
+    }
+
     /// The robust-planning settings the options give for `scene`, with `members`.
     pub fn robust_config<const D: usize>(&self, scene: &Scene<D>, members: usize) -> RobustConfig {
         RobustConfig {

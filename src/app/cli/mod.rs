@@ -6,6 +6,7 @@
 //! 2 bad input (a `plan --video` that fails after the plan is written is a warning).
 pub mod bench;
 pub mod common;
+pub mod merge;
 pub mod output;
 pub mod plan;
 pub mod robustness;

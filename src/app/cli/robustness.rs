@@ -2,14 +2,15 @@
 //! replayed on a held-out grid of perturbed models; the table or JSON, and `--out`'s set.
 use super::common::Common;
 use super::output::{check_out, emit, progress_bar, publish_set};
-use crate::app::heldout;
+use crate::app::heldout::{self, ModeReport};
+use crate::app::shard::{RunInfo, Shard, ShardInfo};
 use crate::planner::Method;
 use crate::with_scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 /// The files of `--out`'s set.
-const NAMES: [&str; 2] = ["table.md", "robustness.json"];
+pub(super) const NAMES: [&str; 2] = ["table.md", "robustness.json"];
 
 /// `contact-rrt robustness`.
 #[derive(clap::Args)]
@@ -22,6 +23,10 @@ pub struct RobustnessArgs {
     /// Seeds per scene (each planned nominally and robustly; at most 100000).
     #[arg(long, value_parser = crate::app::args::runs, default_value = "20", allow_negative_numbers = true)]
     seeds: usize,
+    /// Run only shard I of N (from 0) of the seeds: seed S+i if i mod N = I, for every
+    /// scene and mode (a job array's task; `merge` joins the shards' --out).
+    #[arg(long, value_name = "I/N", value_parser = Shard::parse, allow_hyphen_values = true)]
+    shard: Option<Shard>,
 }
 
 /// Runs `robustness`.
@@ -35,30 +40,72 @@ pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
     } else {
         a.common.robust
     };
-    let bar = progress_bar((a.seeds * scenes.len()) as u64, "seeds");
+    let seeds = a
+        .shard
+        .unwrap_or(Shard::whole())
+        .seeds(a.seeds, a.common.seed);
+    let bar = progress_bar((seeds.len() * scenes.len()) as u64, "seeds");
     let mut reports = Vec::new();
+    let mut paths = Vec::new();
     for scene in &scenes {
+        paths.push(with_scene!(scene, s => s.path.display().to_string()));
         reports.extend(with_scene!(scene, scene => {
             let mut cfg = a.common.config(Method::Underactuated);
             cfg.robust = a.common.robust_config(scene, k);
-            heldout::run(scene, &cfg, a.seeds, a.common.seed, k, || bar.inc(1))
+            heldout::run(scene, &cfg, &seeds, k, || bar.inc(1))
         })?);
     }
     bar.finish_and_clear();
     let threads = a.common.config(Method::Underactuated).threads;
-    let table = format!(
-        "{}\n{} seeds per scene and mode, seeds {}..{}, {} threads; held-out grid: one parameter per cell, replayed open loop\n",
-        heldout::markdown(&reports),
-        a.seeds,
-        a.common.seed,
-        a.common.seed + a.seeds as u64 - 1,
-        threads
-    );
-    let json = serde_json::to_string_pretty(&reports).expect("robustness reports serialize");
+    let footer = match a.shard {
+        Some(shard) => {
+            let run = RunInfo {
+                command: "robustness".into(),
+                scenes: paths,
+                methods: vec![Method::Underactuated],
+                runs: a.seeds,
+                seed: a.common.seed,
+                options: a.common.plan_options(),
+            };
+            let info = ShardInfo {
+                shard,
+                threads,
+                run,
+            };
+            reports
+                .iter_mut()
+                .for_each(|r| r.shard = Some(info.clone()));
+            shard.footer(a.seeds, "seeds per scene and mode", a.common.seed, threads)
+        }
+        None => footer(a.seeds, a.common.seed, threads),
+    };
+    let (table, json) = table_and_json(&reports, &footer);
     if let Some(dir) = &a.common.out {
         let files: [(&str, &[u8]); 2] = [(NAMES[0], table.as_bytes()), (NAMES[1], json.as_bytes())];
         publish_set(dir, "robustness", a.common.force, &files)?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)
+}
+
+/// The footer line under the table of a whole run: its seeds and threads.
+pub(super) fn footer(seeds: usize, seed: u64, threads: usize) -> String {
+    format!(
+        "{} seeds per scene and mode, seeds {}..{}, {} threads\n",
+        seeds,
+        seed,
+        seed + seeds as u64 - 1,
+        threads
+    )
+}
+
+/// The table (with `footer` and the grid's note) and the JSON of `reports`.
+pub(super) fn table_and_json(reports: &[ModeReport], footer: &str) -> (String, String) {
+    let table = format!(
+        "{}\n{}; held-out grid: one parameter per cell, replayed open loop\n",
+        heldout::markdown(reports),
+        footer.trim_end(),
+    );
+    let json = serde_json::to_string_pretty(&reports).expect("robustness reports serialize");
+    (table, json)
 }
