@@ -30,15 +30,20 @@ pub fn parse_failed(e: &clap::Error) -> ExitCode {
         let _ = e.print();
         return ExitCode::SUCCESS;
     }
-    // One line: clap's first, without the usage block that follows it.
+    eprintln!("{} (see --help)", parse_error_line(e));
+    ExitCode::from(2)
+}
+
+/// A parse error in one line: clap's first, without the usage block that follows it
+/// (`error: ...`; the Python package raises it too).
+pub fn parse_error_line(e: &clap::Error) -> String {
     let text = e.render().to_string();
     let mut lines = text.lines().map(str::trim).filter(|l| !l.is_empty());
     let mut line = lines.next().unwrap_or("error: bad arguments").to_string();
     if line.ends_with(':') {
         line = format!("{line} {}", lines.next().unwrap_or(""));
     }
-    eprintln!("{line} (see --help)");
-    ExitCode::from(2)
+    line
 }
 
 /// A command's error: bad input, exit code 2.

@@ -1,0 +1,24 @@
+"""contact-rrt: sampling-based planning for underactuated and deformable systems that use
+contact (Ma, Ratner, Lee, Tomlin), on the system MuJoCo 2.2.
+
+>>> import contact_rrt
+>>> scene = contact_rrt.Scene("models/pendulum_shelf.xml")
+>>> plan = scene.plan(seed=0)
+>>> plan.success, plan.tip_error_m, plan.ctrl.shape
+
+`Scene(path, **overrides)` takes the CLI's scene overrides (goal, goal_base, tolerance,
+max_dwell, uncertainty); `Scene.plan(**options)` the CLI's planning flags (seed, threads,
+robust, time_limit, ...), and releases the GIL while it plans. A `Plan` has the report's
+fields as attributes, `report` (a dict equal to plan.json), the numpy arrays `t`, `ctrl`,
+`tip` and `x_a`, and `save(dir)`, which writes the set `plan --out DIR` writes. Bad input
+raises `SceneError` (a `ValueError`) with the CLI's message; no plan raises `NoPlan`
+carrying the reason, the report and the plan.
+
+The extension links the system libmujoco 2.2 (libmujoco-dev) and keeps its symbols to
+itself, so it can be imported in the same process as the `mujoco` package from PyPI,
+which bundles its own libmujoco.
+"""
+
+from ._contact_rrt import MUJOCO_VERSION, NoPlan, Plan, Scene, SceneError, __version__
+
+__all__ = ["Scene", "Plan", "SceneError", "NoPlan", "MUJOCO_VERSION", "__version__"]

@@ -1,0 +1,139 @@
+"""Type stubs of contact_rrt (the extension module contact_rrt._contact_rrt)."""
+
+import os
+from typing import Any, Dict, List, Literal, Optional, Sequence, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+MUJOCO_VERSION: str
+"""The version of the system libmujoco the extension links ("2.2.2")."""
+
+_Path = Union[str, "os.PathLike[str]"]
+_PointLike = Sequence[float]
+
+class SceneError(ValueError):
+    """Bad input: `str(e)` is the CLI's one-line message without its leading `error: `."""
+
+class NoPlan(Exception):
+    """No verified plan within the limits."""
+
+    reason: str
+    """Why: the CLI's `no plan: ` line, without that prefix."""
+    report: Dict[str, Any]
+    """The report, a dict equal to plan.json."""
+    plan: "Plan"
+    """The unverified plan (it can be saved like any other)."""
+
+class Scene:
+    """A loaded scene: one MJCF file and its planning problem, overrides applied."""
+
+    def __init__(
+        self,
+        path: _Path,
+        *,
+        goal: Optional[_PointLike] = None,
+        goal_base: Optional[_PointLike] = None,
+        tolerance: Optional[float] = None,
+        max_dwell: Optional[float] = None,
+        uncertainty: Optional[str] = None,
+    ) -> None:
+        """Loads `path` (the GIL released). The keywords are the CLI's `--goal`,
+        `--goal-base`, `--tolerance`, `--max-dwell` and `--uncertainty`. Raises
+        `SceneError` on bad input."""
+    @property
+    def path(self) -> str:
+        """The scene file, as given."""
+    @property
+    def dim(self) -> Literal[2, 3]:
+        """The dimension D of X_a: 2 (x, z) or 3 (x, y, z)."""
+    @property
+    def actuator_names(self) -> List[str]:
+        """The actuator names: the columns of `Plan.ctrl`."""
+    def plan(
+        self,
+        *,
+        seed: int = 0,
+        threads: Optional[int] = None,
+        robust: int = 0,
+        time_limit: float = 60.0,
+        method: Literal["underactuated", "baseline"] = "underactuated",
+        max_verifications: int = 8,
+        robust_pass: float = 0.75,
+        arrival_tolerance: Optional[float] = None,
+        full_batches: bool = False,
+        full_settles: bool = False,
+        no_ahead: bool = False,
+        drawn_order: bool = False,
+    ) -> "Plan":
+        """Plans (the GIL released) and verifies the plan by simulating it whole; the
+        keywords are the CLI's `plan` flags (`time_limit` counts planning only: the scene
+        is loaded). Returns a verified plan; raises `NoPlan` without one and `SceneError`
+        on bad input."""
+
+class Plan:
+    """A plan: the report's fields as attributes, the rows as numpy arrays."""
+
+    @property
+    def report(self) -> Dict[str, Any]:
+        """A new dict equal to plan.json."""
+    @property
+    def json(self) -> str:
+        """plan.json's text, exactly as `plan --out` writes it."""
+    @property
+    def t(self) -> npt.NDArray[np.float64]:
+        """Simulated time after each step of the verifying simulation, s (N)."""
+    @property
+    def ctrl(self) -> npt.NDArray[np.float64]:
+        """ctrl applied before each step (N x nu)."""
+    @property
+    def tip(self) -> npt.NDArray[np.float64]:
+        """The tip after each step (N x D)."""
+    @property
+    def x_a(self) -> npt.NDArray[np.float64]:
+        """X_a after each step (N x D)."""
+    def save(self, dir: _Path, force: bool = False) -> None:
+        """Writes the set `plan --out DIR` writes (plan.json, trajectory.csv, plan.svg,
+        manifest.json), atomically. Raises `OSError` with the CLI's message if it may not
+        (another command's set, foreign files: `force=True` replaces them)."""
+    # The report's fields (docs/outputs.md), read from `report`:
+    scene: str
+    method: str
+    seed: int
+    success: bool
+    failure: Optional[str]
+    goal_tip: List[float]
+    actuated_goal: List[float]
+    tolerance_m: float
+    final_tip: Optional[List[float]]
+    tip_error_m: Optional[float]
+    final_base: Optional[List[float]]
+    base_error_m: Optional[float]
+    final_status: Any
+    pseudo_goal: Optional[List[float]]
+    via_points: List[List[float]]
+    transfer_speed_mps: Optional[float]
+    escape_point: Optional[List[float]]
+    max_robot_contact_force_n: float
+    max_dwell_s: float
+    waypoints: List[List[float]]
+    rollouts: int
+    rollouts_robot_contact: int
+    accept_margin_m: float
+    rollout_steps: int
+    batches: int
+    verifications: int
+    rrt_iterations: int
+    rrt_nodes: int
+    sim_steps: int
+    timings: Dict[str, float]
+    mujoco_version: str
+    timestep_s: float
+    initial_qpos: List[float]
+    actuator_names: List[str]
+    tip_site: str
+    reach_m: float
+    obstacles: List[Dict[str, str]]
+    robust: Dict[str, Any]
+    def __getattr__(self, name: str) -> Any: ...

@@ -1,0 +1,428 @@
+//! `contact_rrt._contact_rrt`: the Python extension of contact-rrt (PyO3 + numpy).
+//!
+//! A thin front end over the library, like the command line: the keyword arguments of
+//! `Scene(...)` and `Scene.plan(...)` are turned into the CLI's own flags and parsed by the
+//! CLI's own [`Common`] options, so that values are checked by the same rules and bad
+//! ones give the same one-line messages; the report is the library's [`report::PlanJson`]
+//! and `Plan.save` publishes the set the `plan` command publishes. No `unsafe` here.
+use contact_rrt::app::cli::common::Common;
+use contact_rrt::app::cli::{output, parse_error_line};
+use contact_rrt::app::{plot, report};
+use contact_rrt::planner::{self, Method};
+use contact_rrt::world::scene::AnyScene;
+use contact_rrt::{with_scene, Plan as RPlan};
+use numpy::ndarray::{Array1, Array2};
+use numpy::{IntoPyArray, PyArray1, PyArray2};
+use pyo3::create_exception;
+use pyo3::exceptions::{PyAttributeError, PyException, PyOSError, PyTypeError, PyValueError};
+use pyo3::prelude::*;
+use pyo3::types::{PyBool, PyDict, PyString};
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::Instant;
+
+create_exception!(
+    contact_rrt,
+    SceneError,
+    PyValueError,
+    "Bad input: a scene that cannot be loaded or used, or an option out of range. \
+     `str(e)` is the line the command line prints for the same input, without its \
+     leading `error: `."
+);
+create_exception!(
+    contact_rrt,
+    NoPlan,
+    PyException,
+    "No verified plan within the limits. `e.reason` is why (the line after `no plan: ` \
+     of the command line), `e.report` the report (a dict equal to plan.json) and \
+     `e.plan` the unverified Plan (it can still be saved)."
+);
+
+/// The keywords of `Scene(...)`: the scene overrides of the CLI.
+const SCENE_KEYS: [&str; 5] = ["goal", "goal_base", "tolerance", "max_dwell", "uncertainty"];
+
+/// The keywords of `Scene.plan(...)`: the CLI's planning flags.
+const PLAN_KEYS: [&str; 12] = [
+    "seed",
+    "threads",
+    "robust",
+    "time_limit",
+    "method",
+    "max_verifications",
+    "robust_pass",
+    "arrival_tolerance",
+    "full_batches",
+    "full_settles",
+    "no_ahead",
+    "drawn_order",
+];
+
+/// Stack of the thread that loads a scene (MuJoCo's XML reader recurses; as the CLI's).
+const LOADER_STACK: usize = 64 << 20;
+
+/// The CLI's `plan` flags, parsed from the keyword arguments.
+#[derive(clap::Parser)]
+#[command(name = "contact-rrt")]
+struct Flags {
+    /// The scene file.
+    scene: PathBuf,
+    /// The options the planning commands share.
+    #[command(flatten)]
+    common: Common,
+    /// Planner.
+    #[arg(long, value_enum, default_value = "underactuated")]
+    method: Method,
+}
+
+/// A keyword's value as the text of its flag: a sequence as comma-separated items.
+fn flag_text(v: &Bound<'_, PyAny>) -> PyResult<String> {
+    if v.is_instance_of::<PyString>() {
+        return v.extract();
+    }
+    if let Ok(items) = v.try_iter() {
+        let parts: PyResult<Vec<String>> = items.map(|i| Ok(i?.str()?.to_string())).collect();
+        return Ok(parts?.join(","));
+    }
+    Ok(v.str()?.to_string())
+}
+
+/// The keyword arguments `kw` (only `allowed` ones) as CLI flags after `path`, parsed.
+fn parse_flags(
+    path: &str,
+    kw: Option<&Bound<'_, PyDict>>,
+    allowed: &[&str],
+    what: &str,
+) -> PyResult<Flags> {
+    let mut argv = vec!["contact-rrt".to_string(), path.to_string()];
+    for (k, v) in kw.into_iter().flat_map(|d| d.iter()) {
+        let key: String = k.extract()?;
+        if !allowed.contains(&key.as_str()) {
+            return Err(PyTypeError::new_err(format!(
+                "{what} got an unexpected keyword argument '{key}' (it takes {})",
+                allowed.join(", ")
+            )));
+        }
+        let flag = format!("--{}", key.replace('_', "-"));
+        if v.is_none() {
+            continue;
+        }
+        if v.is_instance_of::<PyBool>() {
+            if v.extract::<bool>()? {
+                argv.push(flag);
+            }
+            continue;
+        }
+        argv.push(format!("{flag}={}", flag_text(&v)?));
+    }
+    <Flags as clap::Parser>::try_parse_from(argv).map_err(|e| scene_error(&parse_error_line(&e)))
+}
+
+/// A [`SceneError`] from a CLI error line (`error: ` dropped).
+fn scene_error(line: &str) -> PyErr {
+    SceneError::new_err(line.strip_prefix("error: ").unwrap_or(line).to_string())
+}
+
+/// A loaded scene: one MJCF file and its planning problem, with the overrides applied.
+///
+/// `Scene(path, *, goal=None, goal_base=None, tolerance=None, max_dwell=None,
+/// uncertainty=None)`: the keywords are the CLI's `--goal`, `--goal-base`, `--tolerance`,
+/// `--max-dwell` and `--uncertainty` (points as sequences of numbers). Raises
+/// `SceneError` (a `ValueError`) on bad input, with the CLI's message.
+#[pyclass(frozen, module = "contact_rrt")]
+struct Scene {
+    /// The loaded scene, shared with the plans made on it.
+    inner: Arc<AnyScene>,
+    /// The path as given.
+    path: String,
+}
+
+#[pymethods]
+impl Scene {
+    #[new]
+    #[pyo3(signature = (path, **overrides))]
+    fn new(py: Python<'_>, path: PathBuf, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
+        let shown = path.display().to_string();
+        let flags = parse_flags(&shown, overrides, &SCENE_KEYS, "Scene()")?;
+        let over = flags.common.overrides();
+        let loaded = py.detach(move || {
+            let file = path.clone();
+            std::thread::Builder::new()
+                .name("scene-load".into())
+                .stack_size(LOADER_STACK)
+                .spawn(move || AnyScene::load(&file, &over))
+                .map_err(|e| format!("cannot start the loading thread: {e}"))?
+                .join()
+                .map_err(|_| "loading the scene stopped without a result".to_string())?
+                .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
+        });
+        let scene = loaded.map_err(|m| scene_error(&m))?;
+        Ok(Scene {
+            inner: Arc::new(scene),
+            path: shown,
+        })
+    }
+
+    /// The scene file, as given.
+    #[getter]
+    fn path(&self) -> &str {
+        &self.path
+    }
+
+    /// The dimension D of X_a: 2 (x, z) or 3 (x, y, z).
+    #[getter]
+    fn dim(&self) -> usize {
+        match &*self.inner {
+            AnyScene::Planar(_) => 2,
+            AnyScene::Spatial(_) => 3,
+        }
+    }
+
+    /// The actuator names: the columns of `Plan.ctrl`.
+    #[getter]
+    fn actuator_names(&self) -> Vec<String> {
+        with_scene!(&*self.inner, s => s.actuator_names())
+    }
+
+    /// Plans on this scene, with the GIL released, and verifies the plan by simulating it
+    /// whole. Keywords: the CLI's planning flags (`seed=0`, `threads`, `robust=0`,
+    /// `time_limit=60.0` (s, of planning: the scene is already loaded), `method`,
+    /// `max_verifications`, `robust_pass`, `arrival_tolerance`, `full_batches`,
+    /// `full_settles`, `no_ahead`, `drawn_order`). Returns a verified `Plan`; raises
+    /// `NoPlan` without one, `SceneError` on bad input.
+    #[pyo3(signature = (**options))]
+    fn plan(&self, py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Plan> {
+        let flags = parse_flags(&self.path, options, &PLAN_KEYS, "Scene.plan()")?;
+        let mut cfg = flags.common.config(flags.method);
+        cfg.robust =
+            with_scene!(&*self.inner, s => flags.common.robust_config(s, flags.common.robust));
+        let scene = Arc::clone(&self.inner);
+        let planned = py.detach(|| {
+            contact_rrt::sim::pool::prepare(cfg.threads);
+            cfg.deadline = Some(flags.common.deadline(Instant::now()));
+            match &*scene {
+                AnyScene::Planar(s) => planner::plan(s, &cfg).map(AnyPlan::Planar),
+                AnyScene::Spatial(s) => planner::plan(s, &cfg).map(AnyPlan::Spatial),
+            }
+            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
+        });
+        let plan = Plan::new(py, scene, planned.map_err(|m| scene_error(&m))?)?;
+        match plan.failure_reason() {
+            None => Ok(plan),
+            Some(reason) => Err(no_plan(py, plan, reason)?),
+        }
+    }
+
+    fn __repr__(&self) -> String {
+        format!("Scene({:?}, dim={})", self.path, self.dim())
+    }
+}
+
+/// The [`NoPlan`] exception for `plan`, carrying the reason, the report and the plan.
+fn no_plan(py: Python<'_>, plan: Plan, reason: String) -> PyResult<PyErr> {
+    let report = plan.report(py)?;
+    let err = NoPlan::new_err(reason.clone());
+    let value = err.value(py);
+    value.setattr("reason", reason)?;
+    value.setattr("report", report)?;
+    value.setattr("plan", Py::new(py, plan)?)?;
+    Ok(err)
+}
+
+/// A plan of either dimension.
+enum AnyPlan {
+    /// On a planar scene.
+    Planar(RPlan<2>),
+    /// On a spatial scene.
+    Spatial(RPlan<3>),
+}
+
+/// Runs `$body` with `$s` the scene and `$p` the plan of the same dimension.
+macro_rules! with_plan {
+    ($self:expr, $s:ident, $p:ident => $body:expr) => {
+        match (&*$self.scene, &$self.plan) {
+            (AnyScene::Planar($s), AnyPlan::Planar($p)) => $body,
+            (AnyScene::Spatial($s), AnyPlan::Spatial($p)) => $body,
+            _ => unreachable!("a plan is made on a scene of its own dimension"),
+        }
+    };
+}
+
+/// A plan: the report's fields as attributes (`plan.success`, `plan.tip_error_m`, ...),
+/// `report` (a dict equal to plan.json), the verifying simulation's rows as numpy arrays
+/// (`t`, `ctrl`, `tip`, `x_a`), and `save(dir)`.
+#[pyclass(frozen, module = "contact_rrt")]
+struct Plan {
+    /// The scene planned on.
+    scene: Arc<AnyScene>,
+    /// The library's plan.
+    plan: AnyPlan,
+    /// plan.json's text.
+    json: String,
+    /// Simulated time after each step, s (N).
+    t: Py<PyArray1<f64>>,
+    /// ctrl applied before each step (N x nu).
+    ctrl: Py<PyArray2<f64>>,
+    /// The tip after each step (N x D).
+    tip: Py<PyArray2<f64>>,
+    /// X_a after each step (N x D).
+    x_a: Py<PyArray2<f64>>,
+}
+
+/// `rows` of `width` values each, as an N x width array.
+fn matrix<'a>(
+    py: Python<'_>,
+    width: usize,
+    rows: impl Iterator<Item = &'a [f64]>,
+) -> PyResult<Py<PyArray2<f64>>> {
+    let flat: Vec<f64> = rows.flatten().copied().collect();
+    let n = flat.len().checked_div(width).unwrap_or(0);
+    let a = Array2::from_shape_vec((n, width), flat)
+        .map_err(|e| PyValueError::new_err(format!("ragged trajectory rows: {e}")))?;
+    Ok(a.into_pyarray(py).unbind())
+}
+
+impl Plan {
+    /// The Python view of `plan` on `scene`.
+    fn new(py: Python<'_>, scene: Arc<AnyScene>, plan: AnyPlan) -> PyResult<Plan> {
+        let mut p = Plan {
+            scene,
+            plan,
+            json: String::new(),
+            t: Array1::<f64>::zeros(0).into_pyarray(py).unbind(),
+            ctrl: matrix(py, 0, std::iter::empty())?,
+            tip: matrix(py, 0, std::iter::empty())?,
+            x_a: matrix(py, 0, std::iter::empty())?,
+        };
+        let nu = with_scene!(&*p.scene, s => s.actuator_names().len());
+        let (json, t, ctrl, tip, x_a) = with_plan!(p, s, pl => {
+            let rows = &pl.trajectory;
+            (
+                report::PlanJson::new(s, pl).to_string_pretty(),
+                rows.iter().map(|r| r.t).collect::<Vec<f64>>(),
+                matrix(py, nu, rows.iter().map(|r| r.ctrl.as_slice()))?,
+                matrix(py, s.goal_tip.len(), rows.iter().map(|r| r.tip.as_slice()))?,
+                matrix(py, s.goal_tip.len(), rows.iter().map(|r| r.base.as_slice()))?,
+            )
+        });
+        p.json = json;
+        p.t = Array1::from_vec(t).into_pyarray(py).unbind();
+        (p.ctrl, p.tip, p.x_a) = (ctrl, tip, x_a);
+        Ok(p)
+    }
+
+    /// Why there is no verified plan (the CLI's `no plan: ` line), or None.
+    fn failure_reason(&self) -> Option<String> {
+        with_plan!(self, _s, p => (!p.success).then(|| {
+            p.failure
+                .as_ref()
+                .map_or_else(|| "unknown reason".into(), ToString::to_string)
+        }))
+    }
+
+    /// The report as a new dict.
+    fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        py.import("json")?
+            .call_method1("loads", (self.json.as_str(),))
+    }
+}
+
+#[pymethods]
+impl Plan {
+    /// The report: a new dict equal to plan.json.
+    #[getter(report)]
+    fn report_dict<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
+        self.report(py)
+    }
+
+    /// plan.json's text, exactly as `plan --out` writes it.
+    #[getter]
+    fn json(&self) -> &str {
+        &self.json
+    }
+
+    /// Simulated time after each step of the verifying simulation, s (shape N).
+    #[getter]
+    fn t(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
+        self.t.clone_ref(py)
+    }
+
+    /// The ctrl applied before each step (N x nu; columns: `actuator_names`).
+    #[getter]
+    fn ctrl(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.ctrl.clone_ref(py)
+    }
+
+    /// The tip after each step (N x D).
+    #[getter]
+    fn tip(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.tip.clone_ref(py)
+    }
+
+    /// X_a after each step (N x D).
+    #[getter]
+    fn x_a(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
+        self.x_a.clone_ref(py)
+    }
+
+    /// Writes the set `plan --out DIR` writes: plan.json, trajectory.csv and plan.svg,
+    /// published atomically with manifest.json (the GIL released). `force`: replace another
+    /// command's set, or files no set of `dir` names. Raises `OSError` with the CLI's
+    /// message when it may not.
+    #[pyo3(signature = (dir, force = false))]
+    fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<()> {
+        py.detach(|| {
+            output::check_out(&dir, "plan", force, &report::PLAN_FILES)?;
+            with_plan!(self, s, p => {
+                let svg = plot::plan_svg(s, p)
+                    .map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
+                report::write_plan_set(&dir, s, p, &svg, force)
+                    .map_err(|e| anyhow::anyhow!("cannot write into {}: {e}", dir.display()))?;
+            });
+            Ok::<(), anyhow::Error>(())
+        })
+        .map_err(|e| PyOSError::new_err(format!("{e:#}")))
+    }
+
+    /// The report's field `name` (a new object each time).
+    fn __getattr__(&self, py: Python<'_>, name: &str) -> PyResult<Py<PyAny>> {
+        let report = self.report(py)?;
+        match report.get_item(name) {
+            Ok(v) => Ok(v.unbind()),
+            Err(_) => Err(PyAttributeError::new_err(format!(
+                "'Plan' object has no attribute '{name}'"
+            ))),
+        }
+    }
+
+    fn __dir__(&self, py: Python<'_>) -> PyResult<Vec<String>> {
+        let mut names = self
+            .report(py)?
+            .try_iter()?
+            .map(|k| k?.extract())
+            .collect::<PyResult<Vec<String>>>()?;
+        names.extend(["report", "json", "t", "ctrl", "tip", "x_a", "save"].map(String::from));
+        names.sort();
+        Ok(names)
+    }
+
+    fn __repr__(&self) -> String {
+        with_plan!(self, _s, p => format!(
+            "Plan(success={}, tip_error_m={}, steps={})",
+            if p.success { "True" } else { "False" },
+            p.outcome.as_ref().map_or("None".into(), |o| format!("{:?}", o.tip_error_m)),
+            p.trajectory.len()
+        ))
+    }
+}
+
+/// The extension module.
+#[pymodule]
+fn _contact_rrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_class::<Scene>()?;
+    m.add_class::<Plan>()?;
+    m.add("SceneError", m.py().get_type::<SceneError>())?;
+    m.add("NoPlan", m.py().get_type::<NoPlan>())?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    m.add("MUJOCO_VERSION", contact_rrt::mujoco::version_string())?;
+    Ok(())
+}
