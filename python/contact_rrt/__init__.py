@@ -19,6 +19,8 @@ itself, so it can be imported in the same process as the `mujoco` package from P
 which bundles its own libmujoco.
 """
 
+import numpy as _numpy  # noqa: F401  (imported here, not inside the first plan() call)
+
 from ._contact_rrt import MUJOCO_VERSION, NoPlan, Plan, Scene, SceneError, __version__
 
 __all__ = ["Scene", "Plan", "SceneError", "NoPlan", "MUJOCO_VERSION", "__version__"]

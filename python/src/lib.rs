@@ -144,6 +144,8 @@ impl Scene {
         let shown = path.display().to_string();
         let flags = parse_flags(&shown, overrides, &SCENE_KEYS, "Scene()")?;
         let over = flags.common.overrides();
+        // The workers start while the scene loads, as in the CLI.
+        contact_rrt::sim::pool::prepare(contact_rrt::PlanConfig::default().threads);
         let loaded = py.detach(move || {
             let file = path.clone();
             std::thread::Builder::new()

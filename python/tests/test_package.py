@@ -176,10 +176,10 @@ def test_the_gil_is_released_while_planning(scene):
     assert max(gaps) < max(0.5 * took / 3, 0.05), (max(gaps), took)
 
 
-def test_beside_pypi_mujoco_in_one_process():
-    code = """
-import mujoco
-import contact_rrt
+@pytest.mark.parametrize("first", ["mujoco", "contact_rrt"])
+def test_beside_pypi_mujoco_in_one_process(first):
+    second = "contact_rrt" if first == "mujoco" else "mujoco"
+    code = f"import {first}\nimport {second}\n" + """
 assert not mujoco.__version__.startswith("2."), mujoco.__version__
 plan = contact_rrt.Scene(%r).plan(seed=0)
 assert plan.success and plan.mujoco_version.startswith("2.2"), plan.mujoco_version
