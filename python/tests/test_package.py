@@ -192,3 +192,18 @@ print("ok", mujoco.__version__, contact_rrt.MUJOCO_VERSION)
     r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
     assert r.returncode == 0, r.stderr
     assert r.stdout.startswith("ok ")
+
+
+def test_concurrent_plans_are_the_sequential_ones(scene):
+    sequential = {s: without_timings(scene.plan(seed=s).report) for s in range(3)}
+    concurrent = {}
+
+    def run(seed):
+        concurrent[seed] = without_timings(scene.plan(seed=seed).report)
+
+    threads = [threading.Thread(target=run, args=(s,)) for s in range(3)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join()
+    assert concurrent == sequential
