@@ -1,9 +1,9 @@
 #!/usr/bin/env bash
 # The Python package's tests (python/tests, pytest on real MuJoCo), run by the README's test
 # command after `cargo test --release`: a virtual environment in target/python-venv (or
-# $CONTACT_RRT_VENV) with maturin, numpy, pytest and PyPI's mujoco (to test the package
-# beside it), the package built and installed from ./python, the CLI release binary the
-# tests compare with.
+# $CONTACT_RRT_VENV) with maturin, numpy, pytest, PyPI's mujoco (to test the package beside
+# it) and ray (python/tests/test_sweep.py's local 2-worker cluster), the package built and
+# installed from ./python, the CLI release binary the tests compare with.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 VENV="${CONTACT_RRT_VENV:-target/python-venv}"
@@ -17,7 +17,7 @@ fi
 PY="$VENV/bin/python"
 # maturin's build backend runs the maturin command of the environment.
 export PATH="$VENV/bin:$PATH"
-"$PY" -m pip install -q --disable-pip-version-check maturin numpy pytest mujoco
+"$PY" -m pip install -q --disable-pip-version-check maturin numpy pytest mujoco ray
 # Built through maturin with the build tools just installed (no isolated build env).
 "$PY" -m pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
 # The CLI the tests compare with (already built by `cargo test --release`).

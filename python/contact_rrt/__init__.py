@@ -14,6 +14,11 @@ fields as attributes, `report` (a dict equal to plan.json), the numpy arrays `t`
 raises `SceneError` (a `ValueError`) with the CLI's message; no plan raises `NoPlan`
 carrying the reason, the report and the plan.
 
+`bench(scenes, **flags)` and `robustness(scenes, **flags)` run the CLI's jobs and return
+their reports (dicts equal to bench.json / robustness.json); `sweep(scenes, seeds, ...)`
+runs the same on a Ray cluster, one task per (scene, seed, method), and returns the same
+report (`pip install ray`).
+
 The extension links the system libmujoco 2.2 (libmujoco-dev) and keeps its symbols to
 itself, so it can be imported in the same process as the `mujoco` package from PyPI,
 which bundles its own libmujoco.
@@ -21,6 +26,32 @@ which bundles its own libmujoco.
 
 import numpy as _numpy  # noqa: F401  (imported here, not inside the first plan() call)
 
-from ._contact_rrt import MUJOCO_VERSION, NoPlan, Plan, Scene, SceneError, __version__
+from ._contact_rrt import (
+    MUJOCO_VERSION,
+    NoPlan,
+    Plan,
+    Scene,
+    SceneError,
+    __version__,
+    bench,
+    bench_report,
+    robustness,
+    robustness_report,
+    scene_paths,
+)
+from .sweep import sweep
 
-__all__ = ["Scene", "Plan", "SceneError", "NoPlan", "MUJOCO_VERSION", "__version__"]
+__all__ = [
+    "Scene",
+    "Plan",
+    "SceneError",
+    "NoPlan",
+    "bench",
+    "robustness",
+    "bench_report",
+    "robustness_report",
+    "scene_paths",
+    "sweep",
+    "MUJOCO_VERSION",
+    "__version__",
+]

@@ -71,6 +71,88 @@ class Scene:
         keywords are the CLI's `plan` flags (`time_limit` counts planning only: the scene
         is loaded). Returns a verified plan; raises `NoPlan` without one and `SceneError`
         on bad input."""
+    def bench_trial(
+        self,
+        *,
+        seed: int = 0,
+        method: Literal["underactuated", "baseline"] = "underactuated",
+        threads: Optional[int] = None,
+        robust: int = 0,
+        time_limit: float = 60.0,
+        **options: Any,
+    ) -> Dict[str, Any]:
+        """One trial of `bench` (the GIL released): its record, a dict equal to an entry of
+        bench.json's `trials`. Keywords: those of `plan`."""
+    def robustness_seed(
+        self,
+        *,
+        seed: int = 0,
+        robust: int = 0,
+        threads: Optional[int] = None,
+        time_limit: float = 60.0,
+        **options: Any,
+    ) -> List[Dict[str, Any]]:
+        """One seed of `robustness` (the GIL released): the reports (nominal, robust K;
+        `robust=0`: 4 members) of that seed alone. Keywords: those of `plan` but `method`."""
+
+_Scenes = Union[_Path, Sequence[_Path]]
+
+def bench(
+    scenes: _Scenes,
+    *,
+    trials: int = 20,
+    seed: int = 0,
+    method: Literal["underactuated", "baseline", "both"] = "both",
+    threads: Optional[int] = None,
+    robust: int = 0,
+    time_limit: float = 60.0,
+    **options: Any,
+) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+    """The CLI's `bench` (the GIL released): a dict equal to its bench.json for one scene
+    file, else the suite's list. Keywords: `bench`'s flags and the scene overrides."""
+
+def robustness(
+    scenes: _Scenes,
+    *,
+    seeds: int = 20,
+    seed: int = 0,
+    robust: int = 0,
+    threads: Optional[int] = None,
+    time_limit: float = 60.0,
+    **options: Any,
+) -> List[Dict[str, Any]]:
+    """The CLI's `robustness` (the GIL released): a list equal to its robustness.json (per
+    scene, nominal then robust). Keywords: its flags and the scene overrides."""
+
+def bench_report(
+    scene: str,
+    trials: Sequence[Dict[str, Any]],
+    methods: Optional[Sequence[str]] = None,
+    threads: int = 1,
+) -> Dict[str, Any]:
+    """One scene's bench report from its trial records (sorted by method, then seed), the
+    summaries computed by the CLI's code."""
+
+def robustness_report(scene: str, parts: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
+    """One scene and mode's robustness report from reports of that mode over some seeds,
+    their plans joined in seed order, the tallies recomputed by the CLI's code."""
+
+def scene_paths(scenes: _Scenes) -> List[str]:
+    """The scene files of `scenes` (directories as their sorted *.xml files)."""
+
+def sweep(
+    scenes: _Scenes,
+    seeds: Union[int, Sequence[int]] = 20,
+    *,
+    methods: Union[str, Sequence[str]] = "both",
+    robust: int = 0,
+    cells: bool = False,
+    seed: int = 0,
+    address: Optional[str] = None,
+    **options: Any,
+) -> Union[Dict[str, Any], List[Dict[str, Any]]]:
+    """`bench` (or with `cells=True`, `robustness`) on Ray, one task per (scene, seed,
+    method); returns the report `bench` / `robustness` give for the same seeds."""
 
 class Plan:
     """A plan: the report's fields as attributes, the rows as numpy arrays."""

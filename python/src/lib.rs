@@ -21,6 +21,8 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
+mod runs;
+
 create_exception!(
     contact_rrt,
     SceneError,
@@ -93,7 +95,19 @@ fn parse_flags(
     allowed: &[&str],
     what: &str,
 ) -> PyResult<Flags> {
-    let mut argv = vec!["contact-rrt".to_string(), path.to_string()];
+    parse_args(&[path.to_string()], kw, allowed, what)
+}
+
+/// The keyword arguments `kw` (only `allowed` ones) as CLI flags after the positional
+/// arguments `args`, parsed as `T` (the CLI's rules and messages).
+fn parse_args<T: clap::Parser>(
+    args: &[String],
+    kw: Option<&Bound<'_, PyDict>>,
+    allowed: &[&str],
+    what: &str,
+) -> PyResult<T> {
+    let mut argv = vec!["contact-rrt".to_string()];
+    argv.extend(args.iter().cloned());
     for (k, v) in kw.into_iter().flat_map(|d| d.iter()) {
         let key: String = k.extract()?;
         if !allowed.contains(&key.as_str()) {
@@ -114,7 +128,20 @@ fn parse_flags(
         }
         argv.push(format!("{flag}={}", flag_text(&v)?));
     }
-    <Flags as clap::Parser>::try_parse_from(argv).map_err(|e| scene_error(&parse_error_line(&e)))
+    T::try_parse_from(argv).map_err(|e| scene_error(&parse_error_line(&e)))
+}
+
+/// Loads the scene at `path` with `over` on a thread of its own (as the CLI does); the
+/// error is the CLI's message.
+fn load_scene(path: PathBuf, over: contact_rrt::Overrides) -> Result<AnyScene, String> {
+    std::thread::Builder::new()
+        .name("scene-load".into())
+        .stack_size(LOADER_STACK)
+        .spawn(move || AnyScene::load(&path, &over))
+        .map_err(|e| format!("cannot start the loading thread: {e}"))?
+        .join()
+        .map_err(|_| "loading the scene stopped without a result".to_string())?
+        .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
 }
 
 /// A [`SceneError`] from a CLI error line (`error: ` dropped).
@@ -146,18 +173,9 @@ impl Scene {
         let over = flags.common.overrides();
         // The workers start while the scene loads, as in the CLI.
         contact_rrt::sim::pool::prepare(contact_rrt::PlanConfig::default().threads);
-        let loaded = py.detach(move || {
-            let file = path.clone();
-            std::thread::Builder::new()
-                .name("scene-load".into())
-                .stack_size(LOADER_STACK)
-                .spawn(move || AnyScene::load(&file, &over))
-                .map_err(|e| format!("cannot start the loading thread: {e}"))?
-                .join()
-                .map_err(|_| "loading the scene stopped without a result".to_string())?
-                .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
-        });
-        let scene = loaded.map_err(|m| scene_error(&m))?;
+        let scene = py
+            .detach(move || load_scene(path, over))
+            .map_err(|m| scene_error(&m))?;
         Ok(Scene {
             inner: Arc::new(scene),
             path: shown,
@@ -212,6 +230,31 @@ impl Scene {
             None => Ok(plan),
             Some(reason) => Err(no_plan(py, plan, reason)?),
         }
+    }
+
+    /// One trial of `bench` on this scene (the GIL released): the record, a dict equal to
+    /// an entry of bench.json's `trials`, of `method` planned with `seed`. Keywords: those
+    /// of `plan` (`seed=0`, `method`, `threads`, `robust`, `time_limit`, ...).
+    #[pyo3(signature = (**options))]
+    fn bench_trial<'py>(
+        &self,
+        py: Python<'py>,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.run_bench_trial(py, options)
+    }
+
+    /// One seed of `robustness` on this scene (the GIL released): `seed` planned
+    /// nominally and with an ensemble (`robust`, 0: 4 members), each verified plan
+    /// replayed on the held-out grid; the two reports (nominal, robust) of that seed
+    /// alone, as a list of dicts. Keywords: those of `plan` but `method`.
+    #[pyo3(signature = (**options))]
+    fn robustness_seed<'py>(
+        &self,
+        py: Python<'py>,
+        options: Option<&Bound<'py, PyDict>>,
+    ) -> PyResult<Bound<'py, PyAny>> {
+        self.run_robustness_seed(py, options)
     }
 
     fn __repr__(&self) -> String {
@@ -422,6 +465,11 @@ impl Plan {
 fn _contact_rrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scene>()?;
     m.add_class::<Plan>()?;
+    m.add_function(wrap_pyfunction!(runs::run_bench, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::run_robustness, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::bench_report, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::robustness_report, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::scene_paths, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("NoPlan", m.py().get_type::<NoPlan>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
