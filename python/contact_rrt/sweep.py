@@ -121,7 +121,14 @@ def sweep(
                 ]
                 for f in files
             ]
-        results = [ray.get(refs) for refs in jobs]
+        try:
+            results = [ray.get(refs) for refs in jobs]
+        except ray.exceptions.RayTaskError as e:
+            # A task's SceneError or NoPlan as itself, the CLI's message, as bench() raises it.
+            cause = getattr(e, "cause", None)
+            if isinstance(cause, Exception):
+                raise cause from None
+            raise
     finally:
         if started:
             ray.shutdown()

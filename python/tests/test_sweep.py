@@ -62,6 +62,18 @@ def test_sweep_with_cells_equals_the_serial_cli_robustness(cluster):
     assert robustness_untimed(reports) == robustness_untimed(json.loads(r.stdout))
 
 
-def test_sweep_passes_bad_input_on():
+def test_sweep_of_a_suite(cluster):
+    expected = contact_rrt.bench([PENDULUM, PENDULUM], trials=1)
+    reports = contact_rrt.sweep([PENDULUM, PENDULUM], 1)
+    assert isinstance(reports, list) and len(reports) == 2
+    assert [bench_untimed(r) for r in reports] == [bench_untimed(r) for r in expected]
+
+
+def test_sweep_passes_bad_input_on(cluster):
     with pytest.raises(TypeError, match="threads"):
         contact_rrt.sweep(PENDULUM, 2, threads=2)
+    with pytest.raises(contact_rrt.SceneError) as serial:
+        contact_rrt.bench(PENDULUM, trials=1, max_verifications=0)
+    with pytest.raises(contact_rrt.SceneError) as swept:
+        contact_rrt.sweep(PENDULUM, 1, max_verifications=0)
+    assert str(swept.value) == str(serial.value)
