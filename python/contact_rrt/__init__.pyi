@@ -175,6 +175,13 @@ class Plan:
     @property
     def x_a(self) -> npt.NDArray[np.float64]:
         """X_a after each step (N x D)."""
+    @property
+    def qpos(self) -> npt.NDArray[np.float64]:
+        """qpos after each step (N x nq): the plan replayed in the scene's MuJoCo 2.2 on first
+        use, the verifying simulation's states bit for bit."""
+    @property
+    def qvel(self) -> npt.NDArray[np.float64]:
+        """qvel after each step (N x nv), replayed with `qpos`."""
     def save(self, dir: _Path, force: bool = False) -> None:
         """Writes the set `plan --out DIR` writes (plan.json, trajectory.csv, plan.svg,
         manifest.json), atomically. Raises `OSError` with the CLI's message if it may not

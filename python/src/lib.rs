@@ -14,7 +14,9 @@ use contact_rrt::{with_scene, Plan as RPlan};
 use numpy::ndarray::{Array1, Array2};
 use numpy::{IntoPyArray, PyArray1, PyArray2};
 use pyo3::create_exception;
-use pyo3::exceptions::{PyAttributeError, PyException, PyOSError, PyTypeError, PyValueError};
+use pyo3::exceptions::{
+    PyAttributeError, PyException, PyOSError, PyRuntimeError, PyTypeError, PyValueError,
+};
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
 use std::path::PathBuf;
@@ -311,7 +313,12 @@ struct Plan {
     tip: Py<PyArray2<f64>>,
     /// X_a after each step (N x D).
     x_a: Py<PyArray2<f64>>,
+    /// qpos and qvel after each step, replayed on first use.
+    states: std::sync::OnceLock<States>,
 }
+
+/// qpos (N x nq) and qvel (N x nv) after each step.
+type States = (Py<PyArray2<f64>>, Py<PyArray2<f64>>);
 
 /// `rows` of `width` values each, as an N x width array.
 fn matrix<'a>(
@@ -337,6 +344,7 @@ impl Plan {
             ctrl: matrix(py, 0, std::iter::empty())?,
             tip: matrix(py, 0, std::iter::empty())?,
             x_a: matrix(py, 0, std::iter::empty())?,
+            states: std::sync::OnceLock::new(),
         };
         let nu = with_scene!(&*p.scene, s => s.actuator_names().len());
         let (json, t, ctrl, tip, x_a) = with_plan!(p, s, pl => {
@@ -362,6 +370,40 @@ impl Plan {
                 .as_ref()
                 .map_or_else(|| "unknown reason".into(), ToString::to_string)
         }))
+    }
+
+    /// qpos and qvel after each step (N x nq, N x nv): the plan replayed from its initial
+    /// state in the scene's MuJoCo 2.2 (reset, `initial_qpos`, each row's ctrl for one
+    /// `mj_step`, as docs/outputs.md says any client may), which is deterministic, so these
+    /// are the verifying simulation's states.
+    fn replayed_states(&self, py: Python<'_>) -> PyResult<States> {
+        if let Some((q, v)) = self.states.get() {
+            return Ok((q.clone_ref(py), v.clone_ref(py)));
+        }
+        let replay = || -> contact_rrt::mujoco::Result<(Vec<f64>, Vec<f64>, usize, usize)> {
+            with_plan!(self, s, p => {
+                let mut d = contact_rrt::mujoco::Data::new(&s.model)?;
+                d.reset()?;
+                d.qpos_mut().copy_from_slice(&p.initial_qpos);
+                let (nq, nv) = (d.qpos().len(), d.qvel().len());
+                let n = p.trajectory.len();
+                let (mut qpos, mut qvel) = (Vec::with_capacity(n * nq), Vec::with_capacity(n * nv));
+                for row in &p.trajectory {
+                    d.ctrl_mut().copy_from_slice(&row.ctrl);
+                    d.step()?;
+                    qpos.extend_from_slice(d.qpos());
+                    qvel.extend_from_slice(d.qvel());
+                }
+                Ok((qpos, qvel, nq, nv))
+            })
+        };
+        let (qpos, qvel, nq, nv) = py
+            .detach(replay)
+            .map_err(|e| PyRuntimeError::new_err(format!("replaying the plan failed: {e}")))?;
+        let q = matrix(py, nq, qpos.chunks(nq.max(1)))?;
+        let v = matrix(py, nv, qvel.chunks(nv.max(1)))?;
+        let _ = self.states.set((q.clone_ref(py), v.clone_ref(py)));
+        Ok((q, v))
     }
 
     /// The report as a new dict.
@@ -407,6 +449,19 @@ impl Plan {
     #[getter]
     fn x_a(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
         self.x_a.clone_ref(py)
+    }
+
+    /// qpos after each step (N x nq), replayed in the scene's MuJoCo on first use (the
+    /// verifying simulation's states, bit for bit).
+    #[getter]
+    fn qpos(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        Ok(self.replayed_states(py)?.0)
+    }
+
+    /// qvel after each step (N x nv), replayed with `qpos`.
+    #[getter]
+    fn qvel(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        Ok(self.replayed_states(py)?.1)
     }
 
     /// Writes the set `plan --out DIR` writes: plan.json, trajectory.csv and plan.svg,

@@ -86,6 +86,22 @@ def test_attributes_and_arrays(scene, plan):
     assert "tip_error_m" in dir(plan)
 
 
+def test_qpos_and_qvel_are_the_verifying_simulations_states(plan):
+    mujoco = pytest.importorskip("mujoco")
+    n = plan.sim_steps
+    assert plan.qpos.shape == (n, 3) and plan.qvel.shape == (n, 3)
+    np.testing.assert_array_equal(plan.qpos, plan.qpos)  # replayed once, kept
+    # Kinematics from each state gives back the recorded tip, in PyPI's mujoco too.
+    m = mujoco.MjModel.from_xml_path(PENDULUM)
+    d = mujoco.MjData(m)
+    for k in (0, n // 2, n - 1):
+        d.qpos[:] = plan.qpos[k]
+        mujoco.mj_kinematics(m, d)
+        np.testing.assert_allclose(d.site(plan.tip_site).xpos[[0, 2]], plan.tip[k], atol=1e-9)
+    # At rest at the end.
+    assert np.abs(plan.qvel[-1]).max() <= 0.01
+
+
 def test_save_writes_the_cli_set(plan, cli_set, tmp_path):
     out = tmp_path / "py"
     plan.save(out)
