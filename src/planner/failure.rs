@@ -278,22 +278,9 @@ pub fn miss<const D: usize>(o: &Outcome<D>, tol: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::RolloutPhases;
 
     fn outcome(status: Status, tip_m: f64, base_m: f64) -> Outcome<2> {
-        Outcome {
-            tip: [0.0; 2],
-            base: [0.0; 2],
-            tip_error_m: tip_m,
-            base_error_m: base_m,
-            status,
-            steps: 1,
-            robot_contact_n: 0.0,
-            arrival_tip_error_m: f64::NAN,
-            settle_s: f64::NAN,
-            dwell_steps: 0,
-            phases: RolloutPhases::default(),
-        }
+        Outcome::measured(status, tip_m, base_m, f64::NAN, f64::NAN)
     }
 
     #[test]

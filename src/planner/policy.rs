@@ -354,22 +354,9 @@ pub fn lands<const D: usize>(o: &Outcome<D>, tol: f64, arrival_tol: f64) -> bool
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::RolloutPhases;
 
     fn outcome(status: Status, tip_m: f64, arrival_m: f64) -> Outcome<2> {
-        Outcome {
-            tip: [0.0; 2],
-            base: [0.0; 2],
-            tip_error_m: tip_m,
-            base_error_m: 0.0,
-            status,
-            steps: 1,
-            robot_contact_n: 0.0,
-            arrival_tip_error_m: arrival_m,
-            settle_s: 0.0,
-            dwell_steps: 0,
-            phases: RolloutPhases::default(),
-        }
+        Outcome::measured(status, tip_m, 0.0, arrival_m, 0.0)
     }
 
     #[test]

@@ -395,21 +395,13 @@ mod tests {
     /// An outcome with these errors and status.
     fn outcome(tip: f64, arrival: f64, status: Status) -> Outcome<2> {
         Outcome {
-            tip: [0.0; 2],
-            base: [0.0; 2],
-            tip_error_m: tip,
-            base_error_m: 0.0,
-            status,
             steps: 100,
-            robot_contact_n: 0.0,
-            arrival_tip_error_m: arrival,
-            settle_s: 0.1,
-            dwell_steps: 0,
             phases: crate::sim::RolloutPhases {
                 dwell: 0,
                 contact: 50,
                 settle: 50,
             },
+            ..Outcome::measured(status, tip, 0.0, arrival, 0.1)
         }
     }
 

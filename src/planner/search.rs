@@ -442,21 +442,11 @@ fn all_diverged<const D: usize>(outcomes: &[Outcome<D>]) -> Option<Problem> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sim::RolloutPhases;
 
     fn outcome(status: Status, tip_m: f64, base_m: f64) -> Outcome<2> {
         Outcome {
-            tip: [0.0; 2],
-            base: [0.0; 2],
-            tip_error_m: tip_m,
-            base_error_m: base_m,
-            status,
             steps: 10,
-            robot_contact_n: 0.0,
-            arrival_tip_error_m: tip_m,
-            settle_s: 0.1,
-            dwell_steps: 0,
-            phases: RolloutPhases::default(),
+            ..Outcome::measured(status, tip_m, base_m, tip_m, 0.1)
         }
     }
 

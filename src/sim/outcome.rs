@@ -142,6 +142,33 @@ impl<const D: usize> Outcome<D> {
             && self.base_error_m <= base_tolerance_m
     }
 }
+#[cfg(test)]
+impl<const D: usize> Outcome<D> {
+    /// An outcome for unit tests of the pure code above the simulator: at the origin, one
+    /// step, no contact, the errors, arrival error and settle time given.
+    pub(crate) fn measured(
+        status: Status,
+        tip_error_m: f64,
+        base_error_m: f64,
+        arrival_tip_error_m: f64,
+        settle_s: f64,
+    ) -> Outcome<D> {
+        Outcome {
+            tip: [0.0; D],
+            base: [0.0; D],
+            tip_error_m,
+            base_error_m,
+            status,
+            steps: 1,
+            robot_contact_n: 0.0,
+            arrival_tip_error_m,
+            settle_s,
+            dwell_steps: 0,
+            phases: RolloutPhases::default(),
+        }
+    }
+}
+
 /// Maps a simulation error to a final status.
 pub fn failed_status(e: Stop) -> Status {
     match e {
