@@ -1,4 +1,4 @@
-"""Two builds side by side, one run: `bench --trials 10 --method underactuated --threads 2 --json` on the four default scenes, seeds 0-19, each build on its own checkout's scene files, interleaved; prints success, median plan time and mean tip error, and whether the plans are the same. Edit the paths at the top: OLD binary and checkout, NEW binary and checkout."""
+"""Two builds side by side, one run: `bench --trials 10 --method underactuated --threads 2 --json` on the four default scenes, seeds 0-19, each build on its own checkout's scene files, interleaved; prints success, median plan time and mean tip error, and whether the plans are the same. Arguments: OLD_BIN OLD_CHECKOUT NEW_BIN NEW_CHECKOUT."""
 import os, sys
 OLD_BIN, OLD_ROOT, NEW_BIN, NEW_ROOT = sys.argv[1:5]
 import json, subprocess, statistics as st
