@@ -9,6 +9,7 @@ use contact_rrt::planner::rrt::{self, RrtParams};
 use contact_rrt::planner::sampler::{Sampler, SamplerParams};
 use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::sim::batch::rollout_batch;
+use contact_rrt::sim::Deadline;
 use contact_rrt::sim::{RolloutParams, Sim};
 use contact_rrt::world::region::Keepout;
 use contact_rrt::world::scene::{Overrides, Scene};
@@ -102,7 +103,7 @@ fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: us
         decisive: None,
         ..RolloutParams::default()
     };
-    let steps: usize = rollout_batch(scene, &batch, &rp, 1, None)
+    let steps: usize = rollout_batch(scene, &batch, &rp, 1, Deadline::NONE)
         .unwrap()
         .iter()
         .map(|o| o.steps)
@@ -112,7 +113,9 @@ fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: us
         .iter()
         .map(|c| {
             let mut d = Data::new(m).unwrap();
-            let mut sim = Sim::start(scene, &mut d, c.p, None).unwrap().recorded();
+            let mut sim = Sim::start(scene, &mut d, c.p, Deadline::NONE)
+                .unwrap()
+                .recorded();
             let q0 = sim.data.qpos().to_vec();
             sim.hold_until_rest(c.p, scene.limits.max_dwell_s, &rp.rest)
                 .unwrap();
@@ -155,7 +158,9 @@ fn rollouts(c: &mut Criterion, group: &str, scene: &Scene, n: usize, samples: us
     });
     for threads in [1, 2] {
         g.bench_function(format!("batch{n}_threads{threads}"), |b| {
-            b.iter(|| black_box(rollout_batch(scene, &batch, &rp, threads, None).unwrap()))
+            b.iter(|| {
+                black_box(rollout_batch(scene, &batch, &rp, threads, Deadline::NONE).unwrap())
+            })
         });
     }
     g.finish();
@@ -179,7 +184,7 @@ fn rrt_and_plan(c: &mut Criterion) {
                     &free,
                     &params,
                     &mut rng,
-                    None,
+                    Deadline::NONE,
                 )
                 .unwrap(),
             )

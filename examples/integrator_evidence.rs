@@ -6,6 +6,7 @@
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, PlanConfig};
 use contact_rrt::sim::rollout::replay;
+use contact_rrt::sim::Deadline;
 use contact_rrt::world::geometry::dist;
 use contact_rrt::world::scene::{Overrides, Scene};
 
@@ -42,7 +43,7 @@ fn main() {
             continue;
         };
         let mut data = Data::new(&model).expect("a Data");
-        let r = replay(&scene, &mut data, &p.trajectory, None);
+        let r = replay(&scene, &mut data, &p.trajectory, Deadline::NONE);
         let moved = dist(r.tip, o.tip);
         worst = worst.max(moved);
         sum += moved;

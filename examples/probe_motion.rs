@@ -5,6 +5,7 @@
 //!
 //! `cargo run --release --example probe_motion -- SCENE "x0,z0;x1,z1;..." [SPEED_MPS]`
 use contact_rrt::mujoco::Data;
+use contact_rrt::sim::Deadline;
 use contact_rrt::sim::Sim;
 use contact_rrt::world::rest::Rest;
 use contact_rrt::world::scene::{Overrides, Scene};
@@ -30,7 +31,7 @@ fn main() -> Result<(), String> {
         .collect::<Result<Vec<_>, _>>()?;
     let scene = Scene::load(scene, &Overrides::default()).map_err(|e| e.to_string())?;
     let mut data = Data::new(&scene.model).map_err(|e| e.to_string())?;
-    let mut sim = Sim::start(&scene, &mut data, points[0], None)
+    let mut sim = Sim::start(&scene, &mut data, points[0], Deadline::NONE)
         .map_err(|e| e.to_string())?
         .recorded();
     let rest = Rest::default();

@@ -6,6 +6,7 @@
 //! `cargo run --release --example trail_evidence -- SCENE SEEDS [BATCHES]`
 use contact_rrt::planner::sampler::{Sampler, SamplerParams};
 use contact_rrt::sim::batch::rollout_batch;
+use contact_rrt::sim::Deadline;
 use contact_rrt::sim::RolloutParams;
 use contact_rrt::world::scene::{Overrides, Scene};
 use rand::SeedableRng;
@@ -44,7 +45,8 @@ fn main() -> Result<(), String> {
             let Some(batch) = sampler.next_batch(&scene.region, &mut rng) else {
                 break;
             };
-            let out = rollout_batch(&scene, &batch, &full, 2, None).map_err(|e| e.to_string())?;
+            let out = rollout_batch(&scene, &batch, &full, 2, Deadline::NONE)
+                .map_err(|e| e.to_string())?;
             for (c, o) in batch.iter().zip(&out) {
                 let cos = sampler.trail_score(c);
                 let k = (0..4).find(|&k| cos < bins[k + 1]).unwrap_or(3);

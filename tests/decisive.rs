@@ -6,6 +6,7 @@ mod common;
 use common::repo;
 use contact_rrt::planner::sampler::{Sampler, SamplerParams};
 use contact_rrt::sim::batch::rollout_batch;
+use contact_rrt::sim::Deadline;
 use contact_rrt::sim::{Outcome, RolloutParams, Status};
 use contact_rrt::world::scene::{Overrides, Scene};
 use rand::SeedableRng;
@@ -32,8 +33,10 @@ fn compare(path: &str, seeds: u64, batches: usize) -> (usize, usize, usize) {
             let Some(batch) = sampler.next_batch(&scene.region, &mut rng) else {
                 break;
             };
-            let full: Vec<Outcome> = rollout_batch(&scene, &batch, &without, 2, None).unwrap();
-            let ruled: Vec<Outcome> = rollout_batch(&scene, &batch, &with, 2, None).unwrap();
+            let full: Vec<Outcome> =
+                rollout_batch(&scene, &batch, &without, 2, Deadline::NONE).unwrap();
+            let ruled: Vec<Outcome> =
+                rollout_batch(&scene, &batch, &with, 2, Deadline::NONE).unwrap();
             for (k, (f, r)) in full.iter().zip(&ruled).enumerate() {
                 n += 1;
                 let ok = f.within(tol, tol);

@@ -5,6 +5,7 @@ use common::{cfg, pendulum, repo};
 use contact_rrt::app::report::{write_plan_files, PlanJson};
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method};
+use contact_rrt::sim::Deadline;
 use contact_rrt::world::region::Keepout;
 
 #[test]
@@ -159,11 +160,12 @@ fn a_batch_stops_at_its_first_accepted_candidate_whatever_the_thread_count() {
         let mut sampler = Sampler::new(SamplerParams::default(), scene.goal_base);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let batch = sampler.next_batch(&scene.region, &mut rng).unwrap();
-        let whole = rollout_batch(&scene, &batch, &rp, 2, None).unwrap();
+        let whole = rollout_batch(&scene, &batch, &rp, 2, Deadline::NONE).unwrap();
         let first = whole.iter().position(accept);
         cut_late += first.is_some_and(|i| i > 0) as usize;
         for threads in [1, 2, 3] {
-            let cut = rollout_batch_until(&scene, &batch, &rp, threads, None, &accept).unwrap();
+            let cut =
+                rollout_batch_until(&scene, &batch, &rp, threads, Deadline::NONE, &accept).unwrap();
             let done = cut.iter().take_while(|o| o.is_some()).count();
             assert!(
                 cut[done..].iter().all(|o| o.is_none()),
@@ -200,7 +202,7 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
         let mut sampler = Sampler::new(SamplerParams::default(), scene.goal_base);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let batch = sampler.next_batch(&scene.region, &mut rng).unwrap();
-        let plain = rollout_batch_until(&scene, &batch, &rp, 1, None, &accept).unwrap();
+        let plain = rollout_batch_until(&scene, &batch, &rp, 1, Deadline::NONE, &accept).unwrap();
         // The work beside: a fixed number of polls, counting those that saw the flag.
         let beside = |gave_up: &(dyn Fn() -> bool + Sync)| {
             let mut seen = 0;
@@ -211,9 +213,16 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
             (gave_up(), seen)
         };
         for threads in [1, 2, 3] {
-            let (out, side) =
-                rollout_batch_beside(&scene, &batch, &rp, threads, None, &accept, Some(&beside))
-                    .unwrap();
+            let (out, side) = rollout_batch_beside(
+                &scene,
+                &batch,
+                &rp,
+                threads,
+                Deadline::NONE,
+                &accept,
+                Some(&beside),
+            )
+            .unwrap();
             assert_eq!(
                 out, plain,
                 "seed {seed}, threads {threads}: outcomes differ"
@@ -301,7 +310,7 @@ fn first_batches_try_candidates_that_trail_the_part_into_place_first() {
             }
             // The point of the order: the first candidate lands more often.
             let lands = |b: &[contact_rrt::sim::Candidate]| {
-                let o = rollout_batch(scene, &b[..1], &rp, 1, None).unwrap();
+                let o = rollout_batch(scene, &b[..1], &rp, 1, Deadline::NONE).unwrap();
                 usize::from(o[0].within(tol, tol))
             };
             first_ordered += lands(&ordered);

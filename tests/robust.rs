@@ -10,6 +10,7 @@ use contact_rrt::planner::sampler::SamplerParams;
 use contact_rrt::planner::{plan, PlanConfig};
 use contact_rrt::robust::{perturbed_model, replay_on, Ensemble, Member, Perturbation};
 use contact_rrt::robust::{RobustConfig, Uncertainty};
+use contact_rrt::sim::Deadline;
 use contact_rrt::world::scene::Scene;
 use rand::SeedableRng;
 
@@ -133,7 +134,7 @@ fn ensemble_members_differ_in_parameters_and_in_where_a_plan_ends() {
             );
         }
     }
-    let tips: Vec<[f64; 2]> = replay_on(&scene, &e.members, &p.trajectory, 2, None)
+    let tips: Vec<[f64; 2]> = replay_on(&scene, &e.members, &p.trajectory, 2, Deadline::NONE)
         .unwrap()
         .iter()
         .map(|o| o.tip)
@@ -151,7 +152,7 @@ fn ensemble_members_differ_in_parameters_and_in_where_a_plan_ends() {
         perturbation: Perturbation::default(),
         model: perturbed_model(&scene, &Perturbation::default()).unwrap(),
     }];
-    let o = &replay_on(&scene, &nominal, &p.trajectory, 1, None).unwrap()[0];
+    let o = &replay_on(&scene, &nominal, &p.trajectory, 1, Deadline::NONE).unwrap()[0];
     assert!((o.tip_error_m - p.outcome.as_ref().unwrap().tip_error_m).abs() < 1e-3);
 }
 
@@ -237,7 +238,7 @@ fn robust_plans_survive_low_damping_where_nominal_ones_fail() {
             )
             .unwrap();
             assert!(p.success, "seed {seed} robust {k}: {:?}", p.failure);
-            let o = &replay_on(&scene, &low, &p.trajectory, 1, None).unwrap()[0];
+            let o = &replay_on(&scene, &low, &p.trajectory, 1, Deadline::NONE).unwrap()[0];
             *fails += usize::from(!o.within(tol, tol));
         }
     }

@@ -6,6 +6,7 @@ use assert_cmd::Command;
 use common::{pendulum_variant, repo};
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, Method, Plan, PlanConfig};
+use contact_rrt::sim::Deadline;
 use contact_rrt::sim::{rollout, Candidate, RolloutParams, Sim, Status};
 use contact_rrt::world::geometry::{lerp, Point};
 use contact_rrt::world::region::Keepout;
@@ -203,7 +204,13 @@ fn a_rollout_that_drives_the_base_into_the_shelf_is_a_robot_contact() {
         g: [0.5, 0.65],
         speed_mps: 0.3,
     };
-    let o = rollout::rollout(&scene, &mut data, &c, &RolloutParams::default(), None);
+    let o = rollout::rollout(
+        &scene,
+        &mut data,
+        &c,
+        &RolloutParams::default(),
+        Deadline::NONE,
+    );
     assert!(
         matches!(o.status, Status::RobotContact(_)),
         "{:?}",
@@ -212,7 +219,9 @@ fn a_rollout_that_drives_the_base_into_the_shelf_is_a_robot_contact() {
     assert!(o.robot_contact_n > 0.0);
     // The whole-plan simulation runs on through the contact and names it.
     let mut data = Data::new(model).unwrap();
-    let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
+    let mut sim = Sim::start(&scene, &mut data, c.p, Deadline::NONE)
+        .unwrap()
+        .recorded();
     let _ = sim.follow(&c.contact_phase_law(&scene).unwrap());
     let o = sim.conclude(Ok(true));
     let Status::RobotContact(why) = &o.status else {
@@ -401,7 +410,9 @@ fn the_robot_may_not_touch_static_geoms_that_are_not_listed_obstacles() {
         speed_mps: 0.3,
     };
     let mut data = Data::new(&scene.model).unwrap();
-    let mut sim = Sim::start(&scene, &mut data, c.p, None).unwrap().recorded();
+    let mut sim = Sim::start(&scene, &mut data, c.p, Deadline::NONE)
+        .unwrap()
+        .recorded();
     let _ = sim.follow(&c.contact_phase_law(&scene).unwrap());
     let o = sim.conclude(Ok(true));
     let Status::RobotContact(why) = &o.status else {

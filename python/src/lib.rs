@@ -23,6 +23,7 @@ use std::path::PathBuf;
 use std::sync::Arc;
 use std::time::Instant;
 
+mod interrupt;
 mod runs;
 
 create_exception!(
@@ -218,15 +219,16 @@ impl Scene {
         cfg.robust =
             with_scene!(&*self.inner, s => flags.common.robust_config(s, flags.common.robust));
         let scene = Arc::clone(&self.inner);
-        let planned = py.detach(|| {
+        let planned = interrupt::run(py, |cancel| {
             contact_rrt::sim::pool::prepare(cfg.threads);
             cfg.deadline = Some(flags.common.deadline(Instant::now()));
+            cfg.cancel = Some(cancel);
             match &*scene {
                 AnyScene::Planar(s) => planner::plan(s, &cfg).map(AnyPlan::Planar),
                 AnyScene::Spatial(s) => planner::plan(s, &cfg).map(AnyPlan::Spatial),
             }
             .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
-        });
+        })?;
         let plan = Plan::new(py, scene, planned.map_err(|m| scene_error(&m))?)?;
         match plan.failure_reason() {
             None => Ok(plan),

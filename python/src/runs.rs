@@ -3,7 +3,9 @@
 //! the pieces `contact_rrt.sweep` distributes: one trial (`Scene.bench_trial`), one seed
 //! of robustness (`Scene.robustness_seed`), and the reports rebuilt from such records
 //! (`bench_report`, `robustness_report`) by the code `bench`, `robustness` and `merge` use.
-use super::{load_scene, parse_args, parse_flags, scene_error, Scene, PLAN_KEYS, SCENE_KEYS};
+use super::{
+    interrupt, load_scene, parse_args, parse_flags, scene_error, Scene, PLAN_KEYS, SCENE_KEYS,
+};
 use contact_rrt::app::bench::{self, BenchReport, Trial};
 use contact_rrt::app::cli::common::{scene_files, Common};
 use contact_rrt::app::heldout::{self, CellRecord, ModeReport, PlanRecord};
@@ -161,22 +163,22 @@ pub fn run_bench<'py>(
     contact_rrt::sim::pool::prepare(cfg.threads);
     let loaded = load_all(py, &a.scenes, &a.common)?;
     let seeds = Shard::whole().seeds(a.trials, a.common.seed);
-    let reports: Vec<BenchReport> = py
-        .detach(|| {
-            loaded
-                .iter()
-                .map(|scene| {
-                    with_scene!(scene, s => {
-                        let cfg = PlanConfig {
-                            robust: a.common.robust_config(s, a.common.robust),
-                            ..cfg.clone()
-                        };
-                        bench::run(s, methods, &seeds, &cfg, || {})
-                    })
+    let reports: Vec<BenchReport> = interrupt::run(py, |cancel| {
+        loaded
+            .iter()
+            .map(|scene| {
+                with_scene!(scene, s => {
+                    let cfg = PlanConfig {
+                        robust: a.common.robust_config(s, a.common.robust),
+                        cancel: Some(cancel),
+                        ..cfg.clone()
+                    };
+                    bench::run(s, methods, &seeds, &cfg, || {})
                 })
-                .collect::<Result<Vec<_>, PlanError>>()
-        })
-        .map_err(plan_error)?;
+            })
+            .collect::<Result<Vec<_>, PlanError>>()
+    })?
+    .map_err(plan_error)?;
     match reports.as_slice() {
         [one] => to_py(py, one),
         _ => to_py(py, &reports),
@@ -199,20 +201,20 @@ pub fn run_robustness<'py>(
     let k = robustness_members(a.common.robust);
     let loaded = load_all(py, &a.scenes, &a.common)?;
     let seeds = Shard::whole().seeds(a.seeds, a.common.seed);
-    let reports: Vec<ModeReport> = py
-        .detach(|| {
-            let mut all = Vec::new();
-            for scene in &loaded {
-                all.extend(with_scene!(scene, s => {
-                    let mut cfg = a.common.config(Method::Underactuated);
-                    cfg.robust = a.common.robust_config(s, k);
-                    contact_rrt::sim::pool::prepare(cfg.threads);
-                    heldout::run(s, &cfg, &seeds, k, || {})
-                })?);
-            }
-            Ok::<_, PlanError>(all)
-        })
-        .map_err(plan_error)?;
+    let reports: Vec<ModeReport> = interrupt::run(py, |cancel| {
+        let mut all = Vec::new();
+        for scene in &loaded {
+            all.extend(with_scene!(scene, s => {
+                let mut cfg = a.common.config(Method::Underactuated);
+                cfg.cancel = Some(cancel);
+                cfg.robust = a.common.robust_config(s, k);
+                contact_rrt::sim::pool::prepare(cfg.threads);
+                heldout::run(s, &cfg, &seeds, k, || {})
+            })?);
+        }
+        Ok::<_, PlanError>(all)
+    })?
+    .map_err(plan_error)?;
     to_py(py, &reports)
 }
 
@@ -314,16 +316,16 @@ impl Scene {
     ) -> PyResult<Bound<'py, PyAny>> {
         let f = parse_flags(&self.path, options, &PLAN_KEYS, "Scene.bench_trial()")?;
         let scene = &*self.inner;
-        let report = py
-            .detach(|| {
-                with_scene!(scene, s => {
-                    let mut cfg = f.common.config(f.method);
-                    cfg.robust = f.common.robust_config(s, f.common.robust);
-                    contact_rrt::sim::pool::prepare(cfg.threads);
-                    bench::run(s, &[f.method], &[f.common.seed], &cfg, || {})
-                })
+        let report = interrupt::run(py, |cancel| {
+            with_scene!(scene, s => {
+                let mut cfg = f.common.config(f.method);
+                cfg.cancel = Some(cancel);
+                cfg.robust = f.common.robust_config(s, f.common.robust);
+                contact_rrt::sim::pool::prepare(cfg.threads);
+                bench::run(s, &[f.method], &[f.common.seed], &cfg, || {})
             })
-            .map_err(plan_error)?;
+        })?
+        .map_err(plan_error)?;
         to_py(py, &report.trials[0])
     }
 
@@ -344,16 +346,16 @@ impl Scene {
         let f = parse_flags(&self.path, options, &keys, "Scene.robustness_seed()")?;
         let k = robustness_members(f.common.robust);
         let scene = &*self.inner;
-        let reports = py
-            .detach(|| {
-                with_scene!(scene, s => {
-                    let mut cfg = f.common.config(Method::Underactuated);
-                    cfg.robust = f.common.robust_config(s, k);
-                    contact_rrt::sim::pool::prepare(cfg.threads);
-                    heldout::run(s, &cfg, &[f.common.seed], k, || {})
-                })
+        let reports = interrupt::run(py, |cancel| {
+            with_scene!(scene, s => {
+                let mut cfg = f.common.config(Method::Underactuated);
+                cfg.cancel = Some(cancel);
+                cfg.robust = f.common.robust_config(s, k);
+                contact_rrt::sim::pool::prepare(cfg.threads);
+                heldout::run(s, &cfg, &[f.common.seed], k, || {})
             })
-            .map_err(plan_error)?;
+        })?
+        .map_err(plan_error)?;
         to_py(py, &reports)
     }
 }

@@ -223,3 +223,43 @@ def test_concurrent_plans_are_the_sequential_ones(scene):
     for t in threads:
         t.join()
     assert concurrent == sequential
+
+
+UR5 = str(ROOT / "models" / "ur5_paper_shelf.xml")
+
+# A UR5 plan whose rollouts never get within this tolerance runs its 320 rollouts, about
+# 10 s on one core; Ctrl-C half a second in must end it long before.
+CTRL_C = """
+import os, signal, threading, time, contact_rrt
+slow = contact_rrt.Scene(%r, tolerance=0.0025)
+def run(call):
+    threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+    started = time.perf_counter()
+    try:
+        call()
+    except KeyboardInterrupt:
+        return time.perf_counter() - started
+    raise SystemExit("not interrupted")
+alone = run(lambda: slow.plan(seed=0, threads=1))
+full = time.perf_counter()
+try:
+    slow.plan(seed=0, threads=1, time_limit=60)
+except contact_rrt.NoPlan as e:
+    assert "320 rollouts" in e.reason, e.reason
+full = time.perf_counter() - full
+swept = run(lambda: contact_rrt.bench(%r, trials=1000, method="underactuated", threads=1))
+ok = contact_rrt.Scene(%r).plan(seed=0)
+print(alone, full, swept, ok.success)
+"""
+
+
+def test_ctrl_c_stops_a_plan_and_a_bench():
+    code = CTRL_C % (UR5, PENDULUM, PENDULUM)
+    r = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=300)
+    assert r.returncode == 0, r.stderr
+    alone, full, swept, ok = r.stdout.split()
+    # The interrupted plan ends within a small part of the whole one; the flags are
+    # cleared for the next call, which plans.
+    assert float(alone) < 0.5 + 0.25 * float(full), r.stdout
+    assert float(swept) < 0.5 + 0.25 * float(full), r.stdout
+    assert ok == "True"

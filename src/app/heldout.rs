@@ -99,7 +99,13 @@ pub fn run<const D: usize>(
             let p = planner::plan(scene, &cfg)?;
             let mut failed_cells = Vec::new();
             if p.success {
-                let out = replay_on(scene, &grid, &p.trajectory, cfg.threads, None)?;
+                let out = replay_on(
+                    scene,
+                    &grid,
+                    &p.trajectory,
+                    cfg.threads,
+                    crate::sim::Deadline::NONE,
+                )?;
                 for (cell, o) in grid.iter().zip(&out) {
                     if !o.within(tol, tol) {
                         failed_cells.push(cell.perturbation.label());

@@ -5,6 +5,7 @@ use super::plan::{Plan, PlanConfig, PlanError};
 use super::rrt;
 use super::streams::{stream, RRT_STREAM};
 use super::verify::verify;
+use crate::sim::Deadline;
 use crate::sim::Status;
 use crate::world::region::Keepout;
 use crate::world::scene::Scene;
@@ -14,7 +15,7 @@ use std::time::Instant;
 pub fn plan<const D: usize>(
     scene: &Scene<D>,
     cfg: &PlanConfig,
-    deadline: Instant,
+    deadline: Deadline,
 ) -> Result<Plan<D>, PlanError> {
     let region = &scene.region;
     let mut plan = Plan::empty(cfg);
@@ -28,7 +29,7 @@ pub fn plan<const D: usize>(
         &free,
         &cfg.rrt,
         &mut rng,
-        Some(deadline),
+        deadline,
     );
     plan.timings.rrt_s = t.elapsed().as_secs_f64();
     let path = match path {

@@ -20,6 +20,13 @@ pub enum Failure {
         /// The last problem met.
         problem: Problem,
     },
+    /// The caller's cancel flag was set ([`PlanConfig::cancel`](crate::planner::PlanConfig)).
+    Cancelled {
+        /// Rollouts simulated.
+        rollouts: usize,
+        /// Batches simulated.
+        batches: usize,
+    },
     /// The sampler found no pseudo goal to try.
     NoPseudoGoal,
     /// MuJoCo raised an error on every candidate of a batch.
@@ -71,6 +78,10 @@ impl fmt::Display for Failure {
             } => write!(
                 f,
                 "time limit of {limit_s} s reached after {rollouts} rollouts in {batches} batches ({best}){problem}"
+            ),
+            Failure::Cancelled { rollouts, batches } => write!(
+                f,
+                "stopped on request after {rollouts} rollouts in {batches} batches"
             ),
             Failure::NoPseudoGoal => f.write_str("no pseudo goal can be sampled: the band just outside the contact region C lies outside crrt_bounds, or every contact phase from it drives the robot into an obstacle"),
             Failure::MujocoFailed { batch, message } => write!(

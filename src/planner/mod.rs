@@ -23,6 +23,7 @@ pub use goal_check::validate;
 pub use plan::{Method, Plan, PlanConfig, PlanError, Timings};
 pub use stats::PlanStats;
 
+use crate::sim::Deadline;
 use crate::world::scene::Scene;
 use policy::{EnsemblePolicy, Nominal};
 use std::time::{Duration, Instant};
@@ -31,9 +32,11 @@ use std::time::{Duration, Instant};
 pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D>, PlanError> {
     validate(scene, &scene.region, cfg.method)?;
     let t0 = Instant::now();
-    let deadline = cfg
-        .deadline
-        .unwrap_or(t0 + Duration::from_secs_f64(cfg.time_limit_s));
+    let deadline = Deadline::at(
+        cfg.deadline
+            .unwrap_or(t0 + Duration::from_secs_f64(cfg.time_limit_s)),
+    )
+    .cancelled_by(cfg.cancel);
     let mut plan = match cfg.method {
         Method::Underactuated if cfg.robust.members > 0 => {
             let policy = EnsemblePolicy::new(scene, cfg)?;
@@ -42,6 +45,12 @@ pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D
         Method::Underactuated => search::Search::new(scene, cfg, deadline, Nominal).run()?,
         Method::Baseline => baseline::plan(scene, cfg, deadline)?,
     };
+    if deadline.cancelled() && plan.failure.is_some() {
+        plan.failure = Some(Failure::Cancelled {
+            rollouts: plan.stats.rollouts,
+            batches: plan.stats.batches,
+        });
+    }
     plan.timings.total_s = t0.elapsed().as_secs_f64();
     Ok(plan)
 }

@@ -9,6 +9,7 @@ use crate::mujoco;
 use crate::robust::{RobustConfig, RobustReport};
 use crate::sim::{Candidate, Outcome, RolloutParams, Row};
 use crate::world::geometry::Point;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 /// Which planner.
@@ -46,6 +47,9 @@ pub struct PlanConfig {
     pub time_limit_s: f64,
     /// An absolute deadline instead (the CLI counts from the process start).
     pub deadline: Option<Instant>,
+    /// Stops the plan once set (the Python package's Ctrl-C): the plan then ends with
+    /// [`Failure::Cancelled`](crate::planner::Failure::Cancelled). Clear it before reuse.
+    pub cancel: Option<&'static AtomicBool>,
     /// RRT parameters.
     pub rrt: RrtParams,
     /// Pseudo-goal sampler parameters.
@@ -78,6 +82,7 @@ impl Default for PlanConfig {
             threads: std::thread::available_parallelism().map_or(1, |n| n.get()),
             time_limit_s: 60.0,
             deadline: None,
+            cancel: None,
             rrt: RrtParams::default(),
             sampler: SamplerParams::default(),
             rollout: RolloutParams::default(),

@@ -9,10 +9,10 @@ use super::verify::{self, Prefix, Verified};
 use super::verify_robust::{verify_robust, MemberRollout, RobustVerdict};
 use crate::mujoco;
 use crate::robust::{Ensemble, RobustReport, Screen};
+use crate::sim::Deadline;
 use crate::sim::{Candidate, Outcome, RolloutParams, Status};
 use crate::world::geometry::Point;
 use crate::world::scene::Scene;
-use std::time::Instant;
 
 /// How the search accepts candidates and plans.
 pub trait Policy<const D: usize>: Sync {
@@ -41,7 +41,7 @@ pub trait Policy<const D: usize>: Sync {
         outcome: &mut Outcome<D>,
         path: &[Point<D>],
         prefix: Option<mujoco::Result<Prefix<'s, D>>>,
-        deadline: Instant,
+        deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError>;
 
     /// After the verified plan met the tolerance: `Ok` keeps it, `Err(why)` rejects it.
@@ -78,7 +78,7 @@ impl<const D: usize> Policy<D> for Nominal {
         _outcome: &mut Outcome<D>,
         path: &[Point<D>],
         prefix: Option<mujoco::Result<Prefix<'s, D>>>,
-        deadline: Instant,
+        deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
         Ok(Ok(match prefix {
             Some(p) => verify::complete(scene, p?, Some(c), deadline),
@@ -241,7 +241,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
         outcome: &mut Outcome<D>,
         path: &[Point<D>],
         _prefix: Option<mujoco::Result<Prefix<'s, D>>>,
-        deadline: Instant,
+        deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
         let tol = scene.tolerance_m;
         let law = c.contact_phase_law(scene)?;

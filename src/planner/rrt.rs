@@ -1,9 +1,9 @@
 //! RRT over the actuated space (any dimension D), with goal bias, a step length, nearest neighbours from
 //! a k-d tree (kiddo) and path shortcutting. The RNG is always an argument.
+use crate::sim::Deadline;
 use crate::world::geometry::{dist, lerp, Aabb, Point};
 use kiddo::{KdTree, SquaredEuclidean};
 use rand::Rng;
-use std::time::Instant;
 
 /// RRT parameters.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -94,7 +94,7 @@ pub fn plan<R: Rng, const D: usize>(
     free: &impl Fn(Point<D>, Point<D>) -> bool,
     params: &RrtParams,
     rng: &mut R,
-    deadline: Option<Instant>,
+    deadline: Deadline,
 ) -> Result<RrtPath<D>, RrtError<D>> {
     if !free(start, start) {
         return Err(RrtError::StartNotFree(start));
@@ -113,7 +113,7 @@ pub fn plan<R: Rng, const D: usize>(
         return Ok(extract_path(tree, 0, 0, goal, free, params, rng));
     }
     for it in 1..=params.max_iterations {
-        if it.is_multiple_of(64) && deadline.is_some_and(|d| Instant::now() >= d) {
+        if it.is_multiple_of(64) && deadline.passed() {
             return Err(RrtError::TimeLimit {
                 iterations: it,
                 closest_m: closest,
@@ -250,8 +250,16 @@ mod tests {
 
     fn plan_wall(seed: u64, params: &RrtParams) -> RrtPath<2> {
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        plan(START, GOAL, &BOX, &wall_with_gap, params, &mut rng, None)
-            .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
+        plan(
+            START,
+            GOAL,
+            &BOX,
+            &wall_with_gap,
+            params,
+            &mut rng,
+            Deadline::NONE,
+        )
+        .unwrap_or_else(|e| panic!("seed {seed}: {e}"))
     }
 
     #[test]
@@ -265,7 +273,7 @@ mod tests {
             &free,
             &RrtParams::default(),
             &mut rng,
-            None,
+            Deadline::NONE,
         )
         .unwrap();
         assert_eq!(p.waypoints, vec![[0.05, 0.05], [0.95, 0.95]]);
@@ -303,7 +311,7 @@ mod tests {
             &free,
             &RrtParams::default(),
             &mut rng,
-            None,
+            Deadline::NONE,
         )
         .unwrap();
         assert!(p.iterations > 0);
@@ -370,7 +378,15 @@ mod tests {
             ..RrtParams::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(1);
-        let r = plan(START, GOAL, &BOX, &closed_wall, &params, &mut rng, None);
+        let r = plan(
+            START,
+            GOAL,
+            &BOX,
+            &closed_wall,
+            &params,
+            &mut rng,
+            Deadline::NONE,
+        );
         match r {
             Err(RrtError::Exhausted {
                 iterations,
@@ -393,7 +409,7 @@ mod tests {
             ..RrtParams::default()
         };
         let mut rng = ChaCha8Rng::seed_from_u64(2);
-        let deadline = Some(Instant::now());
+        let deadline = Deadline::at(std::time::Instant::now());
         let r = plan(START, GOAL, &BOX, &closed_wall, &params, &mut rng, deadline);
         match r {
             Err(RrtError::TimeLimit {
@@ -413,12 +429,12 @@ mod tests {
         let params = RrtParams::default();
         let on_wall = [0.5, 0.2];
         assert!(matches!(
-            plan(on_wall, GOAL, &BOX, &wall_with_gap, &params, &mut rng, None),
+            plan(on_wall, GOAL, &BOX, &wall_with_gap, &params, &mut rng, Deadline::NONE),
             Err(RrtError::StartNotFree(p)) if p == on_wall
         ));
         let outside = [1.5, 0.2];
         assert!(matches!(
-            plan(START, outside, &BOX, &wall_with_gap, &params, &mut rng, None),
+            plan(START, outside, &BOX, &wall_with_gap, &params, &mut rng, Deadline::NONE),
             Err(RrtError::GoalNotFree(p)) if p == outside
         ));
     }

@@ -10,6 +10,7 @@ use super::sampler::Sampler;
 use super::streams::{stream, RRT_STREAM, SAMPLER_STREAM};
 use super::verify::Prefix;
 use crate::mujoco;
+use crate::sim::Deadline;
 use crate::sim::{batch, Candidate, Outcome, Status};
 use crate::world::geometry::{dist, Point};
 use crate::world::region::Keepout;
@@ -21,7 +22,7 @@ use std::time::Instant;
 pub struct Search<'s, 'c, const D: usize, P: Policy<D>> {
     scene: &'s Scene<D>,
     cfg: &'c PlanConfig,
-    deadline: Instant,
+    deadline: Deadline,
     sampler: Sampler<D>,
     sample_rng: ChaCha8Rng,
     rrt_rng: ChaCha8Rng,
@@ -65,7 +66,7 @@ enum BatchEnd<const D: usize> {
 
 impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
     /// A search on `scene` with `cfg` until `deadline`, accepting by `policy`.
-    pub fn new(scene: &'s Scene<D>, cfg: &'c PlanConfig, deadline: Instant, policy: P) -> Self {
+    pub fn new(scene: &'s Scene<D>, cfg: &'c PlanConfig, deadline: Deadline, policy: P) -> Self {
         // The contact phase obeys the scene's speed limit like every other motion.
         let mut sampler_params = cfg.sampler.clone();
         let v = scene.limits.max_speed_mps;
@@ -88,7 +89,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
     /// Searches batch by batch until a plan is accepted or the search gives up.
     pub fn run(mut self) -> Result<Plan<D>, PlanError> {
         for _ in 0..self.cfg.sampler.max_batches {
-            if Instant::now() >= self.deadline {
+            if self.deadline.passed() {
                 self.plan.accept_margin_m = self.margin;
                 let failure = Failure::TimeLimit {
                     limit_s: self.cfg.time_limit_s,
@@ -208,7 +209,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             candidates,
             &cfg.rollout,
             cfg.threads,
-            Some(self.deadline),
+            self.deadline,
             &accept,
             ahead_job,
         )?;
@@ -231,7 +232,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             &free,
             &self.cfg.rrt,
             rng,
-            Some(self.deadline),
+            self.deadline,
         )
     }
 

@@ -3,11 +3,11 @@
 //! phase, the settle. It can run in two parts ([`prefix`], [`complete`]) so that the first
 //! runs beside the candidate's rollout.
 use crate::mujoco::{self, Data};
+use crate::sim::Deadline;
 use crate::sim::{Candidate, Outcome, Row, Sim, Stop, Suspended};
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
-use std::time::Instant;
 
 /// A whole-plan simulation's MuJoCo steps by phase (a phase not reached counts 0).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
@@ -79,7 +79,7 @@ pub fn verify<const D: usize>(
     scene: &Scene<D>,
     path: &[Point<D>],
     c: Option<&Candidate<D>>,
-    deadline: Instant,
+    deadline: Deadline,
 ) -> mujoco::Result<Verified<D>> {
     Ok(complete(
         scene,
@@ -108,11 +108,11 @@ pub fn prefix<'m, const D: usize>(
     scene: &'m Scene<D>,
     path: &[Point<D>],
     c: Option<&Candidate<D>>,
-    deadline: Instant,
+    deadline: Deadline,
     cancel: Option<&(dyn Fn() -> bool + Sync)>,
 ) -> mujoco::Result<Prefix<'m, D>> {
     let mut data = Data::new(&scene.model)?;
-    let mut sim = Sim::start_recording(scene, &mut data, Some(deadline))?;
+    let mut sim = Sim::start_recording(scene, &mut data, deadline)?;
     sim.cancel = cancel;
     let initial_qpos = sim.data.qpos().to_vec();
     let mut ends = [None; 2];
@@ -140,7 +140,7 @@ pub fn complete<const D: usize>(
     scene: &Scene<D>,
     prefix: Prefix<'_, D>,
     c: Option<&Candidate<D>>,
-    deadline: Instant,
+    deadline: Deadline,
 ) -> Verified<D> {
     let Prefix {
         mut data,
@@ -149,7 +149,7 @@ pub fn complete<const D: usize>(
         so_far,
         ends,
     } = prefix;
-    let mut sim = Sim::resume(scene, &mut data, sim, Some(deadline));
+    let mut sim = Sim::resume(scene, &mut data, sim, deadline);
     let mut contact_end = None;
     let settled = so_far.and_then(|_| {
         if let Some(c) = c {

@@ -5,13 +5,13 @@
 use super::verify::{into_verified, to_path_end, Verified, PSEUDO_GOAL};
 use crate::mujoco::{self, Data};
 use crate::robust::{Ensemble, Screen};
+use crate::sim::Deadline;
 use crate::sim::{pool, rollout, Candidate, Outcome, RolloutParams, Row, Sim, Stop};
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
 use crate::world::schedule::Schedule;
 use std::sync::{Mutex, MutexGuard};
-use std::time::Instant;
 
 /// A candidate's rollout as the ensemble members replay it.
 #[derive(Debug, Clone, Copy)]
@@ -66,7 +66,7 @@ struct Check<'a, const D: usize> {
     scene: &'a Scene<D>,
     ensemble: &'a Ensemble,
     screen: &'a Screen<'a>,
-    deadline: Instant,
+    deadline: Deadline,
 }
 
 /// The robust whole-plan check of `c` reached along `path`:
@@ -87,7 +87,7 @@ pub fn verify_robust<const D: usize>(
     job: MemberRollout<'_, D>,
     screen: Screen,
     needed: usize,
-    deadline: Instant,
+    deadline: Deadline,
 ) -> mujoco::Result<RobustVerdict<D>> {
     let check = Check {
         scene,
@@ -96,7 +96,7 @@ pub fn verify_robust<const D: usize>(
         deadline,
     };
     let mut data = Data::new(&scene.model)?;
-    let nominal = Sim::start_recording(scene, &mut data, Some(deadline))?;
+    let nominal = Sim::start_recording(scene, &mut data, deadline)?;
     let initial_qpos = nominal.data.qpos().to_vec();
     let (nominal, to_p, member_rollouts) = check.to_p_beside_members(nominal, path, job)?;
     let pass = member_rollouts
@@ -131,7 +131,7 @@ pub fn verify_robust<const D: usize>(
         .collect::<mujoco::Result<_>>()?;
     let mut members: Vec<Mutex<Sim<'_, '_, D>>> = Vec::with_capacity(datas.len());
     for d in datas.iter_mut() {
-        members.push(Mutex::new(Sim::start_replay(scene, d, Some(deadline))?));
+        members.push(Mutex::new(Sim::start_replay(scene, d, deadline)?));
     }
     let (mut nominal, waits) = check.wait_at_p(nominal, &members, &rows_to_p);
     let nominal_dwell = match &waits[0] {
@@ -223,7 +223,7 @@ impl<const D: usize> Check<'_, D> {
                         job.law,
                         job.dwell_steps,
                         job.params,
-                        Some(self.deadline),
+                        self.deadline,
                     )
                 }))
             },

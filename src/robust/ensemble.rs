@@ -3,10 +3,10 @@
 //! scene stays valid for the copy.
 use super::{Perturbation, Uncertainty};
 use crate::mujoco::{self, Data, Field, Model};
+use crate::sim::Deadline;
 use crate::sim::{rollout, Outcome, Row};
 use crate::world::scene::Scene;
 use rand::Rng;
-use std::time::Instant;
 
 /// One ensemble member: its parameters and its model.
 #[derive(Debug)]
@@ -154,7 +154,7 @@ pub fn replay_on<const D: usize>(
     members: &[Member],
     rows: &[Row<D>],
     threads: usize,
-    deadline: Option<Instant>,
+    deadline: Deadline,
 ) -> mujoco::Result<Vec<Outcome<D>>> {
     crate::sim::pool::map(members.len(), threads, |i| {
         let mut data = Data::new(&members[i].model)?;

@@ -1,6 +1,7 @@
 //! Batches of rollouts over the worker pool, one `Data` per worker over the shared `Model`,
 //! results stored by candidate index (the same at any thread count); a batch can stop at
 //! its first accepted candidate and run other work beside candidate 0.
+use super::deadline::Deadline;
 use super::outcome::Outcome;
 use super::pool;
 use super::rollout::{rollout_cancellable, Candidate, Hooks, RolloutParams};
@@ -8,7 +9,6 @@ use crate::mujoco::{self, Data};
 use crate::world::scene::Scene;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Mutex;
-use std::time::Instant;
 
 /// A candidate whose tip arrives more than this many tolerances from the goal is unlikely to
 /// pass, so work beside it that is of use only if it passes stops. It decides nothing:
@@ -25,7 +25,7 @@ pub fn rollout_batch<const D: usize>(
     candidates: &[Candidate<D>],
     params: &RolloutParams,
     threads: usize,
-    deadline: Option<Instant>,
+    deadline: Deadline,
 ) -> mujoco::Result<Vec<Outcome<D>>> {
     let out = rollout_batch_until(scene, candidates, params, threads, deadline, &|_| false)?;
     Ok(out
@@ -44,7 +44,7 @@ pub fn rollout_batch_until<const D: usize>(
     candidates: &[Candidate<D>],
     params: &RolloutParams,
     threads: usize,
-    deadline: Option<Instant>,
+    deadline: Deadline,
     accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
 ) -> mujoco::Result<Vec<Option<Outcome<D>>>> {
     let none: Option<&Beside<'_, ()>> = None;
@@ -67,7 +67,7 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
     candidates: &[Candidate<D>],
     params: &RolloutParams,
     threads: usize,
-    deadline: Option<Instant>,
+    deadline: Deadline,
     accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
     beside: Option<&Beside<'_, B>>,
 ) -> mujoco::Result<(Vec<Option<Outcome<D>>>, Option<B>)> {

@@ -2,6 +2,7 @@
 //! a time law, hold until at rest, settle), optionally recording every step as a [`Row`]
 //! (the verifying simulation writes `trajectory.csv` from them), and can be suspended and
 //! resumed across threads ([`Suspended`]).
+use super::deadline::Deadline;
 use super::decisive::Decisive;
 use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use crate::mujoco::{self, Data};
@@ -9,7 +10,6 @@ use crate::world::geometry::{dist, Point};
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::scene::{Scene, Touch};
 use crate::world::schedule::Schedule;
-use std::time::Instant;
 
 /// Steps between two looks at the clock.
 const CLOCK_EVERY: usize = 32;
@@ -33,7 +33,7 @@ pub struct Sim<'a, 'm, const D: usize> {
     /// The simulated state.
     pub data: &'a mut Data<'m>,
     record: Option<Vec<Row<D>>>,
-    deadline: Option<Instant>,
+    deadline: Deadline,
     /// True once this run's result would be dropped (a candidate past its batch's cut, a
     /// speculative run no longer needed): the run then stops.
     pub cancel: Option<&'a (dyn Fn() -> bool + Sync)>,
@@ -57,7 +57,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
         at: Point<D>,
-        deadline: Option<Instant>,
+        deadline: Deadline,
     ) -> mujoco::Result<Self> {
         scene.actuation.place(data, at)?;
         Ok(Sim::new(scene, data, deadline, None, true))
@@ -66,7 +66,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     fn new(
         scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
-        deadline: Option<Instant>,
+        deadline: Deadline,
         record: Option<Vec<Row<D>>>,
         stop_on_touch: bool,
     ) -> Self {
@@ -95,7 +95,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     pub fn start_recording(
         scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
-        deadline: Option<Instant>,
+        deadline: Deadline,
     ) -> mujoco::Result<Self> {
         scene.start_initial(data)?;
         Ok(Sim::new(scene, data, deadline, Some(Vec::new()), false))
@@ -103,7 +103,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 
     fn step(&mut self) -> Result<(), Stop> {
         if self.steps.is_multiple_of(CLOCK_EVERY) {
-            if self.deadline.is_some_and(|d| Instant::now() >= d) {
+            if self.deadline.passed() {
                 return Err(Stop::TimeLimit);
             }
             // Never reported: a cancelled candidate's result is dropped with the cut.
@@ -294,7 +294,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     pub fn start_replay(
         scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
-        deadline: Option<Instant>,
+        deadline: Deadline,
     ) -> mujoco::Result<Self> {
         scene.start_initial(data)?;
         Ok(Sim::new(scene, data, deadline, None, true))
@@ -340,7 +340,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
         s: Suspended<D>,
-        deadline: Option<Instant>,
+        deadline: Deadline,
     ) -> Self {
         let mut sim = Sim::new(scene, data, deadline, s.record, s.stop_on_touch);
         // The next step's poses complete the last row, as if the run had never stopped.

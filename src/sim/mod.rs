@@ -2,12 +2,14 @@
 //! ([`Outcome`]), one candidate's rollout, batches of them over a worker pool, the
 //! settle's decisive rule.
 pub mod batch;
+pub mod deadline;
 pub mod decisive;
 pub mod driver;
 pub mod outcome;
 pub mod pool;
 pub mod rollout;
 
+pub use deadline::Deadline;
 pub use driver::{Row, Sim, Suspended};
 pub use outcome::{Outcome, RolloutPhases, Status, Stop};
 pub use rollout::{Candidate, RolloutParams};

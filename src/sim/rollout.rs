@@ -4,6 +4,7 @@
 //!
 //! Results never depend on the thread count: each candidate is simulated from scratch by a
 //! deterministic MuJoCo.
+use super::deadline::Deadline;
 use super::decisive::Decisive;
 use super::driver::{Row, Sim};
 use super::outcome::{Outcome, RolloutPhases, Stop};
@@ -12,7 +13,6 @@ use crate::world::geometry::{ser, Point};
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
 use crate::world::schedule::Schedule;
-use std::time::Instant;
 
 /// Rollout parameters.
 #[derive(Debug, Clone, serde::Serialize)]
@@ -72,7 +72,7 @@ pub fn rollout<const D: usize>(
     data: &mut Data,
     c: &Candidate<D>,
     params: &RolloutParams,
-    deadline: Option<Instant>,
+    deadline: Deadline,
 ) -> Outcome<D> {
     rollout_cancellable(scene, data, c, params, deadline, Hooks::default())
 }
@@ -91,7 +91,7 @@ pub(super) fn rollout_cancellable<const D: usize>(
     data: &mut Data,
     c: &Candidate<D>,
     params: &RolloutParams,
-    deadline: Option<Instant>,
+    deadline: Deadline,
     hooks: Hooks<'_>,
 ) -> Outcome<D> {
     // The contact phase's law first, in this worker's own Data (an arm samples its joint
@@ -121,7 +121,7 @@ pub fn rollout_member<const D: usize>(
     law: &Schedule<D>,
     dwell_steps: usize,
     params: &RolloutParams,
-    deadline: Option<Instant>,
+    deadline: Deadline,
 ) -> Outcome<D> {
     run_candidate(
         scene,
@@ -143,7 +143,7 @@ fn run_candidate<'a, const D: usize>(
     law: &Schedule<D>,
     dwell_steps: Option<usize>,
     params: &RolloutParams,
-    deadline: Option<Instant>,
+    deadline: Deadline,
     hooks: Hooks<'a>,
 ) -> Outcome<D> {
     let mut sim = match Sim::start(scene, data, c.p, deadline) {
@@ -203,7 +203,7 @@ pub fn replay<const D: usize>(
     scene: &Scene<D>,
     data: &mut Data,
     rows: &[Row<D>],
-    deadline: Option<Instant>,
+    deadline: Deadline,
 ) -> Outcome<D> {
     let mut sim = match Sim::start_replay(scene, data, deadline) {
         Ok(sim) => sim,
