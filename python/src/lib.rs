@@ -19,8 +19,10 @@ use pyo3::exceptions::{
 };
 use pyo3::prelude::*;
 use pyo3::types::{PyBool, PyDict, PyString};
+use std::any::{Any, TypeId};
+use std::collections::HashMap;
 use std::path::PathBuf;
-use std::sync::Arc;
+use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
 mod interrupt;
@@ -66,7 +68,7 @@ const PLAN_KEYS: [&str; 12] = [
 const LOADER_STACK: usize = 64 << 20;
 
 /// The CLI's `plan` flags, parsed from the keyword arguments.
-#[derive(clap::Parser)]
+#[derive(clap::Parser, Clone)]
 #[command(name = "contact-rrt")]
 struct Flags {
     /// The scene file.
@@ -103,7 +105,7 @@ fn parse_flags(
 
 /// The keyword arguments `kw` (only `allowed` ones) as CLI flags after the positional
 /// arguments `args`, parsed as `T` (the CLI's rules and messages).
-fn parse_args<T: clap::Parser>(
+fn parse_args<T: clap::Parser + Clone + Send + 'static>(
     args: &[String],
     kw: Option<&Bound<'_, PyDict>>,
     allowed: &[&str],
@@ -131,7 +133,28 @@ fn parse_args<T: clap::Parser>(
         }
         argv.push(format!("{flag}={}", flag_text(&v)?));
     }
-    T::try_parse_from(argv).map_err(|e| scene_error(&parse_error_line(&e)))
+    parsed(argv)
+}
+
+/// `argv` parsed as `T`, remembered: clap builds its whole command for every parse,
+/// which cost a pendulum plan 4% of its time when a loop plans seed after seed with the
+/// same keywords.
+fn parsed<T: clap::Parser + Clone + Send + 'static>(argv: Vec<String>) -> PyResult<T> {
+    type Memo = HashMap<(TypeId, Vec<String>), Box<dyn Any + Send>>;
+    static MEMO: Mutex<Option<Memo>> = Mutex::new(None);
+    let key = (TypeId::of::<T>(), argv);
+    let mut memo = MEMO.lock().unwrap_or_else(|p| p.into_inner());
+    let memo = memo.get_or_insert_with(HashMap::new);
+    if let Some(t) = memo.get(&key).and_then(|b| b.downcast_ref::<T>()) {
+        return Ok(t.clone());
+    }
+    let t = T::try_parse_from(&key.1).map_err(|e| scene_error(&parse_error_line(&e)))?;
+    // Bounded: a sweep over many distinct keywords only forgets.
+    if memo.len() >= 256 {
+        memo.clear();
+    }
+    memo.insert(key, Box::new(t.clone()));
+    Ok(t)
 }
 
 /// Loads the scene at `path` with `over` on a thread of its own (as the CLI does); the
@@ -229,7 +252,7 @@ impl Scene {
             }
             .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
         })?;
-        let plan = Plan::new(py, scene, planned.map_err(|m| scene_error(&m))?)?;
+        let plan = Plan::new(scene, planned.map_err(|m| scene_error(&m))?);
         match plan.failure_reason() {
             None => Ok(plan),
             Some(reason) => Err(no_plan(py, plan, reason)?),
@@ -305,18 +328,22 @@ struct Plan {
     scene: Arc<AnyScene>,
     /// The library's plan.
     plan: AnyPlan,
-    /// plan.json's text.
-    json: String,
-    /// Simulated time after each step, s (N).
-    t: Py<PyArray1<f64>>,
-    /// ctrl applied before each step (N x nu).
-    ctrl: Py<PyArray2<f64>>,
-    /// The tip after each step (N x D).
-    tip: Py<PyArray2<f64>>,
-    /// X_a after each step (N x D).
-    x_a: Py<PyArray2<f64>>,
+    /// plan.json's text, made on first use (as the arrays): a plan in a loop pays for
+    /// what it reads.
+    json: OnceLock<String>,
+    /// The verifying simulation's rows as arrays, made on first use.
+    rows: OnceLock<Rows>,
     /// qpos and qvel after each step, replayed on first use.
-    states: std::sync::OnceLock<States>,
+    states: OnceLock<States>,
+}
+
+/// The verifying simulation's rows: time after each step, s (N); ctrl applied before each
+/// step (N x nu); the tip and X_a after each step (N x D).
+struct Rows {
+    t: Py<PyArray1<f64>>,
+    ctrl: Py<PyArray2<f64>>,
+    tip: Py<PyArray2<f64>>,
+    x_a: Py<PyArray2<f64>>,
 }
 
 /// qpos (N x nq) and qvel (N x nv) after each step.
@@ -337,32 +364,42 @@ fn matrix<'a>(
 
 impl Plan {
     /// The Python view of `plan` on `scene`.
-    fn new(py: Python<'_>, scene: Arc<AnyScene>, plan: AnyPlan) -> PyResult<Plan> {
-        let mut p = Plan {
+    fn new(scene: Arc<AnyScene>, plan: AnyPlan) -> Plan {
+        Plan {
             scene,
             plan,
-            json: String::new(),
-            t: Array1::<f64>::zeros(0).into_pyarray(py).unbind(),
-            ctrl: matrix(py, 0, std::iter::empty())?,
-            tip: matrix(py, 0, std::iter::empty())?,
-            x_a: matrix(py, 0, std::iter::empty())?,
-            states: std::sync::OnceLock::new(),
-        };
-        let nu = with_scene!(&*p.scene, s => s.actuator_names().len());
-        let (json, t, ctrl, tip, x_a) = with_plan!(p, s, pl => {
+            json: OnceLock::new(),
+            rows: OnceLock::new(),
+            states: OnceLock::new(),
+        }
+    }
+
+    /// plan.json's text.
+    fn json_text(&self) -> &str {
+        self.json.get_or_init(
+            || with_plan!(self, s, p => report::PlanJson::new(s, p).to_string_pretty()),
+        )
+    }
+
+    /// The rows as arrays.
+    fn rows(&self, py: Python<'_>) -> PyResult<&Rows> {
+        if let Some(r) = self.rows.get() {
+            return Ok(r);
+        }
+        let nu = with_scene!(&*self.scene, s => s.actuator_names().len());
+        let rows = with_plan!(self, s, pl => {
             let rows = &pl.trajectory;
-            (
-                report::PlanJson::new(s, pl).to_string_pretty(),
-                rows.iter().map(|r| r.t).collect::<Vec<f64>>(),
-                matrix(py, nu, rows.iter().map(|r| r.ctrl.as_slice()))?,
-                matrix(py, s.goal_tip.len(), rows.iter().map(|r| r.tip.as_slice()))?,
-                matrix(py, s.goal_tip.len(), rows.iter().map(|r| r.base.as_slice()))?,
-            )
+            let t: Vec<f64> = rows.iter().map(|r| r.t).collect();
+            Rows {
+                t: Array1::from_vec(t).into_pyarray(py).unbind(),
+                ctrl: matrix(py, nu, rows.iter().map(|r| r.ctrl.as_slice()))?,
+                tip: matrix(py, s.goal_tip.len(), rows.iter().map(|r| r.tip.as_slice()))?,
+                x_a: matrix(py, s.goal_tip.len(), rows.iter().map(|r| r.base.as_slice()))?,
+            }
         });
-        p.json = json;
-        p.t = Array1::from_vec(t).into_pyarray(py).unbind();
-        (p.ctrl, p.tip, p.x_a) = (ctrl, tip, x_a);
-        Ok(p)
+        // Another thread may have set it meanwhile: either value is the same.
+        let _ = self.rows.set(rows);
+        Ok(self.rows.get().expect("set above"))
     }
 
     /// Why there is no verified plan (the CLI's `no plan: ` line), or None.
@@ -411,7 +448,7 @@ impl Plan {
     /// The report as a new dict.
     fn report<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyAny>> {
         py.import("json")?
-            .call_method1("loads", (self.json.as_str(),))
+            .call_method1("loads", (self.json_text(),))
     }
 }
 
@@ -426,31 +463,31 @@ impl Plan {
     /// plan.json's text, exactly as `plan --out` writes it.
     #[getter]
     fn json(&self) -> &str {
-        &self.json
+        self.json_text()
     }
 
     /// Simulated time after each step of the verifying simulation, s (shape N).
     #[getter]
-    fn t(&self, py: Python<'_>) -> Py<PyArray1<f64>> {
-        self.t.clone_ref(py)
+    fn t(&self, py: Python<'_>) -> PyResult<Py<PyArray1<f64>>> {
+        Ok(self.rows(py)?.t.clone_ref(py))
     }
 
     /// The ctrl applied before each step (N x nu; columns: `actuator_names`).
     #[getter]
-    fn ctrl(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
-        self.ctrl.clone_ref(py)
+    fn ctrl(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        Ok(self.rows(py)?.ctrl.clone_ref(py))
     }
 
     /// The tip after each step (N x D).
     #[getter]
-    fn tip(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
-        self.tip.clone_ref(py)
+    fn tip(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        Ok(self.rows(py)?.tip.clone_ref(py))
     }
 
     /// X_a after each step (N x D).
     #[getter]
-    fn x_a(&self, py: Python<'_>) -> Py<PyArray2<f64>> {
-        self.x_a.clone_ref(py)
+    fn x_a(&self, py: Python<'_>) -> PyResult<Py<PyArray2<f64>>> {
+        Ok(self.rows(py)?.x_a.clone_ref(py))
     }
 
     /// qpos after each step (N x nq), replayed in the scene's MuJoCo on first use (the

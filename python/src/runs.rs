@@ -41,7 +41,7 @@ impl Methods {
 }
 
 /// The CLI's `bench` flags.
-#[derive(clap::Parser)]
+#[derive(clap::Parser, Clone)]
 #[command(name = "contact-rrt")]
 struct BenchFlags {
     /// Scenes, or directories of scenes.
@@ -59,7 +59,7 @@ struct BenchFlags {
 }
 
 /// The CLI's `robustness` flags.
-#[derive(clap::Parser)]
+#[derive(clap::Parser, Clone)]
 #[command(name = "contact-rrt")]
 struct RobustnessFlags {
     /// Scenes, or directories of scenes.

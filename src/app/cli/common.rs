@@ -17,7 +17,7 @@ const ROBUST: &str = "Robust planning";
 const COMPARISON: &str = "Comparison (for benchmarks; the defaults plan faster)";
 
 /// Options the planning commands share.
-#[derive(clap::Args)]
+#[derive(clap::Args, Clone)]
 pub struct Common {
     /// Seed of every random choice (bench: of the first trial).
     #[arg(long, default_value_t = 0)]
