@@ -216,6 +216,10 @@ class Plan:
     rrt_iterations: int
     rrt_nodes: int
     sim_steps: int
+    # actuators (name, force_limits, peak_force, peak_force_ratio, steps_at_limit,
+    # first_at_limit_s), max_path_deviation_m / _at_s / _x_a, peak_speed_mps,
+    # contact_peak_speed_mps: docs/outputs.md.
+    flown: Dict[str, Any]
     timings: Dict[str, float]
     mujoco_version: str
     timestep_s: float

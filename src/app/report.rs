@@ -1,5 +1,6 @@
 //! Plan -> `plan.json`, `trajectory.csv` (formats in docs/outputs.md), and
 //! the writers of `--out` files.
+use crate::planner::flown::Flown;
 use crate::planner::{Method, Plan, Timings};
 use crate::sim::Status;
 use crate::world::geometry::{axis_name, fmt_point, Point};
@@ -70,6 +71,10 @@ pub struct PlanJson<'a> {
     pub rrt_nodes: usize,
     /// Steps of the verifying simulation (rows of trajectory.csv).
     pub sim_steps: usize,
+    /// How the verifying simulation flew the commanded motion: each actuator's effort
+    /// against its force limit, the largest distance of X_a off the commanded path, the
+    /// peak speed of X_a.
+    pub flown: FlownJson,
     /// Wall-clock time per phase.
     pub timings: &'a Timings,
     /// MuJoCo library version.
@@ -91,6 +96,67 @@ pub struct PlanJson<'a> {
     /// without an ensemble.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub robust: Option<&'a crate::robust::RobustReport>,
+}
+
+/// `plan.json`'s `flown`.
+#[derive(Debug, Serialize)]
+pub struct FlownJson {
+    /// Per actuator, in the order of `actuator_names`.
+    pub actuators: Vec<ActuatorJson>,
+    /// The largest distance from the simulated X_a to the commanded polyline
+    /// (`waypoints`), m.
+    pub max_path_deviation_m: f64,
+    /// Simulated time of that largest distance, s.
+    pub max_path_deviation_at_s: f64,
+    /// The simulated X_a there.
+    pub max_path_deviation_x_a: Vec<f64>,
+    /// The largest speed of the simulated X_a over one step, m/s.
+    pub peak_speed_mps: f64,
+    /// The same in the contact phase (p to g), m/s.
+    pub contact_peak_speed_mps: f64,
+}
+
+/// One actuator in `flown`.
+#[derive(Debug, Serialize)]
+pub struct ActuatorJson {
+    /// Actuator name.
+    pub name: String,
+    /// The force it can give, [lo, hi]: its forcerange, or a motor's ctrlrange times its
+    /// gain; null if unlimited.
+    pub force_limits: Option<[f64; 2]>,
+    /// The largest |force| (MuJoCo's actuator_force), N or N·m.
+    pub peak_force: f64,
+    /// The largest force / limit on its side (null if unlimited).
+    pub peak_force_ratio: Option<f64>,
+    /// Steps with the force at the limit (within 0.1%).
+    pub steps_at_limit: usize,
+    /// Simulated time of the first of them, s.
+    pub first_at_limit_s: Option<f64>,
+}
+
+impl FlownJson {
+    fn new<const D: usize>(scene: &Scene<D>, f: &Flown<D>) -> FlownJson {
+        FlownJson {
+            actuators: scene
+                .actuator_names()
+                .into_iter()
+                .zip(&f.actuators)
+                .map(|(name, a)| ActuatorJson {
+                    name,
+                    force_limits: a.limits,
+                    peak_force: a.peak_force,
+                    peak_force_ratio: a.peak_ratio,
+                    steps_at_limit: a.steps_at_limit,
+                    first_at_limit_s: a.first_at_limit_s,
+                })
+                .collect(),
+            max_path_deviation_m: f.max_deviation_m,
+            max_path_deviation_at_s: f.max_deviation_at_s,
+            max_path_deviation_x_a: f.max_deviation_x_a.to_vec(),
+            peak_speed_mps: f.peak_speed_mps,
+            contact_peak_speed_mps: f.contact_peak_speed_mps,
+        }
+    }
 }
 
 /// One obstacle in `plan.json`.
@@ -141,6 +207,7 @@ impl<'a> PlanJson<'a> {
             rrt_iterations: plan.stats.rrt_iterations,
             rrt_nodes: plan.tree.nodes.len(),
             sim_steps: plan.trajectory.len(),
+            flown: FlownJson::new(scene, &plan.flown),
             timings: &plan.timings,
             mujoco_version: crate::mujoco::version_string(),
             timestep_s: scene.model.timestep_s(),
@@ -244,6 +311,40 @@ pub fn write_plan_files<const D: usize>(
     write_plan_set(dir, scene, plan, &svg, false)
 }
 
+/// The summary's lines on how the verifying simulation flew the plan: the speed and the
+/// path flown, and a warning for each actuator that reached its force limit and for a
+/// path left by more than the tolerance.
+fn flown_lines<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
+    let f = &plan.flown;
+    if plan.trajectory.is_empty() {
+        return String::new();
+    }
+    let mut s = format!(
+        "  flown: X_a at up to {:.2} m/s ({:.2} m/s from p to g), at most {:.4} m off the commanded path\n",
+        f.peak_speed_mps, f.contact_peak_speed_mps, f.max_deviation_m
+    );
+    for (name, a) in scene.actuator_names().iter().zip(&f.actuators) {
+        if let (Some(t), Some(r)) = (a.first_at_limit_s, a.peak_ratio) {
+            s += &format!(
+                "  warning: actuator `{name}` was at its force limit for {} steps from t = {t:.2} s (peak |force| {:.1}, {:.0}% of the limit): the motion asks more than it can give\n",
+                a.steps_at_limit,
+                a.peak_force,
+                100.0 * r
+            );
+        }
+    }
+    if f.max_deviation_m > scene.tolerance_m {
+        s += &format!(
+            "  warning: X_a left the commanded path by {:.3} m at t = {:.2} s (at {}), more than the tolerance of {} m\n",
+            f.max_deviation_m,
+            f.max_deviation_at_s,
+            fmt_point(f.max_deviation_x_a),
+            scene.tolerance_m
+        );
+    }
+    s
+}
+
 /// The human summary printed by `plan`.
 pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     let mut s = format!(
@@ -286,11 +387,12 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
             .map(|&w| format!(" -> {}", fmt_point(w)))
             .collect();
         s += &format!(
-            "  pseudo goal {}{via} -> g at {:.2} m/s\n",
+            "  pseudo goal {}{via} -> g, speed cap {:.2} m/s\n",
             fmt_point(c.p),
             c.speed_mps
         );
     }
+    s += &flown_lines(scene, plan);
     s += &format!(
         "  {} waypoints; {} rollouts in {} batches; {} whole-plan simulation(s), {} steps\n",
         plan.waypoints.len(),

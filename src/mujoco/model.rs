@@ -561,6 +561,23 @@ impl Model {
         let r = self.array(self.m().actuator_ctrlrange, 2 * self.nu());
         limited.then_some([r[2 * actuator], r[2 * actuator + 1]])
     }
+    /// The force an actuator can give, [lo, hi]: its forcerange if force-limited; for a
+    /// motor (fixed gain, no bias, no dynamics) its ctrlrange times its gain; else None.
+    pub fn actuator_force_limits(&self, actuator: usize) -> Option<[f64; 2]> {
+        let limited = self.array(self.m().actuator_forcelimited, self.nu())[actuator] != 0;
+        let r = self.array(self.m().actuator_forcerange, 2 * self.nu());
+        if limited {
+            return Some([r[2 * actuator], r[2 * actuator + 1]]);
+        }
+        let law = self.actuator_law(actuator);
+        let motor = law.no_dynamics
+            && law.fixed_gain
+            && self.array(self.m().actuator_biastype, self.nu())[actuator] as u32
+                == sys::mjtBias__mjBIAS_NONE;
+        let [lo, hi] = self.actuator_ctrlrange(actuator)?;
+        let g = law.gain;
+        (motor && g != 0.0).then(|| [(lo * g).min(hi * g), (lo * g).max(hi * g)])
+    }
     /// Address of a joint's first coordinate in qpos.
     pub fn joint_qpos_adr(&self, joint: usize) -> usize {
         self.array(self.m().jnt_qposadr, self.njnt())[joint] as usize

@@ -7,6 +7,7 @@
 //! [`Failure`].
 pub mod baseline;
 pub mod failure;
+pub mod flown;
 pub mod goal_check;
 pub mod plan;
 pub mod policy;

@@ -1,6 +1,7 @@
 //! A plan and what it depends on: the [`Method`], the [`PlanConfig`], the resulting
 //! [`Plan`] with its [`Timings`], and the [`PlanError`] for input no plan can serve.
 use super::failure::Failure;
+use super::flown::Flown;
 use super::rrt::{RrtParams, Tree};
 use super::sampler::SamplerParams;
 use super::stats::PlanStats;
@@ -143,6 +144,9 @@ pub struct Plan<const D: usize = 2> {
     pub outcome: Option<Outcome<D>>,
     /// Every step of the verifying simulation.
     pub trajectory: Vec<Row<D>>,
+    /// How that simulation flew the commanded motion: actuator effort, distance off the
+    /// commanded path, speed.
+    pub flown: Flown<D>,
     /// qpos before the first step of the verifying simulation.
     pub initial_qpos: Vec<f64>,
     /// What the search did: rollouts, batches, simulations, steps.
@@ -183,6 +187,7 @@ impl<const D: usize> Plan<D> {
             tree: Tree::default(),
             outcome: None,
             trajectory: Vec::new(),
+            flown: Flown::default(),
             initial_qpos: Vec::new(),
             stats: PlanStats::default(),
             accept_margin_m: 0.0,
@@ -207,6 +212,9 @@ impl<const D: usize> Plan<D> {
         self.waypoints = waypoints;
         self.tree = tree;
         self.initial_qpos = v.initial_qpos;
+        let contact_start = v.phases.path + v.phases.dwell;
+        let contact = contact_start..contact_start + v.phases.contact;
+        self.flown = Flown::measure(&self.waypoints, &v.rows, contact, v.effort);
         self.trajectory = v.rows;
         self.final_part = v.final_part;
         self.outcome = Some(v.outcome);

@@ -3,6 +3,7 @@
 //! phase, the settle. It can run in two parts ([`prefix`], [`complete`]) so that the first
 //! runs beside the candidate's rollout.
 use crate::mujoco::{self, Data};
+use crate::sim::effort::Effort;
 use crate::sim::Deadline;
 use crate::sim::{Candidate, Outcome, Row, Sim, Stop, Suspended};
 use crate::world::geometry::Point;
@@ -45,6 +46,8 @@ pub struct Verified<const D: usize = 2> {
     pub outcome: Outcome<D>,
     /// Every step.
     pub rows: Vec<Row<D>>,
+    /// The actuators' effort over it.
+    pub effort: Effort,
     /// qpos before the first step.
     pub initial_qpos: Vec<f64>,
     /// The part's final pose as segments in X_a's coordinates.
@@ -175,6 +178,7 @@ pub(super) fn into_verified<const D: usize>(
 ) -> Verified<D> {
     let outcome = sim.conclude(settled);
     let final_part = scene.part_segments(sim.data);
+    let effort = sim.take_effort();
     // conclude() completed the last row: no poses are left to compute, so nothing can fail.
     let rows = sim.into_rows().unwrap_or_default();
     let phases = VerifyPhases {
@@ -183,6 +187,7 @@ pub(super) fn into_verified<const D: usize>(
     };
     Verified {
         outcome,
+        effort,
         rows,
         initial_qpos,
         final_part,

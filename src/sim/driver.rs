@@ -4,6 +4,7 @@
 //! resumed across threads ([`Suspended`]).
 use super::deadline::Deadline;
 use super::decisive::Decisive;
+use super::effort::Effort;
 use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use crate::mujoco::{self, Data};
 use crate::world::geometry::{dist, Point};
@@ -33,6 +34,8 @@ pub struct Sim<'a, 'm, const D: usize> {
     /// The simulated state.
     pub data: &'a mut Data<'m>,
     record: Option<Vec<Row<D>>>,
+    /// The actuators' effort, measured while recording.
+    effort: Option<Effort>,
     deadline: Deadline,
     /// True once this run's result would be dropped (a candidate past its batch's cut, a
     /// speculative run no longer needed): the run then stops.
@@ -73,6 +76,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         Sim {
             scene,
             data,
+            effort: record.as_ref().map(|_| Effort::new(&scene.model)),
             record,
             deadline,
             cancel: None,
@@ -87,6 +91,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     /// Records every step from now on (as the whole-plan simulation does).
     pub fn recorded(mut self) -> Self {
         self.record = Some(Vec::new());
+        self.effort = Some(Effort::new(&self.scene.model));
         self
     }
 
@@ -119,6 +124,9 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             return Err(e.into());
         }
         self.steps += 1;
+        if let Some(e) = &mut self.effort {
+            e.update(self.data);
+        }
         if let Some(t) = self.scene.contacts.touch(self.data) {
             if self.worst_touch.is_none_or(|w| t.force_n > w.force_n) {
                 self.worst_touch = Some(t);
@@ -328,6 +336,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         Suspended {
             pending: self.pending,
             record: self.record,
+            effort: self.effort,
             steps: self.steps,
             stop_on_touch: self.stop_on_touch,
             worst_touch: self.worst_touch,
@@ -345,6 +354,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         let mut sim = Sim::new(scene, data, deadline, s.record, s.stop_on_touch);
         // The next step's poses complete the last row, as if the run had never stopped.
         sim.pending = s.pending;
+        sim.effort = s.effort;
         sim.steps = s.steps;
         sim.worst_touch = s.worst_touch;
         sim
@@ -357,6 +367,11 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             self.pose_now()?;
         }
         Ok(self.record.as_deref().unwrap_or_default())
+    }
+
+    /// The actuators' effort so far (empty if not recording).
+    pub fn take_effort(&mut self) -> Effort {
+        self.effort.take().unwrap_or_default()
     }
 
     /// The recorded rows (empty if not recording); see [`Sim::rows`].
@@ -418,6 +433,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 #[derive(Debug)]
 pub struct Suspended<const D: usize> {
     record: Option<Vec<Row<D>>>,
+    effort: Option<Effort>,
     pending: bool,
     steps: usize,
     stop_on_touch: bool,

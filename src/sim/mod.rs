@@ -5,6 +5,7 @@ pub mod batch;
 pub mod deadline;
 pub mod decisive;
 pub mod driver;
+pub mod effort;
 pub mod outcome;
 pub mod pool;
 pub mod rollout;

@@ -1,0 +1,124 @@
+//! How the verifying simulation flew the plan, against what it commanded: the actuators'
+//! effort ([`Effort`]), how far X_a left the commanded polyline, and the speed it flew.
+use crate::sim::effort::{ActuatorEffort, Effort};
+use crate::sim::Row;
+use crate::world::geometry::{dist, dist_point_segment, Point};
+use std::ops::Range;
+
+/// The flown motion's measures (all zero / empty before any verification).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Flown<const D: usize> {
+    /// Per actuator, in actuator order.
+    pub actuators: Vec<ActuatorEffort>,
+    /// The largest distance from the simulated X_a to the commanded polyline (the
+    /// waypoints: start, RRT path, via points, goal), m.
+    pub max_deviation_m: f64,
+    /// Simulated time of that largest distance, s.
+    pub max_deviation_at_s: f64,
+    /// X_a there.
+    pub max_deviation_x_a: Point<D>,
+    /// The largest speed of the simulated X_a (over one step), m/s.
+    pub peak_speed_mps: f64,
+    /// The same in the contact phase (p to g; 0 without one), m/s.
+    pub contact_peak_speed_mps: f64,
+}
+
+impl<const D: usize> Default for Flown<D> {
+    fn default() -> Self {
+        Flown {
+            actuators: Vec::new(),
+            max_deviation_m: 0.0,
+            max_deviation_at_s: 0.0,
+            max_deviation_x_a: [0.0; D],
+            peak_speed_mps: 0.0,
+            contact_peak_speed_mps: 0.0,
+        }
+    }
+}
+
+impl<const D: usize> Flown<D> {
+    /// Measures `rows` against the commanded `waypoints`, with the run's `effort`; rows
+    /// `contact` are the contact phase's.
+    pub fn measure(
+        waypoints: &[Point<D>],
+        rows: &[Row<D>],
+        contact: Range<usize>,
+        effort: Effort,
+    ) -> Flown<D> {
+        let mut f = Flown {
+            actuators: effort.actuators,
+            ..Flown::default()
+        };
+        let off = |p: Point<D>| match waypoints {
+            [] => 0.0,
+            [only] => dist(p, *only),
+            _ => waypoints
+                .windows(2)
+                .map(|w| dist_point_segment(p, w[0], w[1]))
+                .fold(f64::INFINITY, f64::min),
+        };
+        for (k, r) in rows.iter().enumerate() {
+            let d = off(r.base);
+            if d > f.max_deviation_m {
+                (f.max_deviation_m, f.max_deviation_at_s, f.max_deviation_x_a) = (d, r.t, r.base);
+            }
+            if let Some(prev) = k.checked_sub(1).map(|j| &rows[j]) {
+                let dt = r.t - prev.t;
+                let v = if dt > 0.0 {
+                    dist(r.base, prev.base) / dt
+                } else {
+                    0.0
+                };
+                f.peak_speed_mps = f.peak_speed_mps.max(v);
+                if contact.contains(&k) {
+                    f.contact_peak_speed_mps = f.contact_peak_speed_mps.max(v);
+                }
+            }
+        }
+        f
+    }
+
+    /// Steps at a force limit, summed over the actuators.
+    pub fn steps_at_limit(&self) -> usize {
+        self.actuators.iter().map(|a| a.steps_at_limit).sum()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn row(t: f64, base: Point<2>) -> Row<2> {
+        Row {
+            t,
+            ctrl: vec![],
+            tip: [0.0; 2],
+            base,
+        }
+    }
+
+    #[test]
+    fn measures_the_largest_distance_off_the_polyline_and_the_peak_speed() {
+        let path = [[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+        let rows = [
+            row(0.1, [0.0, 0.0]),
+            row(0.2, [0.5, 0.03]),
+            row(0.3, [0.9, 0.5]),
+            row(0.4, [1.0, 0.6]),
+        ];
+        let f = Flown::measure(&path, &rows, 2..4, Effort::default());
+        assert!(
+            (f.max_deviation_m - 0.1).abs() < 1e-12,
+            "{}",
+            f.max_deviation_m
+        );
+        assert_eq!(f.max_deviation_at_s, 0.3);
+        assert_eq!(f.max_deviation_x_a, [0.9, 0.5]);
+        let fastest = dist([0.5, 0.03], [0.9, 0.5]) / 0.1;
+        assert!((f.peak_speed_mps - fastest).abs() < 1e-9);
+        let in_contact = dist([0.9, 0.5], [1.0, 0.6]) / 0.1;
+        assert!((f.contact_peak_speed_mps - fastest).abs() < 1e-9);
+        let later = Flown::measure(&path, &rows, 3..4, Effort::default());
+        assert!((later.contact_peak_speed_mps - in_contact).abs() < 1e-9);
+    }
+}
