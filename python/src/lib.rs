@@ -100,6 +100,21 @@ fn parse_flags(
     allowed: &[&str],
     what: &str,
 ) -> PyResult<Flags> {
+    // A loop over seeds with the same other keywords parses once: a seed that is a
+    // non-negative int is set after the (remembered) parse; any other goes to clap, for
+    // its message.
+    if let Some(kw) = kw {
+        let seed = kw
+            .get_item("seed")?
+            .filter(|v| !v.is_instance_of::<PyBool>());
+        if let Some(seed) = seed.and_then(|v| v.extract::<u64>().ok()) {
+            let rest = kw.copy()?;
+            rest.del_item("seed")?;
+            let mut flags: Flags = parse_args(&[path.to_string()], Some(&rest), allowed, what)?;
+            flags.common.seed = seed;
+            return Ok(flags);
+        }
+    }
     parse_args(&[path.to_string()], kw, allowed, what)
 }
 
