@@ -70,7 +70,8 @@ class Scene:
         """Plans (the GIL released) and verifies the plan by simulating it whole; the
         keywords are the CLI's `plan` flags (`time_limit` counts planning only: the scene
         is loaded). Returns a verified plan; raises `NoPlan` without one and `SceneError`
-        on bad input."""
+        on bad input. Ctrl-C stops it within a clock check (milliseconds) and raises
+        `KeyboardInterrupt`, as do `bench`, `robustness` and their per-seed calls."""
     def bench_trial(
         self,
         *,
