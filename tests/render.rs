@@ -95,7 +95,7 @@ fn three_frames_differ_and_the_shelf_and_final_tip_are_where_they_project() {
     // The last frame: the tip overlay (yellow) is drawn where plan.json's final tip
     // projects: the centroid of the yellow pixels near it is within 2 pixels.
     let fin = files.info.final_tip.clone().unwrap();
-    let tip_y = pr.replay().data.site_xpos(scene.tip_site.0)[1];
+    let tip_y = scene.tip.position(&pr.replay().data)[1];
     let [px, py] = pr.renderer().project([fin[0], tip_y, fin[1]]).unwrap();
     let last = &frames[2];
     let (mut n, mut sx, mut sy) = (0.0, 0.0, 0.0);

@@ -221,7 +221,8 @@ class Plan:
     timestep_s: float
     initial_qpos: List[float]
     actuator_names: List[str]
-    tip_site: str
+    tip_site: str  # a site tip only
+    tip: Dict[str, Any]  # a body or geom tip only: kind, name, offset or end, local_point
     reach_m: float
     obstacles: List[Dict[str, str]]
     robust: Dict[str, Any]

@@ -48,8 +48,15 @@ def scene_files():
     return files
 
 
+# Scenes written for MuJoCo 2.x only, with the reason: tests/scenes/mujoco22/ holds MuJoCo
+# 2.2 composites that MuJoCo 3.0 removed (the rope composite, replaced by the cable).
+MUJOCO22_ONLY = ("tests", "scenes", "mujoco22")
+
+
 @pytest.mark.parametrize("scene", scene_files())
 def test_the_scene_loads_in_todays_mujoco(scene):
+    if pathlib.Path(scene).parts[:3] == MUJOCO22_ONLY:
+        pytest.skip("a MuJoCo 2.2 composite (type=\"rope\") that MuJoCo 3.0 removed")
     model = mujoco.MjModel.from_xml_path(str(ROOT / scene))
     assert model.nu > 0
 

@@ -80,8 +80,12 @@ pub struct PlanJson<'a> {
     pub initial_qpos: &'a [f64],
     /// Actuator names: the ctrl columns of trajectory.csv.
     pub actuator_names: Vec<String>,
-    /// Tip site name.
-    pub tip_site: &'a str,
+    /// Tip site name (a site tip only).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip_site: Option<&'a str>,
+    /// A body or geom tip: its kind, name, offset or end and point in its frame.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tip: Option<crate::world::tip::TipJson>,
     /// Reach of the underactuated part (C: every X_a within it of an obstacle), m.
     pub reach_m: f64,
     /// Obstacle geoms: name and MuJoCo shape.
@@ -146,7 +150,8 @@ impl<'a> PlanJson<'a> {
             timestep_s: scene.model.timestep_s(),
             initial_qpos: &plan.initial_qpos,
             actuator_names: scene.actuator_names(),
-            tip_site: &scene.tip_site.1,
+            tip_site: scene.tip.site_name(),
+            tip: scene.tip.json(),
             reach_m: scene.reach_m(),
             obstacles: scene
                 .obstacles

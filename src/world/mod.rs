@@ -8,4 +8,5 @@ pub mod rest;
 pub mod scene;
 pub mod schedule;
 pub mod shape;
+pub mod tip;
 pub mod uncertainty;

@@ -136,7 +136,7 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         let mut renderer = Renderer::with_libraries(&scene.model, opts.width, opts.height, libs)?;
         renderer.set_camera(cam);
         renderer.set_shadows(opts.shadows);
-        let tip_y = replay.data.site_xpos(scene.tip_site.0)[1];
+        let tip_y = scene.tip.position(&replay.data)[1];
         let overlay = Overlay::new(plan, scene.plane_y, tip_y, &frame);
         Ok(PlanRenderer {
             plan,
@@ -152,7 +152,7 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         self.replay.advance_to(self.plan, steps)?;
         self.renderer.update(&mut self.replay.data)?;
         let (_, forward, up) = self.renderer.camera_frame();
-        let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
+        let tip = self.scene.tip.position(&self.replay.data);
         let renderer = &self.renderer;
         let (w, h) = renderer.size();
         let view = overlay::View {
@@ -186,7 +186,7 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         if self.replay.steps() < self.plan.ctrl.len() {
             return None;
         }
-        let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
+        let tip = self.scene.tip.position(&self.replay.data);
         let fin = replay::world(fin, tip[1]);
         let err = (0..3)
             .map(|i| (tip[i] - fin[i]).powi(2))

@@ -31,15 +31,27 @@ pub struct PlanInfo {
     /// The scene file, as the `plan` command was given it.
     #[serde(default)]
     pub scene: Option<String>,
-    /// Tip site name.
+    /// Tip site name (a site tip).
     #[serde(default)]
     pub tip_site: Option<String>,
+    /// A body or geom tip.
+    #[serde(default)]
+    pub tip: Option<TipInfo>,
     /// Obstacle geoms: name and MuJoCo shape.
     #[serde(default)]
     pub obstacles: Option<Vec<ObstacleInfo>>,
     /// Rows of trajectory.csv.
     #[serde(default)]
     pub sim_steps: Option<usize>,
+}
+
+/// A body or geom tip of `plan.json` (`tip`).
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct TipInfo {
+    /// `body` or `geom`.
+    pub kind: String,
+    /// The body's or geom's name.
+    pub name: String,
 }
 
 /// One obstacle of `plan.json`.
@@ -170,15 +182,17 @@ impl PlanFiles {
                 self.ctrl.len()
             ));
         }
-        if let Some(t) = self
-            .info
-            .tip_site
-            .as_ref()
-            .filter(|t| **t != scene.tip_site.1)
-        {
+        let plan_tip = match (&self.info.tip_site, &self.info.tip) {
+            (Some(site), _) => Some(("site", site.as_str())),
+            (None, Some(t)) => Some((t.kind.as_str(), t.name.as_str())),
+            (None, None) => None,
+        };
+        let spec = scene.tip.spec();
+        let ours = (spec.kind().1, spec.name());
+        if let Some((kind, name)) = plan_tip.filter(|t| *t != ours) {
             return Err(format!(
-                "plan.json's tip site `{t}` is not the scene's `{}`: {made_on}",
-                scene.tip_site.1
+                "plan.json's tip {kind} `{name}` is not the scene's {} `{}`: {made_on}",
+                ours.0, ours.1
             ));
         }
         let ours: Vec<ObstacleInfo> = scene
@@ -232,7 +246,7 @@ impl PlanFiles {
                 scene.path.display()
             ));
         }
-        let tip = r.data.site_xpos(scene.tip_site.0);
+        let tip = scene.tip.position(&r.data);
         let targets = [
             ("plan.json's final_tip", self.info.final_tip.as_deref()),
             ("the last row's tip", self.tip.last().map(Vec::as_slice)),

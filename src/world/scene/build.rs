@@ -10,6 +10,7 @@ use crate::world::geometry::{fmt_point, Aabb, Point};
 use crate::world::region::Region;
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::shape::Solid;
+use crate::world::tip::Tip;
 use std::path::PathBuf;
 
 /// Deepest a point of the part may sit inside an obstacle in the initial state, m: resting
@@ -35,13 +36,8 @@ impl<const D: usize> Scene<D> {
         st.check_buffers()?;
         st.check_joint_parameters()?;
         let mut actuation = st.actuation()?;
-        let tip = st.resolve(
-            "crrt_tip_site",
-            ObjType::Site,
-            "site",
-            std::slice::from_ref(&spec.tip_site),
-        )?;
-        st.check_tip_on_part(&actuation, tip[0].0)?;
+        let tip = st.tip()?;
+        st.check_tip_on_part(&actuation, &tip)?;
         let obstacle_names =
             st.resolve("crrt_obstacles", ObjType::Geom, "geom", &spec.obstacles)?;
         let b = spec.bounds;
@@ -73,7 +69,7 @@ impl<const D: usize> Scene<D> {
         // The initial state: the part let go from the model's reference pose at the start.
         st.settle_at_start(&mut data, &mut actuation)?;
         st.check_start_held(&data, &actuation, &contacts)?;
-        st.check_part_outside_obstacles(&data, &contacts, &obstacles, tip[0].0)?;
+        st.check_part_outside_obstacles(&data, &contacts, &obstacles, &tip)?;
         let initial_qpos = data.qpos().to_vec();
         actuation.set_rest_posture(&initial_qpos);
         actuation.place(&mut data, start).map_err(|e| st.mj(e))?;
@@ -82,7 +78,7 @@ impl<const D: usize> Scene<D> {
 
         let mut scene = Scene {
             path,
-            tip_site: (tip[0].0, tip[0].1.clone()),
+            tip,
             model,
             actuation,
             obstacles,
@@ -153,6 +149,20 @@ impl<const D: usize> Stages<'_, D> {
             .collect()
     }
 
+    /// The tip resolved: its object must exist (and a geom end have a long axis).
+    fn tip(&self) -> Result<Tip, SceneError> {
+        let spec = &self.spec.tip;
+        Tip::resolve(self.model, spec).map_err(|why| match why {
+            Some(message) => self.invalid(message),
+            None => SceneError::UnknownName {
+                path: self.path.to_string(),
+                key: spec.key(),
+                kind: spec.kind().1,
+                name: spec.name().to_string(),
+            },
+        })
+    }
+
     /// Joint damping, armature and stiffness must not be negative (MuJoCo 2.2 compiles
     /// them): negative damping feeds energy in, negative armature can make the inertia
     /// matrix singular, negative stiffness pushes a joint away from its spring position.
@@ -186,9 +196,9 @@ impl<const D: usize> Stages<'_, D> {
 
     /// The tip must move with the underactuated part: a tip on the robot (its carrier, a
     /// body welded to it, the arm) or on the world body is never placed by the part.
-    fn check_tip_on_part(&self, actuation: &Actuation, tip: usize) -> Result<(), SceneError> {
+    fn check_tip_on_part(&self, actuation: &Actuation, tip: &Tip) -> Result<(), SceneError> {
         let model = self.model;
-        let body = model.site_body(tip);
+        let body = tip.body();
         if actuation.in_part(model, body) {
             return Ok(());
         }
@@ -215,8 +225,8 @@ impl<const D: usize> Stages<'_, D> {
             )
         };
         Err(self.invalid(format!(
-            "tip site `{}` (crrt_tip_site) is {on}; the tip must be on the underactuated part (a body below `{}` that moves on joints of its own)",
-            self.spec.tip_site,
+            "{tip} ({}) is {on}; the tip must be on the underactuated part (a body below `{}` that moves on joints of its own)",
+            tip.spec().key(),
             name(carrier)
         )))
     }
@@ -447,7 +457,7 @@ impl<const D: usize> Stages<'_, D> {
         data: &Data,
         contacts: &ContactWatch,
         obstacles: &[Obstacle],
-        tip_site: usize,
+        tip: &Tip,
     ) -> Result<(), SceneError> {
         let model = self.model;
         let mut points: Vec<(String, [f64; 3])> = Vec::new();
@@ -457,10 +467,7 @@ impl<const D: usize> Stages<'_, D> {
                 points.push((format!("geom `{name}`"), data.geom_xpos(g)));
             }
         }
-        points.push((
-            format!("tip site `{}`", self.spec.tip_site),
-            data.site_xpos(tip_site),
-        ));
+        points.push((tip.to_string(), tip.position(data)));
         for (what, p) in &points {
             let q = parry3d_f64::math::Point::new(p[0], p[1], p[2]);
             for o in obstacles {

@@ -11,6 +11,7 @@ use crate::world::region::{Keepout, Region};
 use crate::world::rest::Rest;
 use crate::world::schedule::Schedule;
 use crate::world::shape::Solid;
+use crate::world::tip::Tip;
 use crate::world::uncertainty::Uncertainty;
 use std::path::{Path, PathBuf};
 
@@ -182,8 +183,8 @@ pub struct Scene<const D: usize = 2> {
     pub model: Model,
     /// How X_a drives the model.
     pub actuation: Actuation,
-    /// The tip site's id and name.
-    pub tip_site: (usize, String),
+    /// The point of the part that must reach the goal tip (a site, body or geom).
+    pub tip: Tip,
     /// Obstacle geoms.
     pub obstacles: Vec<Obstacle>,
     /// The actuated space: bounds, obstacles, C, the carrier's balls, reachability.
@@ -455,11 +456,11 @@ impl<const D: usize> Scene<D> {
 
     /// The tip in a Data ((x, z) for a planar scene).
     pub fn tip(&self, data: &Data) -> Point<D> {
-        project(data.site_xpos(self.tip_site.0))
+        project(self.tip.position(data))
     }
 
     /// The part's pose as segments in X_a's coordinates: the X_a point to each top body of
-    /// the part, each body to its children, and the tip site's body to the tip.
+    /// the part, each body to its children, and the tip's body to the tip.
     pub fn part_segments(&self, data: &Data) -> Vec<[Point<D>; 2]> {
         let m = &self.model;
         let xz = project::<D>;
@@ -477,7 +478,7 @@ impl<const D: usize> Scene<D> {
             };
             segs.push([from, xz(data.body_xpos(b))]);
         }
-        let tb = m.site_body(self.tip_site.0);
+        let tb = self.tip.body();
         segs.push([xz(data.body_xpos(tb)), self.tip(data)]);
         segs
     }

@@ -4,13 +4,18 @@
 use super::limits::MotionLimits;
 use crate::world::actuation::ik;
 use crate::world::geometry::{axis_name, Aabb, Point};
+use crate::world::tip::{GeomEnd, TipSpec};
 use crate::world::uncertainty::Uncertainty;
 use std::collections::BTreeMap;
 
 /// The planning keys [`Custom::of_model`] reads.
-pub const KEYS: [&str; 18] = [
+pub const KEYS: [&str; 22] = [
     "crrt_actuators",
     "crrt_tip_site",
+    "crrt_tip_body",
+    "crrt_tip_offset",
+    "crrt_tip_geom",
+    "crrt_tip_geom_end",
     "crrt_obstacles",
     "crrt_bounds",
     "crrt_start",
@@ -68,8 +73,8 @@ pub struct ArmSpec {
 pub struct SceneSpec<const D: usize = 2> {
     /// Actuators driving X_a (direct: the D slide servos, any order; arm: its joints).
     pub actuators: Vec<String>,
-    /// The site that must reach the goal tip.
-    pub tip_site: String,
+    /// The point of the part that must reach the goal tip: a site, a body or a geom.
+    pub tip: TipSpec,
     /// Obstacle geoms.
     pub obstacles: Vec<String>,
     /// Workspace bounds of X_a.
@@ -197,7 +202,7 @@ impl<const D: usize> SceneSpec<D> {
             None => optional(c, "crrt_max_dwell", MotionLimits::default().max_dwell_s)?,
         };
         let uncertainty = read_uncertainty(c, over)?;
-        let tip_site = one_name(c, "crrt_tip_site")?;
+        let tip = tip_spec(c)?;
         let point = |key| numbers(c, key, D).map(|v| std::array::from_fn(|i| v[i]));
         let given = |v: &Option<Vec<f64>>, what| v.as_deref().map(|v| override_point::<D>(v, what));
         let start = given(&over.start, "the start").unwrap_or_else(|| point("crrt_start"))?;
@@ -207,7 +212,7 @@ impl<const D: usize> SceneSpec<D> {
         let limits = read_limits(c, max_dwell_s)?;
         Ok(SceneSpec {
             actuators,
-            tip_site,
+            tip,
             obstacles,
             bounds,
             start,
@@ -218,6 +223,64 @@ impl<const D: usize> SceneSpec<D> {
             arm,
             uncertainty,
         })
+    }
+}
+
+/// The tip: exactly one of `crrt_tip_site`, `crrt_tip_body` (with `crrt_tip_offset`) and
+/// `crrt_tip_geom` (with `crrt_tip_geom_end`).
+fn tip_spec(c: &Custom) -> Result<TipSpec, SpecError> {
+    let kinds = ["crrt_tip_site", "crrt_tip_body", "crrt_tip_geom"];
+    let given: Vec<&str> = kinds
+        .into_iter()
+        .filter(|k| c.texts.contains_key(*k))
+        .collect();
+    for (detail, of) in [
+        ("crrt_tip_offset", "crrt_tip_body"),
+        ("crrt_tip_geom_end", "crrt_tip_geom"),
+    ] {
+        let present = c.texts.contains_key(detail) || c.numerics.contains_key(detail);
+        if present && !given.contains(&of) {
+            return Err(SpecError::Invalid(format!(
+                "`{detail}` is given without `{of}`; it only applies to a {of} tip"
+            )));
+        }
+    }
+    match given.as_slice() {
+        [] => Err(SpecError::MissingKey {
+            key: "crrt_tip_site",
+        }),
+        ["crrt_tip_site"] => Ok(TipSpec::Site(one_name(c, "crrt_tip_site")?)),
+        ["crrt_tip_body"] => {
+            let offset = if c.numerics.contains_key("crrt_tip_offset") {
+                let v = numbers(c, "crrt_tip_offset", 3)?;
+                [v[0], v[1], v[2]]
+            } else {
+                [0.0; 3]
+            };
+            Ok(TipSpec::Body {
+                name: one_name(c, "crrt_tip_body")?,
+                offset,
+            })
+        }
+        ["crrt_tip_geom"] => {
+            let end = match c.texts.get("crrt_tip_geom_end") {
+                None => GeomEnd::Center,
+                Some(t) => GeomEnd::parse(t).ok_or_else(|| {
+                    SpecError::Invalid(format!(
+                        "`crrt_tip_geom_end` is `{t}`; write center, + or -"
+                    ))
+                })?,
+            };
+            Ok(TipSpec::Geom {
+                name: one_name(c, "crrt_tip_geom")?,
+                end,
+            })
+        }
+        many => Err(SpecError::Invalid(format!(
+            "the tip is named {} times ({}); give exactly one of crrt_tip_site, crrt_tip_body and crrt_tip_geom",
+            many.len(),
+            many.join(", ")
+        ))),
     }
 }
 
