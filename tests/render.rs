@@ -441,3 +441,58 @@ fn a_three_dimensional_plan_renders_with_its_tip_where_plan_json_says() {
         assert!(pr.note().is_none(), "{:?}", pr.note());
     }
 }
+
+/// The robot's green in the group-3 scene below, lit or in shade.
+fn robot_green(p: [u8; 3]) -> bool {
+    let [r, g, b] = p.map(i32::from);
+    g > 60 && g > 2 * r && g > 2 * b
+}
+
+#[test]
+fn a_robot_with_only_group_3_geoms_is_drawn_by_default_and_hidden_by_groups_0() {
+    let tmp = tempfile::tempdir().unwrap();
+    // Menagerie-like: the robot's (and the part's) geoms all in group 3, which MuJoCo's
+    // default geom groups (0, 1, 2) do not draw.
+    let scene = common::pendulum_variant(
+        tmp.path(),
+        "group3.xml",
+        &[
+            (
+                "size=\"0.04\" mass=\"1.0\" rgba=\"0.95 0.95 0.95 1\"",
+                "size=\"0.04\" mass=\"1.0\" rgba=\"0.1 0.9 0.1 1\" group=\"3\"",
+            ),
+            (
+                "rgba=\"0.2 0.4 0.9 1\"",
+                "rgba=\"0.2 0.4 0.9 1\" group=\"3\"",
+            ),
+        ],
+    );
+    let (scene, files) = planned(&scene, tmp.path());
+    let green = |groups: Option<[bool; 6]>| {
+        let opts = VideoOptions {
+            width: 320,
+            height: 240,
+            groups,
+            ..VideoOptions::default()
+        };
+        let mut pr = PlanRenderer::new(&scene, &files, &opts, &GlLibraries::from_env())
+            .unwrap_or_else(|e| panic!("{e}"));
+        let rgb = pr.frame(0).unwrap().to_vec();
+        // Near the base (X_a at the start); the goal overlay elsewhere is green too.
+        let base = [scene.start[0], scene.plane_y, scene.start[1]];
+        let [bx, by] = pr.renderer().project(base).unwrap();
+        let mut n = 0;
+        for y in (by as i64 - 12).max(0)..(by as i64 + 13).min(240) {
+            for x in (bx as i64 - 12).max(0)..(bx as i64 + 13).min(320) {
+                n += usize::from(robot_green(pixel(&rgb, 320, x as f64, y as f64)));
+            }
+        }
+        n
+    };
+    let shown = green(None);
+    let hidden = green(Some([true, false, false, false, false, false]));
+    let all = green(Some([true, true, true, true, false, false]));
+    assert!(shown >= 20, "the default draws {shown} robot pixels");
+    assert_eq!(hidden, 0, "--groups 0 draws {hidden} robot pixels");
+    assert_eq!(all, shown, "--groups 0,1,2,3 draws what the default does");
+}

@@ -475,6 +475,10 @@ impl Model {
             self.array(self.m().geom_conaffinity, self.ngeom())[geom],
         )
     }
+    /// A geom's MJCF visual group (`group`, 0 .. 5 drawn or hidden as a set).
+    pub fn geom_group(&self, geom: usize) -> i32 {
+        self.array(self.m().geom_group, self.ngeom())[geom]
+    }
     /// Whether MuJoCo 2.2's collision detection ever makes contacts between two geoms of
     /// different bodies, by the rules of `mj_collision` and `mj_collideGeoms`: an explicit
     /// `<pair>` (unless `<option collision="dynamic">`), or else, unless

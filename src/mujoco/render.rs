@@ -94,6 +94,9 @@ pub struct Renderer<'m> {
     cam: sys::mjvCamera,
     opt: sys::mjvOption,
     pert: sys::mjvPerturb,
+    /// The model geoms drawn, by id, whatever their group ([`Renderer::set_geom_filter`]);
+    /// `None`: MuJoCo's geom groups (`mjvOption.geomgroup`) decide.
+    shown: Option<Vec<bool>>,
     /// Bottom-up pixels from mjr_readPixels.
     raw_rgb: Vec<u8>,
     /// The same, top-down.
@@ -194,6 +197,7 @@ impl<'m> Renderer<'m> {
             cam,
             opt,
             pert,
+            shown: None,
             raw_rgb: vec![0; 3 * width * height],
             rgb: vec![0; 3 * width * height],
             gl,
@@ -239,6 +243,21 @@ impl<'m> Renderer<'m> {
         self.scene.flags[sys::mjtRndFlag__mjRND_SHADOW as usize] = u8::from(on);
     }
 
+    /// Chooses the MJCF geom groups drawn (`mjvOption.geomgroup`; MuJoCo's default draws
+    /// groups 0, 1 and 2); takes effect at the next [`Renderer::update`].
+    pub fn set_geom_groups(&mut self, groups: [bool; 6]) {
+        for (flag, on) in self.opt.geomgroup.iter_mut().zip(groups) {
+            *flag = u8::from(on);
+        }
+    }
+
+    /// Draws exactly the model geoms whose entry is true (one per geom id), whatever their
+    /// group; `None` goes back to the geom groups. Takes effect at the next
+    /// [`Renderer::update`]; a mask of the wrong length is refused there.
+    pub fn set_geom_filter(&mut self, shown: Option<Vec<bool>>) {
+        self.shown = shown;
+    }
+
     /// Places the camera; takes effect at the next [`Renderer::update`].
     pub fn set_camera(&mut self, camera: Camera) {
         match camera {
@@ -277,13 +296,27 @@ impl<'m> Renderer<'m> {
         // camera and light poses, which every mj_step recomputes; guarded.
         let rc = unsafe { ffi::crrt_camlight(self.model.raw(), data.raw_mut()) };
         check(rc, "mj_camlight")?;
+        if self
+            .shown
+            .as_ref()
+            .is_some_and(|s| s.len() != self.model.ngeom())
+        {
+            return Err(
+                Error::Mismatch("Renderer: the geom filter is not one entry per geom").into(),
+            );
+        }
+        // With a filter every group is built, then the geoms it hides are dropped.
+        let mut opt = self.opt;
+        if self.shown.is_some() {
+            opt.geomgroup = [1; 6];
+        }
         // SAFETY: valid model and a Data of it (checked); opt, pert, cam initialised; scene
         // made by mjv_makeScene; guarded (a bad camera id is mju_error).
         let rc = unsafe {
             ffi::crrt_mjv_update_scene(
                 self.model.raw(),
                 data.raw_mut(),
-                &self.opt,
+                &opt,
                 &self.pert,
                 &mut self.cam,
                 sys::mjtCatBit__mjCAT_ALL as c_int,
@@ -291,7 +324,32 @@ impl<'m> Renderer<'m> {
             )
         };
         check(rc, "mjv_updateScene")?;
+        self.drop_hidden_geoms();
         Ok(())
+    }
+
+    /// Removes the model geoms the filter hides from the scene built by the last update.
+    fn drop_hidden_geoms(&mut self) {
+        let Some(shown) = &self.shown else { return };
+        let n = self.scene.ngeom.max(0) as usize;
+        if n == 0 {
+            return;
+        }
+        // SAFETY: mjv_makeScene allocated `maxgeom` mjvGeoms at scene.geoms and
+        // mjv_updateScene initialised the first ngeom (<= maxgeom) of them; the scene is
+        // borrowed mutably here and nothing else points into the array.
+        let geoms = unsafe { std::slice::from_raw_parts_mut(self.scene.geoms, n) };
+        let mut kept = 0;
+        for i in 0..n {
+            let g = &geoms[i];
+            let hidden = g.objtype == sys::mjtObj__mjOBJ_GEOM as c_int
+                && usize::try_from(g.objid).is_ok_and(|id| id < shown.len() && !shown[id]);
+            if !hidden {
+                geoms.swap(kept, i);
+                kept += 1;
+            }
+        }
+        self.scene.ngeom = kept as c_int;
     }
 
     fn ncam(&self) -> usize {

@@ -178,10 +178,11 @@ impl Tip {
             Frame::Geom(g) if self.local == [0.0; 3] => return data.geom_xpos(g),
             Frame::Geom(g) => (data.geom_xpos(g), data.geom_xmat(g)),
         };
+        // As MuJoCo computes a site's position: the offset rotated, then the origin added.
         let l = self.local;
-        std::array::from_fn(|i| {
-            origin[i] + r[3 * i] * l[0] + r[3 * i + 1] * l[1] + r[3 * i + 2] * l[2]
-        })
+        let v: [f64; 3] =
+            std::array::from_fn(|i| r[3 * i] * l[0] + r[3 * i + 1] * l[1] + r[3 * i + 2] * l[2]);
+        [origin[0] + v[0], origin[1] + v[1], origin[2] + v[2]]
     }
 
     /// The body the tip moves with.

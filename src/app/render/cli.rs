@@ -45,6 +45,10 @@ pub struct RenderArgs {
     /// <visual><quality offsamples>, MuJoCo's default 4]; 0 is about twice as fast.
     #[arg(long, value_parser = clap::value_parser!(u8).range(0..=16))]
     pub samples: Option<u8>,
+    /// The MJCF geom groups drawn, 0 to 5, comma-separated (e.g. 0,1,2) [default: 0,1,2,
+    /// and a body's collision geoms of any group when it has no geom in those].
+    #[arg(long, value_parser = super::groups::parse_groups)]
+    pub groups: Option<[bool; 6]>,
     /// Draw the plan even if its set is incomplete (no manifest.json, or files not matching
     /// it) or it does not replay to plan.json's final tip in this scene; replace an
     /// existing --out file that is not a contact-rrt video, or another command's output set
@@ -211,6 +215,7 @@ pub fn run_render(a: &RenderArgs) -> anyhow::Result<String> {
         threads: a.threads,
         force: a.force,
         deadline: None,
+        groups: a.groups,
     };
     let mut stats = with_scene!(&scene, s => render_with_bar(s, &plan, &opts, &out))?;
     if note.is_some() {

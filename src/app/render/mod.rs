@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod cli;
 pub mod encode;
+pub mod groups;
 pub mod keyframes;
 pub mod overlay;
 pub mod replay;
@@ -40,6 +41,9 @@ pub struct VideoOptions {
     pub force: bool,
     /// Stop rendering here, keeping the frames so far (`plan --video`'s time limit).
     pub deadline: Option<Instant>,
+    /// The MJCF geom groups drawn (`--groups`); default `None`: groups 0, 1 and 2, and a
+    /// body's collision geoms of any group when it has none in those ([`groups`]).
+    pub groups: Option<[bool; 6]>,
 }
 
 impl Default for VideoOptions {
@@ -54,6 +58,7 @@ impl Default for VideoOptions {
             threads: 2,
             force: false,
             deadline: None,
+            groups: None,
         }
     }
 }
@@ -136,6 +141,10 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         let mut renderer = Renderer::with_libraries(&scene.model, opts.width, opts.height, libs)?;
         renderer.set_camera(cam);
         renderer.set_shadows(opts.shadows);
+        match opts.groups {
+            Some(g) => renderer.set_geom_groups(g),
+            None => renderer.set_geom_filter(groups::default_filter(&scene.model)),
+        }
         let tip_y = scene.tip.position(&replay.data)[1];
         let overlay = Overlay::new(plan, scene.plane_y, tip_y, &frame);
         Ok(PlanRenderer {
