@@ -98,20 +98,20 @@ fn a_body_tip_and_a_geom_tip_are_the_site_tip_and_plan_the_same() {
     assert_eq!(err(0), err(1));
     assert!((err(0) - err(2)).abs() < 1e-9, "{} vs {}", err(0), err(2));
     assert!(plans.iter().all(|p| p["success"] == true));
-    // plan.json: tip_site for a site tip only; `tip` describes a body or geom tip.
+    // plan.json: tip_site for a site tip only; `tip_frame` describes a body or geom tip.
     assert_eq!(plans[0]["tip_site"], "tip");
-    assert!(plans[0].get("tip").is_none());
+    assert!(plans[0].get("tip_frame").is_none());
     assert!(plans[1].get("tip_site").is_none());
-    assert_eq!(plans[1]["tip"]["kind"], "body");
-    assert_eq!(plans[1]["tip"]["name"], "pendulum");
+    assert_eq!(plans[1]["tip_frame"]["kind"], "body");
+    assert_eq!(plans[1]["tip_frame"]["name"], "pendulum");
     assert_eq!(
-        common::numbers(&plans[1]["tip"]["offset"]),
+        common::numbers(&plans[1]["tip_frame"]["offset"]),
         [0.0, 0.0, -0.5]
     );
-    assert_eq!(plans[2]["tip"]["kind"], "geom");
-    assert_eq!(plans[2]["tip"]["end"], "-");
+    assert_eq!(plans[2]["tip_frame"]["kind"], "geom");
+    assert_eq!(plans[2]["tip_frame"]["end"], "-");
     assert_eq!(
-        common::numbers(&plans[2]["tip"]["local_point"]),
+        common::numbers(&plans[2]["tip_frame"]["local_point"]),
         [0.0, 0.0, -0.26]
     );
 }
@@ -123,8 +123,8 @@ fn a_composite_ropes_end_body_is_the_tip_and_plans() {
     let json = plan(&scene, tmp.path());
     assert_eq!(json["success"], true);
     assert!(json["tip_error_m"].as_f64().unwrap() <= 0.03);
-    assert_eq!(json["tip"]["kind"], "body");
-    assert_eq!(json["tip"]["name"], "RB7");
+    assert_eq!(json["tip_frame"]["kind"], "body");
+    assert_eq!(json["tip_frame"]["name"], "RB7");
     // The replay (render's check of the set) lands on plan.json's final tip.
     let out = run(&[
         "keyframes",

@@ -222,7 +222,7 @@ class Plan:
     initial_qpos: List[float]
     actuator_names: List[str]
     tip_site: str  # a site tip only
-    tip: Dict[str, Any]  # a body or geom tip only: kind, name, offset or end, local_point
+    tip_frame: Dict[str, Any]  # a body or geom tip only: kind, name, offset or end, local_point
     reach_m: float
     obstacles: List[Dict[str, str]]
     robust: Dict[str, Any]

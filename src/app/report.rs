@@ -85,7 +85,7 @@ pub struct PlanJson<'a> {
     pub tip_site: Option<&'a str>,
     /// A body or geom tip: its kind, name, offset or end and point in its frame.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub tip: Option<crate::world::tip::TipJson>,
+    pub tip_frame: Option<crate::world::tip::TipJson>,
     /// Reach of the underactuated part (C: every X_a within it of an obstacle), m.
     pub reach_m: f64,
     /// Obstacle geoms: name and MuJoCo shape.
@@ -151,7 +151,7 @@ impl<'a> PlanJson<'a> {
             initial_qpos: &plan.initial_qpos,
             actuator_names: scene.actuator_names(),
             tip_site: scene.tip.site_name(),
-            tip: scene.tip.json(),
+            tip_frame: scene.tip.json(),
             reach_m: scene.reach_m(),
             obstacles: scene
                 .obstacles

@@ -203,7 +203,7 @@ impl Tip {
         }
     }
 
-    /// plan.json's `tip` for a body or geom tip; `None` for a site tip.
+    /// plan.json's `tip_frame` for a body or geom tip; `None` for a site tip.
     pub fn json(&self) -> Option<TipJson> {
         let (kind, offset, end) = match &self.spec {
             TipSpec::Site(_) => return None,

@@ -34,9 +34,9 @@ pub struct PlanInfo {
     /// Tip site name (a site tip).
     #[serde(default)]
     pub tip_site: Option<String>,
-    /// A body or geom tip.
+    /// A body or geom tip (`tip_frame`).
     #[serde(default)]
-    pub tip: Option<TipInfo>,
+    pub tip_frame: Option<TipInfo>,
     /// Obstacle geoms: name and MuJoCo shape.
     #[serde(default)]
     pub obstacles: Option<Vec<ObstacleInfo>>,
@@ -45,7 +45,7 @@ pub struct PlanInfo {
     pub sim_steps: Option<usize>,
 }
 
-/// A body or geom tip of `plan.json` (`tip`).
+/// A body or geom tip of `plan.json` (`tip_frame`).
 #[derive(Debug, Clone, PartialEq, Deserialize)]
 pub struct TipInfo {
     /// `body` or `geom`.
@@ -182,7 +182,7 @@ impl PlanFiles {
                 self.ctrl.len()
             ));
         }
-        let plan_tip = match (&self.info.tip_site, &self.info.tip) {
+        let plan_tip = match (&self.info.tip_site, &self.info.tip_frame) {
             (Some(site), _) => Some(("site", site.as_str())),
             (None, Some(t)) => Some((t.kind.as_str(), t.name.as_str())),
             (None, None) => None,
