@@ -4,6 +4,7 @@
 pub mod camera;
 pub mod cli;
 pub mod encode;
+pub mod groups;
 pub mod keyframes;
 pub mod overlay;
 pub mod replay;
@@ -40,6 +41,9 @@ pub struct VideoOptions {
     pub force: bool,
     /// Stop rendering here, keeping the frames so far (`plan --video`'s time limit).
     pub deadline: Option<Instant>,
+    /// The MJCF geom groups drawn (`--groups`); default `None`: groups 0, 1 and 2, and a
+    /// body's collision geoms of any group when it has none in those ([`groups`]).
+    pub groups: Option<[bool; 6]>,
 }
 
 impl Default for VideoOptions {
@@ -54,6 +58,7 @@ impl Default for VideoOptions {
             threads: 2,
             force: false,
             deadline: None,
+            groups: None,
         }
     }
 }
@@ -136,7 +141,11 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         let mut renderer = Renderer::with_libraries(&scene.model, opts.width, opts.height, libs)?;
         renderer.set_camera(cam);
         renderer.set_shadows(opts.shadows);
-        let tip_y = replay.data.site_xpos(scene.tip_site.0)[1];
+        match opts.groups {
+            Some(g) => renderer.set_geom_groups(g),
+            None => renderer.set_geom_filter(groups::default_filter(&scene.model)),
+        }
+        let tip_y = scene.tip.position(&replay.data)[1];
         let overlay = Overlay::new(plan, scene.plane_y, tip_y, &frame);
         Ok(PlanRenderer {
             plan,
@@ -152,7 +161,7 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         self.replay.advance_to(self.plan, steps)?;
         self.renderer.update(&mut self.replay.data)?;
         let (_, forward, up) = self.renderer.camera_frame();
-        let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
+        let tip = self.scene.tip.position(&self.replay.data);
         let renderer = &self.renderer;
         let (w, h) = renderer.size();
         let view = overlay::View {
@@ -186,7 +195,7 @@ impl<'s, const D: usize> PlanRenderer<'s, D> {
         if self.replay.steps() < self.plan.ctrl.len() {
             return None;
         }
-        let tip = self.replay.data.site_xpos(self.scene.tip_site.0);
+        let tip = self.scene.tip.position(&self.replay.data);
         let fin = replay::world(fin, tip[1]);
         let err = (0..3)
             .map(|i| (tip[i] - fin[i]).powi(2))
