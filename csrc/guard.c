@@ -163,6 +163,15 @@ void crrt_load_xml(const char *path, mjModel **out, char *err, int err_len) {
 
 /* Positions and com-based quantities for the current qpos, without dynamics: what
  * mj_jacSite needs. Used by the inverse kinematics. */
+/* Inverse dynamics of the current qpos, qvel and qacc: qfrc_inverse. With same_pos, the
+ * position stage (and the position sensors) of the previous call are reused
+ * (mj_inverseSkip from mjSTAGE_POS): only valid if qpos has not changed since. Warnings
+ * cleared first, as for the simulating calls. */
+int crrt_inverse(const mjModel *m, mjData *d, int same_pos) {
+  clear_warnings(d);
+  GUARDED(mj_inverseSkip(m, d, same_pos ? mjSTAGE_POS : mjSTAGE_NONE, same_pos));
+}
+
 int crrt_kinematics(const mjModel *m, mjData *d) {
   GUARDED({
     mj_kinematics(m, d);

@@ -176,6 +176,32 @@ impl<'m> Data<'m> {
         self.check_warnings(t_start, false)
     }
 
+    /// `mj_inverse`: the generalized force that produces the current qacc at the current
+    /// qpos and qvel (gravity, joint damping, springs, armature, Coriolis and the active
+    /// constraints included), read with [`Data::qfrc_inverse`]. [`Error::Degraded`] if
+    /// MuJoCo warned that it dropped or patched physics.
+    pub fn inverse(&mut self) -> Result<()> {
+        self.inverse_stage(0)
+    }
+
+    /// [`Data::inverse`] reusing the position stage of the previous [`Data::inverse`]
+    /// (`mj_inverseSkip` from `mjSTAGE_POS`): for new qvel and qacc at the same qpos.
+    /// After anything that changed qpos it computes with stale positions: call
+    /// [`Data::inverse`] first.
+    pub fn inverse_same_position(&mut self) -> Result<()> {
+        self.inverse_stage(1)
+    }
+
+    fn inverse_stage(&mut self, same_pos: i32) -> Result<()> {
+        let t_start = self.time_s();
+        // SAFETY: valid model and data of that model; guarded. Skipping the position stage
+        // reads the position quantities an earlier call left in the Data's own arrays
+        // (allocated once, always in bounds), so at worst the result is stale, not unsound.
+        let rc = unsafe { ffi::crrt_inverse(self.model.raw(), self.raw.as_ptr(), same_pos) };
+        self.after_guarded(rc, "mj_inverse")?;
+        self.check_warnings(t_start, false)
+    }
+
     /// Copies the whole state of `src` (a Data of the same model) into self.
     pub fn copy_from(&mut self, src: &Data<'_>) -> Result<()> {
         if !std::ptr::eq(self.model, src.model) {
@@ -356,6 +382,15 @@ impl<'m> Data<'m> {
     pub fn qvel_mut(&mut self) -> &mut [f64] {
         let (p, n) = (self.d().qvel, self.model.nv());
         self.array_mut(p, n)
+    }
+    /// Generalized accelerations (nv), writable: the input of [`Data::inverse`].
+    pub fn qacc_mut(&mut self) -> &mut [f64] {
+        let (p, n) = (self.d().qacc, self.model.nv());
+        self.array_mut(p, n)
+    }
+    /// The generalized force of the last [`Data::inverse`] (nv).
+    pub fn qfrc_inverse(&self) -> &[f64] {
+        self.array(self.d().qfrc_inverse, self.model.nv())
     }
     /// Controls (nu).
     pub fn ctrl(&self) -> &[f64] {

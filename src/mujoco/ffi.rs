@@ -20,6 +20,7 @@ extern "C" {
     pub fn crrt_forward(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_reset_data(m: *const mjModel, d: *mut mjData) -> c_int;
     pub fn crrt_kinematics(m: *const mjModel, d: *mut mjData) -> c_int;
+    pub fn crrt_inverse(m: *const mjModel, d: *mut mjData, same_pos: c_int) -> c_int;
     pub fn crrt_jac_site(
         m: *const mjModel,
         d: *const mjData,

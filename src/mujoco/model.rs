@@ -561,6 +561,13 @@ impl Model {
         let r = self.array(self.m().actuator_ctrlrange, 2 * self.nu());
         limited.then_some([r[2 * actuator], r[2 * actuator + 1]])
     }
+    /// An actuator's force range, if it is force-limited (`forcelimited` with a
+    /// `forcerange`): MuJoCo clamps its force to it.
+    pub fn actuator_forcerange(&self, actuator: usize) -> Option<[f64; 2]> {
+        let limited = self.array(self.m().actuator_forcelimited, self.nu())[actuator] != 0;
+        let r = self.array(self.m().actuator_forcerange, 2 * self.nu());
+        limited.then_some([r[2 * actuator], r[2 * actuator + 1]])
+    }
     /// Address of a joint's first coordinate in qpos.
     pub fn joint_qpos_adr(&self, joint: usize) -> usize {
         self.array(self.m().jnt_qposadr, self.njnt())[joint] as usize

@@ -1,13 +1,14 @@
 //! Timing one straight leg of an arm: its joint path sampled by IK, and the fastest
 //! rest-to-rest trapezoid along it that keeps every joint within its speed and
-//! acceleration limits ([`super::Actuation::leg_limits`]).
+//! acceleration limits, and every force-limited actuator within its force range
+//! ([`super::Actuation::leg_limits`]).
 use super::ik::{solve_ik, Ik};
-use crate::mujoco::Data;
+use crate::mujoco::{self, Data, Model};
 use crate::world::geometry::{lerp, lift, Point};
 use crate::world::schedule::Trapezoid;
 
-/// An arm leg's joint path: |q'| and |q''| (derivatives along the arc length s) at each
-/// of its samples, about one a centimetre.
+/// An arm leg's joint path: q' and q'' (derivatives along the arc length s) at each of its
+/// samples, about one a centimetre, and the torque each force-limited joint needs there.
 pub(super) struct JointPath {
     /// The leg's length, m.
     len: f64,
@@ -17,10 +18,65 @@ pub(super) struct JointPath {
     m: usize,
     /// Joints per sample.
     nj: usize,
-    /// |q'| per sample and joint (row-major).
+    /// q' per sample and joint (row-major).
     d1: Vec<f64>,
-    /// |q''| per sample and joint (row-major).
+    /// q'' per sample and joint (row-major).
     d2: Vec<f64>,
+    /// The force-limited joints.
+    limits: Vec<ForceLimit>,
+    /// Per sample and force-limited joint (row-major): the joint torque's decomposition.
+    torques: Vec<Torque>,
+}
+
+/// A joint of the arm whose actuator is force-limited: the joint torque it may ask for,
+/// 90% of the actuator's `forcerange` times its gear (N·m or N).
+#[derive(Clone, Copy, Debug)]
+pub(super) struct ForceLimit {
+    /// Index in `ik.joints`.
+    pub(super) joint: usize,
+    /// Lowest and highest torque allowed.
+    pub(super) range: [f64; 2],
+}
+
+impl ForceLimit {
+    /// The arm's joints whose actuator has a `forcerange`, each with 90% of it as joint
+    /// torque (actuator force = torque / gear).
+    pub(super) fn of(model: &Model, ik: &Ik) -> Vec<ForceLimit> {
+        ik.joints
+            .iter()
+            .enumerate()
+            .filter_map(|(joint, j)| {
+                let [lo, hi] = model.actuator_forcerange(j.actuator)?;
+                let gear = model.actuator_law(j.actuator).gear;
+                let (a, b) = (0.9 * lo * gear, 0.9 * hi * gear);
+                Some(ForceLimit {
+                    joint,
+                    range: [a.min(b), a.max(b)],
+                })
+            })
+            .collect()
+    }
+}
+
+/// The torque one joint needs at one sample of the path, moving along it with speed ṡ and
+/// acceleration s̈ (the TOPP decomposition): τ = a s̈ + b ṡ² + c + dm ṡ.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub(super) struct Torque {
+    /// Inertia along the path (M q'), N·m per m/s².
+    pub(super) a: f64,
+    /// Centripetal, Coriolis and path-curvature terms (M q'' + q'ᵀ C q'), N·m per (m/s)².
+    pub(super) b: f64,
+    /// Gravity and springs: the static torque, N·m.
+    pub(super) c: f64,
+    /// Joint damping (and any other force linear in the velocity), N·m per m/s.
+    pub(super) dm: f64,
+}
+
+impl Torque {
+    /// τ at speed `sd` and acceleration `sdd` along the path.
+    pub(super) fn at(&self, sd: f64, sdd: f64) -> f64 {
+        self.a * sdd + self.b * sd * sd + self.c + self.dm * sd
+    }
 }
 
 /// The joints' limits the leg must keep: (rad/s, rad/s²).
@@ -32,14 +88,16 @@ pub(super) struct JointCaps {
 
 impl JointPath {
     /// Samples the leg from `from` to `to` (`len` apart, > 0) by IK, each solve warm-started
-    /// from the one before in `data`.
+    /// from the one before in `data`, and the torque decomposition of each joint of
+    /// `limits` at every sample ([`torques`]).
     pub(super) fn sample<const D: usize>(
         ik: &Ik,
         data: &mut Data,
         from: Point<D>,
         to: Point<D>,
         len: f64,
-    ) -> JointPath {
+        limits: &[ForceLimit],
+    ) -> mujoco::Result<JointPath> {
         let m = (len / 0.01).ceil().max(4.0) as usize;
         let h = len / m as f64;
         let mut qs = Vec::with_capacity(m + 1);
@@ -55,18 +113,27 @@ impl JointPath {
         }
         let nj = ik.joints.len();
         let (d1, d2) = derivatives(&qs, m, nj, h);
-        JointPath {
+        let mut path = JointPath {
             len,
             h,
             m,
             nj,
             d1,
             d2,
+            limits: limits.to_vec(),
+            torques: Vec::new(),
+        };
+        if !limits.is_empty() {
+            path.torques = torques(ik, data, &qs, &path)?;
         }
+        Ok(path)
     }
 
     /// True if the joints keep `caps` at every sample on the profile with cruise speed vc
-    /// and ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac).
+    /// and ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac), and every
+    /// force-limited joint keeps its torque range there with the profile's own ṡ and s̈
+    /// (+ac on the first ramp, -ac on the last, 0 cruising; a sample within half a spacing
+    /// of where s̈ jumps is checked with both values: τ is affine in s̈).
     fn fits(&self, vc: f64, ac: f64, caps: JointCaps) -> bool {
         let (len, h, nj) = (self.len, self.h, self.nj);
         let profile = Trapezoid::new(len, vc, ac);
@@ -77,8 +144,32 @@ impl JointPath {
             let on_ramp = s <= ramp + 0.5 * h || s >= len - ramp - 0.5 * h;
             let sdd = if on_ramp { ac } else { 0.0 };
             (0..nj).all(|j| {
-                let (q1, q2) = (self.d1[k * nj + j], self.d2[k * nj + j]);
+                let (q1, q2) = (self.d1[k * nj + j].abs(), self.d2[k * nj + j].abs());
                 q1 * sd <= caps.qd_max && q2 * sd * sd + q1 * sdd <= caps.qdd_max
+            }) && self.torques_fit(
+                k,
+                sd,
+                [
+                    (s <= ramp + 0.5 * h).then_some(ac),
+                    (s >= len - ramp - 0.5 * h).then_some(-ac),
+                    (s >= ramp - 0.5 * h && s <= len - ramp + 0.5 * h).then_some(0.0),
+                ],
+            )
+        })
+    }
+
+    /// True if at sample `k`, at speed `sd`, every force-limited joint keeps its range for
+    /// each acceleration of `sdds`.
+    fn torques_fit(&self, k: usize, sd: f64, sdds: [Option<f64>; 3]) -> bool {
+        let n = self.limits.len();
+        if n == 0 {
+            return true;
+        }
+        let row = &self.torques[k * n..(k + 1) * n];
+        row.iter().zip(&self.limits).all(|(t, l)| {
+            sdds.iter().flatten().all(|&sdd| {
+                let tau = t.at(sd, sdd);
+                tau >= l.range[0] && tau <= l.range[1]
             })
         })
     }
@@ -102,18 +193,31 @@ impl JointPath {
 
     /// The (cruise speed <= v, ramp acceleration <= a) of the shortest profile that fits:
     /// for each cruise speed of a geometric ladder below v, the largest ramp acceleration
-    /// that fits (bisection: fitting only gets harder as either grows); the bound of the
-    /// largest derivatives if none is shorter.
+    /// that fits (bisection: fitting only gets harder as either grows, for the joint limits;
+    /// for the torques nearly so, gravity aside, and a bisected value is one that was
+    /// checked); the bound of the largest derivatives if none is shorter and it fits. If
+    /// nothing fits (the arm cannot hold the path against gravity within its force limits,
+    /// or only far slower than the ladder goes), the slowest profile of the ladder: the
+    /// verifying simulation then decides.
     pub(super) fn fastest_fit(&self, v: f64, a: f64, caps: JointCaps) -> (f64, f64) {
         let mut best = self.largest_derivatives_bound(v, a, caps);
+        // Without force limits the bound fits by construction (and is not re-checked, so
+        // that such plans stay exactly as they were).
+        let mut found = self.limits.is_empty() || self.fits(best.0, best.1, caps);
+        let slowest = (best.0.min(v * 0.92f64.powi(39)), best.1);
         for i in 0..40 {
             let vc = v * 0.92f64.powi(i);
             let lo = self.largest_fitting_accel(vc, a, caps);
-            if lo > 0.0 && self.duration(vc, lo) < self.duration(best.0, best.1) {
+            if lo > 0.0 && (!found || self.duration(vc, lo) < self.duration(best.0, best.1)) {
                 best = (vc, lo);
+                found = true;
             }
         }
-        best
+        if found {
+            best
+        } else {
+            slowest
+        }
     }
 
     /// The largest ramp acceleration <= a that fits at cruise speed vc: a itself, or
@@ -136,16 +240,93 @@ impl JointPath {
     }
 }
 
-/// |q'| and |q''| at each of the samples `qs` (0..=m, `h` apart, `nj` joints each):
+/// q' and q'' at each of the samples `qs` (0..=m, `h` apart, `nj` joints each):
 /// central differences inside, one-sided at the ends.
 fn derivatives(qs: &[Vec<f64>], m: usize, nj: usize, h: f64) -> (Vec<f64>, Vec<f64>) {
     let (mut d1, mut d2) = (vec![0.0; (m + 1) * nj], vec![0.0; (m + 1) * nj]);
     for k in 0..=m {
         let (k0, k1, kc) = (k.saturating_sub(1), (k + 1).min(m), k.clamp(1, m - 1));
         for j in 0..nj {
-            d1[k * nj + j] = ((qs[k1][j] - qs[k0][j]) / ((k1 - k0) as f64 * h)).abs();
-            d2[k * nj + j] = ((qs[kc + 1][j] - 2.0 * qs[kc][j] + qs[kc - 1][j]) / (h * h)).abs();
+            d1[k * nj + j] = (qs[k1][j] - qs[k0][j]) / ((k1 - k0) as f64 * h);
+            d2[k * nj + j] = (qs[kc + 1][j] - 2.0 * qs[kc][j] + qs[kc - 1][j]) / (h * h);
         }
     }
     (d1, d2)
+}
+
+/// The torque decomposition of each joint of `path.limits` at each sample `qs`, from
+/// MuJoCo's inverse dynamics (the model's inertia and armature, gravity, joint damping,
+/// springs, Coriolis terms and active constraints), with the arm at the sample's joint
+/// values, moving along the path:
+/// c = inv(q, 0, 0); a = inv(q, 0, q') - c; inv(q, q', q'') - c = b + dm and
+/// inv(q, 2q', 4q'') - c = 4b + 2dm give b and dm.
+///
+/// The model of the load: everything not driven by the IK (the underactuated part below
+/// the carrier) is held in the posture `data` has (the rest posture
+/// [`super::Actuation::place`] puts it in) with zero qvel and qacc, so its weight and
+/// inertia load the arm as a rigid payload; its swing is not modelled. `data`'s qpos and
+/// qvel are restored afterwards.
+fn torques(
+    ik: &Ik,
+    data: &mut Data,
+    qs: &[Vec<f64>],
+    path: &JointPath,
+) -> mujoco::Result<Vec<Torque>> {
+    let saved = (data.qpos().to_vec(), data.qvel().to_vec());
+    let nj = path.nj;
+    let dofs: Vec<usize> = path.limits.iter().map(|l| ik.joints[l.joint].dof).collect();
+    let mut out = Vec::with_capacity(qs.len() * dofs.len());
+    data.qvel_mut().fill(0.0);
+    data.qacc_mut().fill(0.0);
+    for (k, q) in qs.iter().enumerate() {
+        for (joint, &v) in ik.joints.iter().zip(q) {
+            data.qpos_mut()[joint.qpos] = v;
+            data.qvel_mut()[joint.dof] = 0.0;
+            data.qacc_mut()[joint.dof] = 0.0;
+        }
+        data.inverse()?;
+        let c: Vec<f64> = dofs.iter().map(|&d| data.qfrc_inverse()[d]).collect();
+        // Accelerating along the path from rest: qacc = q'.
+        for (j, joint) in ik.joints.iter().enumerate() {
+            data.qacc_mut()[joint.dof] = path.d1[k * nj + j];
+        }
+        data.inverse_same_position()?;
+        let a: Vec<f64> = dofs.iter().map(|&d| data.qfrc_inverse()[d]).collect();
+        let e1 = moving_inverse(ik, data, path, k, 1.0, &dofs)?;
+        let e2 = moving_inverse(ik, data, path, k, 2.0, &dofs)?;
+        for i in 0..dofs.len() {
+            let (e1, e2) = (e1[i] - c[i], e2[i] - c[i]);
+            let b = 0.5 * (e2 - 2.0 * e1);
+            out.push(Torque {
+                a: a[i] - c[i],
+                b,
+                c: c[i],
+                dm: e1 - b,
+            });
+        }
+    }
+    data.qpos_mut().copy_from_slice(&saved.0);
+    data.qvel_mut().copy_from_slice(&saved.1);
+    data.qacc_mut().fill(0.0);
+    Ok(out)
+}
+
+/// qfrc_inverse at `dofs` with the arm at sample `k` moving along the path at speed `sd`,
+/// not accelerating along it: qvel = q' sd, qacc = q'' sd². The position stage is the
+/// previous [`Data::inverse`]'s.
+fn moving_inverse(
+    ik: &Ik,
+    data: &mut Data,
+    path: &JointPath,
+    k: usize,
+    sd: f64,
+    dofs: &[usize],
+) -> mujoco::Result<Vec<f64>> {
+    let nj = path.nj;
+    for (j, joint) in ik.joints.iter().enumerate() {
+        data.qvel_mut()[joint.dof] = sd * path.d1[k * nj + j];
+        data.qacc_mut()[joint.dof] = sd * sd * path.d2[k * nj + j];
+    }
+    data.inverse_same_position()?;
+    Ok(dofs.iter().map(|&d| data.qfrc_inverse()[d]).collect())
 }

@@ -19,7 +19,7 @@ use direct::{Axis, Servo};
 use ik::solve_ik;
 pub use ik::Ik;
 pub use joint::ActuatedJoint;
-use leg::{JointCaps, JointPath};
+use leg::{ForceLimit, JointCaps, JointPath};
 
 /// The actuation of a scene.
 #[derive(Debug, Clone)]
@@ -170,7 +170,10 @@ impl Actuation {
     /// the profile's own ṡ and s̈ there, not with the leg's largest q' and q'' together
     /// (which held arms to half their joint limits and less, and is kept as a fallback). Of
     /// the profiles that fit, the leg gets the (cruise speed <= v, ramp acceleration <= a)
-    /// of the shortest.
+    /// of the shortest. Each joint whose actuator has a `forcerange` also keeps the torque
+    /// it needs along the profile (from MuJoCo's inverse dynamics, the part held rigid in
+    /// its rest posture: see `leg::torques`) within 90% of it; a leg that no profile of
+    /// the ladder fits gets its slowest, and the verifying simulation decides.
     pub fn leg_limits<const D: usize>(
         &self,
         data: &mut Data,
@@ -188,6 +191,7 @@ impl Actuation {
             qdd_max: 0.9 * joint.1,
         };
         self.place(data, points[0])?;
+        let limits = ForceLimit::of(data.model(), ik);
         let mut out = Vec::with_capacity(n);
         for w in points.windows(2) {
             let len = crate::world::geometry::dist(w[0], w[1]);
@@ -195,7 +199,7 @@ impl Actuation {
                 out.push((v, a));
                 continue;
             }
-            let path = JointPath::sample(ik, data, w[0], w[1], len);
+            let path = JointPath::sample(ik, data, w[0], w[1], len, &limits)?;
             out.push(path.fastest_fit(v, a, caps));
         }
         Ok(out)
