@@ -3,6 +3,7 @@
 //! acceleration limits, and every force-limited actuator within its force range
 //! ([`super::Actuation::leg_limits`]).
 use super::ik::{solve_ik, Ik};
+use super::joint::ActuatedJoint;
 use crate::mujoco::{self, Data, Model};
 use crate::world::geometry::{lerp, lift, Point};
 use crate::world::schedule::Trapezoid;
@@ -22,6 +23,9 @@ pub(super) struct JointPath {
     d1: Vec<f64>,
     /// q'' per sample and joint (row-major).
     d2: Vec<f64>,
+    /// The joint values per sample and joint (row-major), kept for the tests.
+    #[cfg(test)]
+    poses: Vec<f64>,
     /// The force-limited joints.
     limits: Vec<ForceLimit>,
     /// Per sample and force-limited joint (row-major): the joint torque's decomposition.
@@ -32,17 +36,17 @@ pub(super) struct JointPath {
 /// 90% of the actuator's `forcerange` times its gear (N·m or N).
 #[derive(Clone, Copy, Debug)]
 pub(super) struct ForceLimit {
-    /// Index in `ik.joints`.
+    /// Index in the actuated joints (`ik.joints`, or a direct actuation's axes).
     pub(super) joint: usize,
     /// Lowest and highest torque allowed.
     pub(super) range: [f64; 2],
 }
 
 impl ForceLimit {
-    /// The arm's joints whose actuator has a `forcerange`, each with 90% of it as joint
+    /// The actuated joints whose actuator has a `forcerange`, each with 90% of it as joint
     /// torque (actuator force = torque / gear).
-    pub(super) fn of(model: &Model, ik: &Ik) -> Vec<ForceLimit> {
-        ik.joints
+    pub(super) fn of(model: &Model, joints: &[ActuatedJoint]) -> Vec<ForceLimit> {
+        joints
             .iter()
             .enumerate()
             .filter_map(|(joint, j)| {
@@ -98,8 +102,7 @@ impl JointPath {
         len: f64,
         limits: &[ForceLimit],
     ) -> mujoco::Result<JointPath> {
-        let m = (len / 0.01).ceil().max(4.0) as usize;
-        let h = len / m as f64;
+        let m = Self::samples(len);
         let mut qs = Vec::with_capacity(m + 1);
         for k in 0..=m {
             solve_ik(
@@ -111,8 +114,23 @@ impl JointPath {
             );
             qs.push(ik.joints.iter().map(|j| data.ctrl()[j.actuator]).collect());
         }
-        let nj = ik.joints.len();
-        let (d1, d2) = derivatives(&qs, m, nj, h);
+        Self::from_samples(&ik.joints, data, &qs, len, limits)
+    }
+
+    /// The path through the joint values `qs` (0..=m, evenly spaced over `len` > 0, one
+    /// value per joint of `joints` each), with the torque decomposition of each joint of
+    /// `limits` at every sample ([`torques`], in `data`).
+    pub(super) fn from_samples(
+        joints: &[ActuatedJoint],
+        data: &mut Data,
+        qs: &[Vec<f64>],
+        len: f64,
+        limits: &[ForceLimit],
+    ) -> mujoco::Result<JointPath> {
+        let m = qs.len() - 1;
+        let h = len / m as f64;
+        let nj = joints.len();
+        let (d1, d2) = derivatives(qs, m, nj, h);
         let mut path = JointPath {
             len,
             h,
@@ -120,13 +138,21 @@ impl JointPath {
             nj,
             d1,
             d2,
+            #[cfg(test)]
+            poses: qs.iter().flatten().copied().collect(),
             limits: limits.to_vec(),
             torques: Vec::new(),
         };
         if !limits.is_empty() {
-            path.torques = torques(ik, data, &qs, &path)?;
+            path.torques = torques(joints, data, qs, &path)?;
         }
         Ok(path)
+    }
+
+    /// The number of samples past the first of a leg `len` long: one a centimetre, at
+    /// least 4.
+    pub(super) fn samples(len: f64) -> usize {
+        (len / 0.01).ceil().max(4.0) as usize
     }
 
     /// True if the joints keep `caps` at every sample on the profile with cruise speed vc
@@ -261,25 +287,25 @@ fn derivatives(qs: &[Vec<f64>], m: usize, nj: usize, h: f64) -> (Vec<f64>, Vec<f
 /// c = inv(q, 0, 0); a = inv(q, 0, q') - c; inv(q, q', q'') - c = b + dm and
 /// inv(q, 2q', 4q'') - c = 4b + 2dm give b and dm.
 ///
-/// The model of the load: everything not driven by the IK (the underactuated part below
+/// The model of the load: everything not actuated (the underactuated part below
 /// the carrier) is held in the posture `data` has (the rest posture
 /// [`super::Actuation::place`] puts it in) with zero qvel and qacc, so its weight and
 /// inertia load the arm as a rigid payload; its swing is not modelled. `data`'s qpos and
 /// qvel are restored afterwards.
 fn torques(
-    ik: &Ik,
+    joints: &[ActuatedJoint],
     data: &mut Data,
     qs: &[Vec<f64>],
     path: &JointPath,
 ) -> mujoco::Result<Vec<Torque>> {
     let saved = (data.qpos().to_vec(), data.qvel().to_vec());
     let nj = path.nj;
-    let dofs: Vec<usize> = path.limits.iter().map(|l| ik.joints[l.joint].dof).collect();
+    let dofs: Vec<usize> = path.limits.iter().map(|l| joints[l.joint].dof).collect();
     let mut out = Vec::with_capacity(qs.len() * dofs.len());
     data.qvel_mut().fill(0.0);
     data.qacc_mut().fill(0.0);
     for (k, q) in qs.iter().enumerate() {
-        for (joint, &v) in ik.joints.iter().zip(q) {
+        for (joint, &v) in joints.iter().zip(q) {
             data.qpos_mut()[joint.qpos] = v;
             data.qvel_mut()[joint.dof] = 0.0;
             data.qacc_mut()[joint.dof] = 0.0;
@@ -287,13 +313,13 @@ fn torques(
         data.inverse()?;
         let c: Vec<f64> = dofs.iter().map(|&d| data.qfrc_inverse()[d]).collect();
         // Accelerating along the path from rest: qacc = q'.
-        for (j, joint) in ik.joints.iter().enumerate() {
+        for (j, joint) in joints.iter().enumerate() {
             data.qacc_mut()[joint.dof] = path.d1[k * nj + j];
         }
         data.inverse_same_position()?;
         let a: Vec<f64> = dofs.iter().map(|&d| data.qfrc_inverse()[d]).collect();
-        let e1 = moving_inverse(ik, data, path, k, 1.0, &dofs)?;
-        let e2 = moving_inverse(ik, data, path, k, 2.0, &dofs)?;
+        let e1 = moving_inverse(joints, data, path, k, 1.0, &dofs)?;
+        let e2 = moving_inverse(joints, data, path, k, 2.0, &dofs)?;
         for i in 0..dofs.len() {
             let (e1, e2) = (e1[i] - c[i], e2[i] - c[i]);
             let b = 0.5 * (e2 - 2.0 * e1);
@@ -315,7 +341,7 @@ fn torques(
 /// not accelerating along it: qvel = q' sd, qacc = q'' sd². The position stage is the
 /// previous [`Data::inverse`]'s.
 fn moving_inverse(
-    ik: &Ik,
+    joints: &[ActuatedJoint],
     data: &mut Data,
     path: &JointPath,
     k: usize,
@@ -323,10 +349,116 @@ fn moving_inverse(
     dofs: &[usize],
 ) -> mujoco::Result<Vec<f64>> {
     let nj = path.nj;
-    for (j, joint) in ik.joints.iter().enumerate() {
+    for (j, joint) in joints.iter().enumerate() {
         data.qvel_mut()[joint.dof] = sd * path.d1[k * nj + j];
         data.qacc_mut()[joint.dof] = sd * sd * path.d2[k * nj + j];
     }
     data.inverse_same_position()?;
     Ok(dofs.iter().map(|&d| data.qfrc_inverse()[d]).collect())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::geometry::dist;
+    use crate::world::scene::{Overrides, Scene};
+
+    /// The largest |τ| / (90% of the limit) over the joints of `limits` at the samples of
+    /// `path` on the profile (vc, ac), each from one mj_inverse with the arm's qvel = q' ṡ
+    /// and qacc = q'' ṡ² + q' s̈ (no decomposition), s̈ = +ac on the first ramp, -ac on the
+    /// last and 0 cruising (both sides within half a spacing of a jump).
+    fn worst_torque_ratio(
+        ik: &Ik,
+        data: &mut Data,
+        path: &JointPath,
+        limits: &[ForceLimit],
+        (vc, ac): (f64, f64),
+    ) -> f64 {
+        let (q0, nj, h) = (data.qpos().to_vec(), path.nj, path.h);
+        let profile = Trapezoid::new(path.len, vc, ac);
+        let ramp = profile.ramp();
+        let mut worst = 0.0f64;
+        for k in 0..=path.m {
+            let s = k as f64 * h;
+            let sd = profile.speed_at(s);
+            let sdds = [
+                (s <= ramp + 0.5 * h).then_some(ac),
+                (s >= path.len - ramp - 0.5 * h).then_some(-ac),
+                (s >= ramp - 0.5 * h && s <= path.len - ramp + 0.5 * h).then_some(0.0),
+            ];
+            for sdd in sdds.into_iter().flatten() {
+                data.qpos_mut().copy_from_slice(&q0);
+                data.qvel_mut().fill(0.0);
+                data.qacc_mut().fill(0.0);
+                for (j, joint) in ik.joints.iter().enumerate() {
+                    let (q1, q2) = (path.d1[k * nj + j], path.d2[k * nj + j]);
+                    data.qvel_mut()[joint.dof] = q1 * sd;
+                    data.qacc_mut()[joint.dof] = q2 * sd * sd + q1 * sdd;
+                }
+                set_sample_pose(ik, data, path, k);
+                data.inverse().unwrap();
+                for l in limits {
+                    let tau = data.qfrc_inverse()[ik.joints[l.joint].dof];
+                    let side = if tau >= 0.0 { l.range[1] } else { l.range[0] };
+                    worst = worst.max(tau / side);
+                }
+            }
+        }
+        data.qpos_mut().copy_from_slice(&q0);
+        worst
+    }
+
+    /// The arm's joints at sample `k` of `path`, from its recorded poses.
+    fn set_sample_pose(ik: &Ik, data: &mut Data, path: &JointPath, k: usize) {
+        for (j, joint) in ik.joints.iter().enumerate() {
+            data.qpos_mut()[joint.qpos] = path.poses[k * path.nj + j];
+        }
+    }
+
+    /// On the damped arm of tests/scenes/ur_damped.xml (joint damping 200 N·m·s/rad,
+    /// forcerange 150 N·m), a leg from the start to a pseudo goal over the shelf: timed
+    /// blind to force (as before issue 24), its shoulder or elbow needs more than 90% of
+    /// 150 N·m; timed by the law, every joint torque at every sample is within 90% of its
+    /// forcerange, by MuJoCo's inverse dynamics on the profile's own ṡ and s̈.
+    #[test]
+    fn a_timed_leg_of_the_damped_arm_keeps_every_torque_within_90_percent_of_its_forcerange() {
+        let file = concat!(env!("CARGO_MANIFEST_DIR"), "/tests/scenes/ur_damped.xml");
+        let scene: Scene = Scene::load(file, &Overrides::default()).unwrap();
+        let ik = scene.actuation.as_ik().unwrap();
+        let mut data = Data::new(&scene.model).unwrap();
+        let limits = ForceLimit::of(&scene.model, &ik.joints);
+        assert_eq!(limits.len(), 6, "every joint of the arm is force-limited");
+        assert_eq!(limits[1].range, [-135.0, 135.0]);
+        let (from, to) = (scene.start, [0.75, 0.5]);
+        let (v, a) = (scene.limits.max_speed_mps, scene.limits.max_accel_mps2);
+        let j = scene.limits.joint();
+        let caps = JointCaps {
+            qd_max: 0.9 * j.0,
+            qdd_max: 0.9 * j.1,
+        };
+        let timed = |data: &mut Data, limits: &[ForceLimit]| {
+            scene.actuation.place(data, from).unwrap();
+            let path = JointPath::sample(ik, data, from, to, dist(from, to), limits).unwrap();
+            let fit = path.fastest_fit(v, a, caps);
+            (path, fit)
+        };
+        let (blind_path, blind) = timed(&mut data, &[]);
+        let (path, fit) = timed(&mut data, &limits);
+        let ratio_blind = worst_torque_ratio(ik, &mut data, &blind_path, &limits, blind);
+        let ratio = worst_torque_ratio(ik, &mut data, &path, &limits, fit);
+        assert!(
+            ratio_blind > 1.05,
+            "blind to force, the leg needs only {ratio_blind} of 90% of forcerange"
+        );
+        assert!(
+            ratio <= 1.0 + 1e-6,
+            "timed at {fit:?}, a joint needs {ratio} of 90% of its forcerange"
+        );
+        assert!(fit.0 < blind.0 || fit.1 < blind.1, "{fit:?} vs {blind:?}");
+        // Not slowed more than it needs: close to the limit somewhere.
+        assert!(
+            ratio > 0.8,
+            "timed at {fit:?}, the largest torque ratio is {ratio}"
+        );
+    }
 }

@@ -173,7 +173,9 @@ impl Actuation {
     /// of the shortest. Each joint whose actuator has a `forcerange` also keeps the torque
     /// it needs along the profile (from MuJoCo's inverse dynamics, the part held rigid in
     /// its rest posture: see `leg::torques`) within 90% of it; a leg that no profile of
-    /// the ladder fits gets its slowest, and the verifying simulation decides.
+    /// the ladder fits gets its slowest, and the verifying simulation decides. Direct
+    /// actuation keeps (v, a) unless one of its servos has a `forcerange`: then its legs are
+    /// timed for the servos' force the same way (q' the axis' sign, q'' = 0).
     pub fn leg_limits<const D: usize>(
         &self,
         data: &mut Data,
@@ -183,15 +185,21 @@ impl Actuation {
         joint: (f64, f64),
     ) -> mujoco::Result<Vec<(f64, f64)>> {
         let n = points.len().saturating_sub(1);
-        let Kind::Ik(ik) = &self.kind else {
-            return Ok(vec![(v, a); n]);
-        };
-        let caps = JointCaps {
-            qd_max: 0.9 * joint.0,
-            qdd_max: 0.9 * joint.1,
+        let joints = self.joints();
+        let limits = ForceLimit::of(data.model(), &joints);
+        let caps = match &self.kind {
+            Kind::Ik(_) => JointCaps {
+                qd_max: 0.9 * joint.0,
+                qdd_max: 0.9 * joint.1,
+            },
+            Kind::Direct(_) if limits.is_empty() => return Ok(vec![(v, a); n]),
+            // Slide servos keep the Cartesian (v, a) themselves; only their force is checked.
+            Kind::Direct(_) => JointCaps {
+                qd_max: f64::INFINITY,
+                qdd_max: f64::INFINITY,
+            },
         };
         self.place(data, points[0])?;
-        let limits = ForceLimit::of(data.model(), ik);
         let mut out = Vec::with_capacity(n);
         for w in points.windows(2) {
             let len = crate::world::geometry::dist(w[0], w[1]);
@@ -199,10 +207,28 @@ impl Actuation {
                 out.push((v, a));
                 continue;
             }
-            let path = JointPath::sample(ik, data, w[0], w[1], len, &limits)?;
+            let path = match &self.kind {
+                Kind::Ik(ik) => JointPath::sample(ik, data, w[0], w[1], len, &limits)?,
+                Kind::Direct(axes) => {
+                    let m = JointPath::samples(len);
+                    let qs: Vec<Vec<f64>> = (0..=m)
+                        .map(|k| {
+                            let p = crate::world::geometry::lerp(w[0], w[1], k as f64 / m as f64);
+                            axes.iter().zip(&p).map(|(a, &x)| a.q_for(x)).collect()
+                        })
+                        .collect();
+                    JointPath::from_samples(&joints, data, &qs, len, &limits)?
+                }
+            };
             out.push(path.fastest_fit(v, a, caps));
         }
         Ok(out)
+    }
+
+    /// True if some actuator of X_a has a `forcerange`: then even direct actuation needs a
+    /// Data for its time law ([`Actuation::leg_limits`]).
+    pub fn force_limited(&self, model: &Model) -> bool {
+        !ForceLimit::of(model, &self.joints()).is_empty()
     }
 
     /// The body whose subtree (itself excluded) is the underactuated part.
@@ -393,5 +419,70 @@ impl Actuation {
             Kind::Ik(ik) => Some(ik),
             Kind::Direct(_) => None,
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use crate::mujoco::Data;
+    use crate::world::scene::{Overrides, Scene};
+
+    /// The pendulum's slide servos given a forcerange of 60 N: against the slides' damping
+    /// of 140 N·s/m, a leg along x at the scene's speed limit needs more than 90% of it;
+    /// timed by the law, the x servo's force from MuJoCo's inverse dynamics stays within
+    /// 90% of 60 N cruising and when starting from rest at the ramp's acceleration.
+    #[test]
+    fn a_force_limited_slide_servo_slows_a_leg_within_its_force() {
+        let repo = env!("CARGO_MANIFEST_DIR");
+        let xml = std::fs::read_to_string(format!("{repo}/models/pendulum_shelf.xml")).unwrap();
+        let edit = r#"<position name="act_x" joint="x" kp="5000" ctrlrange="-1 1.6"/>"#;
+        assert!(xml.contains(edit));
+        let xml = xml.replace(
+            edit,
+            r#"<position name="act_x" joint="x" kp="5000" ctrlrange="-1 1.6" forcerange="-60 60"/>"#,
+        );
+        let dir = tempfile::tempdir().unwrap();
+        let file = dir.path().join("pendulum_weak_x.xml");
+        std::fs::write(&file, xml).unwrap();
+        let scene: Scene = Scene::load(&file, &Overrides::default()).unwrap();
+        let (v, a) = (scene.limits.max_speed_mps, scene.limits.max_accel_mps2);
+        assert!(scene.actuation.force_limited(&scene.model));
+        assert!(
+            140.0 * v > 54.0,
+            "the test needs a speed limit the force cannot keep"
+        );
+        let mut data = Data::new(&scene.model).unwrap();
+        let from = scene.start;
+        let to = [from[0] + 1.0, from[1]];
+        let legs = scene
+            .actuation
+            .leg_limits(&mut data, &[from, to], v, a, scene.limits.joint())
+            .unwrap();
+        let (vc, ac) = legs[0];
+        assert!(vc < v, "{vc} vs {v}");
+        let ax = scene.model.actuator_joint(0).unwrap();
+        let dof = scene.model.joint_dof_adr(ax);
+        for (qvel, qacc) in [(vc, 0.0), (0.0, ac)] {
+            scene.actuation.place(&mut data, from).unwrap();
+            data.qvel_mut()[dof] = qvel;
+            data.qacc_mut().fill(0.0);
+            data.qacc_mut()[dof] = qacc;
+            data.inverse().unwrap();
+            let f = data.qfrc_inverse()[dof];
+            assert!(f.abs() <= 54.0 + 1e-6, "{f} N at ({qvel}, {qacc})");
+        }
+        // Without a forcerange the law is as before: (v, a).
+        let plain = Scene::load(
+            format!("{repo}/models/pendulum_shelf.xml"),
+            &Overrides::default(),
+        )
+        .unwrap();
+        assert!(!plain.actuation.force_limited(&plain.model));
+        let mut d = Data::new(&plain.model).unwrap();
+        let legs = plain
+            .actuation
+            .leg_limits(&mut d, &[from, to], v, a, plain.limits.joint())
+            .unwrap();
+        assert_eq!(legs, vec![(v, a)]);
     }
 }

@@ -390,9 +390,10 @@ impl<const D: usize> Scene<D> {
 
     /// The time law along `points` at speed `v` and acceleration `a` (Cartesian limits on
     /// X_a); for an arm, each leg slowed further so that its joints keep the scene's joint
-    /// speed and acceleration limits.
+    /// speed and acceleration limits; for actuators with a `forcerange`, so that their
+    /// force stays within 90% of it ([`Actuation::leg_limits`]).
     pub fn law(&self, points: Vec<Point<D>>, v: f64, a: f64) -> mujoco::Result<Schedule<D>> {
-        if !self.actuation.is_arm() {
+        if !self.actuation.is_arm() && !self.actuation.force_limited(&self.model) {
             return self.law_in(None, points, v, a);
         }
         let mut data = Data::new(&self.model)?;
@@ -409,10 +410,9 @@ impl<const D: usize> Scene<D> {
         a: f64,
     ) -> mujoco::Result<Schedule<D>> {
         let limits = match data {
-            Some(d) if self.actuation.is_arm() => {
-                self.actuation
-                    .leg_limits(d, &points, v, a, self.limits.joint())?
-            }
+            Some(d) if self.actuation.is_arm() || self.actuation.force_limited(&self.model) => self
+                .actuation
+                .leg_limits(d, &points, v, a, self.limits.joint())?,
             _ => vec![(v, a); points.len().saturating_sub(1)],
         };
         Ok(Schedule::with_limits(points, &limits))
