@@ -62,6 +62,14 @@ impl ForceLimit {
     }
 }
 
+/// A torque [`JointPath::fits`] checks: at sample `k`, with its joint's range.
+#[derive(Clone, Copy, Debug)]
+struct Active {
+    k: usize,
+    torque: Torque,
+    range: [f64; 2],
+}
+
 /// The torque one joint needs at one sample of the path, moving along it with speed ṡ and
 /// acceleration s̈ (the TOPP decomposition): τ = a s̈ + b ṡ² + c + dm ṡ.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
@@ -157,10 +165,10 @@ impl JointPath {
 
     /// True if the joints keep `caps` at every sample on the profile with cruise speed vc
     /// and ramps at ac (at a ramp's end s̈ jumps; the sample takes the ramp's ac), and every
-    /// force-limited joint keeps its torque range there with the profile's own ṡ and s̈
-    /// (+ac on the first ramp, -ac on the last, 0 cruising; a sample within half a spacing
-    /// of where s̈ jumps is checked with both values: τ is affine in s̈).
-    fn fits(&self, vc: f64, ac: f64, caps: JointCaps) -> bool {
+    /// torque of `active` keeps its range there with the profile's own ṡ and s̈ (+ac on
+    /// the first ramp, -ac on the last, 0 cruising; a sample within half a spacing of where
+    /// s̈ jumps is checked with both values: τ is affine in s̈).
+    fn fits(&self, vc: f64, ac: f64, caps: JointCaps, active: &[Active]) -> bool {
         let (len, h, nj) = (self.len, self.h, self.nj);
         let profile = Trapezoid::new(len, vc, ac);
         let ramp = profile.ramp();
@@ -172,32 +180,42 @@ impl JointPath {
             (0..nj).all(|j| {
                 let (q1, q2) = (self.d1[k * nj + j].abs(), self.d2[k * nj + j].abs());
                 q1 * sd <= caps.qd_max && q2 * sd * sd + q1 * sdd <= caps.qdd_max
-            }) && self.torques_fit(
-                k,
-                sd,
-                [
-                    (s <= ramp + 0.5 * h).then_some(ac),
-                    (s >= len - ramp - 0.5 * h).then_some(-ac),
-                    (s >= ramp - 0.5 * h && s <= len - ramp + 0.5 * h).then_some(0.0),
-                ],
-            )
+            })
+        }) && active.iter().all(|e| {
+            let s = e.k as f64 * h;
+            let sd = profile.speed_at(s);
+            [
+                (s <= ramp + 0.5 * h).then_some(ac),
+                (s >= len - ramp - 0.5 * h).then_some(-ac),
+                (s >= ramp - 0.5 * h && s <= len - ramp + 0.5 * h).then_some(0.0),
+            ]
+            .into_iter()
+            .flatten()
+            .all(|sdd| {
+                let tau = e.torque.at(sd, sdd);
+                tau >= e.range[0] && tau <= e.range[1]
+            })
         })
     }
 
-    /// True if at sample `k`, at speed `sd`, every force-limited joint keeps its range for
-    /// each acceleration of `sdds`.
-    fn torques_fit(&self, k: usize, sd: f64, sdds: [Option<f64>; 3]) -> bool {
+    /// The (sample, torque) pairs that some profile with ṡ <= v and |s̈| <= a could take
+    /// out of their range (bounded term by term): the only ones [`JointPath::fits`] needs
+    /// to check under (v, a). Most joints and samples of a leg are far from their limit.
+    fn active(&self, v: f64, a: f64) -> Vec<Active> {
         let n = self.limits.len();
-        if n == 0 {
-            return true;
+        let mut out = Vec::new();
+        for (i, t) in self.torques.iter().enumerate() {
+            let range = self.limits[i % n].range;
+            let swing = t.a.abs() * a + t.b.abs() * v * v + t.dm.abs() * v;
+            if t.c + swing > range[1] || t.c - swing < range[0] {
+                out.push(Active {
+                    k: i / n,
+                    torque: *t,
+                    range,
+                });
+            }
         }
-        let row = &self.torques[k * n..(k + 1) * n];
-        row.iter().zip(&self.limits).all(|(t, l)| {
-            sdds.iter().flatten().all(|&sdd| {
-                let tau = t.at(sd, sdd);
-                tau >= l.range[0] && tau <= l.range[1]
-            })
-        })
+        out
     }
 
     fn duration(&self, vc: f64, ac: f64) -> f64 {
@@ -207,8 +225,8 @@ impl JointPath {
     /// The bound of the leg's largest q' and q'' together, under (v, a): it always fits.
     fn largest_derivatives_bound(&self, v: f64, a: f64, caps: JointCaps) -> (f64, f64) {
         let (q1, q2) = (
-            self.d1.iter().fold(1e-9f64, |x, &y| x.max(y)),
-            self.d2.iter().fold(1e-9f64, |x, &y| x.max(y)),
+            self.d1.iter().fold(1e-9f64, |x, &y| x.max(y.abs())),
+            self.d2.iter().fold(1e-9f64, |x, &y| x.max(y.abs())),
         );
         let mut vl = v.min(caps.qd_max / q1);
         if q2 * vl * vl > 0.5 * caps.qdd_max {
@@ -227,13 +245,14 @@ impl JointPath {
     /// verifying simulation then decides.
     pub(super) fn fastest_fit(&self, v: f64, a: f64, caps: JointCaps) -> (f64, f64) {
         let mut best = self.largest_derivatives_bound(v, a, caps);
-        // Without force limits the bound fits by construction (and is not re-checked, so
-        // that such plans stay exactly as they were).
-        let mut found = self.limits.is_empty() || self.fits(best.0, best.1, caps);
+        let active = self.active(v, a);
+        // Without a torque to check the bound fits by construction (and is not re-checked,
+        // so that such plans stay exactly as they were).
+        let mut found = active.is_empty() || self.fits(best.0, best.1, caps, &active);
         let slowest = (best.0.min(v * 0.92f64.powi(39)), best.1);
         for i in 0..40 {
             let vc = v * 0.92f64.powi(i);
-            let lo = self.largest_fitting_accel(vc, a, caps);
+            let lo = self.largest_fitting_accel(vc, a, caps, &active);
             if lo > 0.0 && (!found || self.duration(vc, lo) < self.duration(best.0, best.1)) {
                 best = (vc, lo);
                 found = true;
@@ -248,14 +267,14 @@ impl JointPath {
 
     /// The largest ramp acceleration <= a that fits at cruise speed vc: a itself, or
     /// bisected (0 if none is found).
-    fn largest_fitting_accel(&self, vc: f64, a: f64, caps: JointCaps) -> f64 {
+    fn largest_fitting_accel(&self, vc: f64, a: f64, caps: JointCaps, active: &[Active]) -> f64 {
         let (mut lo, mut hi) = (0.0, a);
-        if self.fits(vc, a, caps) {
+        if self.fits(vc, a, caps, active) {
             lo = a;
         } else {
             for _ in 0..20 {
                 let mid = 0.5 * (lo + hi);
-                if self.fits(vc, mid, caps) {
+                if self.fits(vc, mid, caps, active) {
                     lo = mid;
                 } else {
                     hi = mid;
