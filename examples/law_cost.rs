@@ -3,7 +3,8 @@
 //! the scene as written and on a copy whose actuators have no forcerange (the law then
 //! checks only joint speed and acceleration), interleaved.
 //!
-//! `cargo run --release --example law_cost -- SCENE [ROUNDS]`
+//! `cargo run --release --example law_cost -- SCENE [ROUNDS] [DIMS]` (DIMS 3 for a 3-D
+//! task)
 use contact_rrt::planner::{plan, PlanConfig};
 use contact_rrt::world::scene::{Overrides, Scene};
 use std::time::Instant;
@@ -16,8 +17,16 @@ fn main() -> Result<(), String> {
     let stripped = regex_free_strip(&xml);
     let tmp = std::env::temp_dir().join("law_cost_unlimited.xml");
     std::fs::write(&tmp, stripped).map_err(|e| e.to_string())?;
-    let limited = Scene::load(file, &Overrides::default()).map_err(|e| e.to_string())?;
-    let unlimited = Scene::load(&tmp, &Overrides::default()).map_err(|e| e.to_string())?;
+    if args.get(2).is_some_and(|d| d == "3") {
+        run::<3>(file, &tmp, rounds)
+    } else {
+        run::<2>(file, &tmp, rounds)
+    }
+}
+
+fn run<const D: usize>(file: &str, tmp: &std::path::Path, rounds: usize) -> Result<(), String> {
+    let limited = Scene::<D>::open(file, &Overrides::default()).map_err(|e| e.to_string())?;
+    let unlimited = Scene::<D>::open(tmp, &Overrides::default()).map_err(|e| e.to_string())?;
     println!(
         "force-limited: {} / {}",
         limited.actuation.force_limited(&limited.model),
