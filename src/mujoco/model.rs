@@ -568,10 +568,8 @@ impl Model {
     /// The force an actuator can give, [lo, hi]: its forcerange if force-limited; for a
     /// motor (fixed gain, no bias, no dynamics) its ctrlrange times its gain; else None.
     pub fn actuator_force_limits(&self, actuator: usize) -> Option<[f64; 2]> {
-        let limited = self.array(self.m().actuator_forcelimited, self.nu())[actuator] != 0;
-        let r = self.array(self.m().actuator_forcerange, 2 * self.nu());
-        if limited {
-            return Some([r[2 * actuator], r[2 * actuator + 1]]);
+        if let Some(r) = self.actuator_forcerange(actuator) {
+            return Some(r);
         }
         let law = self.actuator_law(actuator);
         let motor = law.no_dynamics
@@ -581,6 +579,13 @@ impl Model {
         let [lo, hi] = self.actuator_ctrlrange(actuator)?;
         let g = law.gain;
         (motor && g != 0.0).then(|| [(lo * g).min(hi * g), (lo * g).max(hi * g)])
+    }
+    /// An actuator's force range, if it is force-limited (`forcelimited` with a
+    /// `forcerange`): MuJoCo clamps its force to it.
+    pub fn actuator_forcerange(&self, actuator: usize) -> Option<[f64; 2]> {
+        let limited = self.array(self.m().actuator_forcelimited, self.nu())[actuator] != 0;
+        let r = self.array(self.m().actuator_forcerange, 2 * self.nu());
+        limited.then_some([r[2 * actuator], r[2 * actuator + 1]])
     }
     /// Address of a joint's first coordinate in qpos.
     pub fn joint_qpos_adr(&self, joint: usize) -> usize {
