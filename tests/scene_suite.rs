@@ -117,26 +117,13 @@ fn the_cubby_needs_a_via_point_and_gets_one() {
 }
 
 #[test]
-fn a_swinging_rope_is_waited_for_and_a_short_dwell_says_so() {
+fn a_swinging_rope_is_waited_for() {
     let scene = load("rope_dwell", &Overrides::default());
     assert_eq!(scene.limits.max_dwell_s, 30.0);
     let p = plan(&scene, &cfg(0)).unwrap();
     check_plan(&scene, "rope_dwell", &p);
-    // The same plan with the old 4 s dwell: the rope still swings when p -> g would start.
-    let short = load(
-        "rope_dwell",
-        &Overrides {
-            max_dwell_s: Some(4.0),
-            ..Overrides::default()
-        },
-    );
-    let q = plan(&short, &cfg(0)).unwrap();
-    assert!(!q.success, "a 4 s dwell should not verify");
-    let f = q.failure.unwrap().to_string();
-    assert!(
-        f.contains("still moving") && f.contains("longest dwell of 4 s"),
-        "{f}"
-    );
+    // With a 4 s dwell the rope still swings when p -> g starts: the plan goes on from
+    // there (tests/swinging_part.rs).
 }
 
 #[test]

@@ -203,6 +203,7 @@ impl<const D: usize> Plan<D> {
         self.stats.verifications += 1;
         self.stats.verify_steps += v.rows.len();
         self.stats.verify_phases += v.phases;
+        self.stats.last_verify_phases = v.phases;
         self.success = v.outcome.within(tolerance_m, tolerance_m);
         self.waypoints = waypoints;
         self.tree = tree;

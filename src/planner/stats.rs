@@ -17,6 +17,9 @@ pub struct PlanStats {
     pub verify_steps: usize,
     /// Those steps by phase.
     pub verify_phases: VerifyPhases,
+    /// The phases of the latest whole-plan simulation (the plan's, if it verified): its
+    /// `dwell` is the plan's wait at p.
+    pub last_verify_phases: VerifyPhases,
     /// Rollout batches simulated.
     pub batches: usize,
     /// Whole-plan simulations run.

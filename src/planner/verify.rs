@@ -5,6 +5,7 @@
 use crate::mujoco::{self, Data};
 use crate::sim::Deadline;
 use crate::sim::{Candidate, Outcome, Row, Sim, Stop, Suspended};
+use crate::world::damping::ActiveDamping;
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
@@ -73,8 +74,9 @@ impl<const D: usize> Verified<D> {
 
 /// Simulates the whole plan from the initial state: the move out of C (if the start is in
 /// it) and the wait for rest there, the RRT path, then (with a candidate) the wait at p
-/// until at rest and the contact phase, then the settle at the goal. Any robot-obstacle
-/// contact fails it; a part still moving where the plan waits for rest fails it too.
+/// (see [`wait_at_p`]) and the contact phase, then the settle at the goal. Any
+/// robot-obstacle contact fails it; a part still moving after the wait outside C fails it
+/// too, while one still moving at p goes on to the contact phase.
 pub fn verify<const D: usize>(
     scene: &Scene<D>,
     path: &[Point<D>],
@@ -119,7 +121,7 @@ pub fn prefix<'m, const D: usize>(
     let so_far = to_path_end(scene, &mut sim, path).and_then(|_| {
         ends[0] = Some(sim.steps);
         if let Some(c) = c {
-            sim.wait_for_rest(c.p, scene.limits.max_dwell_s, &Rest::default(), PSEUDO_GOAL)?;
+            wait_at_p(scene, &mut sim, c.p)?;
         }
         ends[1] = Some(sim.steps);
         Ok(())
@@ -163,8 +165,20 @@ pub fn complete<const D: usize>(
     v
 }
 
-/// Where the plan waits before the contact phase, in messages.
-pub(super) const PSEUDO_GOAL: &str = "the pseudo goal";
+/// The wait at p: until at rest, and with direct actuation a part still swinging after
+/// [`ActiveDamping::after_s`] damped by the carrier (an arm's joint limits are not the
+/// damper's to keep); at `crrt_max_dwell` the plan goes on from the part's state as it is,
+/// and the settle decides.
+fn wait_at_p<const D: usize>(
+    scene: &Scene<D>,
+    sim: &mut Sim<'_, '_, D>,
+    p: Point<D>,
+) -> Result<(), Stop> {
+    let damping = ActiveDamping::default();
+    let damping = (!scene.actuation.is_arm()).then_some(&damping);
+    sim.wait_at_pseudo_goal(p, scene.limits.max_dwell_s, &Rest::default(), damping)?;
+    Ok(())
+}
 
 /// A finished whole-plan simulation: its outcome, rows and the part's final pose.
 pub(super) fn into_verified<const D: usize>(

@@ -2,7 +2,7 @@
 //! the candidate, with the wait at p timed for the slowest-settling member, then the plan's
 //! controls replayed on every member. Its four stages are the four functions below
 //! [`verify_robust`].
-use super::verify::{into_verified, to_path_end, Verified, PSEUDO_GOAL};
+use super::verify::{into_verified, to_path_end, Verified};
 use crate::mujoco::{self, Data};
 use crate::robust::{Ensemble, Screen};
 use crate::sim::Deadline;
@@ -134,14 +134,12 @@ pub fn verify_robust<const D: usize>(
         members.push(Mutex::new(Sim::start_replay(scene, d, deadline)?));
     }
     let (mut nominal, waits) = check.wait_at_p(nominal, &members, &rows_to_p);
+    // Rest at p is the wait's goal, not a precondition: a nominal part still moving at
+    // crrt_max_dwell goes on from its state as it is, and the settle decides.
     let nominal_dwell = match &waits[0] {
-        Ok((true, n)) => *n,
-        not_at_rest => {
-            let stop = match not_at_rest {
-                Err(stop) => stop.clone(),
-                Ok(_) => nominal.not_at_rest(scene.limits.max_dwell_s, PSEUDO_GOAL),
-            };
-            let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+        Ok((_, n)) => *n,
+        Err(stop) => {
+            let mut verified = into_verified(scene, nominal, Err(stop.clone()), initial_qpos);
             verified.split_at([Some(rows_to_p.len()), None, None]);
             return failed(verified, member_rollouts, 0.0, 0.0);
         }

@@ -6,6 +6,7 @@ use super::deadline::Deadline;
 use super::decisive::Decisive;
 use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use crate::mujoco::{self, Data};
+use crate::world::damping::{ActiveDamping, SwingDamper};
 use crate::world::geometry::{dist, Point};
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::scene::{Scene, Touch};
@@ -279,6 +280,73 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         } else {
             Err(self.not_at_rest(max_s, place))
         }
+    }
+
+    /// The wait at a pseudo goal before the contact phase: holds `target` until at rest, at
+    /// most `max_s`. With `damping`, a part still moving after its `after_s` is damped
+    /// actively for the rest of the wait ([`Sim::damp_until_rest`]). Not coming to rest is
+    /// no stop: rest at p is the wait's goal, not the plan's precondition, and the
+    /// simulation that follows decides. Returns whether it came to rest.
+    pub fn wait_at_pseudo_goal(
+        &mut self,
+        target: Point<D>,
+        max_s: f64,
+        rest: &Rest,
+        damping: Option<&ActiveDamping>,
+    ) -> Result<bool, Stop> {
+        let Some(rule) = damping.filter(|r| r.after_s < max_s) else {
+            return self.hold_until_rest(target, max_s, rest);
+        };
+        if self.hold_until_rest(target, rule.after_s, rest)? {
+            return Ok(true);
+        }
+        self.damp_until_rest(target, max_s - rule.after_s, rest, rule)
+    }
+
+    /// Moves X_a about `target` against the part's swing ([`SwingDamper`], the tip's
+    /// velocity relative to X_a, within the scene's speed and acceleration limits, never
+    /// into C) until at rest, at most `max_s`, then brings X_a back to `target` and still
+    /// (the contact phase starts there). True if it came to rest.
+    pub fn damp_until_rest(
+        &mut self,
+        target: Point<D>,
+        max_s: f64,
+        rest: &Rest,
+        rule: &ActiveDamping,
+    ) -> Result<bool, Stop> {
+        let scene = self.scene;
+        let dt = scene.model.timestep_s();
+        let limits = &scene.limits;
+        let region = &scene.region;
+        let b = &region.bounds;
+        let to_bounds = (0..D)
+            .map(|i| (target[i] - b.min[i]).min(b.max[i] - target[i]))
+            .fold(f64::INFINITY, f64::min);
+        // Never into C (the part could touch an obstacle there) nor out of the bounds.
+        let room = (region.obstacle_distance(target) - region.reach_m).min(to_bounds);
+        let mut damper =
+            SwingDamper::<D>::new(*rule, dt, limits.max_speed_mps, limits.max_accel_mps2)
+                .with_room(0.5 * room);
+        let mut watch = rest.watch(dt);
+        let mut at_rest = false;
+        for _ in 0..(max_s / dt).ceil() as usize {
+            self.pose_now()?;
+            let (tip, base): (Point<D>, Point<D>) =
+                (scene.tip(self.data), scene.actuation.measure(self.data));
+            let offset = damper.update(std::array::from_fn(|i| tip[i] - base[i]));
+            self.command(std::array::from_fn(|i| target[i] + offset[i]))?;
+            self.step()?;
+            if watch.update(self.data.qvel()) {
+                at_rest = true;
+                break;
+            }
+        }
+        while !damper.released() {
+            let offset = damper.release();
+            self.command(std::array::from_fn(|i| target[i] + offset[i]))?;
+            self.step()?;
+        }
+        Ok(at_rest)
     }
 
     /// The stop of a part still moving after the longest wait, `max_s`, at `place`.
