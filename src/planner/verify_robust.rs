@@ -72,8 +72,9 @@ struct Check<'a, const D: usize> {
 /// The robust whole-plan check of `c` reached along `path`:
 /// 1. the nominal simulation up to p, beside the candidate's member rollouts (the likeliest
 ///    to miss first, stopping at too many misses: then `Rejected`);
-/// 2. the nominal waits at p until at rest and every member (replaying the nominal
-///    controls so far) until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
+/// 2. the nominal waits at p until at rest (at most `crrt_max_dwell`; a part still moving
+///    then goes on from its state) and every member (replaying the nominal controls so far)
+///    until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
 ///    so that a part settling slower than nominal does not start the contact phase
 ///    swinging;
 /// 3. the nominal simulation waits that long and runs the contact phase and the settle;
