@@ -2,7 +2,7 @@
 //! the candidate, with the wait at p timed for the slowest-settling member, then the plan's
 //! controls replayed on every member. Its four stages are the four functions below
 //! [`verify_robust`].
-use super::verify::{into_verified, to_path_end, Verified, PSEUDO_GOAL};
+use super::verify::{into_verified, to_path_end, Verified};
 use crate::mujoco::{self, Data};
 use crate::robust::{Ensemble, Screen};
 use crate::sim::Deadline;
@@ -72,8 +72,9 @@ struct Check<'a, const D: usize> {
 /// The robust whole-plan check of `c` reached along `path`:
 /// 1. the nominal simulation up to p, beside the candidate's member rollouts (the likeliest
 ///    to miss first, stopping at too many misses: then `Rejected`);
-/// 2. the nominal waits at p until at rest and every member (replaying the nominal
-///    controls so far) until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
+/// 2. the nominal waits at p until at rest (at most `crrt_max_dwell`; a part still moving
+///    then goes on from its state) and every member (replaying the nominal controls so far)
+///    until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
 ///    so that a part settling slower than nominal does not start the contact phase
 ///    swinging;
 /// 3. the nominal simulation waits that long and runs the contact phase and the settle;
@@ -134,14 +135,12 @@ pub fn verify_robust<const D: usize>(
         members.push(Mutex::new(Sim::start_replay(scene, d, deadline)?));
     }
     let (mut nominal, waits) = check.wait_at_p(nominal, &members, &rows_to_p);
+    // Rest at p is the wait's goal, not a precondition: a nominal part still moving at
+    // crrt_max_dwell goes on from its state as it is, and the settle decides.
     let nominal_dwell = match &waits[0] {
-        Ok((true, n)) => *n,
-        not_at_rest => {
-            let stop = match not_at_rest {
-                Err(stop) => stop.clone(),
-                Ok(_) => nominal.not_at_rest(scene.limits.max_dwell_s, PSEUDO_GOAL),
-            };
-            let mut verified = into_verified(scene, nominal, Err(stop), initial_qpos);
+        Ok((_, n)) => *n,
+        Err(stop) => {
+            let mut verified = into_verified(scene, nominal, Err(stop.clone()), initial_qpos);
             verified.split_at([Some(rows_to_p.len()), None, None]);
             return failed(verified, member_rollouts, 0.0, 0.0);
         }
