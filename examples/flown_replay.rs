@@ -7,6 +7,7 @@
 //! `cargo run --release --example flown_replay -- DIR...`
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::flown::Flown;
+use contact_rrt::planner::verify::VerifyPhases;
 use contact_rrt::sim::effort::Effort;
 use contact_rrt::sim::Row;
 use contact_rrt::with_scene;
@@ -74,5 +75,6 @@ fn fly<const D: usize>(scene: &Scene<D>, json: &serde_json::Value, dir: &Path) -
             base,
         });
     }
-    Flown::measure(&waypoints, &rows, 0..0, effort)
+    // No phases: every row counts (an arm's wait at p holds p; no damping moves it).
+    Flown::measure(&waypoints, &rows, VerifyPhases::default(), effort)
 }

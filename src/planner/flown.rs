@@ -1,9 +1,9 @@
 //! How the verifying simulation flew the plan, against what it commanded: the actuators'
 //! effort ([`Effort`]), how far X_a left the commanded polyline, and the speed it flew.
+use super::verify::VerifyPhases;
 use crate::sim::effort::{ActuatorEffort, Effort};
 use crate::sim::Row;
 use crate::world::geometry::{dist, dist_point_segment, Point};
-use std::ops::Range;
 
 /// The flown motion's measures (all zero / empty before any verification).
 #[derive(Debug, Clone, PartialEq)]
@@ -11,7 +11,8 @@ pub struct Flown<const D: usize> {
     /// Per actuator, in actuator order.
     pub actuators: Vec<ActuatorEffort>,
     /// The largest distance from the simulated X_a to the commanded polyline (the
-    /// waypoints: start, RRT path, via points, goal), m.
+    /// waypoints: start, RRT path, via points, goal), m, outside the wait at p (where the
+    /// carrier may move off p on purpose, to damp a swinging part).
     pub max_deviation_m: f64,
     /// Simulated time of that largest distance, s.
     pub max_deviation_at_s: f64,
@@ -37,14 +38,16 @@ impl<const D: usize> Default for Flown<D> {
 }
 
 impl<const D: usize> Flown<D> {
-    /// Measures `rows` against the commanded `waypoints`, with the run's `effort`; rows
-    /// `contact` are the contact phase's.
+    /// Measures `rows` against the commanded `waypoints`, with the run's `effort`;
+    /// `phases` split the rows.
     pub fn measure(
         waypoints: &[Point<D>],
         rows: &[Row<D>],
-        contact: Range<usize>,
+        phases: VerifyPhases,
         effort: Effort,
     ) -> Flown<D> {
+        let dwell = phases.path..phases.path + phases.dwell;
+        let contact = dwell.end..dwell.end + phases.contact;
         let mut f = Flown {
             actuators: effort.actuators,
             ..Flown::default()
@@ -58,7 +61,7 @@ impl<const D: usize> Flown<D> {
                 .fold(f64::INFINITY, f64::min),
         };
         for (k, r) in rows.iter().enumerate() {
-            let d = off(r.base);
+            let d = if dwell.contains(&k) { 0.0 } else { off(r.base) };
             if d > f.max_deviation_m {
                 (f.max_deviation_m, f.max_deviation_at_s, f.max_deviation_x_a) = (d, r.t, r.base);
             }
@@ -106,7 +109,13 @@ mod tests {
             row(0.3, [0.9, 0.5]),
             row(0.4, [1.0, 0.6]),
         ];
-        let f = Flown::measure(&path, &rows, 2..4, Effort::default());
+        let phases = |path, dwell, contact| VerifyPhases {
+            path,
+            dwell,
+            contact,
+            settle: 0,
+        };
+        let f = Flown::measure(&path, &rows, phases(2, 0, 2), Effort::default());
         assert!(
             (f.max_deviation_m - 0.1).abs() < 1e-12,
             "{}",
@@ -118,7 +127,13 @@ mod tests {
         assert!((f.peak_speed_mps - fastest).abs() < 1e-9);
         let in_contact = dist([0.9, 0.5], [1.0, 0.6]) / 0.1;
         assert!((f.contact_peak_speed_mps - fastest).abs() < 1e-9);
-        let later = Flown::measure(&path, &rows, 3..4, Effort::default());
+        // With row 2 in the wait at p, its distance does not count.
+        let later = Flown::measure(&path, &rows, phases(2, 1, 1), Effort::default());
         assert!((later.contact_peak_speed_mps - in_contact).abs() < 1e-9);
+        assert!(
+            (later.max_deviation_m - 0.03).abs() < 1e-12,
+            "{}",
+            later.max_deviation_m
+        );
     }
 }

@@ -213,9 +213,7 @@ impl<const D: usize> Plan<D> {
         self.waypoints = waypoints;
         self.tree = tree;
         self.initial_qpos = v.initial_qpos;
-        let contact_start = v.phases.path + v.phases.dwell;
-        let contact = contact_start..contact_start + v.phases.contact;
-        self.flown = Flown::measure(&self.waypoints, &v.rows, contact, v.effort);
+        self.flown = Flown::measure(&self.waypoints, &v.rows, v.phases, v.effort);
         self.trajectory = v.rows;
         self.final_part = v.final_part;
         self.outcome = Some(v.outcome);
