@@ -231,6 +231,9 @@ UR5 = str(ROOT / "models" / "ur5_paper_shelf.xml")
 # 10 s on one core; Ctrl-C half a second in must end it long before.
 CTRL_C = """
 import os, signal, threading, time, contact_rrt
+# A shell that starts a job in the background ignores SIGINT for it, and Python then keeps
+# it ignored: install the handler a terminal gives.
+signal.signal(signal.SIGINT, signal.default_int_handler)
 slow = contact_rrt.Scene(%r, tolerance=0.0025)
 def run(call):
     threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
