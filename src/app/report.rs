@@ -2,6 +2,7 @@
 //! the writers of `--out` files.
 use crate::planner::flown::Flown;
 use crate::planner::{Method, Plan, Timings};
+use crate::sim::effort::ActuatorEffort;
 use crate::sim::Status;
 use crate::world::geometry::{axis_name, fmt_point, Point};
 use crate::world::scene::Scene;
@@ -74,7 +75,7 @@ pub struct PlanJson<'a> {
     /// How the verifying simulation flew the commanded motion: each actuator's effort
     /// against its force limit, the largest distance of X_a off the commanded path, the
     /// peak speed of X_a.
-    pub flown: FlownJson,
+    pub flown: FlownJson<'a>,
     /// Wall-clock time per phase.
     pub timings: &'a Timings,
     /// MuJoCo library version.
@@ -104,9 +105,9 @@ pub struct PlanJson<'a> {
 
 /// `plan.json`'s `flown`.
 #[derive(Debug, Serialize)]
-pub struct FlownJson {
+pub struct FlownJson<'a> {
     /// Per actuator, in the order of `actuator_names`.
-    pub actuators: Vec<ActuatorJson>,
+    pub actuators: Vec<ActuatorJson<'a>>,
     /// The largest distance from the simulated X_a to the commanded polyline
     /// (`waypoints`), m.
     pub max_path_deviation_m: f64,
@@ -120,39 +121,27 @@ pub struct FlownJson {
     pub contact_peak_speed_mps: f64,
 }
 
-/// One actuator in `flown`.
+/// One actuator in `flown`: its name, then its [`ActuatorEffort`] (`force_limits`: its
+/// forcerange, or a motor's ctrlrange times its gain, null if unlimited; `peak_force`, the
+/// largest |actuator_force|; `peak_force_ratio`; `steps_at_limit`, within 0.1%;
+/// `first_at_limit_s`).
 #[derive(Debug, Serialize)]
-pub struct ActuatorJson {
+pub struct ActuatorJson<'a> {
     /// Actuator name.
     pub name: String,
-    /// The force it can give, [lo, hi]: its forcerange, or a motor's ctrlrange times its
-    /// gain; null if unlimited.
-    pub force_limits: Option<[f64; 2]>,
-    /// The largest |force| (MuJoCo's actuator_force), N or N·m.
-    pub peak_force: f64,
-    /// The largest force / limit on its side (null if unlimited).
-    pub peak_force_ratio: Option<f64>,
-    /// Steps with the force at the limit (within 0.1%).
-    pub steps_at_limit: usize,
-    /// Simulated time of the first of them, s.
-    pub first_at_limit_s: Option<f64>,
+    /// What it gave.
+    #[serde(flatten)]
+    pub effort: &'a ActuatorEffort,
 }
 
-impl FlownJson {
-    fn new<const D: usize>(scene: &Scene<D>, f: &Flown<D>) -> FlownJson {
+impl<'a> FlownJson<'a> {
+    fn new<const D: usize>(scene: &Scene<D>, f: &'a Flown<D>) -> FlownJson<'a> {
         FlownJson {
             actuators: scene
                 .actuator_names()
                 .into_iter()
                 .zip(&f.actuators)
-                .map(|(name, a)| ActuatorJson {
-                    name,
-                    force_limits: a.limits,
-                    peak_force: a.peak_force,
-                    peak_force_ratio: a.peak_ratio,
-                    steps_at_limit: a.steps_at_limit,
-                    first_at_limit_s: a.first_at_limit_s,
-                })
+                .map(|(name, effort)| ActuatorJson { name, effort })
                 .collect(),
             max_path_deviation_m: f.max_deviation_m,
             max_path_deviation_at_s: f.max_deviation_at_s,

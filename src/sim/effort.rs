@@ -11,10 +11,12 @@ const AT_LIMIT: f64 = 0.999;
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ActuatorEffort {
     /// The force it can give, [lo, hi] (None: unlimited).
+    #[serde(rename = "force_limits")]
     pub limits: Option<[f64; 2]>,
     /// The largest |force|.
     pub peak_force: f64,
     /// The largest force / limit on its side (None: unlimited).
+    #[serde(rename = "peak_force_ratio")]
     pub peak_ratio: Option<f64>,
     /// Steps with the force at the limit.
     pub steps_at_limit: usize,
