@@ -42,6 +42,10 @@ pub struct Contact {
     pub dist: f64,
 }
 
+/// A [`Data`]'s simulation state ([`Data::state`]), to go on from later.
+#[derive(Debug, Clone, PartialEq)]
+pub struct State(Vec<f64>);
+
 /// Simulation state tied to its [`Model`]. `Send` (move it to a worker) but not `Sync`:
 /// every method that changes it takes `&mut self`.
 pub struct Data<'m> {
@@ -200,6 +204,74 @@ impl<'m> Data<'m> {
         let rc = unsafe { ffi::crrt_inverse(self.model.raw(), self.raw.as_ptr(), same_pos) };
         self.after_guarded(rc, "mj_inverse")?;
         self.check_warnings(t_start, false)
+    }
+
+    /// The simulation state a step depends on (time, qpos, qvel, act, ctrl, the
+    /// constraint solver's warm start, mocap poses): restored by [`Data::set_state`], the
+    /// next steps are bit for bit those of the Data it was taken from. Applied forces are
+    /// not kept: nothing here sets them.
+    pub fn state(&self) -> State {
+        let d = self.d();
+        let (nq, nv, nu, na, nm) = (
+            self.model.nq(),
+            self.model.nv(),
+            self.model.nu(),
+            self.model.na(),
+            self.model.nmocap(),
+        );
+        let mut v = Vec::with_capacity(1 + nq + 2 * nv + na + nu + 7 * nm);
+        v.push(d.time);
+        v.extend_from_slice(self.array(d.qpos, nq));
+        v.extend_from_slice(self.array(d.qvel, nv));
+        v.extend_from_slice(self.array(d.act, na));
+        v.extend_from_slice(self.array(d.ctrl, nu));
+        v.extend_from_slice(self.array(d.qacc_warmstart, nv));
+        v.extend_from_slice(self.array(d.mocap_pos, 3 * nm));
+        v.extend_from_slice(self.array(d.mocap_quat, 4 * nm));
+        State(v)
+    }
+
+    /// Restores a [`Data::state`] taken from a Data of the same model.
+    pub fn set_state(&mut self, s: &State) -> Result<()> {
+        let (nq, nv, nu, na, nm) = (
+            self.model.nq(),
+            self.model.nv(),
+            self.model.nu(),
+            self.model.na(),
+            self.model.nmocap(),
+        );
+        if s.0.len() != 1 + nq + 2 * nv + na + nu + 7 * nm {
+            return Err(Error::Mismatch(
+                "set_state: the state was taken from another model",
+            ));
+        }
+        let d = self.d();
+        let (qpos, qvel, act, ctrl, warm, mpos, mquat) = (
+            d.qpos,
+            d.qvel,
+            d.act,
+            d.ctrl,
+            d.qacc_warmstart,
+            d.mocap_pos,
+            d.mocap_quat,
+        );
+        let mut rest = &s.0[1..];
+        let mut take = |n: usize| {
+            let (a, b) = rest.split_at(n);
+            rest = b;
+            a
+        };
+        self.array_mut(qpos, nq).copy_from_slice(take(nq));
+        self.array_mut(qvel, nv).copy_from_slice(take(nv));
+        self.array_mut(act, na).copy_from_slice(take(na));
+        self.array_mut(ctrl, nu).copy_from_slice(take(nu));
+        self.array_mut(warm, nv).copy_from_slice(take(nv));
+        self.array_mut(mpos, 3 * nm).copy_from_slice(take(3 * nm));
+        self.array_mut(mquat, 4 * nm).copy_from_slice(take(4 * nm));
+        // SAFETY: raw is non-null, owned and valid while self lives; &mut self is the only
+        // reference to it.
+        unsafe { self.raw.as_mut().time = s.0[0] };
+        Ok(())
     }
 
     /// Copies the whole state of `src` (a Data of the same model) into self.

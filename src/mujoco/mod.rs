@@ -27,7 +27,7 @@ mod keys;
 mod model;
 mod render;
 
-pub use data::{Contact, Data, Warnings};
+pub use data::{Contact, Data, State, Warnings};
 pub use egl::GlLibraries;
 pub use error::{Error, RenderError, Result, Warning};
 pub use model::{ActuatorLaw, Field, GeomType, JointType, Model, ObjType};

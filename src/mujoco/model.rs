@@ -349,6 +349,10 @@ impl Model {
     pub fn nu(&self) -> usize {
         self.m().nu as usize
     }
+    /// Number of actuator activations.
+    pub fn na(&self) -> usize {
+        self.m().na as usize
+    }
     /// Number of bodies (world included).
     pub fn nbody(&self) -> usize {
         self.m().nbody as usize

@@ -62,8 +62,24 @@ pub enum Failure {
         /// Steps simulated.
         steps: usize,
     },
-    /// The baseline's simulated plan missed; why, in words (see [`miss`]).
+    /// The baseline's (or a peer's) simulated plan missed; why, in words (see [`miss`]).
     BaselineMissed(String),
+    /// A peer's search reached the deadline.
+    PeerTimeLimit {
+        /// The limit, s.
+        limit_s: f64,
+        /// Rollouts simulated.
+        rollouts: usize,
+        /// The closest the tip came to the goal tip in any state reached, m.
+        best_tip_m: f64,
+    },
+    /// A peer's search gave up.
+    PeerGaveUp {
+        /// Rollouts simulated.
+        rollouts: usize,
+        /// Why, in words.
+        why: String,
+    },
 }
 
 impl fmt::Display for Failure {
@@ -112,6 +128,17 @@ impl fmt::Display for Failure {
                 "time limit of {limit_s} s reached during the whole-plan simulation ({steps} of its steps done)"
             ),
             Failure::BaselineMissed(why) => write!(f, "the simulated plan missed: {why}"),
+            Failure::PeerTimeLimit {
+                limit_s,
+                rollouts,
+                best_tip_m,
+            } => write!(
+                f,
+                "time limit of {limit_s} s reached after {rollouts} rollouts (closest tip {best_tip_m:.3} m from the goal tip)"
+            ),
+            Failure::PeerGaveUp { rollouts, why } => {
+                write!(f, "{why}, after {rollouts} rollouts")
+            }
         }
     }
 }

@@ -9,6 +9,7 @@ pub mod baseline;
 pub mod failure;
 pub mod flown;
 pub mod goal_check;
+pub mod peers;
 pub mod plan;
 pub mod policy;
 pub mod rrt;
@@ -45,6 +46,7 @@ pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D
         }
         Method::Underactuated => search::Search::new(scene, cfg, deadline, Nominal).run()?,
         Method::Baseline => baseline::plan(scene, cfg, deadline)?,
+        _ => peers::plan(scene, cfg, deadline)?,
     };
     if deadline.cancelled() && plan.failure.is_some() {
         plan.failure = Some(Failure::Cancelled {

@@ -23,6 +23,18 @@ pub enum Method {
     Underactuated,
     /// RRT over X_a alone straight to X_a(g), ignoring the part (the paper's baseline).
     Baseline,
+    /// Receding-horizon predictive sampling over knots of the servo targets (MuJoCo MPC's).
+    PredictiveSampling,
+    /// Receding-horizon MPC by the cross-entropy method.
+    Cem,
+    /// Receding-horizon MPPI.
+    Mppi,
+    /// Offline CEM over the whole horizon, the last knot pinned at X_a(g).
+    CemPinned,
+    /// Control-space RRT over the full state (OMPL's control RRT).
+    KinoRrt,
+    /// Stable sparse RRT (OMPL's SST).
+    Sst,
 }
 
 impl Method {
@@ -31,7 +43,52 @@ impl Method {
         match self {
             Method::Underactuated => "RRT-underactuated",
             Method::Baseline => "RRT-baseline",
+            Method::PredictiveSampling => "MPC predictive sampling",
+            Method::Cem => "MPC CEM",
+            Method::Mppi => "MPC MPPI",
+            Method::CemPinned => "offline CEM, last knot at X_a(g)",
+            Method::KinoRrt => "kinodynamic RRT",
+            Method::Sst => "SST",
         }
+    }
+
+    /// The peers: the methods beside the paper's two.
+    pub const PEERS: [Method; 6] = [
+        Method::PredictiveSampling,
+        Method::Cem,
+        Method::Mppi,
+        Method::CemPinned,
+        Method::KinoRrt,
+        Method::Sst,
+    ];
+
+    /// The methods a name stands for: a method's own (`underactuated`, `cem-pinned`, ...)
+    /// or a group: `both` (the paper's two), `mpc` (the sampling MPCs and the offline
+    /// CEM), `kinodynamic` (RRT and SST), `peers` (those six), `all`. A comma list joins
+    /// them, each method once, in the order given.
+    pub fn parse_list(s: &str) -> Result<Vec<Method>, String> {
+        use clap::ValueEnum;
+        let mut out: Vec<Method> = Vec::new();
+        for name in s.split(',').map(str::trim) {
+            let group: Vec<Method> = match name {
+                "both" => vec![Method::Underactuated, Method::Baseline],
+                "mpc" => Method::PEERS[..4].to_vec(),
+                "kinodynamic" => Method::PEERS[4..].to_vec(),
+                "peers" => Method::PEERS.to_vec(),
+                "all" => Method::value_variants().to_vec(),
+                _ => vec![Method::from_str(name, true).map_err(|_| {
+                    format!(
+                        "unknown method {name:?}: expected one of underactuated, baseline, predictive-sampling, cem, mppi, cem-pinned, kino-rrt, sst, or a group: both, mpc, kinodynamic, peers, all"
+                    )
+                })?],
+            };
+            for m in group {
+                if !out.contains(&m) {
+                    out.push(m);
+                }
+            }
+        }
+        Ok(out)
     }
 }
 
@@ -73,6 +130,8 @@ pub struct PlanConfig {
     pub ahead: bool,
     /// Robust planning over an ensemble of perturbed models (members 0: off).
     pub robust: RobustConfig,
+    /// The peers' parameters (the methods beside the paper's two).
+    pub peers: super::peers::PeerParams,
 }
 
 /// The cores this process may use, read once: `available_parallelism` reads the cgroup
@@ -99,6 +158,7 @@ impl Default for PlanConfig {
             early_exit: true,
             ahead: true,
             robust: RobustConfig::default(),
+            peers: super::peers::PeerParams::default(),
         }
     }
 }

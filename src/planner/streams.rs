@@ -16,3 +16,5 @@ pub(super) const SAMPLER_STREAM: u64 = 1;
 pub(super) const RRT_STREAM: u64 = 2;
 /// The ensemble draw's stream.
 pub(super) const ENSEMBLE_STREAM: u64 = 3;
+/// The peers' stream (sampling MPC, CEM, kinodynamic RRT / SST).
+pub(super) const PEER_STREAM: u64 = 4;

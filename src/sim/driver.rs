@@ -67,6 +67,13 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         Ok(Sim::new(scene, data, deadline, None, true))
     }
 
+    /// Goes on simulating `data` from the state it holds (restored with
+    /// [`Data::set_state`], say), stopping at the first robot-obstacle contact: the knot
+    /// planners' rollouts from a state they reached.
+    pub fn go_on(scene: &'a Scene<D>, data: &'a mut Data<'m>, deadline: Deadline) -> Self {
+        Sim::new(scene, data, deadline, None, true)
+    }
+
     fn new(
         scene: &'a Scene<D>,
         data: &'a mut Data<'m>,
@@ -191,6 +198,25 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         let n = (schedule.duration_s() / dt).ceil() as usize;
         for k in 0..n {
             let target = schedule.at(k as f64 * dt);
+            self.scene.actuation.command(self.data, target)?;
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Commands `leg.at(j·dt − t0)` at each step j of `steps`: one leg of a longer path
+    /// whose [`Sim::follow`] started at step 0 and reached this leg at time `t0`, sampled
+    /// exactly as that follow samples it, so a path simulated leg by leg (from saved
+    /// states) steps as the whole path does.
+    pub fn follow_leg(
+        &mut self,
+        leg: &Schedule<D>,
+        t0: f64,
+        steps: std::ops::Range<usize>,
+    ) -> Result<(), Stop> {
+        let dt = self.scene.model.timestep_s();
+        for j in steps {
+            let target = leg.at(j as f64 * dt - t0);
             self.scene.actuation.command(self.data, target)?;
             self.step()?;
         }

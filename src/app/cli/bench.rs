@@ -7,16 +7,15 @@ use crate::app::plot;
 use crate::app::shard::{RunInfo, Shard, ShardInfo};
 use crate::planner::{Method, PlanConfig};
 use crate::with_scene;
-use clap::ValueEnum;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// Which planners a bench runs.
-#[derive(Clone, Copy, ValueEnum)]
-enum Methods {
-    Underactuated,
-    Baseline,
-    Both,
+/// The methods a bench runs (see [`Method::parse_list`]).
+#[derive(Clone)]
+struct Methods(Vec<Method>);
+
+fn methods(s: &str) -> Result<Methods, String> {
+    Method::parse_list(s).map(Methods)
 }
 
 /// `contact-rrt bench`.
@@ -30,8 +29,10 @@ pub struct BenchArgs {
     /// Trials per method (at most 100000).
     #[arg(long, value_parser = crate::app::args::runs, default_value = "20", allow_negative_numbers = true)]
     trials: usize,
-    /// Which planners.
-    #[arg(long, value_enum, default_value = "both")]
+    /// Which planners: a method (underactuated, baseline, predictive-sampling, cem, mppi,
+    /// cem-pinned, kino-rrt, sst), a group (both: the paper's two; mpc; kinodynamic; peers;
+    /// all), or a comma list of them.
+    #[arg(long, value_parser = methods, default_value = "both")]
     method: Methods,
     /// Run only shard I of N (from 0) of the trials: trial i (seed S+i) if i mod N = I,
     /// for every scene and method (a job array's task; `merge` joins the shards' --out).
@@ -43,11 +44,7 @@ pub struct BenchArgs {
 
 /// Runs `bench`.
 pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
-    let methods: &[Method] = match a.method {
-        Methods::Underactuated => &[Method::Underactuated],
-        Methods::Baseline => &[Method::Baseline],
-        Methods::Both => &[Method::Underactuated, Method::Baseline],
-    };
+    let methods: &[Method] = &a.method.0;
     if let Some(dir) = &a.common.out {
         check_out(dir, "bench", a.common.force, &["table.md", "bench.json"])?;
     }
