@@ -7,6 +7,7 @@ use super::{
     interrupt, load_scene, parse_args, parse_flags, scene_error, Scene, PLAN_KEYS, SCENE_KEYS,
 };
 use contact_rrt::app::bench::{self, BenchReport, Trial};
+use contact_rrt::app::cli::bench::{methods, Methods};
 use contact_rrt::app::cli::common::{scene_files, Common};
 use contact_rrt::app::heldout::{self, CellRecord, ModeReport, PlanRecord};
 use contact_rrt::app::shard::Shard;
@@ -17,28 +18,6 @@ use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyString};
 use std::path::PathBuf;
-
-/// Which planners a bench runs (the CLI's `--method` of `bench`).
-#[derive(Clone, Copy, clap::ValueEnum)]
-enum Methods {
-    /// The underactuated planner only.
-    Underactuated,
-    /// The baseline only.
-    Baseline,
-    /// Both, underactuated first.
-    Both,
-}
-
-impl Methods {
-    /// The methods, in the CLI's order.
-    fn list(self) -> &'static [Method] {
-        match self {
-            Methods::Underactuated => &[Method::Underactuated],
-            Methods::Baseline => &[Method::Baseline],
-            Methods::Both => &[Method::Underactuated, Method::Baseline],
-        }
-    }
-}
 
 /// The CLI's `bench` flags.
 #[derive(clap::Parser, Clone)]
@@ -53,8 +32,8 @@ struct BenchFlags {
     /// Trials per method.
     #[arg(long, value_parser = contact_rrt::app::args::runs, default_value = "20", allow_negative_numbers = true)]
     trials: usize,
-    /// Which planners.
-    #[arg(long, value_enum, default_value = "both")]
+    /// Which planners: a method, a group or a comma list (the CLI's).
+    #[arg(long, value_parser = methods, default_value = "both")]
     method: Methods,
 }
 
@@ -158,7 +137,7 @@ pub fn run_bench<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let keys = bench_keys();
     let a: BenchFlags = parse_args(&scene_args(scenes)?, options, &keys, "bench()")?;
-    let methods = a.method.list();
+    let methods: &[Method] = &a.method.0;
     let cfg = a.common.config(methods[0]);
     contact_rrt::sim::pool::prepare(cfg.threads);
     let loaded = load_all(py, &a.scenes, &a.common)?;

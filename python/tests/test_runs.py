@@ -92,3 +92,18 @@ def test_sweep_without_ray_says_to_install_it(monkeypatch):
     monkeypatch.setitem(sys.modules, "ray", None)  # `import ray` raises ImportError
     with pytest.raises(ImportError, match="pip install ray"):
         contact_rrt.sweep(PENDULUM, 1)
+
+
+def test_bench_runs_the_peers_as_the_cli_does():
+    """The peers of Table I by group name, each row a method, with the plan from Python
+    equal to the CLI's."""
+    report = contact_rrt.bench(PENDULUM, trials=1, method="kinodynamic,cem-pinned", threads=2)
+    assert [s["method"] for s in report["summary"]] == ["kino_rrt", "sst", "cem_pinned"]
+    assert all(t["steps"] > 0 for t in report["trials"])
+    scene = contact_rrt.Scene(PENDULUM)
+    p = scene.plan(seed=0, method="kino-rrt", threads=1)
+    r = cli("plan", PENDULUM, "--method", "kino-rrt", "--json", "--threads", "2")
+    assert r.returncode == 0, r.stderr
+    expected = json.loads(r.stdout)
+    assert p.success == expected["success"]
+    assert p.report["waypoints"] == expected["waypoints"]

@@ -39,6 +39,16 @@ pub struct Trial {
     /// With `--robust K`: the fraction of ensemble members on which the final plan landed
     /// within tolerance.
     pub ensemble_within: Option<f64>,
+    /// Every MuJoCo step the plan took: rollouts, whole-plan simulations, ensemble members.
+    #[serde(default)]
+    pub steps: usize,
+    /// The verified motion's duration, s: the whole-plan simulation to the end of its
+    /// contact phase, the settle left out (None without a verified plan).
+    #[serde(default)]
+    pub motion_s: Option<f64>,
+    /// The verified plan's commanded path length, m (None without one).
+    #[serde(default)]
+    pub path_m: Option<f64>,
 }
 
 /// Table I row for one method.
@@ -76,6 +86,12 @@ pub struct Summary {
     /// Mean whole-plan simulation steps per plan by phase (see
     /// [`Trial::verify_phase_steps`]).
     pub mean_verify_phase_steps: [f64; 4],
+    /// Median MuJoCo steps per plan, everything counted ([`Trial::steps`]).
+    pub median_steps: f64,
+    /// Median verified motion duration, s, over the successes.
+    pub median_motion_s: f64,
+    /// Median verified path length, m, over the successes.
+    pub median_path_m: f64,
 }
 
 /// Everything a bench measured.
@@ -160,6 +176,18 @@ fn trial<const D: usize>(
         ..base.clone()
     };
     let p = planner::plan(scene, &cfg)?;
+    let member_steps = p.robust.as_ref().map_or(0, |r| r.member_steps);
+    let v = p.stats.last_verify_phases;
+    let motion_end = v.path + v.dwell + v.contact;
+    let motion_s = (p.success && motion_end > 0)
+        .then(|| p.trajectory.get(motion_end - 1).map(|r| r.t))
+        .flatten();
+    let path_m = p.success.then(|| {
+        p.waypoints
+            .windows(2)
+            .map(|w| crate::world::geometry::dist(w[0], w[1]))
+            .sum()
+    });
     Ok(Trial {
         method,
         seed: cfg.seed,
@@ -189,6 +217,9 @@ fn trial<const D: usize>(
             .as_ref()
             .filter(|r| !r.members.is_empty())
             .map(|r| r.fraction_within),
+        steps: p.stats.rollout_steps + p.stats.verify_steps + member_steps,
+        motion_s,
+        path_m,
     })
 }
 
@@ -245,6 +276,12 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
                 .sum::<f64>()
                 / n
         }),
+        median_steps: quantile(&t.iter().map(|t| t.steps as f64).collect::<Vec<_>>(), 0.5),
+        median_motion_s: quantile(
+            &t.iter().filter_map(|t| t.motion_s).collect::<Vec<_>>(),
+            0.5,
+        ),
+        median_path_m: quantile(&t.iter().filter_map(|t| t.path_m).collect::<Vec<_>>(), 0.5),
         ensemble_within: {
             let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
             if v.is_empty() {
@@ -269,12 +306,12 @@ impl BenchReport {
     /// The Markdown table: Table I's columns, then the extra measurements.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within | median steps/plan | median motion (s, m) |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} |\n",
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} | {} | {} / {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
@@ -288,6 +325,9 @@ impl BenchReport {
                 1e3 * r.median_phase_s[2],
                 num(r.rollout_steps_per_s, 0),
                 percent(r.ensemble_within),
+                steps(r.median_steps),
+                num(r.median_motion_s, 1),
+                num(r.median_path_m, 2),
             );
         }
         s += &self.steps_table(
@@ -346,6 +386,15 @@ fn num(v: f64, digits: usize) -> String {
     }
 }
 
+/// A step count in three significant figures (2.65e3), or "-".
+fn steps(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.2e}")
+    } else {
+        "-".into()
+    }
+}
+
 /// A fraction as a percentage, or "-".
 fn percent(v: f64) -> String {
     if v.is_finite() {
@@ -394,14 +443,14 @@ pub fn labels(scenes: &[String]) -> Vec<String> {
 /// One row per scene and method: the suite table.
 pub fn suite_markdown(reports: &[BenchReport]) -> String {
     let mut s = String::from(
-        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within | median steps/plan | median motion (s, m) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let scenes: Vec<String> = reports.iter().map(|r| r.scene.clone()).collect();
     for (rep, name) in reports.iter().zip(labels(&scenes)) {
         for r in &rep.summary {
             s += &format!(
-                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} |\n",
+                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {} / {} |\n",
                 r.method.label(),
                 r.successes,
                 r.total,
@@ -412,6 +461,9 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
                 r.max_contact_verified_n,
                 r.max_contact_any_n,
                 percent(r.ensemble_within),
+                steps(r.median_steps),
+                num(r.median_motion_s, 1),
+                num(r.median_path_m, 2),
             );
         }
     }

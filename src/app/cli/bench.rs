@@ -10,11 +10,12 @@ use crate::with_scene;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-/// The methods a bench runs (see [`Method::parse_list`]).
-#[derive(Clone)]
-struct Methods(Vec<Method>);
+/// The methods a bench runs: `--method`'s value (see [`Method::parse_list`]).
+#[derive(Debug, Clone)]
+pub struct Methods(pub Vec<Method>);
 
-fn methods(s: &str) -> Result<Methods, String> {
+/// Parses `--method` (a method, a group or a comma list; see [`Method::parse_list`]).
+pub fn methods(s: &str) -> Result<Methods, String> {
     Method::parse_list(s).map(Methods)
 }
 

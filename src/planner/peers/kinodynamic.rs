@@ -17,7 +17,7 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 
 /// The kinodynamic planners' parameters.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct KinoParams {
     /// Random target segments tried per extension.
     pub controls: usize,
@@ -40,9 +40,9 @@ pub struct KinoParams {
 impl Default for KinoParams {
     fn default() -> Self {
         KinoParams {
-            controls: 8,
+            controls: 4,
             goal_bias: 0.2,
-            leg: 0.15,
+            leg: 0.25,
             tip_weight: 1.0,
             speed_weight: 0.05,
             select_radius: 0.08,

@@ -27,7 +27,7 @@ use rand_distr::StandardNormal;
 use std::time::Instant;
 
 /// The peers' parameters (the values chosen in docs/benchmarks.md, "The peers").
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct PeerParams {
     /// Receding-horizon MPC.
     pub mpc: mpc::MpcParams,

@@ -29,7 +29,7 @@ pub enum Update {
 }
 
 /// Receding-horizon MPC's parameters.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MpcParams {
     /// Knots over the horizon.
     pub horizon: usize,
@@ -52,7 +52,7 @@ pub struct MpcParams {
 }
 
 /// The cost's weights (the tip's terminal distance weighs 1).
-#[derive(Debug, Clone, Copy, serde::Serialize)]
+#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
 pub struct Weights {
     /// The tip's distance at each knot before the last, over the horizon.
     pub running: f64,
@@ -65,10 +65,10 @@ pub struct Weights {
 impl Default for MpcParams {
     fn default() -> Self {
         MpcParams {
-            horizon: 3,
-            samples: 16,
+            horizon: 2,
+            samples: 8,
             sigma: 0.08,
-            leg: 0.15,
+            leg: 0.25,
             cem_rounds: 3,
             elites: 4,
             temperature: 0.2,

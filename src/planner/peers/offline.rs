@@ -12,7 +12,7 @@ use crate::world::geometry::{lerp, Point};
 use rand_chacha::ChaCha8Rng;
 
 /// The offline optimiser's parameters.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct OfflineParams {
     /// Free knots before X_a(g).
     pub knots: usize,
@@ -26,6 +26,9 @@ pub struct OfflineParams {
     pub leg: f64,
     /// Rounds before it gives up.
     pub rounds: usize,
+    /// Rounds without a better best sample before it starts again from the straight line
+    /// (a collapsed spread samples one local minimum for ever).
+    pub restart_after: usize,
 }
 
 impl Default for OfflineParams {
@@ -34,9 +37,10 @@ impl Default for OfflineParams {
             knots: 3,
             population: 16,
             elites: 4,
-            sigma: 0.1,
+            sigma: 0.2,
             leg: 0.5,
             rounds: 200,
+            restart_after: 8,
         }
     }
 }
@@ -78,11 +82,12 @@ pub(crate) fn plan<const D: usize>(
     let goal = k.scene.goal_base;
     let n = p.knots.max(1);
     // The straight line to the goal, knots evenly spaced before it.
-    let mut mean: Vec<Point<D>> = (1..=n)
+    let line: Vec<Point<D>> = (1..=n)
         .map(|i| lerp(start.at, goal, i as f64 / (n + 1) as f64))
         .collect();
-    let mut sd = vec![[sigma; D]; n];
+    let (mut mean, mut sd) = (line.clone(), vec![[sigma; D]; n]);
     let mut best_tip = f64::INFINITY;
+    let (mut best_cost, mut stale) = (f64::INFINITY, 0);
     for _ in 0..p.rounds {
         if k.deadline.passed() {
             return Err(Ended::TimeLimit {
@@ -126,6 +131,18 @@ pub(crate) fn plan<const D: usize>(
             .map(|(o, _)| o.tip_error_m)
             .filter(|e| e.is_finite())
             .fold(best_tip, f64::min);
+        let round_best = costs.iter().copied().fold(f64::INFINITY, f64::min);
+        if round_best < best_cost {
+            (best_cost, stale) = (round_best, 0);
+        } else {
+            stale += 1;
+        }
+        if stale >= p.restart_after {
+            // Start again: the line, a wider spread, a fresh best.
+            (mean, sd) = (line.clone(), vec![[2.0 * sigma; D]; n]);
+            (best_cost, stale) = (f64::INFINITY, 0);
+            continue;
+        }
         (mean, sd) = elite_stats(&seqs, &costs, p.elites, 0.05 * sigma);
         feasible(&k, start.at, &mut mean, leg);
     }
