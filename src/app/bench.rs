@@ -49,6 +49,17 @@ pub struct Trial {
     /// The verified plan's commanded path length, m (None without one).
     #[serde(default)]
     pub path_m: Option<f64>,
+    /// How far X_a flew off the commanded path in the verifying simulation, m (`plan.json`'s
+    /// `flown`; None without a verified plan).
+    #[serde(default)]
+    pub flown_off_path_m: Option<f64>,
+    /// X_a's peak speed in the verifying simulation, m/s (None without a verified plan).
+    #[serde(default)]
+    pub flown_peak_speed_mps: Option<f64>,
+    /// A verified plan whose X_a flew off the commanded path by more than the scene's
+    /// tolerance (the summary's warning).
+    #[serde(default)]
+    pub flown_off_path: bool,
 }
 
 /// Table I row for one method.
@@ -92,6 +103,11 @@ pub struct Summary {
     pub median_motion_s: f64,
     /// Median verified path length, m, over the successes.
     pub median_path_m: f64,
+    /// Successes whose X_a flew off the commanded path by more than the tolerance (the
+    /// summary's warning; the carrier knocked off its path, by an impact say).
+    pub flown_off_path: usize,
+    /// Median of X_a's peak speed over the successes, m/s.
+    pub median_flown_peak_speed_mps: f64,
 }
 
 /// Everything a bench measured.
@@ -220,6 +236,9 @@ fn trial<const D: usize>(
         steps: p.stats.rollout_steps + p.stats.verify_steps + member_steps,
         motion_s,
         path_m,
+        flown_off_path_m: p.success.then_some(p.flown.max_deviation_m),
+        flown_peak_speed_mps: p.success.then_some(p.flown.peak_speed_mps),
+        flown_off_path: p.success && p.flown.max_deviation_m > scene.tolerance_m,
     })
 }
 
@@ -282,6 +301,13 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
             0.5,
         ),
         median_path_m: quantile(&t.iter().filter_map(|t| t.path_m).collect::<Vec<_>>(), 0.5),
+        flown_off_path: t.iter().filter(|t| t.flown_off_path).count(),
+        median_flown_peak_speed_mps: quantile(
+            &t.iter()
+                .filter_map(|t| t.flown_peak_speed_mps)
+                .collect::<Vec<_>>(),
+            0.5,
+        ),
         ensemble_within: {
             let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
             if v.is_empty() {
@@ -306,12 +332,12 @@ impl BenchReport {
     /// The Markdown table: Table I's columns, then the extra measurements.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within | median steps/plan | median motion (s, m) |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within | median steps/plan | median motion (s, m) | flown off path / peak speed (m/s) |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} | {} | {} / {} |\n",
+                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} | {} | {} / {} | {} / {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
@@ -328,6 +354,8 @@ impl BenchReport {
                 steps(r.median_steps),
                 num(r.median_motion_s, 1),
                 num(r.median_path_m, 2),
+                r.flown_off_path,
+                num(r.median_flown_peak_speed_mps, 2),
             );
         }
         s += &self.steps_table(
@@ -443,14 +471,14 @@ pub fn labels(scenes: &[String]) -> Vec<String> {
 /// One row per scene and method: the suite table.
 pub fn suite_markdown(reports: &[BenchReport]) -> String {
     let mut s = String::from(
-        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within | median steps/plan | median motion (s, m) |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within | median steps/plan | median motion (s, m) | flown off path |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let scenes: Vec<String> = reports.iter().map(|r| r.scene.clone()).collect();
     for (rep, name) in reports.iter().zip(labels(&scenes)) {
         for r in &rep.summary {
             s += &format!(
-                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {} / {} |\n",
+                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {} / {} | {} |\n",
                 r.method.label(),
                 r.successes,
                 r.total,
@@ -464,6 +492,7 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
                 steps(r.median_steps),
                 num(r.median_motion_s, 1),
                 num(r.median_path_m, 2),
+                r.flown_off_path,
             );
         }
     }

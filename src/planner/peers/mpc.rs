@@ -68,10 +68,10 @@ impl Default for MpcParams {
             horizon: 2,
             samples: 8,
             sigma: 0.08,
-            leg: 0.25,
-            cem_rounds: 3,
+            leg: 0.15,
+            cem_rounds: 2,
             elites: 4,
-            temperature: 0.2,
+            temperature: 0.05,
             max_knots: 60,
             weights: Weights {
                 running: 0.3,
