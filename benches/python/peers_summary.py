@@ -22,13 +22,14 @@ def best_peer(summary):
 
 def scene_table(name, report):
     print(f"\n{name} ({report['summary'][0]['total']} seeds):\n")
-    print("| method | success | median (ms) | p90 (ms) | median steps/plan | mean tip error (mm) | median motion (s) | median path (m) |")
-    print("|---|---|---|---|---|---|---|---|")
+    print("| method | success | flown on path | median (ms) | p90 (ms) | median steps/plan | mean tip error (mm) | median motion (s) | median path (m) | median peak speed (m/s) |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for s in report["summary"]:
         num = lambda v, f: "-" if v is None or v != v else f.format(v)
-        print(f"| {s['method']} | {s['successes']}/{s['total']} | {1e3 * s['median_time_s']:.1f} | "
+        on_path = s["successes"] - s["flown_off_path"]
+        print(f"| {s['method']} | {s['successes']}/{s['total']} | {on_path}/{s['total']} | {1e3 * s['median_time_s']:.1f} | "
               f"{1e3 * s['p90_time_s']:.1f} | {s['median_steps']:.2e} | {num(1e3 * s['mean_tip_error_m'], '{:.1f}')} | "
-              f"{num(s['median_motion_s'], '{:.1f}')} | {num(s['median_path_m'], '{:.2f}')} |")
+              f"{num(s['median_motion_s'], '{:.1f}')} | {num(s['median_path_m'], '{:.2f}')} | {num(s['median_flown_peak_speed_mps'], '{:.2f}')} |")
     ours = next(s for s in report["summary"] if s["method"] == "underactuated")
     b = best_peer(report["summary"])
     if b:
@@ -38,7 +39,7 @@ def scene_table(name, report):
 
 
 def suite_table(reports):
-    print("\nThe suite (5 seeds each; success, median ms):\n")
+    print("\nThe suite (5 seeds each; success, median ms, and how many verified plans flew off their path):\n")
     print("| scene | " + " | ".join(SHORT[m] for m in ["underactuated"] + PEERS) + " | best peer / ours: time, steps |")
     print("|---|" + "---|" * (len(PEERS) + 2))
     for r in reports:
@@ -46,7 +47,8 @@ def suite_table(reports):
         cells = []
         for m in ["underactuated"] + PEERS:
             s = by[m]
-            cells.append(f"{s['successes']}/{s['total']}" + (f" {1e3 * s['median_time_s']:.0f}" if s["successes"] else ""))
+            cells.append(f"{s['successes']}/{s['total']}" + (f" {1e3 * s['median_time_s']:.0f}" if s["successes"] else "")
+                         + (f" ({s['flown_off_path']} off)" if s["flown_off_path"] else ""))
         b, ours = best_peer(r["summary"]), by["underactuated"]
         ratio = (f"{b['median_time_s'] / ours['median_time_s']:.1f}x, {b['median_steps'] / ours['median_steps']:.1f}x ({SHORT[b['method']]})"
                  if b and ours["successes"] else "-")
