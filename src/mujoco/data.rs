@@ -212,13 +212,7 @@ impl<'m> Data<'m> {
     /// not kept: nothing here sets them.
     pub fn state(&self) -> State {
         let d = self.d();
-        let (nq, nv, nu, na, nm) = (
-            self.model.nq(),
-            self.model.nv(),
-            self.model.nu(),
-            self.model.na(),
-            self.model.nmocap(),
-        );
+        let [nq, nv, nu, na, nm] = self.state_sizes();
         let mut v = Vec::with_capacity(1 + nq + 2 * nv + na + nu + 7 * nm);
         v.push(d.time);
         v.extend_from_slice(self.array(d.qpos, nq));
@@ -231,15 +225,15 @@ impl<'m> Data<'m> {
         State(v)
     }
 
+    /// nq, nv, nu, na, nmocap: the lengths a [`State`] is made of.
+    fn state_sizes(&self) -> [usize; 5] {
+        let m = self.model;
+        [m.nq(), m.nv(), m.nu(), m.na(), m.nmocap()]
+    }
+
     /// Restores a [`Data::state`] taken from a Data of the same model.
     pub fn set_state(&mut self, s: &State) -> Result<()> {
-        let (nq, nv, nu, na, nm) = (
-            self.model.nq(),
-            self.model.nv(),
-            self.model.nu(),
-            self.model.na(),
-            self.model.nmocap(),
-        );
+        let [nq, nv, nu, na, nm] = self.state_sizes();
         if s.0.len() != 1 + nq + 2 * nv + na + nu + 7 * nm {
             return Err(Error::Mismatch(
                 "set_state: the state was taken from another model",

@@ -40,10 +40,24 @@ pub fn plan<const D: usize>(
         }
     };
     plan.stats.rrt_iterations = path.iterations;
+    verify_path(&mut plan, scene, cfg, path.waypoints, path.tree, deadline)?;
+    Ok(plan)
+}
+
+/// Simulates `path` whole (no candidate: the settle at X_a(g) ends it) and keeps it as
+/// the plan's, with the failure if it missed: the baseline's end, and the peers'.
+pub(super) fn verify_path<const D: usize>(
+    plan: &mut Plan<D>,
+    scene: &Scene<D>,
+    cfg: &PlanConfig,
+    path: Vec<crate::world::geometry::Point<D>>,
+    tree: super::rrt::Tree<D>,
+    deadline: Deadline,
+) -> Result<(), PlanError> {
     let t = Instant::now();
-    let verified = verify(scene, &path.waypoints, None, deadline)?;
+    let verified = verify(scene, &path, None, deadline)?;
     plan.timings.verify_s = t.elapsed().as_secs_f64();
-    plan.record(path.waypoints, path.tree, verified, scene.tolerance_m);
+    plan.record(path, tree, verified, scene.tolerance_m);
     let o = plan.recorded_outcome();
     if o.status == Status::TimeLimit {
         plan.failure = Some(Failure::BaselineTimeLimit {
@@ -53,5 +67,5 @@ pub fn plan<const D: usize>(
     } else if !plan.success {
         plan.failure = Some(Failure::BaselineMissed(miss(o, scene.tolerance_m)));
     }
-    Ok(plan)
+    Ok(())
 }

@@ -131,7 +131,7 @@ pub struct PlanConfig {
     /// Robust planning over an ensemble of perturbed models (members 0: off).
     pub robust: RobustConfig,
     /// The peers' parameters (the methods beside the paper's two).
-    pub peers: super::peers::PeerParams,
+    pub peers: super::peers::params::PeerParams,
 }
 
 /// The cores this process may use, read once: `available_parallelism` reads the cgroup
@@ -158,7 +158,7 @@ impl Default for PlanConfig {
             early_exit: true,
             ahead: true,
             robust: RobustConfig::default(),
-            peers: super::peers::PeerParams::default(),
+            peers: super::peers::params::PeerParams::default(),
         }
     }
 }

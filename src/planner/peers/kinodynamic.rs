@@ -7,50 +7,14 @@
 //! it is the cheapest (least simulated time) near its witness, and never selects one
 //! superseded. A node within a leg of X_a(g) is tried against the success rule: the leg
 //! to X_a(g) and the settle.
-use super::knots::{Knots, Node, Reached, Worker};
-use super::{batch, cap_leg, Count, Ended, Found};
+use super::knots::{Knots, Node, Worker};
+use super::params::KinoParams;
+use super::{batch, cap_leg, start, Count, Ended, Found};
 use crate::planner::plan::PlanConfig;
 use crate::planner::rrt::Tree;
-use crate::sim::Stop;
 use crate::world::geometry::{dist, Point};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
-
-/// The kinodynamic planners' parameters.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct KinoParams {
-    /// Random target segments tried per extension.
-    pub controls: usize,
-    /// Probability of sampling the goal.
-    pub goal_bias: f64,
-    /// The longest segment, as a fraction of the workspace diagonal.
-    pub leg: f64,
-    /// The tip's weight in the state distance (X_a's is 1).
-    pub tip_weight: f64,
-    /// The joint speed's weight in the state distance, m per rad/s.
-    pub speed_weight: f64,
-    /// SST: the selection radius, a fraction of the workspace diagonal.
-    pub select_radius: f64,
-    /// SST: the witness radius, a fraction of the workspace diagonal.
-    pub witness_radius: f64,
-    /// Nodes before it gives up.
-    pub max_nodes: usize,
-}
-
-impl Default for KinoParams {
-    fn default() -> Self {
-        KinoParams {
-            controls: 4,
-            goal_bias: 0.2,
-            leg: 0.25,
-            tip_weight: 1.0,
-            speed_weight: 0.05,
-            select_radius: 0.08,
-            witness_radius: 0.04,
-            max_nodes: 20_000,
-        }
-    }
-}
 
 /// A tree node: its state, parent and cost (simulated time from the start).
 struct TreeNode<const D: usize> {
@@ -89,111 +53,48 @@ pub(crate) fn plan<const D: usize>(
     count: &mut Count,
 ) -> Result<Found<D>, Ended> {
     let scale = k.scale();
-    let leg = p.leg * scale;
-    let mut w = Worker::new(k.scene).map_err(|e| Ended::GaveUp(e.to_string()))?;
-    let (first, steps) = k.initial(&mut w);
-    count.steps += steps;
-    let root = match first {
-        Reached::Node(n) => n,
-        Reached::Stopped(Stop::TimeLimit) => {
-            return Err(Ended::TimeLimit {
-                best_tip_m: f64::NAN,
-            })
-        }
-        Reached::Stopped(s) => return Err(Ended::GaveUp(format!("{s:?}"))),
-    };
-    let goal = Target {
-        at: k.scene.goal_base,
-        tip: k.scene.goal_tip,
-    };
+    let (mut w, root) = start(&k, count)?;
     let mut best_tip = k.tip_error(&root);
     let mut tree = vec![TreeNode {
         node: root,
         parent: 0,
         active: true,
     }];
-    // SST's witnesses: (node index representing it, its state).
+    // SST's witnesses, each the index of the node that represents it.
     let mut witnesses: Vec<usize> = vec![0];
-    let b = k.scene.region.bounds;
     while tree.len() < p.max_nodes {
         if k.deadline.passed() {
             return Err(Ended::TimeLimit {
                 best_tip_m: best_tip,
             });
         }
-        let target = if rng.gen::<f64>() < p.goal_bias {
-            goal
-        } else {
-            let at: Point<D> = std::array::from_fn(|i| rng.gen_range(b.min[i]..=b.max[i]));
-            let tip: Point<D> = std::array::from_fn(|i| rng.gen_range(b.min[i]..=b.max[i]));
-            Target { at, tip }
-        };
+        let target = sample_target(&k, p, rng);
         let from = select(p, &tree, &target, sst, p.select_radius * scale);
-        let knots: Vec<Point<D>> = (0..p.controls.max(1))
-            .map(|_| {
-                let to: Point<D> = std::array::from_fn(|i| {
-                    tree[from].node.at[i] + rng.gen_range(-1.0..=1.0) * leg
-                });
-                k.clamp(cap_leg(tree[from].node.at, to, leg))
-            })
-            .collect();
-        let base = &tree[from].node;
-        let out = batch(
-            k,
-            cfg.threads,
-            knots.len(),
-            |w: &mut Worker<'_>, i| {
-                let (nodes, stop, steps) = k.legs(w, base, &knots[i..=i]);
-                (
-                    if stop.is_none() {
-                        nodes.into_iter().next()
-                    } else {
-                        None
-                    },
-                    steps,
-                )
-            },
-            |_| false,
-        );
-        count.batches += 1;
-        count.rollouts += out.len();
-        count.steps += out.iter().map(|(_, s)| s).sum::<usize>();
-        let best = out
-            .into_iter()
-            .filter_map(|(n, _)| n)
-            .map(|n| (distance(p, &n, &target), n))
-            .min_by(|a, b| a.0.total_cmp(&b.0));
-        let Some((_, node)) = best else { continue };
-        if sst
-            && !keep_in_sst(
-                p,
-                &mut tree,
-                &mut witnesses,
-                &node,
-                p.witness_radius * scale,
-            )
-        {
+        let Some(node) = propagate(k, cfg, p, &tree[from].node, &target, rng, count) else {
             continue;
-        }
+        };
+        let slot = if sst {
+            match witness_of(p, &mut tree, &witnesses, &node, p.witness_radius * scale) {
+                Some(slot) => Some(slot),
+                None => continue,
+            }
+        } else {
+            None
+        };
         best_tip = best_tip.min(k.tip_error(&node));
-        let near_goal = k.base_error(&node) <= leg;
+        let near_goal = k.base_error(&node) <= p.leg * scale;
         tree.push(TreeNode {
             node,
             parent: from,
             active: true,
         });
-        if sst {
-            // The new node represents the witness keep_in_sst chose or made.
-            let last = tree.len() - 1;
-            let wi = nearest_witness(p, &tree, &witnesses, &tree[last].node);
-            if let Some((j, _)) = wi.filter(|&(_, d)| d <= p.witness_radius * scale) {
-                witnesses[j] = last;
-            } else {
-                witnesses.push(last);
-            }
+        let last = tree.len() - 1;
+        match slot {
+            Some(Witness::Replace(j)) => witnesses[j] = last,
+            Some(Witness::New) => witnesses.push(last),
+            None => {}
         }
         if near_goal {
-            let last = tree.len() - 1;
             let (o, steps) = k.finish(&mut w, &tree[last].node);
             count.rollouts += 1;
             count.steps += steps;
@@ -206,6 +107,64 @@ pub(crate) fn plan<const D: usize>(
         "{} nodes grown without the goal (closest tip {best_tip:.3} m)",
         p.max_nodes
     )))
+}
+
+/// A target state: the goal with the goal bias, else X_a and the tip uniform in the bounds.
+fn sample_target<const D: usize>(
+    k: &Knots<'_, D>,
+    p: &KinoParams,
+    rng: &mut ChaCha8Rng,
+) -> Target<D> {
+    if rng.gen::<f64>() < p.goal_bias {
+        return Target {
+            at: k.scene.goal_base,
+            tip: k.scene.goal_tip,
+        };
+    }
+    let b = k.scene.region.bounds;
+    let at: Point<D> = std::array::from_fn(|i| rng.gen_range(b.min[i]..=b.max[i]));
+    let tip: Point<D> = std::array::from_fn(|i| rng.gen_range(b.min[i]..=b.max[i]));
+    Target { at, tip }
+}
+
+/// `controls` random target segments from `base`, simulated over the pool; the end state
+/// nearest `target` of those that hit nothing (OMPL's directed control sampler).
+fn propagate<const D: usize>(
+    k: Knots<'_, D>,
+    cfg: &PlanConfig,
+    p: &KinoParams,
+    base: &Node<D>,
+    target: &Target<D>,
+    rng: &mut ChaCha8Rng,
+    count: &mut Count,
+) -> Option<Node<D>> {
+    let leg = p.leg * k.scale();
+    let knots: Vec<Point<D>> = (0..p.controls.max(1))
+        .map(|_| {
+            let to: Point<D> =
+                std::array::from_fn(|i| base.at[i] + rng.gen_range(-1.0..=1.0) * leg);
+            k.clamp(cap_leg(base.at, to, leg))
+        })
+        .collect();
+    let out = batch(
+        k,
+        cfg.threads,
+        knots.len(),
+        |w: &mut Worker<'_>, i| {
+            let (nodes, stop, steps) = k.legs(w, base, &knots[i..=i]);
+            let reached = nodes.into_iter().next().filter(|_| stop.is_none());
+            (reached, steps)
+        },
+        |_| false,
+    );
+    count.batches += 1;
+    count.rollouts += out.len();
+    count.steps += out.iter().map(|(_, s)| s).sum::<usize>();
+    out.into_iter()
+        .filter_map(|(n, _)| n)
+        .map(|n| (distance(p, &n, target), n))
+        .min_by(|a, b| a.0.total_cmp(&b.0))
+        .map(|(_, n)| n)
 }
 
 /// The node to extend: RRT's nearest; SST's cheapest within `radius` of the target, else
@@ -250,26 +209,32 @@ fn nearest_witness<const D: usize>(
         .min_by(|a, b| a.1.total_cmp(&b.1))
 }
 
-/// SST's pruning: a new node is kept if no witness is within `radius` or it is cheaper
-/// than that witness's node (which is then superseded).
-fn keep_in_sst<const D: usize>(
+/// Where a new node goes among SST's witnesses.
+enum Witness {
+    /// It represents witness j from now on (the node before it is superseded).
+    Replace(usize),
+    /// It is a new witness.
+    New,
+}
+
+/// SST's pruning: a new node is kept if no witness is within `radius` (a new witness) or
+/// it is cheaper than that witness's node, which it supersedes; None: discarded.
+fn witness_of<const D: usize>(
     p: &KinoParams,
     tree: &mut [TreeNode<D>],
-    witnesses: &mut [usize],
+    witnesses: &[usize],
     n: &Node<D>,
     radius: f64,
-) -> bool {
+) -> Option<Witness> {
     match nearest_witness(p, tree, witnesses, n) {
         Some((j, d)) if d <= radius => {
             let rep = witnesses[j];
-            if n.time_s < tree[rep].node.time_s {
+            (n.time_s < tree[rep].node.time_s).then(|| {
                 tree[rep].active = false;
-                true
-            } else {
-                false
-            }
+                Witness::Replace(j)
+            })
         }
-        _ => true,
+        _ => Some(Witness::New),
     }
 }
 

@@ -11,13 +11,15 @@ pub mod kinodynamic;
 pub mod knots;
 pub mod mpc;
 pub mod offline;
+pub mod params;
 
-use super::failure::{miss, Failure};
+pub use params::PeerParams;
+
+use super::failure::Failure;
 use super::plan::{Method, Plan, PlanConfig, PlanError};
 use super::rrt::Tree;
 use super::streams::{stream, PEER_STREAM};
-use super::verify::verify;
-use crate::sim::{pool, Deadline, Status};
+use crate::sim::{pool, Deadline};
 use crate::world::geometry::{dist, Point};
 use crate::world::scene::Scene;
 use knots::{Knots, Worker};
@@ -25,17 +27,6 @@ use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::time::Instant;
-
-/// The peers' parameters (the values chosen in docs/benchmarks.md, "The peers").
-#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
-pub struct PeerParams {
-    /// Receding-horizon MPC.
-    pub mpc: mpc::MpcParams,
-    /// The offline optimiser.
-    pub offline: offline::OfflineParams,
-    /// Control-space RRT and SST.
-    pub kinodynamic: kinodynamic::KinoParams,
-}
 
 /// What a peer's search returns: the knots from the path's first point (X_a(g) last), the
 /// tree it grew (X_a of its nodes), and what it simulated.
@@ -105,20 +96,28 @@ pub fn plan<const D: usize>(
             return Ok(plan);
         }
     };
-    let t = Instant::now();
-    let verified = verify(scene, &found.knots, None, deadline)?;
-    plan.timings.verify_s = t.elapsed().as_secs_f64();
-    plan.record(found.knots, found.tree, verified, scene.tolerance_m);
-    let o = plan.recorded_outcome();
-    if o.status == Status::TimeLimit {
-        plan.failure = Some(Failure::BaselineTimeLimit {
-            limit_s: cfg.time_limit_s,
-            steps: plan.trajectory.len(),
-        });
-    } else if !plan.success {
-        plan.failure = Some(Failure::BaselineMissed(miss(o, scene.tolerance_m)));
-    }
+    super::baseline::verify_path(&mut plan, scene, cfg, found.knots, found.tree, deadline)?;
     Ok(plan)
+}
+
+/// A worker and the state at the path's first point ([`Knots::initial`]), or why there
+/// is none.
+pub(crate) fn start<'s, const D: usize>(
+    k: &Knots<'s, D>,
+    count: &mut Count,
+) -> Result<(Worker<'s>, knots::Node<D>), Ended> {
+    let mut w = Worker::new(k.scene).map_err(|e| Ended::GaveUp(e.to_string()))?;
+    let (first, steps) = k.initial(&mut w);
+    count.steps += steps;
+    match first {
+        knots::Reached::Node(n) => Ok((w, n)),
+        knots::Reached::Stopped(crate::sim::Stop::TimeLimit) => Err(Ended::TimeLimit {
+            best_tip_m: f64::NAN,
+        }),
+        knots::Reached::Stopped(s) => Err(Ended::GaveUp(format!(
+            "the start could not be simulated: {s:?}"
+        ))),
+    }
 }
 
 /// `f(k, worker, i)` for i in 0..n over the pool, in index order; stops at the first

@@ -11,6 +11,7 @@
 //! success rule: once the executed knots are within a leg of X_a(g), the leg to it and the
 //! settle are simulated from the real state.
 use super::knots::{Knots, Node, Worker};
+use super::params::{MpcParams, Weights};
 use super::{batch, cap_leg, chain, normal, Count, Ended, Found};
 use crate::planner::plan::PlanConfig;
 use crate::sim::Stop;
@@ -26,60 +27,6 @@ pub enum Update {
     Cem,
     /// MPPI: the mean weighted by exp(-cost / temperature).
     Mppi,
-}
-
-/// Receding-horizon MPC's parameters.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct MpcParams {
-    /// Knots over the horizon.
-    pub horizon: usize,
-    /// Samples per step (the nominal among them).
-    pub samples: usize,
-    /// The noise on each knot, as a fraction of the workspace diagonal.
-    pub sigma: f64,
-    /// The longest leg, as a fraction of the workspace diagonal.
-    pub leg: f64,
-    /// CEM: rounds per step.
-    pub cem_rounds: usize,
-    /// CEM: elites per round.
-    pub elites: usize,
-    /// MPPI: the temperature, as a fraction of the spread of a step's costs.
-    pub temperature: f64,
-    /// Knots executed before the episode ends without the goal.
-    pub max_knots: usize,
-    /// Cost weights.
-    pub weights: Weights,
-}
-
-/// The cost's weights (the tip's terminal distance weighs 1).
-#[derive(Debug, Clone, Copy, serde::Serialize, serde::Deserialize)]
-pub struct Weights {
-    /// The tip's distance at each knot before the last, over the horizon.
-    pub running: f64,
-    /// X_a's distance from X_a(g) at the last knot.
-    pub base: f64,
-    /// The fastest joint speed at the last knot, m per rad/s.
-    pub speed: f64,
-}
-
-impl Default for MpcParams {
-    fn default() -> Self {
-        MpcParams {
-            horizon: 2,
-            samples: 8,
-            sigma: 0.08,
-            leg: 0.15,
-            cem_rounds: 2,
-            elites: 4,
-            temperature: 0.05,
-            max_knots: 60,
-            weights: Weights {
-                running: 0.3,
-                base: 0.5,
-                speed: 0.02,
-            },
-        }
-    }
 }
 
 /// A contact, or MuJoCo failing, costs this plus the miss (worse than any miss).
@@ -180,42 +127,6 @@ struct Sample<const D: usize> {
     first: Option<Node<D>>,
 }
 
-/// Rolls each sequence out from `node` over the pool.
-fn roll<const D: usize>(
-    k: Knots<'_, D>,
-    cfg: &PlanConfig,
-    p: &MpcParams,
-    node: &Node<D>,
-    seqs: &[Vec<Point<D>>],
-    count: &mut Count,
-) -> Vec<Sample<D>> {
-    let out = batch(
-        k,
-        cfg.threads,
-        seqs.len(),
-        |w: &mut Worker<'_>, i| {
-            let (nodes, stop, steps) = k.legs(w, node, &seqs[i]);
-            let c = cost(&k, &p.weights, &nodes, &stop, p.horizon);
-            (
-                Sample {
-                    cost: c,
-                    first: nodes.into_iter().next(),
-                },
-                steps,
-            )
-        },
-        |_| false,
-    );
-    count.rollouts += out.len();
-    count.batches += 1;
-    out.into_iter()
-        .map(|(s, steps)| {
-            count.steps += steps;
-            s
-        })
-        .collect()
-}
-
 /// Plans with receding-horizon MPC updated by `update`.
 pub(crate) fn plan<const D: usize>(
     k: Knots<'_, D>,
@@ -227,18 +138,7 @@ pub(crate) fn plan<const D: usize>(
 ) -> Result<Found<D>, Ended> {
     let scale = k.scale();
     let (leg, sigma) = (p.leg * scale, p.sigma * scale);
-    let mut w = Worker::new(k.scene).map_err(|e| Ended::GaveUp(e.to_string()))?;
-    let (first, steps) = k.initial(&mut w);
-    count.steps += steps;
-    let mut node = match first {
-        super::knots::Reached::Node(n) => n,
-        super::knots::Reached::Stopped(Stop::TimeLimit) => {
-            return Err(Ended::TimeLimit {
-                best_tip_m: f64::NAN,
-            })
-        }
-        super::knots::Reached::Stopped(s) => return Err(Ended::GaveUp(format!("{s:?}"))),
-    };
+    let (mut w, mut node) = super::start(&k, count)?;
     let goal = k.scene.goal_base;
     let mut nominal = vec![goal; p.horizon.max(1)];
     feasible(&k, node.at, &mut nominal, leg);
@@ -250,11 +150,18 @@ pub(crate) fn plan<const D: usize>(
                 best_tip_m: best_tip,
             });
         }
-        let spread = vec![[sigma; D]; nominal.len()];
+        let step = Step {
+            k,
+            cfg,
+            p,
+            node: &node,
+            leg,
+            sigma,
+        };
         let (chosen, next) = match update {
-            Update::Best => step_best(k, cfg, p, &node, &nominal, &spread, leg, rng, count),
-            Update::Cem => step_cem(k, cfg, p, &node, &nominal, sigma, leg, rng, count),
-            Update::Mppi => step_mppi(k, cfg, p, &node, &nominal, &spread, leg, rng, count),
+            Update::Best => step.best(&nominal, rng, count),
+            Update::Cem => step.cem(&nominal, rng, count),
+            Update::Mppi => step.mppi(&nominal, rng, count),
         };
         let Some(next) = next else {
             if k.deadline.passed() {
@@ -293,30 +200,154 @@ pub(crate) fn plan<const D: usize>(
     )))
 }
 
-/// Predictive sampling: the nominal and noisy copies, the best kept.
-#[allow(clippy::too_many_arguments)]
-fn step_best<const D: usize>(
-    k: Knots<'_, D>,
-    cfg: &PlanConfig,
-    p: &MpcParams,
-    node: &Node<D>,
-    nominal: &[Point<D>],
-    spread: &[Point<D>],
+/// One MPC step's fixed inputs: where it starts, and the scales.
+struct Step<'a, 's, const D: usize> {
+    k: Knots<'s, D>,
+    cfg: &'a PlanConfig,
+    p: &'a MpcParams,
+    node: &'a Node<D>,
+    /// The longest leg, m.
     leg: f64,
-    rng: &mut ChaCha8Rng,
-    count: &mut Count,
-) -> (Vec<Point<D>>, Option<Node<D>>) {
-    let mut seqs = vec![nominal.to_vec()];
-    seqs.extend((1..p.samples).map(|_| perturbed(&k, node.at, nominal, spread, leg, rng)));
-    let res = roll(k, cfg, p, node, &seqs, count);
-    best_of(seqs, res)
+    /// The noise, m.
+    sigma: f64,
+}
+
+impl<const D: usize> Step<'_, '_, D> {
+    /// The nominal and `samples - 1` noisy copies of it.
+    fn samples(
+        &self,
+        mean: &[Point<D>],
+        spread: &[Point<D>],
+        rng: &mut ChaCha8Rng,
+    ) -> Vec<Vec<Point<D>>> {
+        let mut seqs = vec![mean.to_vec()];
+        seqs.extend(
+            (1..self.p.samples)
+                .map(|_| perturbed(&self.k, self.node.at, mean, spread, self.leg, rng)),
+        );
+        seqs
+    }
+
+    /// Rolls each sequence out from the step's node over the pool.
+    fn roll(&self, seqs: &[Vec<Point<D>>], count: &mut Count) -> Vec<Sample<D>> {
+        let (k, p) = (self.k, self.p);
+        let out = batch(
+            k,
+            self.cfg.threads,
+            seqs.len(),
+            |w: &mut Worker<'_>, i| {
+                let (nodes, stop, steps) = k.legs(w, self.node, &seqs[i]);
+                let cost = cost(&k, &p.weights, &nodes, &stop, p.horizon);
+                let first = nodes.into_iter().next();
+                (Sample { cost, first }, steps)
+            },
+            |_| false,
+        );
+        count.rollouts += out.len();
+        count.batches += 1;
+        count.steps += out.iter().map(|(_, steps)| steps).sum::<usize>();
+        out.into_iter().map(|(s, _)| s).collect()
+    }
+
+    /// Predictive sampling: the nominal and noisy copies, the best kept.
+    fn best(&self, nominal: &[Point<D>], rng: &mut ChaCha8Rng, count: &mut Count) -> Chosen<D> {
+        let seqs = self.samples(nominal, &self.spread(nominal), rng);
+        let res = self.roll(&seqs, count);
+        best_of(seqs, res)
+    }
+
+    /// The same noise on every knot coordinate.
+    fn spread(&self, nominal: &[Point<D>]) -> Vec<Point<D>> {
+        vec![[self.sigma; D]; nominal.len()]
+    }
+
+    /// CEM: rounds of samples about the elites' mean and spread; the best sample of all
+    /// kept.
+    fn cem(&self, nominal: &[Point<D>], rng: &mut ChaCha8Rng, count: &mut Count) -> Chosen<D> {
+        let (mut mean, mut sd) = (nominal.to_vec(), self.spread(nominal));
+        let (mut all_seqs, mut all_res) = (Vec::new(), Vec::new());
+        for _ in 0..self.p.cem_rounds.max(1) {
+            let seqs = self.samples(&mean, &sd, rng);
+            let res = self.roll(&seqs, count);
+            let costs: Vec<f64> = res.iter().map(|s| s.cost).collect();
+            (mean, sd) = elite_stats(&seqs, &costs, self.p.elites, 0.1 * self.sigma);
+            feasible(&self.k, self.node.at, &mut mean, self.leg);
+            all_seqs.extend(seqs);
+            all_res.extend(res);
+            if self.k.deadline.passed() {
+                break;
+            }
+        }
+        best_of(all_seqs, all_res)
+    }
+
+    /// MPPI: the samples' mean weighted by exp(-(cost - best) / temperature), rolled out
+    /// and executed (a sample only if the mean hit something).
+    fn mppi(&self, nominal: &[Point<D>], rng: &mut ChaCha8Rng, count: &mut Count) -> Chosen<D> {
+        let mut seqs = self.samples(nominal, &self.spread(nominal), rng);
+        let mut res = self.roll(&seqs, count);
+        let Some(mut mean) = weighted_mean(&seqs, &res, self.p.temperature) else {
+            return best_of(seqs, res);
+        };
+        feasible(&self.k, self.node.at, &mut mean, self.leg);
+        let res_mean = self.roll(std::slice::from_ref(&mean), count);
+        let mean_ok = res_mean
+            .first()
+            .is_some_and(|s| s.first.is_some() && s.cost < STOPPED_COST);
+        if mean_ok {
+            let first = res_mean.into_iter().next().and_then(|s| s.first);
+            return (mean, first);
+        }
+        seqs.push(mean);
+        res.extend(res_mean);
+        best_of(seqs, res)
+    }
+}
+
+/// The chosen sequence and the node after its first knot (None: every sample failed).
+type Chosen<const D: usize> = (Vec<Point<D>>, Option<Node<D>>);
+
+/// MPPI's mean: the sequences weighted by exp(-(cost - best) / λ), λ `temperature` times
+/// the spread from the best to the median cost (None: no finite cost).
+fn weighted_mean<const D: usize>(
+    seqs: &[Vec<Point<D>>],
+    res: &[Sample<D>],
+    temperature: f64,
+) -> Option<Vec<Point<D>>> {
+    let finite: Vec<f64> = res
+        .iter()
+        .map(|s| s.cost)
+        .filter(|c| c.is_finite())
+        .collect();
+    if finite.is_empty() {
+        return None;
+    }
+    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
+    let lambda = (temperature * (super::median(&finite) - lo)).max(1e-9);
+    let wts: Vec<f64> = res
+        .iter()
+        .map(|s| {
+            if s.cost.is_finite() {
+                (-(s.cost - lo) / lambda).exp()
+            } else {
+                0.0
+            }
+        })
+        .collect();
+    let total: f64 = wts.iter().sum();
+    Some(
+        (0..seqs[0].len())
+            .map(|j| {
+                std::array::from_fn(|i| {
+                    seqs.iter().zip(&wts).map(|(s, w)| w * s[j][i]).sum::<f64>() / total
+                })
+            })
+            .collect(),
+    )
 }
 
 /// The lowest-cost sequence with a first node (ties to the lower index).
-fn best_of<const D: usize>(
-    seqs: Vec<Vec<Point<D>>>,
-    res: Vec<Sample<D>>,
-) -> (Vec<Point<D>>, Option<Node<D>>) {
+fn best_of<const D: usize>(seqs: Vec<Vec<Point<D>>>, res: Vec<Sample<D>>) -> Chosen<D> {
     let best = res
         .iter()
         .enumerate()
@@ -330,95 +361,4 @@ fn best_of<const D: usize>(
         }
         None => (seqs.into_iter().next().expect("the nominal"), None),
     }
-}
-
-/// CEM: rounds of samples about the elites' mean and spread; the best sample of all kept.
-#[allow(clippy::too_many_arguments)]
-fn step_cem<const D: usize>(
-    k: Knots<'_, D>,
-    cfg: &PlanConfig,
-    p: &MpcParams,
-    node: &Node<D>,
-    nominal: &[Point<D>],
-    sigma: f64,
-    leg: f64,
-    rng: &mut ChaCha8Rng,
-    count: &mut Count,
-) -> (Vec<Point<D>>, Option<Node<D>>) {
-    let (mut mean, mut sd) = (nominal.to_vec(), vec![[sigma; D]; nominal.len()]);
-    let mut all_seqs = Vec::new();
-    let mut all_res = Vec::new();
-    for _ in 0..p.cem_rounds.max(1) {
-        let mut seqs = vec![mean.clone()];
-        seqs.extend((1..p.samples).map(|_| perturbed(&k, node.at, &mean, &sd, leg, rng)));
-        let res = roll(k, cfg, p, node, &seqs, count);
-        let costs: Vec<f64> = res.iter().map(|s| s.cost).collect();
-        (mean, sd) = elite_stats(&seqs, &costs, p.elites, 0.1 * sigma);
-        feasible(&k, node.at, &mut mean, leg);
-        all_seqs.extend(seqs);
-        all_res.extend(res);
-        if k.deadline.passed() {
-            break;
-        }
-    }
-    best_of(all_seqs, all_res)
-}
-
-/// MPPI: the samples' mean weighted by exp(-(cost - best) / temperature), then rolled out.
-#[allow(clippy::too_many_arguments)]
-fn step_mppi<const D: usize>(
-    k: Knots<'_, D>,
-    cfg: &PlanConfig,
-    p: &MpcParams,
-    node: &Node<D>,
-    nominal: &[Point<D>],
-    spread: &[Point<D>],
-    leg: f64,
-    rng: &mut ChaCha8Rng,
-    count: &mut Count,
-) -> (Vec<Point<D>>, Option<Node<D>>) {
-    let mut seqs = vec![nominal.to_vec()];
-    seqs.extend((1..p.samples).map(|_| perturbed(&k, node.at, nominal, spread, leg, rng)));
-    let res = roll(k, cfg, p, node, &seqs, count);
-    let costs: Vec<f64> = res.iter().map(|s| s.cost).collect();
-    let finite: Vec<f64> = costs.iter().copied().filter(|c| c.is_finite()).collect();
-    if finite.is_empty() {
-        return best_of(seqs, res);
-    }
-    let lo = finite.iter().copied().fold(f64::INFINITY, f64::min);
-    let hi = super::median(&finite);
-    let lambda = (p.temperature * (hi - lo)).max(1e-9);
-    let wts: Vec<f64> = costs
-        .iter()
-        .map(|c| {
-            if c.is_finite() {
-                (-(c - lo) / lambda).exp()
-            } else {
-                0.0
-            }
-        })
-        .collect();
-    let total: f64 = wts.iter().sum();
-    let mut mean: Vec<Point<D>> = (0..nominal.len())
-        .map(|j| {
-            std::array::from_fn(|i| {
-                seqs.iter().zip(&wts).map(|(s, w)| w * s[j][i]).sum::<f64>() / total
-            })
-        })
-        .collect();
-    feasible(&k, node.at, &mut mean, leg);
-    let res_mean = roll(k, cfg, p, node, std::slice::from_ref(&mean), count);
-    let mut all_seqs = seqs;
-    let mut all_res = res;
-    // The weighted mean is what MPPI executes; a sample only if the mean hit something.
-    let mean_ok = res_mean
-        .first()
-        .is_some_and(|s| s.first.is_some() && s.cost < STOPPED_COST);
-    if mean_ok {
-        let first = res_mean.into_iter().next().and_then(|s| s.first);
-        return (mean, first);
-    }
-    all_seqs.push(mean);
-    all_res.extend(res_mean);
-    best_of(all_seqs, all_res)
 }

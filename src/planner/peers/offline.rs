@@ -3,47 +3,14 @@
 //! simulated whole from the initial state through the settle at the goal, scored by the
 //! tip's and X_a's final distances (a robot contact or a part still moving costs more);
 //! the elites' mean and spread drawn from again until a sample meets the success rule.
-use super::knots::{Knots, Reached, Worker};
+use super::knots::{Knots, Worker};
 use super::mpc::{elite_stats, feasible, perturbed, STOPPED_COST};
+use super::params::OfflineParams;
 use super::{batch, chain, Count, Ended, Found};
 use crate::planner::plan::PlanConfig;
 use crate::sim::{Outcome, Status, Stop};
 use crate::world::geometry::{lerp, Point};
 use rand_chacha::ChaCha8Rng;
-
-/// The offline optimiser's parameters.
-#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
-pub struct OfflineParams {
-    /// Free knots before X_a(g).
-    pub knots: usize,
-    /// Samples per round (the mean among them).
-    pub population: usize,
-    /// Elites per round.
-    pub elites: usize,
-    /// The first round's spread, as a fraction of the workspace diagonal.
-    pub sigma: f64,
-    /// The longest leg, as a fraction of the workspace diagonal.
-    pub leg: f64,
-    /// Rounds before it gives up.
-    pub rounds: usize,
-    /// Rounds without a better best sample before it starts again from the straight line
-    /// (a collapsed spread samples one local minimum for ever).
-    pub restart_after: usize,
-}
-
-impl Default for OfflineParams {
-    fn default() -> Self {
-        OfflineParams {
-            knots: 3,
-            population: 16,
-            elites: 4,
-            sigma: 0.2,
-            leg: 0.5,
-            rounds: 200,
-            restart_after: 8,
-        }
-    }
-}
 
 /// A sample's score from its final outcome.
 fn score<const D: usize>(o: &Outcome<D>) -> f64 {
@@ -67,18 +34,7 @@ pub(crate) fn plan<const D: usize>(
 ) -> Result<Found<D>, Ended> {
     let scale = k.scale();
     let (leg, sigma) = (p.leg * scale, p.sigma * scale);
-    let mut w = Worker::new(k.scene).map_err(|e| Ended::GaveUp(e.to_string()))?;
-    let (first, steps) = k.initial(&mut w);
-    count.steps += steps;
-    let start = match first {
-        Reached::Node(n) => n,
-        Reached::Stopped(Stop::TimeLimit) => {
-            return Err(Ended::TimeLimit {
-                best_tip_m: f64::NAN,
-            })
-        }
-        Reached::Stopped(s) => return Err(Ended::GaveUp(format!("{s:?}"))),
-    };
+    let (_, start) = super::start(&k, count)?;
     let goal = k.scene.goal_base;
     let n = p.knots.max(1);
     // The straight line to the goal, knots evenly spaced before it.
