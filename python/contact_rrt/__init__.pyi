@@ -58,7 +58,7 @@ class Scene:
         threads: Optional[int] = None,
         robust: int = 0,
         time_limit: float = 60.0,
-        method: Literal["underactuated", "baseline"] = "underactuated",
+        method: _Method = "underactuated",
         max_verifications: int = 8,
         robust_pass: float = 0.75,
         arrival_tolerance: Optional[float] = None,
@@ -76,7 +76,7 @@ class Scene:
         self,
         *,
         seed: int = 0,
-        method: Literal["underactuated", "baseline"] = "underactuated",
+        method: _Method = "underactuated",
         threads: Optional[int] = None,
         robust: int = 0,
         time_limit: float = 60.0,
@@ -97,13 +97,16 @@ class Scene:
         `robust=0`: 4 members) of that seed alone. Keywords: those of `plan` but `method`."""
 
 _Scenes = Union[_Path, Sequence[_Path]]
+_Method = Literal[
+    "underactuated", "baseline", "predictive-sampling", "cem", "mppi", "cem-pinned", "kino-rrt", "sst"
+]
 
 def bench(
     scenes: _Scenes,
     *,
     trials: int = 20,
     seed: int = 0,
-    method: Literal["underactuated", "baseline", "both"] = "both",
+    method: Union[_Method, Literal["both", "mpc", "kinodynamic", "peers", "all"], str] = "both",
     threads: Optional[int] = None,
     robust: int = 0,
     time_limit: float = 60.0,
@@ -232,3 +235,9 @@ class Plan:
     obstacles: List[Dict[str, str]]
     robust: Dict[str, Any]
     def __getattr__(self, name: str) -> Any: ...
+
+
+def method_names(spec: str) -> List[str]:
+    """The methods a `--method` value stands for (a method, a group: "both", "mpc",
+    "kinodynamic", "peers", "all", or a comma list), by their CLI names."""
+    ...

@@ -11,7 +11,7 @@ process loaded once: a worker keeps the scenes it loaded for the tasks after.
 import json
 import os
 
-from ._contact_rrt import Scene, bench_report, robustness_report, scene_paths
+from ._contact_rrt import Scene, bench_report, method_names, robustness_report, scene_paths
 
 __all__ = ["sweep"]
 
@@ -58,11 +58,13 @@ def _import_ray():
 
 
 def _methods(methods):
-    if methods is None or methods == "both":
-        return ["underactuated", "baseline"]
+    """The methods a name, a group ("both", "mpc", "kinodynamic", "peers", "all") or a
+    list of them stands for, as the CLI's --method reads them."""
+    if methods is None:
+        methods = "both"
     if isinstance(methods, str):
-        return [methods]
-    return [str(m) for m in methods]
+        return method_names(methods)
+    return method_names(",".join(str(m) for m in methods))
 
 
 def sweep(
@@ -83,7 +85,8 @@ def sweep(
 
     `scenes`: a scene file, a directory of them, or a sequence. `seeds`: how many (from
     `seed`, like `--trials` / `--seeds`), or the seeds themselves. `methods`: "both",
-    "underactuated", "baseline" or a list (bench only). `robust`: `--robust K` (for
+    "underactuated", "baseline", a peer ("cem-pinned", ...), a group ("mpc",
+    "kinodynamic", "peers", "all") or a list (bench only). `robust`: `--robust K` (for
     robustness, 0 means 4 members, as the CLI). `cells`: replay every verified plan on the
     held-out grid of cells (the robustness job) instead of the bench. `address`: the Ray
     cluster to join (`ray.init(address=...)`); without it, and with Ray not started yet,

@@ -579,6 +579,7 @@ fn _contact_rrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::bench_report, m)?)?;
     m.add_function(wrap_pyfunction!(runs::robustness_report, m)?)?;
     m.add_function(wrap_pyfunction!(runs::scene_paths, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::method_names, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("NoPlan", m.py().get_type::<NoPlan>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

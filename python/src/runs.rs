@@ -339,6 +339,19 @@ impl Scene {
     }
 }
 
+/// `method_names(spec)`: the methods a `--method` value stands for (a method, a group:
+/// `both`, `mpc`, `kinodynamic`, `peers`, `all`, or a comma list), by their CLI names.
+#[pyfunction]
+pub fn method_names(spec: &str) -> PyResult<Vec<String>> {
+    use clap::ValueEnum;
+    let methods = Method::parse_list(spec).map_err(PyValueError::new_err)?;
+    Ok(methods
+        .iter()
+        .filter_map(|m| m.to_possible_value())
+        .map(|v| v.get_name().to_string())
+        .collect())
+}
+
 /// `scene_paths(scenes)`: the scene files of `scenes` (a path or a sequence of paths;
 /// directories as their *.xml files, sorted), as the CLI's `bench` and `robustness` take
 /// them and their reports name them.

@@ -107,3 +107,7 @@ def test_bench_runs_the_peers_as_the_cli_does():
     expected = json.loads(r.stdout)
     assert p.success == expected["success"]
     assert p.report["waypoints"] == expected["waypoints"]
+    assert contact_rrt.method_names("kinodynamic") == ["kino-rrt", "sst"]
+    assert len(contact_rrt.method_names("all")) == 8
+    with pytest.raises(ValueError, match="unknown method"):
+        contact_rrt.method_names("mcp")

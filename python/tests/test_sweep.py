@@ -77,3 +77,10 @@ def test_sweep_passes_bad_input_on(cluster):
     with pytest.raises(contact_rrt.SceneError) as swept:
         contact_rrt.sweep(PENDULUM, 1, max_verifications=0)
     assert str(swept.value) == str(serial.value)
+
+
+def test_sweep_runs_a_group_of_peers(cluster):
+    expected = contact_rrt.bench(PENDULUM, trials=2, method="kinodynamic", threads=1)
+    report = contact_rrt.sweep(PENDULUM, 2, methods="kinodynamic")
+    assert [s["method"] for s in report["summary"]] == ["kino_rrt", "sst"]
+    assert bench_untimed(report) == bench_untimed(expected)
