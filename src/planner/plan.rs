@@ -134,19 +134,12 @@ pub struct PlanConfig {
     pub peers: super::peers::params::PeerParams,
 }
 
-/// The cores this process may use, read once: `available_parallelism` reads the cgroup
-/// files on every call (about 0.1 ms, 1% of a pendulum plan called in a loop).
-fn cores() -> usize {
-    static CORES: std::sync::OnceLock<usize> = std::sync::OnceLock::new();
-    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
-}
-
 impl Default for PlanConfig {
     fn default() -> Self {
         PlanConfig {
             method: Method::Underactuated,
             seed: 0,
-            threads: cores(),
+            threads: crate::sim::pool::cores(),
             time_limit_s: 60.0,
             deadline: None,
             cancel: None,

@@ -28,6 +28,13 @@ const PREPARE_LINGER: Duration = Duration::from_secs(2);
 /// about 5% slower whole-plan simulations on the other core, on a VM.)
 const SPINS_PER_YIELD: u32 = 64;
 
+/// The cores this process may use, read once: `available_parallelism` reads the cgroup
+/// files on every call (about 0.1 ms, 1% of a pendulum plan called in a loop).
+pub fn cores() -> usize {
+    static CORES: OnceLock<usize> = OnceLock::new();
+    *CORES.get_or_init(|| std::thread::available_parallelism().map_or(1, |n| n.get()))
+}
+
 /// `f(0), ..., f(n - 1)` over at most `threads` workers, in index order.
 pub fn map<T: Send, F: Fn(usize) -> T + Sync>(n: usize, threads: usize, f: F) -> Vec<T> {
     map_until(n, threads, f, |_: &[T]| false)
@@ -53,7 +60,7 @@ where
 /// starting threads in its first batch. Call it before slow set-up work, such as loading a
 /// scene.
 pub fn prepare(threads: usize) {
-    let threads = threads.min(MAX_WORKERS);
+    let threads = threads.min(MAX_WORKERS).min(cores());
     if threads > 1 {
         Pool::get(threads - 1).wake(PREPARE_LINGER);
     }
@@ -91,7 +98,10 @@ where
     S: Fn(&[T]) -> bool + Sync,
 {
     // One pool per thread count asked for (capped), of which a short map uses a part.
-    let asked = threads.clamp(1, MAX_WORKERS);
+    // Never more workers than cores: a worker waiting for a core holds up the batch it
+    // owes a result to (on 2 cores, 4 threads measured 1.4x one thread's plan time quiet,
+    // 2.0x beside a busy process; benches/python/scaling.py). Results do not depend on it.
+    let asked = threads.clamp(1, MAX_WORKERS).min(cores());
     let threads = asked.min(n.max(1));
     let next = AtomicUsize::new(0);
     // The end of the finished prefix at which `stop` held (n: not yet).

@@ -22,7 +22,8 @@ pub struct Common {
     /// Seed of every random choice (bench: of the first trial).
     #[arg(long, default_value_t = 0)]
     pub seed: u64,
-    /// Rollout threads (default: all cores, at most 64 are used); plans do not depend on it.
+    /// Rollout threads (default: all cores; no more than the cores, and at most 64, are
+    /// used); plans do not depend on it.
     #[arg(long, value_parser = args::at_least_one, allow_negative_numbers = true)]
     pub threads: Option<usize>,
     /// Goal tip X,Z (X,Y,Z in a 3-D scene; m), instead of the scene's crrt_goal_tip.
