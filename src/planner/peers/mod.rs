@@ -28,8 +28,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::time::Instant;
 
-/// What a peer's search returns: the knots from the path's first point (X_a(g) last), the
-/// tree it grew (X_a of its nodes), and what it simulated.
+/// What a peer's search returns: the knots from the path's first point (X_a(g) last) and
+/// the tree it grew (X_a of its nodes; the executed knots for an MPC).
 pub(crate) struct Found<const D: usize> {
     pub knots: Vec<Point<D>>,
     pub tree: Tree<D>,
@@ -51,8 +51,9 @@ pub(crate) enum Ended {
     GaveUp(String),
 }
 
-/// Plans with one of the peers, stopping at `deadline`.
-pub fn plan<const D: usize>(
+/// Plans with one of the peers (`cfg.method`, which [`crate::planner::plan`] dispatches
+/// here only for a peer), stopping at `deadline`.
+pub(crate) fn plan<const D: usize>(
     scene: &Scene<D>,
     cfg: &PlanConfig,
     deadline: Deadline,
