@@ -529,7 +529,7 @@ impl Plan {
             with_plan!(self, s, p => {
                 let svg = plot::plan_svg(s, p)
                     .map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-                report::write_plan_set(&dir, s, p, &svg, force)
+                report::write_plan_set(&dir, s, p, &svg, &[], force)
                     .map_err(|e| anyhow::anyhow!("cannot write into {}: {e}", dir.display()))?;
             });
             Ok::<(), anyhow::Error>(())

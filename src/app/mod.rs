@@ -12,3 +12,4 @@ pub mod publish;
 pub mod render;
 pub mod report;
 pub mod shard;
+pub mod trace;

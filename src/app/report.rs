@@ -265,15 +265,19 @@ pub fn write_atomic(dir: &Path, name: &str, bytes: &[u8]) -> io::Result<()> {
 /// The files of a plan's set, in the manifest's order.
 pub const PLAN_FILES: [&str; 3] = ["plan.json", "trajectory.csv", "plan.svg"];
 
-/// Publishes plan.json, trajectory.csv and plan.svg into `dir` (created if needed) as one
-/// set of the `plan` command with its `manifest.json` ([`crate::app::publish`]); `svg` is
-/// [`crate::app::plot::plan_svg`]'s. `force`: replace another command's set or files no set
-/// of `dir` names.
+/// The trace `plan --trace` adds to the plan's set ([`crate::app::trace`]).
+pub const TRACE_FILE: &str = "trace.json";
+
+/// Publishes plan.json, trajectory.csv and plan.svg (and `extra` files, such as
+/// [`TRACE_FILE`]) into `dir` (created if needed) as one set of the `plan` command with its
+/// `manifest.json` ([`crate::app::publish`]); `svg` is [`crate::app::plot::plan_svg`]'s.
+/// `force`: replace another command's set or files no set of `dir` names.
 pub fn write_plan_set<const D: usize>(
     dir: &Path,
     scene: &Scene<D>,
     plan: &Plan<D>,
     svg: &str,
+    extra: &[(&str, &[u8])],
     force: bool,
 ) -> io::Result<crate::app::publish::Manifest> {
     let json = PlanJson::new(scene, plan).to_string_pretty();
@@ -283,15 +287,13 @@ pub fn write_plan_set<const D: usize>(
         command: "plan",
         force,
     };
-    crate::app::publish::publish(
-        dir,
-        &claim,
-        &[
-            ("plan.json", json.as_bytes()),
-            ("trajectory.csv", &csv),
-            ("plan.svg", svg.as_bytes()),
-        ],
-    )
+    let mut files: Vec<(&str, &[u8])> = vec![
+        ("plan.json", json.as_bytes()),
+        ("trajectory.csv", &csv),
+        ("plan.svg", svg.as_bytes()),
+    ];
+    files.extend_from_slice(extra);
+    crate::app::publish::publish(dir, &claim, &files)
 }
 
 /// Draws plan.svg and publishes it with plan.json and trajectory.csv ([`write_plan_set`]).
@@ -302,7 +304,7 @@ pub fn write_plan_files<const D: usize>(
 ) -> io::Result<crate::app::publish::Manifest> {
     let svg = crate::app::plot::plan_svg(scene, plan)
         .map_err(|e| io::Error::other(format!("drawing plan.svg: {e}")))?;
-    write_plan_set(dir, scene, plan, &svg, false)
+    write_plan_set(dir, scene, plan, &svg, &[], false)
 }
 
 /// The summary's lines on how the verifying simulation flew the plan: the speed and the

@@ -33,6 +33,7 @@ use std::time::{Duration, Instant};
 /// Plans on `scene` with `cfg`.
 pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D>, PlanError> {
     validate(scene, &scene.region, cfg.method)?;
+    let _span = tracing::info_span!("plan", seed = cfg.seed).entered();
     let t0 = Instant::now();
     let deadline = Deadline::at(
         cfg.deadline

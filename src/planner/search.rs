@@ -101,6 +101,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 return Ok(self.end(Some(failure)));
             }
             let t = Instant::now();
+            let _span = tracing::info_span!("batch", index = self.plan.stats.batches).entered();
             let Some(batch) = self
                 .sampler
                 .next_batch(&self.scene.region, &mut self.sample_rng)
@@ -223,6 +224,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
 
     /// The RRT from the start (or the point outside C it moves to) to a pseudo goal.
     fn rrt_to(&self, p: Point<D>, rng: &mut ChaCha8Rng) -> Result<RrtPath<D>, rrt::RrtError<D>> {
+        let _span = tracing::info_span!("rrt").entered();
         let region = &self.scene.region;
         let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
         rrt::plan(

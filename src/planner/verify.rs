@@ -116,6 +116,7 @@ pub fn prefix<'m, const D: usize>(
     deadline: Deadline,
     cancel: Option<&(dyn Fn() -> bool + Sync)>,
 ) -> mujoco::Result<Prefix<'m, D>> {
+    let _span = tracing::info_span!("verify: path and wait at p").entered();
     let mut data = Data::new(&scene.model)?;
     let mut sim = Sim::start_recording(scene, &mut data, deadline)?;
     sim.cancel = cancel;
@@ -154,6 +155,7 @@ pub fn complete<const D: usize>(
         so_far,
         ends,
     } = prefix;
+    let _span = tracing::info_span!("verify: contact phase and settle").entered();
     let mut sim = Sim::resume(scene, &mut data, sim, deadline);
     let mut contact_end = None;
     let settled = so_far.and_then(|_| {

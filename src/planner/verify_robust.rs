@@ -208,12 +208,15 @@ impl<const D: usize> Check<'_, D> {
             screen.threads,
             |k| {
                 if k == 0 {
+                    let _span = tracing::info_span!("verify: path").entered();
                     let mut sim = lock(&nominal);
                     let r = to_path_end(scene, &mut sim, path)
                         .and_then(|_| sim.command(c.p).map_err(Stop::from));
                     return Job::Nominal(r);
                 }
                 let m = &self.ensemble.members[screen.order[k - 1]];
+                let _span =
+                    tracing::info_span!("member rollout", member = screen.order[k - 1]).entered();
                 Job::Member(Data::new(&m.model).map(|mut d| {
                     rollout::rollout_member(
                         scene,
@@ -264,8 +267,10 @@ impl<const D: usize> Check<'_, D> {
         };
         let waits = pool::map(1 + members.len(), self.screen.threads, |k| {
             if k == 0 {
+                let _span = tracing::info_span!("verify: wait at p").entered();
                 return wait(&mut lock(&nominal), &rest);
             }
+            let _span = tracing::info_span!("member: path and wait at p", member = k - 1).entered();
             let mut sim = lock(&members[k - 1]);
             sim.replay_rows(rows_to_p)?;
             sim.data.ctrl_mut().copy_from_slice(&hold_ctrl);
@@ -285,6 +290,7 @@ impl<const D: usize> Check<'_, D> {
         extra_dwell: usize,
         law: &Schedule<D>,
     ) -> Result<bool, Stop> {
+        let _span = tracing::info_span!("verify: contact phase and settle").entered();
         nominal.hold_steps(extra_dwell)?;
         nominal.follow(law)?;
         nominal.hold_until_rest(
@@ -306,6 +312,7 @@ impl<const D: usize> Check<'_, D> {
     ) -> Vec<Outcome<D>> {
         let max_settle = rollout::MEMBER_SETTLE_FACTOR * self.scene.limits.max_settle_s;
         pool::map(members.len(), self.screen.threads, |k| {
+            let _span = tracing::info_span!("member: replay", member = k).entered();
             let mut sim = lock(&members[k]);
             let mut arrival = f64::NAN;
             let settled = match &waits[k] {

@@ -90,6 +90,7 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
             if job == 1 && extra == 1 {
                 let beside = beside.expect("a job for it");
                 let cancelled = || give_up_beside.load(Ordering::SeqCst) || cut.passed();
+                let _span = tracing::info_span!("beside").entered();
                 return Job::Beside(beside(&cancelled));
             }
             if data.is_none() {
@@ -113,6 +114,7 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
                 on_arrival: (job == 0 && extra == 1).then_some(&give_up),
             };
             let c = &candidates[candidate(job)];
+            let _span = tracing::info_span!("rollout", candidate = candidate(job)).entered();
             let o = rollout_cancellable(scene, data, c, params, deadline, hooks);
             if job == 0 && !accept(&o) {
                 give_up_beside.store(true, Ordering::SeqCst);

@@ -103,6 +103,7 @@ where
     // 2.0x beside a busy process; benches/python/scaling.py). Results do not depend on it.
     let asked = threads.clamp(1, MAX_WORKERS).min(cores());
     let threads = asked.min(n.max(1));
+    let _map = tracing::info_span!("map", jobs = n, threads).entered();
     let next = AtomicUsize::new(0);
     // The end of the finished prefix at which `stop` held (n: not yet).
     let cut = AtomicUsize::new(n);
@@ -115,6 +116,7 @@ where
             if i >= n || i >= cut.load(Ordering::SeqCst) {
                 break;
             }
+            let _job = tracing::info_span!("job", index = i).entered();
             let w = state.get_or_insert_with(&init);
             let v = f(
                 w,

@@ -2,8 +2,8 @@
 //! JSON; exit code 1 without a verified plan. A `--video` that fails after the plan is
 //! written is a warning on stderr: the exit code is the plan's.
 use super::common::Common;
-use super::output::emit;
-use crate::app::{plot, render, report};
+use super::output::{check_out, emit};
+use crate::app::{plot, render, report, trace};
 use crate::planner::{self, Method, PlanConfig};
 use crate::with_scene;
 use crate::world::scene::Scene;
@@ -25,10 +25,18 @@ pub struct PlanArgs {
     /// Also render the plan to DIR/plan.gif (needs --out; see `render`).
     #[arg(long, requires = "out")]
     video: bool,
+    /// Also record where the plan's time goes, on every thread, to DIR/trace.json (needs
+    /// --out): a Chrome trace, for Perfetto or benches/python/timeline.py.
+    #[arg(long, requires = "out")]
+    trace: bool,
 }
 
 /// Runs `plan`; the time limit counts from `started`.
 pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
+    if let (Some(dir), true) = (&a.common.out, a.trace) {
+        let names = [&report::PLAN_FILES[..], &[report::TRACE_FILE]].concat();
+        check_out(dir, "plan", a.common.force, &names)?;
+    }
     let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
     if let (Some(dir), true) = (&a.common.out, a.video) {
         render::cli::check_video_after_plan(dir, a.common.force)?;
@@ -67,11 +75,15 @@ fn plan_in<const D: usize>(
     a: &PlanArgs,
     cfg: &PlanConfig,
 ) -> anyhow::Result<(String, Option<String>)> {
+    let recording = a.trace.then(trace::Recording::start).transpose()?;
     let plan = planner::plan(scene, cfg)?;
+    let trace = recording.map(trace::Recording::finish);
     if let Some(dir) = &a.common.out {
         let svg =
             plot::plan_svg(scene, &plan).map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
-        report::write_plan_set(dir, scene, &plan, &svg, a.common.force)
+        let extra: Vec<(&str, &[u8])> =
+            trace.iter().map(|t| (report::TRACE_FILE, &t[..])).collect();
+        report::write_plan_set(dir, scene, &plan, &svg, &extra, a.common.force)
             .with_context(|| format!("cannot write into {}", dir.display()))?;
     }
     let text = if a.common.json {

@@ -1,0 +1,104 @@
+//! `plan --trace`: where a plan's time goes, as a Chrome trace in the plan's set, through
+//! the real binary.
+mod common;
+use common::repo;
+use std::collections::BTreeMap;
+use std::process::Command;
+
+fn bin() -> std::path::PathBuf {
+    assert_cmd::cargo::cargo_bin("contact-rrt")
+}
+
+/// Each span name's count of begin events, and the names of the threads that ran one.
+fn spans(trace: &serde_json::Value) -> (BTreeMap<String, usize>, Vec<String>) {
+    let events = trace
+        .as_array()
+        .expect("a Chrome trace is an array of events");
+    let mut counts = BTreeMap::new();
+    let mut threads = Vec::new();
+    for e in events {
+        match e["ph"].as_str() {
+            Some("B") => {
+                *counts
+                    .entry(e["name"].as_str().unwrap().to_string())
+                    .or_default() += 1
+            }
+            Some("M") => threads.push(e["args"]["name"].as_str().unwrap().to_string()),
+            _ => {}
+        }
+    }
+    (counts, threads)
+}
+
+#[test]
+fn a_traced_plan_records_its_phases_on_every_thread_and_plans_the_same() {
+    let scene = repo("models/pendulum_shelf.xml");
+    let dir = tempfile::tempdir().unwrap();
+    let (traced, plain) = (dir.path().join("traced"), dir.path().join("plain"));
+    for (out, trace) in [(&traced, true), (&plain, false)] {
+        let mut cmd = Command::new(bin());
+        cmd.args([
+            "plan",
+            scene.to_str().unwrap(),
+            "--seed",
+            "3",
+            "--threads",
+            "2",
+        ])
+        .arg("--out")
+        .arg(out);
+        if trace {
+            cmd.arg("--trace");
+        }
+        let run = cmd.output().unwrap();
+        assert!(
+            run.status.success(),
+            "{}",
+            String::from_utf8_lossy(&run.stderr)
+        );
+    }
+    let trace: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(traced.join("trace.json")).unwrap()).unwrap();
+    let (counts, threads) = spans(&trace);
+    for name in [
+        "plan",
+        "batch",
+        "map",
+        "job",
+        "rollout",
+        "rrt",
+        "verify: path and wait at p",
+        "verify: contact phase and settle",
+    ] {
+        assert!(
+            counts.get(name).is_some_and(|&n| n >= 1),
+            "no `{name}` span: {counts:?}"
+        );
+    }
+    assert_eq!(counts["plan"], 1);
+    // The pool's worker ran a job beside the planner's own thread.
+    assert!(threads.iter().any(|t| t == "main"), "{threads:?}");
+    assert!(
+        threads.iter().any(|t| t.starts_with("contact-rrt-")),
+        "{threads:?}"
+    );
+    // The trace is one more file of the set; the plan is the untraced one's.
+    let manifest = std::fs::read_to_string(traced.join("manifest.json")).unwrap();
+    assert!(manifest.contains("\"trace.json\""), "{manifest}");
+    assert_eq!(
+        std::fs::read(traced.join("trajectory.csv")).unwrap(),
+        std::fs::read(plain.join("trajectory.csv")).unwrap()
+    );
+}
+
+#[test]
+fn trace_needs_an_output_directory() {
+    let scene = repo("models/pendulum_shelf.xml");
+    let run = Command::new(bin())
+        .args(["plan", scene.to_str().unwrap(), "--trace"])
+        .output()
+        .unwrap();
+    assert_eq!(run.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(err.contains("--out"), "{err}");
+}
