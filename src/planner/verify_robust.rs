@@ -6,7 +6,7 @@ use super::verify::{into_verified, to_path_end, Verified};
 use crate::mujoco::{self, Data};
 use crate::robust::{Ensemble, Screen};
 use crate::sim::Deadline;
-use crate::sim::{pool, rollout, Candidate, Outcome, RolloutParams, Row, Sim, Stop};
+use crate::sim::{pool, rollout, starvation, Candidate, Outcome, RolloutParams, Sim, Stop, Tape};
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
@@ -80,6 +80,10 @@ struct Check<'a, const D: usize> {
 /// 3. the nominal simulation waits that long and runs the contact phase and the settle;
 /// 4. every member replays the plan's remaining controls and settles.
 ///
+/// Stages 1 and 2 run as one batch (a member's wait starts once the nominal is at p), and
+/// so do 3 and 4 (members replay the nominal controls from a [`Tape`] as they come): the
+/// verdict is the stages' run one after the other, at any thread count.
+///
 /// Members' controls are the nominal simulation's, step for step: open loop.
 pub fn verify_robust<const D: usize>(
     scene: &Scene<D>,
@@ -96,15 +100,29 @@ pub fn verify_robust<const D: usize>(
         screen: &screen,
         deadline,
     };
+    let tape = Tape::default();
+    let mut datas: Vec<Data> = ensemble
+        .members
+        .iter()
+        .map(|m| Data::new(&m.model))
+        .collect::<mujoco::Result<_>>()?;
+    let members = datas
+        .iter_mut()
+        .map(|d| Sim::start_replay(scene, d, deadline).map(Mutex::new))
+        .collect::<mujoco::Result<Vec<_>>>()?;
     let mut data = Data::new(&scene.model)?;
     let nominal = Sim::start_recording(scene, &mut data, deadline)?;
     let initial_qpos = nominal.data.qpos().to_vec();
-    let (nominal, to_p, member_rollouts) = check.to_p_beside_members(nominal, path, job)?;
-    let pass = member_rollouts
-        .iter()
-        .flatten()
-        .filter(|o| screen.lands(o))
-        .count();
+    let at_p = check.to_p_and_wait(nominal, path, job, &members)?;
+    let lands = |o: &&Outcome<D>| screen.lands(o);
+    let pass = at_p.member_rollouts.iter().flatten().filter(lands).count();
+    let AtP {
+        nominal,
+        to_p,
+        member_rollouts,
+        rows_to_p,
+        waits,
+    } = at_p;
     if pass < needed {
         return Ok(RobustVerdict::Rejected { member_rollouts });
     }
@@ -124,50 +142,40 @@ pub fn verify_robust<const D: usize>(
         return failed(verified, member_rollouts, 0.0, 0.0);
     }
     let mut nominal = nominal;
-    let rows_to_p = nominal.rows()?.to_vec();
-    let mut datas: Vec<Data> = ensemble
-        .members
-        .iter()
-        .map(|m| Data::new(&m.model))
-        .collect::<mujoco::Result<_>>()?;
-    let mut members: Vec<Mutex<Sim<'_, '_, D>>> = Vec::with_capacity(datas.len());
-    for d in datas.iter_mut() {
-        members.push(Mutex::new(Sim::start_replay(scene, d, deadline)?));
-    }
-    let (mut nominal, waits) = check.wait_at_p(nominal, &members, &rows_to_p);
     // Rest at p is the wait's goal, not a precondition: a nominal part still moving at
     // crrt_max_dwell goes on from its state as it is, and the settle decides.
     let nominal_dwell = match &waits[0] {
         Ok((_, n)) => *n,
         Err(stop) => {
             let mut verified = into_verified(scene, nominal, Err(stop.clone()), initial_qpos);
-            verified.split_at([Some(rows_to_p.len()), None, None]);
+            verified.split_at([Some(rows_to_p), None, None]);
             return failed(verified, member_rollouts, 0.0, 0.0);
         }
     };
+    let member_dwell = |w: &Wait| w.as_ref().ok().map(|(_, n)| *n);
     let dwell = waits[1..]
         .iter()
-        .filter_map(|w| w.as_ref().ok().map(|(_, n)| *n))
+        .filter_map(member_dwell)
         .fold(nominal_dwell, usize::max);
-    let settled = check.contact_phase(&mut nominal, dwell - nominal_dwell, job.law);
-    let mut verified = into_verified(scene, nominal, settled, initial_qpos);
     let dt = scene.model.timestep_s();
     let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
-    let at_p = rows_to_p.len() + dwell;
-    verified.split_at([
-        Some(rows_to_p.len()),
-        Some(at_p),
-        Some(at_p + transfer_steps),
-    ]);
+    let after_p = AfterP {
+        extra_dwell: dwell - nominal_dwell,
+        dwell,
+        transfer_steps,
+        law: job.law,
+        tape: &tape,
+    };
+    let (settled, replays) =
+        check.contact_phase_and_replays(&mut nominal, &members, &waits[1..], &after_p);
+    let mut verified = into_verified(scene, nominal, settled, initial_qpos);
+    let at_p = rows_to_p + dwell;
+    verified.split_at([Some(rows_to_p), Some(at_p), Some(at_p + transfer_steps)]);
     let (nominal_dwell_s, dwell_s) = (nominal_dwell as f64 * dt, dwell as f64 * dt);
     let tol = screen.tolerance_m;
     if !verified.outcome.within(tol, tol) {
         return failed(verified, member_rollouts, nominal_dwell_s, dwell_s);
     }
-    let motion_end = (at_p + transfer_steps).min(verified.rows.len());
-    let contact_phase = &verified.rows[at_p..motion_end];
-    let settle = &verified.rows[motion_end..];
-    let replays = check.replay_on_members(&members, &waits[1..], dwell, contact_phase, settle);
     Ok(RobustVerdict::Simulated {
         verified: Box::new(verified),
         member_rollouts,
@@ -180,154 +188,277 @@ pub fn verify_robust<const D: usize>(
 /// A wait at p: at rest (or calm) in time, and the steps it took.
 type Wait = Result<(bool, usize), Stop>;
 
+/// Waits at p until `rest` holds (at most `crrt_max_dwell`).
+fn wait<const D: usize>(scene: &Scene<D>, sim: &mut Sim<'_, '_, D>, rest: &Rest) -> Wait {
+    let before = sim.steps;
+    let at_rest = sim.settle(scene.limits.max_dwell_s, rest)?;
+    Ok((at_rest, sim.steps - before))
+}
+
+/// A job of stages 1 and 2: the nominal to p (how it went, its steps, its wait at p if it
+/// got there), a member's rollout, or a member's wait at p.
+enum ToP<const D: usize> {
+    Nominal(Result<(), Stop>, usize, Option<Wait>),
+    Member(mujoco::Result<Outcome<D>>),
+    Wait(Wait),
+}
+
+/// Stages 1 and 2 done: the nominal simulation at p, how its way there went, the member
+/// rollouts by member index, the steps to p, and the waits at p (nominal, then members by
+/// index; empty if the rollouts rejected the candidate or the way to p failed).
+struct AtP<'a, 'm, const D: usize> {
+    nominal: Sim<'a, 'm, D>,
+    to_p: Result<(), Stop>,
+    member_rollouts: Vec<Option<Outcome<D>>>,
+    rows_to_p: usize,
+    waits: Vec<Wait>,
+}
+
+/// What stages 3 and 4 go by.
+struct AfterP<'t, const D: usize> {
+    /// Steps the nominal waits at p beyond its own rest.
+    extra_dwell: usize,
+    /// The plan's wait at p, steps.
+    dwell: usize,
+    /// The contact phase's steps.
+    transfer_steps: usize,
+    law: &'t Schedule<D>,
+    /// The nominal controls after the wait at p, as they come.
+    tape: &'t Tape,
+}
+
+/// The nominal simulation's way to p, for the members' waits to start from: the controls
+/// of every step and the control held at p (None: it did not get there).
+type WayToP = Option<(Vec<Vec<f64>>, Vec<f64>)>;
+
+/// The way to p, once known, and the signal that it is.
+type Way = (Mutex<Option<WayToP>>, std::sync::Condvar);
+
+/// Publishes the way to p when set, or (dropped unset) that there is none: a member's
+/// wait never waits for a nominal simulation that stopped.
+struct Published<'w>(&'w Way);
+
+impl Published<'_> {
+    fn set(self, way: WayToP) {
+        *lock(&self.0 .0) = Some(way);
+        self.0 .1.notify_all();
+    }
+}
+
+impl Drop for Published<'_> {
+    fn drop(&mut self) {
+        let mut w = lock(&self.0 .0);
+        if w.is_none() {
+            *w = Some(None);
+        }
+        self.0 .1.notify_all();
+    }
+}
+
 impl<const D: usize> Check<'_, D> {
-    /// Stage 1: the nominal simulation to p (the path, then p commanded) beside the
-    /// candidate's member rollouts, likeliest misses first, stopping once too many missed.
-    /// Returns the nominal simulation, how its way to p went, and the member rollouts by
-    /// member index.
-    #[allow(clippy::type_complexity)]
-    fn to_p_beside_members<'a, 'm>(
+    /// Stages 1 and 2 as one batch: the nominal simulation to p (the path, then p
+    /// commanded) and its wait at p, then the candidate's member rollouts (likeliest misses
+    /// first), then each member's replay of the way to p and its wait there. It stops once
+    /// too many member rollouts missed, so the members' waits run only for a candidate the
+    /// rollouts keep; they wait for the nominal to reach p.
+    fn to_p_and_wait<'a, 'm>(
         &self,
         nominal: Sim<'a, 'm, D>,
         path: &[Point<D>],
         job: MemberRollout<'_, D>,
-    ) -> mujoco::Result<(Sim<'a, 'm, D>, Result<(), Stop>, Vec<Option<Outcome<D>>>)> {
-        enum Job<const D: usize> {
-            Nominal(Result<(), Stop>),
-            Member(mujoco::Result<Outcome<D>>),
-        }
-        let (scene, screen, c) = (self.scene, self.screen, job.candidate);
+        members: &[Mutex<Sim<'_, '_, D>>],
+    ) -> mujoco::Result<AtP<'a, 'm, D>> {
+        let screen = self.screen;
+        let k = screen.order.len();
         let nominal = Mutex::new(nominal);
-        let misses = |j: &Job<D>| match j {
-            Job::Member(Ok(o)) => !screen.lands(o),
-            Job::Member(Err(_)) => true,
-            Job::Nominal(_) => false,
+        let way: Way = (Mutex::new(None), std::sync::Condvar::new());
+        let misses = |j: &ToP<D>| match j {
+            ToP::Member(Ok(o)) => !screen.lands(o),
+            ToP::Member(Err(_)) => true,
+            ToP::Nominal(..) | ToP::Wait(_) => false,
         };
         let ran = pool::map_until(
-            1 + screen.order.len(),
+            1 + 2 * k,
             screen.threads,
-            |k| {
-                if k == 0 {
-                    let _span = tracing::info_span!("verify: path").entered();
-                    let mut sim = lock(&nominal);
-                    let r = to_path_end(scene, &mut sim, path)
-                        .and_then(|_| sim.command(c.p).map_err(Stop::from));
-                    return Job::Nominal(r);
-                }
-                let m = &self.ensemble.members[screen.order[k - 1]];
-                let _span =
-                    tracing::info_span!("member rollout", member = screen.order[k - 1]).entered();
-                Job::Member(Data::new(&m.model).map(|mut d| {
-                    rollout::rollout_member(
-                        scene,
-                        &mut d,
-                        c,
-                        job.law,
-                        job.dwell_steps,
-                        job.params,
-                        self.deadline,
-                    )
-                }))
+            |j| match j {
+                0 => self.nominal_to_p(&mut lock(&nominal), path, job.candidate, &way),
+                j if j <= k => ToP::Member(self.member_rollout(screen.order[j - 1], &job)),
+                j => ToP::Wait(self.member_to_p(&mut lock(&members[j - k - 1]), &way)),
             },
-            |prefix: &[Job<D>]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
+            |prefix: &[ToP<D>]| prefix.iter().filter(|j| misses(j)).count() > screen.allowed_misses,
         );
         let mut member_rollouts: Vec<Option<Outcome<D>>> = vec![None; self.ensemble.len()];
-        let mut to_p = Ok(());
-        for (k, j) in ran.into_iter().enumerate() {
-            match j {
-                Some(Job::Nominal(r)) => to_p = r,
-                Some(Job::Member(o)) => member_rollouts[screen.order[k - 1]] = Some(o?),
+        let (mut to_p, mut rows_to_p, mut nominal_wait) = (Ok(()), 0, None);
+        let mut member_waits = Vec::new();
+        for (j, r) in ran.into_iter().enumerate() {
+            match r {
+                Some(ToP::Nominal(r, n, w)) => (to_p, rows_to_p, nominal_wait) = (r, n, w),
+                Some(ToP::Member(o)) => member_rollouts[screen.order[j - 1]] = Some(o?),
+                Some(ToP::Wait(w)) => member_waits.push(w),
                 None => {}
             }
         }
         let nominal = nominal.into_inner().unwrap_or_else(|e| e.into_inner());
-        Ok((nominal, to_p, member_rollouts))
+        let waits = match nominal_wait {
+            Some(w) if member_waits.len() == members.len() => {
+                std::iter::once(w).chain(member_waits).collect()
+            }
+            _ => Vec::new(),
+        };
+        Ok(AtP {
+            nominal,
+            to_p,
+            member_rollouts,
+            rows_to_p,
+            waits,
+        })
     }
 
-    /// Stage 2: the nominal waits at p until at rest, every member (replaying the nominal
-    /// controls to p, then holding them) until calm. Waits in order nominal, members.
-    fn wait_at_p<'a, 'm>(
+    /// Stage 1's nominal simulation to p, whose way there it publishes for the members'
+    /// waits (on every path out, a panic too: they block until it is known), then its
+    /// wait at p until at rest.
+    fn nominal_to_p(
         &self,
-        nominal: Sim<'a, 'm, D>,
-        members: &[Mutex<Sim<'_, '_, D>>],
-        rows_to_p: &[Row<D>],
-    ) -> (Sim<'a, 'm, D>, Vec<Wait>) {
-        let scene = self.scene;
-        let hold_ctrl = nominal.data.ctrl().to_vec();
-        let nominal = Mutex::new(nominal);
-        let rest = Rest::default();
+        sim: &mut Sim<'_, '_, D>,
+        path: &[Point<D>],
+        c: &Candidate<D>,
+        way: &Way,
+    ) -> ToP<D> {
+        let publish = Published(way);
+        let to_p = {
+            let _span = tracing::info_span!("verify: path").entered();
+            to_path_end(self.scene, sim, path).and_then(|_| sim.command(c.p).map_err(Stop::from))
+        };
+        let rows = sim
+            .rows()
+            .map(|r| r.iter().map(|r| r.ctrl.clone()).collect());
+        let rows: Vec<Vec<f64>> = rows.unwrap_or_default();
+        let steps = rows.len();
+        publish.set(to_p.is_ok().then(|| (rows, sim.data.ctrl().to_vec())));
+        let waited = to_p.is_ok().then(|| {
+            let _span = tracing::info_span!("verify: wait at p").entered();
+            wait(self.scene, sim, &Rest::default())
+        });
+        ToP::Nominal(to_p, steps, waited)
+    }
+
+    /// Member `m`'s rollout of the candidate.
+    fn member_rollout(&self, m: usize, job: &MemberRollout<'_, D>) -> mujoco::Result<Outcome<D>> {
+        let _span = tracing::info_span!("member rollout", member = m).entered();
+        let mut d = Data::new(&self.ensemble.members[m].model)?;
+        Ok(rollout::rollout_member(
+            self.scene,
+            &mut d,
+            job.candidate,
+            job.law,
+            job.dwell_steps,
+            job.params,
+            self.deadline,
+        ))
+    }
+
+    /// Stage 2 for a member: once the nominal way to p is known, its controls replayed,
+    /// then p held until calm ([`CALM_SPEED`]).
+    fn member_to_p(&self, sim: &mut Sim<'_, '_, D>, way: &Way) -> Wait {
+        let mut got = lock(&way.0);
+        while got.is_none() {
+            got = starvation::waiting(|| way.1.wait(got)).unwrap_or_else(|e| e.into_inner());
+        }
+        let Some(Some((ctrl, hold))) = got.clone() else {
+            // The nominal did not get to p: this wait is not used.
+            return Err(Stop::TimeLimit);
+        };
+        drop(got);
+        let _span = tracing::info_span!("member: path and wait at p").entered();
+        for u in &ctrl {
+            sim.data.ctrl_mut().copy_from_slice(u);
+            sim.hold_steps(1)?;
+        }
+        sim.data.ctrl_mut().copy_from_slice(&hold);
         let calm = Rest {
             speed: CALM_SPEED,
-            ..rest
+            ..Rest::default()
         };
-        let wait = |sim: &mut Sim<'_, '_, D>, rest: &Rest| -> Wait {
-            let before = sim.steps;
-            let at_rest = sim.settle(scene.limits.max_dwell_s, rest)?;
-            Ok((at_rest, sim.steps - before))
-        };
-        let waits = pool::map(1 + members.len(), self.screen.threads, |k| {
-            if k == 0 {
-                let _span = tracing::info_span!("verify: wait at p").entered();
-                return wait(&mut lock(&nominal), &rest);
-            }
-            let _span = tracing::info_span!("member: path and wait at p", member = k - 1).entered();
-            let mut sim = lock(&members[k - 1]);
-            sim.replay_rows(rows_to_p)?;
-            sim.data.ctrl_mut().copy_from_slice(&hold_ctrl);
-            wait(&mut sim, &calm)
-        });
-        (
-            nominal.into_inner().unwrap_or_else(|e| e.into_inner()),
-            waits,
-        )
+        wait(self.scene, sim, &calm)
     }
 
-    /// Stage 3: the nominal simulation waits `extra_dwell` more steps at p, then runs the
-    /// contact phase and the settle at the goal.
-    fn contact_phase(
+    /// Stages 3 and 4 as one batch: the nominal simulation waits `extra_dwell` more steps
+    /// at p, then runs the contact phase and the settle at the goal, writing its controls
+    /// to the tape; every member, behind it, waits at p up to `dwell`, replays them (where
+    /// its tip is after the contact phase is its arrival), then settles. The members'
+    /// replays are of use only if the nominal lands.
+    fn contact_phase_and_replays<'s>(
         &self,
-        nominal: &mut Sim<'_, '_, D>,
-        extra_dwell: usize,
-        law: &Schedule<D>,
-    ) -> Result<bool, Stop> {
-        let _span = tracing::info_span!("verify: contact phase and settle").entered();
-        nominal.hold_steps(extra_dwell)?;
-        nominal.follow(law)?;
-        nominal.hold_until_rest(
-            self.scene.goal_base,
-            self.scene.limits.max_settle_s,
-            &Rest::default(),
-        )
-    }
-
-    /// Stage 4: every member replays the rest of the plan: the wait at p up to `dwell`,
-    /// the contact phase (where its tip is when that ends is its arrival), then the settle.
-    fn replay_on_members(
-        &self,
+        nominal: &mut Sim<'s, '_, D>,
         members: &[Mutex<Sim<'_, '_, D>>],
         waits: &[Wait],
-        dwell: usize,
-        contact_phase: &[Row<D>],
-        settle: &[Row<D>],
-    ) -> Vec<Outcome<D>> {
+        after: &AfterP<'s, D>,
+    ) -> (Result<bool, Stop>, Vec<Outcome<D>>) {
+        enum Job<const D: usize> {
+            Nominal(Result<bool, Stop>),
+            Member(Outcome<D>),
+        }
+        let nominal = Mutex::new(nominal);
         let max_settle = rollout::MEMBER_SETTLE_FACTOR * self.scene.limits.max_settle_s;
-        pool::map(members.len(), self.screen.threads, |k| {
+        let ran = pool::map(1 + members.len(), self.screen.threads, |j| {
+            if j == 0 {
+                let _span = tracing::info_span!("verify: contact phase and settle").entered();
+                let _writing = after.tape.writing();
+                let mut guard = lock(&nominal);
+                let sim = &mut **guard;
+                return Job::Nominal((|| {
+                    sim.hold_steps(after.extra_dwell)?;
+                    sim.tape = Some(after.tape);
+                    sim.follow(after.law)?;
+                    sim.hold_until_rest(
+                        self.scene.goal_base,
+                        self.scene.limits.max_settle_s,
+                        &Rest::default(),
+                    )
+                })());
+            }
+            let k = j - 1;
             let _span = tracing::info_span!("member: replay", member = k).entered();
             let mut sim = lock(&members[k]);
             let mut arrival = f64::NAN;
             let settled = match &waits[k] {
                 Err(stop) => Err(stop.clone()),
                 Ok((_, waited)) => (|| {
-                    sim.hold_steps(dwell - waited)?;
-                    sim.replay_rows(contact_phase)?;
-                    arrival = sim.tip_error_now()?;
-                    sim.replay_rows(settle)?;
+                    sim.hold_steps(after.dwell - waited)?;
+                    let mut done = 0;
+                    loop {
+                        let (steps, closed) = after.tape.read_from(done);
+                        for u in &steps {
+                            if done == after.transfer_steps {
+                                arrival = sim.tip_error_now()?;
+                            }
+                            sim.data.ctrl_mut().copy_from_slice(u);
+                            sim.hold_steps(1)?;
+                            done += 1;
+                        }
+                        if closed && steps.is_empty() {
+                            break;
+                        }
+                    }
+                    if done <= after.transfer_steps {
+                        arrival = sim.tip_error_now()?;
+                    }
                     sim.settle(max_settle, &Rest::default())
                 })(),
             };
             let mut o = sim.conclude(settled);
             o.arrival_tip_error_m = arrival;
-            o
-        })
+            Job::Member(o)
+        });
+        let mut settled = Ok(false);
+        let mut replays = Vec::with_capacity(members.len());
+        for r in ran {
+            match r {
+                Job::Nominal(s) => settled = s,
+                Job::Member(o) => replays.push(o),
+            }
+        }
+        lock(&nominal).tape = None;
+        (settled, replays)
     }
 }

@@ -6,6 +6,7 @@ use super::deadline::Deadline;
 use super::decisive::Decisive;
 use super::effort::Effort;
 use super::outcome::{Outcome, RolloutPhases, Status, Stop};
+use super::tape::Tape;
 use crate::mujoco::{self, Data};
 use crate::world::damping::{ActiveDamping, SwingDamper};
 use crate::world::geometry::{dist, Point};
@@ -41,6 +42,8 @@ pub struct Sim<'a, 'm, const D: usize> {
     /// True once this run's result would be dropped (a candidate past its batch's cut, a
     /// speculative run no longer needed): the run then stops.
     pub cancel: Option<&'a (dyn Fn() -> bool + Sync)>,
+    /// Where every step's controls go as it is taken, for a replay running behind.
+    pub tape: Option<&'a Tape>,
     /// Steps taken.
     pub steps: usize,
     /// Stop at the first robot-obstacle contact (rollouts) or keep going and report the
@@ -88,6 +91,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             record,
             deadline,
             cancel: None,
+            tape: None,
             steps: 0,
             stop_on_touch,
             worst_touch: None,
@@ -132,6 +136,9 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             return Err(e.into());
         }
         self.steps += 1;
+        if let Some(t) = self.tape {
+            t.push(self.data.ctrl());
+        }
         if let Some(e) = &mut self.effort {
             e.update(self.data);
         }

@@ -9,8 +9,11 @@ pub mod effort;
 pub mod outcome;
 pub mod pool;
 pub mod rollout;
+pub mod starvation;
+pub mod tape;
 
 pub use deadline::Deadline;
 pub use driver::{Row, Sim, Suspended};
 pub use outcome::{Outcome, RolloutPhases, Status, Stop};
 pub use rollout::{Candidate, RolloutParams};
+pub use tape::Tape;

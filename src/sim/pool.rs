@@ -8,6 +8,7 @@
 //! so after each map the workers keep looking for work, yielding to the OS between looks,
 //! for [`LINGER`] before they sleep. A planner's batches, and a benchmark's plans, follow
 //! each other well within that.
+use super::starvation::{Starvation, Tally};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::{Duration, Instant};
@@ -102,7 +103,11 @@ where
     // owes a result to (on 2 cores, 4 threads measured 1.4x one thread's plan time quiet,
     // 2.0x beside a busy process; benches/python/scaling.py). Results do not depend on it.
     let asked = threads.clamp(1, MAX_WORKERS).min(cores());
-    let threads = asked.min(n.max(1));
+    let pool = (asked > 1).then(|| Pool::get(asked - 1));
+    // Workers that cannot get a core are not handed work (see `starvation`).
+    let starved = pool.is_some_and(|p| p.starvation.now());
+    let threads = if starved { 1 } else { asked.min(n.max(1)) };
+    let tally = Tally::default();
     let _map = tracing::info_span!("map", jobs = n, threads).entered();
     let next = AtomicUsize::new(0);
     // The end of the finished prefix at which `stop` held (n: not yet).
@@ -118,6 +123,7 @@ where
             }
             let _job = tracing::info_span!("job", index = i).entered();
             let w = state.get_or_insert_with(&init);
+            let timing = tally.start();
             let v = f(
                 w,
                 i,
@@ -126,6 +132,7 @@ where
                     index: i,
                 },
             );
+            drop(timing);
             let mut guard = out.lock().unwrap_or_else(|e| e.into_inner());
             let (slots, prefix) = &mut *guard;
             slots[i] = Some(v);
@@ -144,19 +151,20 @@ where
             }
         }
     };
-    if threads == 1 {
-        work();
-    } else {
-        // A worker asleep (no map for LINGER) joins late: the scope waits for it to wake.
-        let pool = Pool::get(asked - 1);
-        pool.wake(Duration::ZERO);
-        pool.threads.in_place_scope(|s| {
-            for _ in 1..threads {
-                s.spawn(|_| work());
-            }
-            work();
-        });
-        pool.wake(Duration::ZERO);
+    match pool {
+        Some(pool) if threads > 1 => {
+            // A worker asleep (no map for LINGER) joins late: the scope waits for it to wake.
+            pool.wake(Duration::ZERO);
+            pool.threads.in_place_scope(|s| {
+                for _ in 1..threads {
+                    s.spawn(|_| work());
+                }
+                work();
+            });
+            pool.wake(Duration::ZERO);
+            pool.starvation.judge(&tally);
+        }
+        _ => work(),
     }
     let (_, prefix) = out.into_inner().unwrap_or_else(|e| e.into_inner());
     let mut result: Vec<Option<T>> = prefix.into_iter().map(Some).collect();
@@ -169,6 +177,8 @@ where
 struct Pool {
     threads: rayon::ThreadPool,
     helpers: usize,
+    /// Whether its maps' threads got their cores lately.
+    starvation: Starvation,
     /// Which workers are lingering now.
     lingering: Arc<Vec<AtomicBool>>,
 }
@@ -193,6 +203,7 @@ impl Pool {
         let pool: &'static Pool = Box::leak(Box::new(Pool {
             threads,
             helpers,
+            starvation: Starvation::default(),
             lingering: Arc::new((0..helpers).map(|_| AtomicBool::new(false)).collect()),
         }));
         pools.push(pool);
@@ -286,6 +297,31 @@ mod tests {
             super::map(3, 2, |j| i * 3 + j).iter().sum::<usize>()
         });
         assert_eq!(v, vec![3, 12, 21, 30]);
+    }
+
+    #[test]
+    fn after_a_map_whose_threads_were_off_their_cores_maps_run_on_the_caller_alone() {
+        if super::cores() < 2 {
+            return;
+        }
+        // A job off its core for most of the map (here: asleep) starves it.
+        let caller = std::thread::current().id();
+        for _ in 0..5 {
+            super::map(2, 2, |_| std::thread::sleep(Duration::from_millis(30)));
+            // Another test's map may have judged the pool fed meanwhile: try again.
+            let ran_on = super::map(8, 2, |i| {
+                std::thread::sleep(Duration::from_micros(100));
+                (i, std::thread::current().id())
+            });
+            assert_eq!(
+                ran_on.iter().map(|r| r.0).collect::<Vec<_>>(),
+                (0..8).collect::<Vec<_>>()
+            );
+            if ran_on.iter().all(|r| r.1 == caller) {
+                return;
+            }
+        }
+        panic!("a starved pool kept handing work to its workers");
     }
 
     #[test]
