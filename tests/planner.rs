@@ -203,14 +203,15 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let batch = sampler.next_batch(&scene.region, &mut rng).unwrap();
         let plain = rollout_batch_until(&scene, &batch, &rp, 1, Deadline::NONE, &accept).unwrap();
-        // The work beside: a fixed number of polls, counting those that saw the flag.
-        let beside = |gave_up: &(dyn Fn() -> bool + Sync)| {
-            let mut seen = 0;
+        // The work beside: a fixed number of polls, stopping at the first that sees the flag.
+        let beside = |signals: &contact_rrt::sim::batch::Signals<'_>| {
             for _ in 0..20_000 {
-                seen += gave_up() as usize;
+                if (signals.cancelled)() {
+                    break;
+                }
                 std::hint::spin_loop();
             }
-            (gave_up(), seen)
+            ((signals.cancelled)(), (signals.rejected)())
         };
         for threads in [1, 2, 3] {
             let (out, side) = rollout_batch_beside(
@@ -227,12 +228,14 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
                 out, plain,
                 "seed {seed}, threads {threads}: outcomes differ"
             );
-            let (gave_up, _) = side.expect("the job beside candidate 0 always runs");
+            let (gave_up, rejected) = side.expect("the job beside candidate 0 always runs");
             let first = plain[0].as_ref().unwrap();
             let hopeless = first.arrival_tip_error_m > HOPELESS_ARRIVAL * tol;
             // Accepted: told to give up only if it arrived hopeless. Rejected: told so by the
             // end of the batch.
             if accept(first) {
+                // An accepted candidate 0 is never reported rejected.
+                assert!(!rejected, "seed {seed}, threads {threads}");
                 if threads == 1 {
                     assert_eq!(gave_up, hopeless, "seed {seed}");
                 } else if !hopeless {
@@ -241,7 +244,7 @@ fn work_beside_the_first_rollout_is_returned_only_when_it_may_be_of_use() {
                 kept += usize::from(!hopeless);
             } else if threads == 1 {
                 // Serially, candidate 0 has finished before the job beside starts.
-                assert!(gave_up, "seed {seed}");
+                assert!(gave_up && rejected, "seed {seed}");
                 given_up += 1;
             }
         }
@@ -321,5 +324,56 @@ fn first_batches_try_candidates_that_trail_the_part_into_place_first() {
             first_ordered > first_drawn && first_ordered * 4 >= 3 * seeds as usize,
             "first candidates landed: {first_ordered} in trail order, {first_drawn} drawn"
         );
+    }
+}
+
+/// plan.json without the timings (wall-clock) and trajectory.csv, of one plan.
+fn plan_files<const D: usize>(
+    scene: &contact_rrt::world::scene::Scene<D>,
+    cfg: &contact_rrt::planner::PlanConfig,
+) -> (String, Vec<u8>) {
+    use contact_rrt::app::report::{write_trajectory_csv, PlanJson};
+    let p = contact_rrt::planner::plan(scene, cfg).unwrap();
+    let mut v = serde_json::to_value(PlanJson::new(scene, &p)).unwrap();
+    v.as_object_mut().unwrap().remove("timings");
+    let mut csv = Vec::new();
+    write_trajectory_csv(&mut csv, scene, &p).unwrap();
+    (serde_json::to_string_pretty(&v).unwrap(), csv)
+}
+
+#[test]
+fn the_whole_plan_simulation_run_beside_the_rollout_is_the_one_run_after_it() {
+    use contact_rrt::planner::Method;
+    use contact_rrt::world::scene::{Overrides, Scene};
+    // On the 3-D arm the first rollout outlasts the way to p, so the contact phase and
+    // the settle run ahead too; on the pendulum only the way to p does.
+    let arm = Scene::<3>::open(
+        common::repo("models/ur5_paper_shelf_3d.xml"),
+        &Overrides::default(),
+    )
+    .unwrap();
+    let pendulum = pendulum();
+    for seed in 0..3 {
+        let cfg = |threads, ahead| contact_rrt::planner::PlanConfig {
+            ahead,
+            ..common::cfg(Method::Underactuated, seed, threads)
+        };
+        let after = plan_files(&arm, &cfg(1, false));
+        assert!(after.0.contains("\"success\": true"), "seed {seed}");
+        for threads in [1, 2, 3] {
+            assert_eq!(
+                plan_files(&arm, &cfg(threads, true)),
+                after,
+                "arm, seed {seed}"
+            );
+        }
+        let after = plan_files(&pendulum, &cfg(1, false));
+        for threads in [1, 2] {
+            assert_eq!(
+                plan_files(&pendulum, &cfg(threads, true)),
+                after,
+                "seed {seed}"
+            );
+        }
     }
 }

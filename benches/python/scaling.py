@@ -20,7 +20,7 @@ import subprocess
 import sys
 import time
 
-ROUNDS = 3
+ROUNDS = int(os.environ.get("ROUNDS", "3"))
 
 
 def spin():

@@ -5,7 +5,7 @@
 use super::failure::{miss, Problem, RobustHint};
 use super::plan::{PlanConfig, PlanError};
 use super::streams::{stream, ENSEMBLE_STREAM};
-use super::verify::{self, Prefix, Verified};
+use super::verify::{self, Started, Verified};
 use super::verify_robust::{verify_robust, MemberRollout, RobustVerdict};
 use crate::mujoco;
 use crate::robust::{Ensemble, RobustReport, Screen};
@@ -32,7 +32,7 @@ pub trait Policy<const D: usize>: Sync {
 
     /// Simulates the whole plan through `path` and the candidate `c` (whose rollout is
     /// `outcome`; an ensemble replaces it with its worst member's, for the sampler to
-    /// learn from). `prefix` is that simulation's first part if it ran already. A candidate
+    /// learn from). `started` is that simulation, or its first part, if it ran already. A candidate
     /// rejected before the whole-plan simulation ends is `Err(why)`.
     fn verify<'s>(
         &mut self,
@@ -40,7 +40,7 @@ pub trait Policy<const D: usize>: Sync {
         c: &Candidate<D>,
         outcome: &mut Outcome<D>,
         path: &[Point<D>],
-        prefix: Option<mujoco::Result<Prefix<'s, D>>>,
+        started: Option<mujoco::Result<Started<'s, D>>>,
         deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError>;
 
@@ -77,11 +77,12 @@ impl<const D: usize> Policy<D> for Nominal {
         c: &Candidate<D>,
         _outcome: &mut Outcome<D>,
         path: &[Point<D>],
-        prefix: Option<mujoco::Result<Prefix<'s, D>>>,
+        started: Option<mujoco::Result<Started<'s, D>>>,
         deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
-        Ok(Ok(match prefix {
-            Some(p) => verify::complete(scene, p?, Some(c), deadline),
+        Ok(Ok(match started.transpose()? {
+            Some(Started::Prefix(p)) => verify::complete(scene, p, Some(c), deadline),
+            Some(Started::Whole(v)) => v,
             None => verify::verify(scene, path, Some(c), deadline)?,
         }))
     }
@@ -240,7 +241,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
         c: &Candidate<D>,
         outcome: &mut Outcome<D>,
         path: &[Point<D>],
-        _prefix: Option<mujoco::Result<Prefix<'s, D>>>,
+        _started: Option<mujoco::Result<Started<'s, D>>>,
         deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
         let tol = scene.tolerance_m;

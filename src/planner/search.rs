@@ -8,7 +8,7 @@ use super::policy::Policy;
 use super::rrt::{self, RrtPath};
 use super::sampler::Sampler;
 use super::streams::{stream, RRT_STREAM, SAMPLER_STREAM};
-use super::verify::Prefix;
+use super::verify::{self, Started};
 use crate::mujoco;
 use crate::sim::Deadline;
 use crate::sim::{batch, Candidate, Outcome, Status};
@@ -36,15 +36,15 @@ pub struct Search<'s, 'c, const D: usize, P: Policy<D>> {
     policy: P,
 }
 
-/// Candidate 0's RRT path and the start of its whole-plan simulation, run beside its
-/// rollout.
+/// Candidate 0's RRT path and its whole-plan simulation (or the start of it), run beside
+/// its rollout.
 struct Ahead<'m, const D: usize> {
     path: Result<RrtPath<D>, rrt::RrtError<D>>,
     /// The RRT's random stream after it.
     rng: ChaCha8Rng,
     rrt_s: f64,
     /// None: the RRT found no path.
-    prefix: Option<mujoco::Result<Prefix<'m, D>>>,
+    started: Option<mujoco::Result<Started<'m, D>>>,
 }
 
 /// The finished part of a batch: its candidates and their outcomes, in batch order.
@@ -177,7 +177,8 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         let accept =
             |o: &Outcome<D>| cfg.early_exit && o.within(accept_now, tol) && policy.admits(o);
         let first = &candidates[0];
-        let ahead = |cancelled: &(dyn Fn() -> bool + Sync)| -> Option<Ahead<'s, D>> {
+        let ahead = |signals: &batch::Signals<'_>| -> Option<Ahead<'s, D>> {
+            let cancelled = signals.cancelled;
             if cancelled() || self.out_of_verifications() {
                 return None;
             }
@@ -186,7 +187,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             let path = self.rrt_to(first.p, &mut rng);
             let rrt_s = t.elapsed().as_secs_f64();
             let prefix = match &path {
-                Ok(p) => Some(super::verify::prefix(
+                Ok(p) => Some(verify::prefix(
                     scene,
                     &p.waypoints,
                     Some(first),
@@ -196,11 +197,29 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 Err(_) => None,
             };
             // Stopped part way: of no use.
-            (!cancelled()).then_some(Ahead {
+            if cancelled() {
+                return None;
+            }
+            // The rest of the simulation too, unless candidate 0 is rejected meanwhile:
+            // on arms its rollout outlasts the way to p.
+            let started = match prefix {
+                Some(Ok(p)) => {
+                    let whole = verify::complete_unless(
+                        scene,
+                        p,
+                        Some(first),
+                        self.deadline,
+                        signals.rejected,
+                    )?;
+                    Some(Ok(Started::Whole(whole)))
+                }
+                other => other.map(|r| r.map(Started::Prefix)),
+            };
+            Some(Ahead {
                 path,
                 rng,
                 rrt_s,
-                prefix,
+                started,
             })
         };
         let ahead_job: Option<&batch::Beside<'_, Option<Ahead<'s, D>>>> =
@@ -282,11 +301,11 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
     ) -> Result<bool, PlanError> {
         let tol = self.scene.tolerance_m;
         let t = Instant::now();
-        let (path, prefix) = match ready {
+        let (path, started) = match ready {
             Some(a) => {
                 self.rrt_rng = a.rng;
                 self.plan.timings.rrt_s += a.rrt_s;
-                (a.path, a.prefix)
+                (a.path, a.started)
             }
             None => {
                 let mut rng = self.rrt_rng.clone();
@@ -310,7 +329,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             c,
             outcome,
             &path.waypoints,
-            prefix,
+            started,
             self.deadline,
         )?;
         // A candidate the ensemble's member rollouts rejected had no whole-plan verification.

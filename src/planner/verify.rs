@@ -5,7 +5,7 @@
 use crate::mujoco::{self, Data};
 use crate::sim::effort::Effort;
 use crate::sim::Deadline;
-use crate::sim::{Candidate, Outcome, Row, Sim, Stop, Suspended};
+use crate::sim::{Candidate, Outcome, Row, Sim, Status, Stop, Suspended};
 use crate::world::damping::ActiveDamping;
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
@@ -148,6 +148,38 @@ pub fn complete<const D: usize>(
     c: Option<&Candidate<D>>,
     deadline: Deadline,
 ) -> Verified<D> {
+    complete_polling(scene, prefix, c, deadline, None)
+}
+
+/// A whole-plan simulation as far as it ran beside the candidate's rollout.
+pub enum Started<'m, const D: usize> {
+    /// Up to the contact phase ([`complete`] goes on).
+    Prefix(Prefix<'m, D>),
+    /// Whole.
+    Whole(Verified<D>),
+}
+
+/// [`complete`], stopped if `cancel` turns true on the way (None: the rest of the
+/// simulation is then lost): run beside the rollout before it is known to pass.
+pub fn complete_unless<const D: usize>(
+    scene: &Scene<D>,
+    prefix: Prefix<'_, D>,
+    c: Option<&Candidate<D>>,
+    deadline: Deadline,
+    cancel: &(dyn Fn() -> bool + Sync),
+) -> Option<Verified<D>> {
+    let v = complete_polling(scene, prefix, c, deadline, Some(cancel));
+    // A simulation that ended before the flag turned is whole all the same.
+    (!(cancel() && matches!(v.outcome.status, Status::TimeLimit))).then_some(v)
+}
+
+fn complete_polling<const D: usize>(
+    scene: &Scene<D>,
+    prefix: Prefix<'_, D>,
+    c: Option<&Candidate<D>>,
+    deadline: Deadline,
+    cancel: Option<&(dyn Fn() -> bool + Sync)>,
+) -> Verified<D> {
     let Prefix {
         mut data,
         sim,
@@ -157,6 +189,7 @@ pub fn complete<const D: usize>(
     } = prefix;
     let _span = tracing::info_span!("verify: contact phase and settle").entered();
     let mut sim = Sim::resume(scene, &mut data, sim, deadline);
+    sim.cancel = cancel;
     let mut contact_end = None;
     let settled = so_far.and_then(|_| {
         if let Some(c) = c {

@@ -53,15 +53,25 @@ pub fn rollout_batch_until<const D: usize>(
     Ok(out)
 }
 
-/// Work run beside a batch's first rollout, given the flag that says it is no longer of use.
-pub type Beside<'a, B> = dyn Fn(&(dyn Fn() -> bool + Sync)) -> B + Sync + 'a;
+/// What work beside a batch's first rollout can poll: whether it is no longer worth doing
+/// (candidate 0 rejected, or looking hopeless), and whether it is of no use at all
+/// (candidate 0 rejected).
+pub struct Signals<'a> {
+    /// Candidate 0 was rejected or looks hopeless ([`HOPELESS_ARRIVAL`]).
+    pub cancelled: &'a (dyn Fn() -> bool + Sync),
+    /// Candidate 0 was rejected.
+    pub rejected: &'a (dyn Fn() -> bool + Sync),
+}
+
+/// Work run beside a batch's first rollout, given the [`Signals`] to poll.
+pub type Beside<'a, B> = dyn Fn(&Signals<'_>) -> B + Sync + 'a;
 
 /// [`rollout_batch_until`], with `beside` run next to candidate 0's rollout (on another
 /// worker, if there is one): work that is of use only if candidate 0 is accepted, such as
-/// the start of its whole-plan simulation. `beside` gets a flag to poll, which turns true
-/// once candidate 0 is rejected or looks hopeless (see [`HOPELESS_ARRIVAL`]); its result is
-/// returned if it ran. The outcomes are the same as [`rollout_batch_until`]'s at any
-/// thread count.
+/// its whole-plan simulation. `beside` gets [`Signals`] to poll; its result is returned if
+/// it ran. Once candidate 0 is accepted no later candidate starts: the batch ends with
+/// `beside`, and their outcomes would be dropped. The outcomes are the same as
+/// [`rollout_batch_until`]'s at any thread count.
 pub fn rollout_batch_beside<const D: usize, B: Send>(
     scene: &Scene<D>,
     candidates: &[Candidate<D>],
@@ -74,12 +84,15 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
     enum Job<const D: usize, B> {
         Rollout(Option<Outcome<D>>),
         Beside(B),
+        /// Not rolled out: candidate 0 was accepted, so the batch ends with `beside`.
+        Skipped,
     }
     let n = candidates.len();
     // Jobs: candidate 0, then `beside` (if any), then candidates 1.. .
     let extra = usize::from(beside.is_some() && n > 0);
     let candidate = |job: usize| if job == 0 { 0 } else { job - extra };
     let give_up_beside = AtomicBool::new(false);
+    let (zero_rejected, zero_accepted) = (AtomicBool::new(false), AtomicBool::new(false));
     let made = Mutex::new(None);
     let out = pool::map_until_with(
         n + extra,
@@ -90,8 +103,15 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
             if job == 1 && extra == 1 {
                 let beside = beside.expect("a job for it");
                 let cancelled = || give_up_beside.load(Ordering::SeqCst) || cut.passed();
+                let rejected = || zero_rejected.load(Ordering::SeqCst) || cut.passed();
                 let _span = tracing::info_span!("beside").entered();
-                return Job::Beside(beside(&cancelled));
+                return Job::Beside(beside(&Signals {
+                    cancelled: &cancelled,
+                    rejected: &rejected,
+                }));
+            }
+            if extra == 1 && job > 1 && zero_accepted.load(Ordering::SeqCst) {
+                return Job::Skipped;
             }
             if data.is_none() {
                 match Data::new(&scene.model) {
@@ -116,8 +136,17 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
             let c = &candidates[candidate(job)];
             let _span = tracing::info_span!("rollout", candidate = candidate(job)).entered();
             let o = rollout_cancellable(scene, data, c, params, deadline, hooks);
-            if job == 0 && !accept(&o) {
-                give_up_beside.store(true, Ordering::SeqCst);
+            if job == 0 {
+                let accepted = accept(&o);
+                let flag = if accepted {
+                    &zero_accepted
+                } else {
+                    &zero_rejected
+                };
+                flag.store(true, Ordering::SeqCst);
+                if !accepted {
+                    give_up_beside.store(true, Ordering::SeqCst);
+                }
             }
             Job::Rollout(Some(o))
         },
@@ -127,6 +156,8 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
             Some(Job::Beside(_)) => matches!(&prefix[0], Job::Rollout(Some(o)) if accept(o)),
             // A worker without a Data stops the batch; the error is returned below.
             Some(Job::Rollout(None)) | None => true,
+            // Never in a finished prefix: the batch stops with `beside`, before it.
+            Some(Job::Skipped) => true,
         },
     );
     if let Some(e) = made.into_inner().unwrap_or_else(|e| e.into_inner()) {
@@ -137,7 +168,7 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
         match job {
             Some(Job::Rollout(o)) => outcomes.push(o),
             Some(Job::Beside(b)) => side = Some(b),
-            None => outcomes.push(None),
+            Some(Job::Skipped) | None => outcomes.push(None),
         }
     }
     // A cut beside job leaves one slot too many.
