@@ -5,6 +5,12 @@ time in ms from the plan's start. Gaps in a lane are waits: a thread looking for
 one the OS did not run.
 
     python3 benches/python/timeline.py TRACE.json OUT.svg [TITLE]
+    python3 benches/python/timeline.py --predict TRACE.json [THREADS ...]
+
+--predict bounds the plan's time on more threads from the trace (Brent's bound, per pool
+map: the longest job, or all its jobs' time shared among the threads, whichever is more;
+time outside maps stays serial). Jobs that wait on another job (the robust check's
+members) make it optimistic; the threads' co-run slowdown is not in it.
 """
 import json
 import sys
@@ -92,7 +98,35 @@ def draw(events, title):
     return "\n".join(out) + "\n"
 
 
+def predict(events, counts):
+    """Plan time on each thread count of `counts`, bounded from the trace's maps."""
+    _, ss = spans(events)
+    plan = next(s for s in ss if s[2] == "plan")
+    maps = [s for s in ss if s[2] == "map" and s[0] == plan[0]]
+    jobs = [s for s in ss if s[2] == "job"]
+    serial = (plan[5] - plan[4]) - sum(m[5] - m[4] for m in maps)
+    out = {}
+    for n in counts:
+        t = serial
+        for m in maps:
+            inside = [j[5] - j[4] for j in jobs if m[4] <= j[4] <= m[5]]
+            if inside:
+                t += max(max(inside), sum(inside) / n)
+        out[n] = t / 1000
+    return out
+
+
 def main():
+    if len(sys.argv) >= 3 and sys.argv[1] == "--predict":
+        with open(sys.argv[2]) as f:
+            events = json.load(f)
+        counts = [int(n) for n in sys.argv[3:]] or [1, 2, 4, 8, 16]
+        p = predict(events, counts)
+        print("| threads | plan time bound (ms) | / 1 thread |")
+        print("|---|---|---|")
+        for n in counts:
+            print(f"| {n} | {p[n]:.2f} | {p[n] / p[counts[0]]:.2f} |")
+        return
     if len(sys.argv) not in (3, 4):
         raise SystemExit(__doc__)
     with open(sys.argv[1]) as f:

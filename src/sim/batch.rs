@@ -81,12 +81,6 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
     accept: &(dyn Fn(&Outcome<D>) -> bool + Sync),
     beside: Option<&Beside<'_, B>>,
 ) -> mujoco::Result<(Vec<Option<Outcome<D>>>, Option<B>)> {
-    enum Job<const D: usize, B> {
-        Rollout(Option<Outcome<D>>),
-        Beside(B),
-        /// Not rolled out: candidate 0 was accepted, so the batch ends with `beside`.
-        Skipped,
-    }
     let n = candidates.len();
     // Jobs: candidate 0, then `beside` (if any), then candidates 1.. .
     let extra = usize::from(beside.is_some() && n > 0);
@@ -94,6 +88,18 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
     let give_up_beside = AtomicBool::new(false);
     let (zero_rejected, zero_accepted) = (AtomicBool::new(false), AtomicBool::new(false));
     let made = Mutex::new(None);
+    // Candidate 0's verdict, for the work beside it and the candidates after it.
+    let decided = |accepted: bool| {
+        let flag = if accepted {
+            &zero_accepted
+        } else {
+            &zero_rejected
+        };
+        flag.store(true, Ordering::SeqCst);
+        if !accepted {
+            give_up_beside.store(true, Ordering::SeqCst);
+        }
+    };
     let out = pool::map_until_with(
         n + extra,
         threads,
@@ -137,16 +143,7 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
             let _span = tracing::info_span!("rollout", candidate = candidate(job)).entered();
             let o = rollout_cancellable(scene, data, c, params, deadline, hooks);
             if job == 0 {
-                let accepted = accept(&o);
-                let flag = if accepted {
-                    &zero_accepted
-                } else {
-                    &zero_rejected
-                };
-                flag.store(true, Ordering::SeqCst);
-                if !accepted {
-                    give_up_beside.store(true, Ordering::SeqCst);
-                }
+                decided(accept(&o));
             }
             Job::Rollout(Some(o))
         },
@@ -163,8 +160,24 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
     if let Some(e) = made.into_inner().unwrap_or_else(|e| e.into_inner()) {
         return Err(e);
     }
+    Ok(split(out, n))
+}
+
+/// A batch's jobs: a candidate's rollout (None: no Data for it), the work beside candidate
+/// 0, or a candidate not rolled out because candidate 0 was accepted.
+enum Job<const D: usize, B> {
+    Rollout(Option<Outcome<D>>),
+    Beside(B),
+    Skipped,
+}
+
+/// The `n` candidates' outcomes in order, and the work beside's result.
+fn split<const D: usize, B>(
+    jobs: Vec<Option<Job<D, B>>>,
+    n: usize,
+) -> (Vec<Option<Outcome<D>>>, Option<B>) {
     let (mut outcomes, mut side) = (Vec::with_capacity(n), None);
-    for job in out {
+    for job in jobs {
         match job {
             Some(Job::Rollout(o)) => outcomes.push(o),
             Some(Job::Beside(b)) => side = Some(b),
@@ -173,5 +186,5 @@ pub fn rollout_batch_beside<const D: usize, B: Send>(
     }
     // A cut beside job leaves one slot too many.
     outcomes.truncate(n);
-    Ok((outcomes, side))
+    (outcomes, side)
 }
