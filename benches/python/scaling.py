@@ -8,7 +8,8 @@ each thread count (default 1, 2 and all cores), interleaved in rounds so that dr
 the machine's speed hits every setting alike, it runs `BIN bench SCENE --method
 underactuated --trials TRIALS --threads T --json` and prints the median and p90 plan time
 and the plans per second (trials over the bench's wall time), then each setting's median
-over the rounds and its ratio to one thread. Environment: ROUNDS (3), ROBUST (ensemble
+over the rounds and its ratio to one thread (the median over rounds of the ratio within a
+round, where the runs are next to each other in time). Environment: ROUNDS (3), ROBUST (ensemble
 sizes, e.g. "0,4": each row's ratio is then also given to the nominal median of its build
 and thread count), SEED (the first seed, 0), LOADS ("quiet,one busy process"). Several binaries (comma-separated: an old
 build beside the new one) are interleaved in the same rounds, each row named by its
@@ -72,9 +73,13 @@ def main():
             rate = statistics.median(r[2] for r in rs)
             ok = min(r[3] for r in rs)
             m = med[b, k, t]
-            nominal = f"{m / med[b, 0, t]:.2f}" if 0 in ROBUST else "-"
+            # Ratios within each round (runs next to each other), then their median: the
+            # host's drift between rounds cancels.
+            def paired(other):
+                return statistics.median(r[0] / o[0] for r, o in zip(rs, runs[other]))
+            nominal = f"{paired((b, 0, t)):.2f}" if 0 in ROBUST else "-"
             print(f"| {load} | {os.path.basename(b)} | {k} | {t} | {1e3 * m:.2f} | {1e3 * p90:.2f} "
-                  f"| {rate:.1f} | {ok}/{trials} | {m / med[b, k, threads[0]]:.2f} | {nominal} |",
+                  f"| {rate:.1f} | {ok}/{trials} | {paired((b, k, threads[0])):.2f} | {nominal} |",
                   flush=True)
 
 

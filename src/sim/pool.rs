@@ -162,7 +162,10 @@ where
                 work();
             });
             pool.wake(Duration::ZERO);
-            pool.starvation.judge(&tally);
+            if pool.starvation.judge(&tally) {
+                // Lingering workers would take turns on the cores with the planner's thread.
+                pool.dismissed.store(true, Ordering::SeqCst);
+            }
         }
         _ => work(),
     }
@@ -181,6 +184,8 @@ struct Pool {
     starvation: Starvation,
     /// Which workers are lingering now.
     lingering: Arc<Vec<AtomicBool>>,
+    /// Set when the workers were found starved: lingering workers go to sleep.
+    dismissed: Arc<AtomicBool>,
 }
 
 impl Pool {
@@ -205,6 +210,7 @@ impl Pool {
             helpers,
             starvation: Starvation::default(),
             lingering: Arc::new((0..helpers).map(|_| AtomicBool::new(false)).collect()),
+            dismissed: Arc::new(AtomicBool::new(false)),
         }));
         pools.push(pool);
         pool
@@ -213,10 +219,12 @@ impl Pool {
     /// Starts every worker that is not lingering yet on a linger: it runs whatever jobs
     /// arrive, and sleeps once none has for [`LINGER`] (and at least `first` has passed).
     fn wake(&self, first: Duration) {
+        self.dismissed.store(false, Ordering::SeqCst);
         if self.lingering.iter().all(|l| l.load(Ordering::SeqCst)) {
             return;
         }
         let lingering = Arc::clone(&self.lingering);
+        let dismissed = Arc::clone(&self.dismissed);
         self.threads.spawn_broadcast(move |ctx| {
             // A worker already lingering runs this job from inside its linger: leave.
             let me = &lingering[ctx.index()];
@@ -225,7 +233,9 @@ impl Pool {
             }
             let start = Instant::now();
             let (mut last, mut spins) = (start, 0u32);
-            while last.elapsed() < LINGER || start.elapsed() < first {
+            while (last.elapsed() < LINGER || start.elapsed() < first)
+                && !dismissed.load(Ordering::Relaxed)
+            {
                 match rayon::yield_now() {
                     Some(rayon::Yield::Executed) => last = Instant::now(),
                     _ => {

@@ -118,17 +118,19 @@ impl Starvation {
         s.until.is_some_and(|t| Instant::now() < t)
     }
 
-    /// Judges a map that used the workers by its tally: starved, the next maps keep off
-    /// them for the backoff (which then doubles); fed, the backoff starts over.
-    pub fn judge(&self, tally: &Tally) {
+    /// Judges a map that used the workers by its tally: starved (true), the next maps keep
+    /// off them for the backoff (which then doubles); fed, the backoff starts over.
+    pub fn judge(&self, tally: &Tally) -> bool {
         let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        if tally.off_share() > STARVED {
+        let starved = tally.off_share() > STARVED;
+        if starved {
             let wait = s.next.unwrap_or(BACKOFF[0]);
             s.until = Some(Instant::now() + wait);
             s.next = Some((wait * 2).min(BACKOFF[1]));
         } else {
             *s = Backoff::default();
         }
+        starved
     }
 }
 
@@ -148,10 +150,10 @@ mod tests {
         let s = Starvation::default();
         assert!(!s.now());
         // 4% off a core (quiet), and 100 us off (noise): fed.
-        s.judge(&tally(10_000, 400));
-        s.judge(&tally(500, 100));
+        assert!(!s.judge(&tally(10_000, 400)));
+        assert!(!s.judge(&tally(500, 100)));
         assert!(!s.now());
-        s.judge(&tally(10_000, 3_000));
+        assert!(s.judge(&tally(10_000, 3_000)));
         assert!(s.now());
         assert_eq!(s.state.lock().unwrap().next, Some(2 * BACKOFF[0]));
         s.judge(&tally(10_000, 3_000));
