@@ -89,6 +89,56 @@ fn a_traced_plan_records_its_phases_on_every_thread_and_plans_the_same() {
         std::fs::read(traced.join("trajectory.csv")).unwrap(),
         std::fs::read(plain.join("trajectory.csv")).unwrap()
     );
+    draws_as_a_timeline(&traced.join("trace.json"), &dir.path().join("timeline.svg"));
+}
+
+/// benches/python/timeline.py draws the trace with a lane per thread, and bounds the plan's
+/// time on more threads no higher than on one (skipped without python3).
+fn draws_as_a_timeline(trace: &std::path::Path, svg: &std::path::Path) {
+    let script = repo("benches/python/timeline.py");
+    let Ok(run) = Command::new("python3")
+        .arg(&script)
+        .arg(trace)
+        .arg(svg)
+        .output()
+    else {
+        return;
+    };
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let drawn = std::fs::read_to_string(svg).unwrap();
+    assert!(
+        drawn.starts_with("<svg") && drawn.contains(">main</text>"),
+        "{drawn}"
+    );
+    assert!(drawn.contains(">contact-rrt-0</text>"), "{drawn}");
+    let run = Command::new("python3")
+        .arg(&script)
+        .arg("--predict")
+        .arg(trace)
+        .args(["1", "2", "8"])
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let table = String::from_utf8(run.stdout).unwrap();
+    let bound = |n: &str| -> f64 {
+        let row = table
+            .lines()
+            .find(|l| l.starts_with(&format!("| {n} |")))
+            .unwrap();
+        row.split('|').nth(2).unwrap().trim().parse().unwrap()
+    };
+    assert!(
+        bound("8") <= bound("2") && bound("2") <= bound("1"),
+        "{table}"
+    );
 }
 
 #[test]

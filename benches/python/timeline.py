@@ -94,6 +94,16 @@ def draw(events, title):
         out.append(f'<text x="{x:.2f}" y="{y + 17}" text-anchor="middle">{k * step:g}</text>')
         k += 1
     out.append(f'<text x="{width - RIGHT}" y="{y + 32}" text-anchor="end">ms from the plan\'s start</text>')
+    # A legend of the span kinds drawn.
+    x, ly = LEFT, y + 48
+    for name in [n for n in COLOURS if any(s[2] == n for s in ss)] + ["plan, batch, map, job"]:
+        fill = COLOURS.get(name, CONTAINER)
+        if x + 14 + 6.5 * len(name) > width - RIGHT:
+            x, ly = LEFT, ly + 16
+        out.append(f'<rect x="{x}" y="{ly - 10}" width="10" height="10" fill="{fill}" stroke="#555" stroke-width="0.3"/>')
+        out.append(f'<text x="{x + 14}" y="{ly}">{escape(name)}</text>')
+        x += 14 + 6.5 * len(name) + 16
+    out[0] = out[0].replace(f'height="{height}"', f'height="{ly + 12}"')
     out.append("</svg>")
     return "\n".join(out) + "\n"
 
