@@ -314,11 +314,13 @@ mod tests {
         if super::cores() < 2 {
             return;
         }
-        // A job off its core for most of the map (here: asleep) starves it.
+        // Jobs off their cores for most of two maps in a row (here: asleep) starve them.
         let caller = std::thread::current().id();
-        for _ in 0..5 {
-            super::map(2, 2, |_| std::thread::sleep(Duration::from_millis(30)));
-            // Another test's map may have judged the pool fed meanwhile: try again.
+        // Other tests' maps, fed, may come between (they end within a second): try again.
+        for _ in 0..50 {
+            for _ in 0..2 {
+                super::map(2, 2, |_| std::thread::sleep(Duration::from_millis(30)));
+            }
             let ran_on = super::map(8, 2, |i| {
                 std::thread::sleep(Duration::from_micros(100));
                 (i, std::thread::current().id())

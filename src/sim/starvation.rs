@@ -4,8 +4,9 @@
 //! on the pendulum, the pool's threads then spent 17-32% of their jobs' wall time off a
 //! core (0.1-4% on a quiet machine), and 2 threads took 1.5x one thread's plan time. So
 //! each map measures its jobs' time off a core (wall time less the thread's CPU time);
-//! after a map whose threads lost more than [`STARVED`] of it, maps run on the calling
-//! thread alone for a backoff (doubling while it lasts), then try the workers again.
+//! after [`STRIKES`] maps in a row whose threads lost more than [`STARVED`] of it, maps run
+//! on the calling thread alone for a backoff (doubling while it lasts), then try the
+//! workers again.
 //! Results never depend on it: maps give the same results at any thread count.
 use std::sync::atomic::{AtomicU64, Ordering};
 use std::sync::Mutex;
@@ -109,7 +110,14 @@ pub struct Starvation {
 struct Backoff {
     until: Option<Instant>,
     next: Option<Duration>,
+    /// Starved maps in a row.
+    strikes: u32,
 }
+
+/// Starved maps in a row before the workers are kept off: a process's first map, and a
+/// rare one later, measured 20-36% off a core on a quiet machine (page faults, the OS
+/// moving a thread); beside a busy process every map was.
+const STRIKES: u32 = 2;
 
 impl Starvation {
     /// True while maps should run on the calling thread alone.
@@ -118,19 +126,23 @@ impl Starvation {
         s.until.is_some_and(|t| Instant::now() < t)
     }
 
-    /// Judges a map that used the workers by its tally: starved (true), the next maps keep
-    /// off them for the backoff (which then doubles); fed, the backoff starts over.
+    /// Judges a map that used the workers by its tally. Starved for the [`STRIKES`]th time
+    /// in a row (or again after a backoff): the next maps keep off the workers for the
+    /// backoff, which then doubles, and this returns true. Fed: it all starts over.
     pub fn judge(&self, tally: &Tally) -> bool {
         let mut s = self.state.lock().unwrap_or_else(|e| e.into_inner());
-        let starved = tally.off_share() > STARVED;
-        if starved {
-            let wait = s.next.unwrap_or(BACKOFF[0]);
-            s.until = Some(Instant::now() + wait);
-            s.next = Some((wait * 2).min(BACKOFF[1]));
-        } else {
+        if tally.off_share() <= STARVED {
             *s = Backoff::default();
+            return false;
         }
-        starved
+        s.strikes += 1;
+        if s.strikes < STRIKES {
+            return false;
+        }
+        let wait = s.next.unwrap_or(BACKOFF[0]);
+        s.until = Some(Instant::now() + wait);
+        s.next = Some((wait * 2).min(BACKOFF[1]));
+        true
     }
 }
 
@@ -153,12 +165,18 @@ mod tests {
         assert!(!s.judge(&tally(10_000, 400)));
         assert!(!s.judge(&tally(500, 100)));
         assert!(!s.now());
+        // One starved map is a strike; a fed one clears it.
+        assert!(!s.judge(&tally(10_000, 3_000)));
+        assert!(!s.now());
+        assert!(!s.judge(&tally(10_000, 0)));
+        assert!(!s.judge(&tally(10_000, 3_000)));
         assert!(s.judge(&tally(10_000, 3_000)));
         assert!(s.now());
         assert_eq!(s.state.lock().unwrap().next, Some(2 * BACKOFF[0]));
-        s.judge(&tally(10_000, 3_000));
+        // Starved again after a backoff: a longer one at once.
+        assert!(s.judge(&tally(10_000, 3_000)));
         assert_eq!(s.state.lock().unwrap().next, Some(4 * BACKOFF[0]));
-        s.judge(&tally(10_000, 0));
+        assert!(!s.judge(&tally(10_000, 0)));
         assert!(!s.now());
         assert_eq!(s.state.lock().unwrap().next, None);
     }
