@@ -159,11 +159,12 @@ impl Default for PlanConfig {
 /// Wall-clock time per phase, s.
 #[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Timings {
-    /// Pseudo-goal sampling and batched rollouts.
+    /// Pseudo-goal sampling and batched rollouts, with the work beside them (candidate 0's
+    /// RRT and whole-plan simulation).
     pub rollouts_s: f64,
     /// RRT and shortcutting.
     pub rrt_s: f64,
-    /// Simulating the whole plan.
+    /// Simulating the whole plan after the batch (what did not run beside the rollout).
     pub verify_s: f64,
     /// Robust plans: rolling candidates out on the ensemble's members (the nominal
     /// simulation to p beside them) when the members rejected the candidate before any
