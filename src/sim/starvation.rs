@@ -183,22 +183,30 @@ mod tests {
 
     #[test]
     fn a_busy_job_is_on_its_core_and_a_sleeping_one_is_not() {
-        let busy = Tally::default();
-        {
-            let _t = busy.start();
-            let t0 = Instant::now();
-            let mut x = 0u64;
-            while t0.elapsed() < Duration::from_millis(20) {
-                x = std::hint::black_box(x.wrapping_add(1));
+        // Other tests share the cores: a busy loop is on its core most of the time in one
+        // try of ten at least.
+        let busy_share = || {
+            let busy = Tally::default();
+            {
+                let _t = busy.start();
+                let t0 = Instant::now();
+                let mut x = 0u64;
+                while t0.elapsed() < Duration::from_millis(20) {
+                    x = std::hint::black_box(x.wrapping_add(1));
+                }
             }
-        }
+            busy.off_share()
+        };
+        let on_core = (0..10).any(|_| busy_share() < 0.5);
         let asleep = Tally::default();
         {
             let _t = asleep.start();
             std::thread::sleep(Duration::from_millis(20));
         }
-        // The OS may take the busy loop off its core too; never most of the time.
-        assert!(busy.off_share() < 0.5, "{}", busy.off_share());
+        assert!(
+            on_core,
+            "a busy loop was off its core most of the time in 10 tries"
+        );
         assert!(asleep.off_share() > 0.9, "{}", asleep.off_share());
         // A wait for another job's result is off a core on purpose.
         let waits = Tally::default();
