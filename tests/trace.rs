@@ -30,36 +30,54 @@ fn spans(trace: &serde_json::Value) -> (BTreeMap<String, usize>, Vec<String>) {
     (counts, threads)
 }
 
+/// `plan` on the pendulum (seed 3, 2 threads) into `out`, traced or not.
+fn plan_into(out: &std::path::Path, trace: bool) {
+    let scene = repo("models/pendulum_shelf.xml");
+    let mut cmd = Command::new(bin());
+    cmd.args([
+        "plan",
+        scene.to_str().unwrap(),
+        "--seed",
+        "3",
+        "--threads",
+        "2",
+    ])
+    .arg("--out")
+    .arg(out);
+    if trace {
+        cmd.arg("--trace");
+    }
+    let run = cmd.output().unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 #[test]
 fn a_traced_plan_records_its_phases_on_every_thread_and_plans_the_same() {
-    let scene = repo("models/pendulum_shelf.xml");
     let dir = tempfile::tempdir().unwrap();
     let (traced, plain) = (dir.path().join("traced"), dir.path().join("plain"));
-    for (out, trace) in [(&traced, true), (&plain, false)] {
-        let mut cmd = Command::new(bin());
-        cmd.args([
-            "plan",
-            scene.to_str().unwrap(),
-            "--seed",
-            "3",
-            "--threads",
-            "2",
-        ])
-        .arg("--out")
-        .arg(out);
-        if trace {
-            cmd.arg("--trace");
+    plan_into(&plain, false);
+    // The worker runs a job unless the OS kept it off its core until the planner's thread
+    // had taken them all (other tests share the cores): a few tries.
+    let mut tries = 0;
+    let counts = loop {
+        tries += 1;
+        plan_into(&traced, true);
+        let trace: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(traced.join("trace.json")).unwrap()).unwrap();
+        let (counts, threads) = spans(&trace);
+        assert!(threads.iter().any(|t| t == "main"), "{threads:?}");
+        if threads.iter().any(|t| t.starts_with("contact-rrt-")) {
+            break counts;
         }
-        let run = cmd.output().unwrap();
         assert!(
-            run.status.success(),
-            "{}",
-            String::from_utf8_lossy(&run.stderr)
+            tries < 5,
+            "no worker ran a job in {tries} traced plans: {threads:?}"
         );
-    }
-    let trace: serde_json::Value =
-        serde_json::from_slice(&std::fs::read(traced.join("trace.json")).unwrap()).unwrap();
-    let (counts, threads) = spans(&trace);
+    };
     for name in [
         "plan",
         "batch",
@@ -76,12 +94,6 @@ fn a_traced_plan_records_its_phases_on_every_thread_and_plans_the_same() {
         );
     }
     assert_eq!(counts["plan"], 1);
-    // The pool's worker ran a job beside the planner's own thread.
-    assert!(threads.iter().any(|t| t == "main"), "{threads:?}");
-    assert!(
-        threads.iter().any(|t| t.starts_with("contact-rrt-")),
-        "{threads:?}"
-    );
     // The trace is one more file of the set; the plan is the untraced one's.
     let manifest = std::fs::read_to_string(traced.join("manifest.json")).unwrap();
     assert!(manifest.contains("\"trace.json\""), "{manifest}");
