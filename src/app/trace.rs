@@ -49,7 +49,7 @@ impl Recording {
     pub fn finish(self) -> Vec<u8> {
         // Dropping the guard writes the rest and ends the writer thread.
         drop(self.guard);
-        let b = self.buffer.0.lock().unwrap_or_else(|e| e.into_inner());
-        b.clone()
+        let mut b = self.buffer.0.lock().unwrap_or_else(|e| e.into_inner());
+        std::mem::take(&mut *b)
     }
 }

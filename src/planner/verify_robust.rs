@@ -370,10 +370,7 @@ impl<const D: usize> Check<'_, D> {
         };
         drop(got);
         let _span = tracing::info_span!("member: path and wait at p").entered();
-        for u in &ctrl {
-            sim.data.ctrl_mut().copy_from_slice(u);
-            sim.hold_steps(1)?;
-        }
+        sim.replay_controls(ctrl.iter().map(Vec::as_slice))?;
         sim.data.ctrl_mut().copy_from_slice(&hold);
         let calm = Rest {
             speed: CALM_SPEED,
@@ -428,14 +425,14 @@ impl<const D: usize> Check<'_, D> {
                     let mut done = 0;
                     loop {
                         let (steps, closed) = after.tape.read_from(done);
-                        for u in &steps {
-                            if done == after.transfer_steps {
-                                arrival = sim.tip_error_now()?;
-                            }
-                            sim.data.ctrl_mut().copy_from_slice(u);
-                            sim.hold_steps(1)?;
-                            done += 1;
+                        // The contact phase's part of these, then its end (the arrival).
+                        let contact = after.transfer_steps.saturating_sub(done).min(steps.len());
+                        sim.replay_controls(steps[..contact].iter().map(Vec::as_slice))?;
+                        if contact < steps.len() && done + contact == after.transfer_steps {
+                            arrival = sim.tip_error_now()?;
                         }
+                        sim.replay_controls(steps[contact..].iter().map(Vec::as_slice))?;
+                        done += steps.len();
                         if closed && steps.is_empty() {
                             break;
                         }
@@ -458,7 +455,6 @@ impl<const D: usize> Check<'_, D> {
                 Job::Member(o) => replays.push(o),
             }
         }
-        lock(&nominal).tape = None;
         (settled, replays)
     }
 }

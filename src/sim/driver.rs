@@ -416,8 +416,16 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
 
     /// One step per row with that row's controls.
     pub fn replay_rows(&mut self, rows: &[Row<D>]) -> Result<(), Stop> {
-        for r in rows {
-            self.data.ctrl_mut().copy_from_slice(&r.ctrl);
+        self.replay_controls(rows.iter().map(|r| &r.ctrl[..]))
+    }
+
+    /// One step per entry with those controls (one value per actuator).
+    pub fn replay_controls<'c>(
+        &mut self,
+        ctrl: impl IntoIterator<Item = &'c [f64]>,
+    ) -> Result<(), Stop> {
+        for u in ctrl {
+            self.data.ctrl_mut().copy_from_slice(u);
             self.step()?;
         }
         Ok(())
