@@ -292,6 +292,9 @@ fn rejected_candidates_member_rollouts_are_not_verify_time() {
     let t = &v["timings"];
     let rejected = v["robust"]["rejected_by_rollouts"].as_u64().unwrap();
     assert!(rejected > 0, "the ensemble rejected no candidate: {v}");
+    // Member rollouts screen candidates once a plan's replays have missed.
+    let missed = v["robust"]["rejected_whole_plans"].as_u64().unwrap();
+    assert!(missed > 0, "screened before any plan missed: {v}");
     assert!(t["members_s"].as_f64().unwrap() > 0.0, "{t}");
     if v["verifications"] == 0 {
         assert_eq!(t["verify_s"].as_f64().unwrap(), 0.0, "{t}");

@@ -391,6 +391,37 @@ fn a_robust_ur5_plan_does_not_depend_on_the_thread_count() {
 }
 
 #[test]
+fn member_rollouts_screen_candidates_only_after_a_plan_missed_on_the_members() {
+    // Until a plan's replays miss, the replays decide alone: a plan accepted at its first
+    // whole-plan check rolled nothing out on the members.
+    let scene = pendulum();
+    let mut first_time = 0;
+    for seed in 0..6 {
+        let p = plan(
+            &scene,
+            &PlanConfig {
+                seed,
+                threads: 2,
+                robust: robust(4),
+                ..PlanConfig::default()
+            },
+        )
+        .unwrap();
+        assert!(p.success, "seed {seed}: {:?}", p.failure);
+        let v = serde_json::to_value(PlanJson::new(&scene, &p)).unwrap();
+        let r = &v["robust"];
+        let count = |k: &str| r[k].as_u64().unwrap();
+        assert!(count("member_replays") >= 4, "seed {seed}: {r}");
+        if count("rejected_whole_plans") == 0 {
+            first_time += 1;
+            assert_eq!(count("member_rollouts"), 0, "seed {seed}: {r}");
+            assert_eq!(count("rejected_by_rollouts"), 0, "seed {seed}: {r}");
+        }
+    }
+    assert!(first_time > 0, "no plan was accepted at its first check");
+}
+
+#[test]
 fn an_ensemble_no_plan_serves_is_named_with_what_to_change() {
     // Obstacles 6 cm off, with a 3 cm tolerance: no open-loop plan lands in both worlds.
     let out = Command::cargo_bin("contact-rrt")

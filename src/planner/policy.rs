@@ -114,6 +114,11 @@ pub struct EnsemblePolicy<'c, const D: usize> {
     arrival_tolerance_m: f64,
     /// Misses per member so far: checks run the likeliest to fail first.
     misses: Vec<usize>,
+    /// Candidates are rolled out on the members before their whole plan is checked: from
+    /// the first plan whose replays missed on. Until then the replays decide alone, as
+    /// they would have: on held-out seeds (pendulum 1000-1029, UR5 strip 1000-1007) the
+    /// member rollouts, a fifth of a robust plan's work, never rejected a candidate.
+    screening: bool,
     /// The last verified plan's replays on the members (None: the nominal failed).
     replays: Option<Vec<Outcome<D>>>,
     report: RobustReport,
@@ -138,6 +143,7 @@ impl<'c, const D: usize> EnsemblePolicy<'c, D> {
             needed: cfg.robust.needed(ensemble.len()),
             arrival_tolerance_m: cfg.robust.arrival_tolerance_m.unwrap_or(scene.tolerance_m),
             misses: vec![0; ensemble.len()],
+            screening: false,
             ensemble,
             params: &cfg.rollout,
             threads: cfg.threads,
@@ -233,8 +239,8 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
         o.risk(scene.tolerance_m, scene.limits.max_settle_s)
     }
 
-    /// The candidate's rollout on the members, beside the whole-plan simulation, whose
-    /// wait at p is timed for the slowest member ([`verify_robust`]).
+    /// The candidate's rollout on the members (once screening), beside the whole-plan
+    /// simulation, whose wait at p is timed for the slowest member ([`verify_robust`]).
     fn verify<'s>(
         &mut self,
         scene: &'s Scene<D>,
@@ -246,7 +252,11 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
         let tol = scene.tolerance_m;
         let law = c.contact_phase_law(scene)?;
-        let order = likeliest_misses_first(&self.misses);
+        let order = if self.screening {
+            likeliest_misses_first(&self.misses)
+        } else {
+            Vec::new()
+        };
         let screen = Screen {
             order: &order,
             allowed_misses: self.ensemble.len() - self.needed,
@@ -260,15 +270,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
             dwell_steps: outcome.dwell_steps,
             params: self.params,
         };
-        let verdict = verify_robust(
-            scene,
-            &self.ensemble,
-            path,
-            job,
-            screen,
-            self.needed,
-            deadline,
-        )?;
+        let verdict = verify_robust(scene, &self.ensemble, path, job, screen, deadline)?;
         let (members, verified) = match verdict {
             RobustVerdict::Rejected { member_rollouts } => {
                 self.replays = None;
@@ -313,6 +315,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
             }
         }
         self.report.rejected_whole_plans += 1;
+        self.screening = true;
         Err(Problem::ReplaysMissed {
             pass,
             ran: self.report.members.len(),
@@ -330,11 +333,14 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
     fn hint(&self) -> Option<RobustHint> {
         let r = &self.report;
         (r.rejected_by_rollouts + r.rejected_whole_plans > 0).then(|| RobustHint {
+            // Missed, and never landed a rollout (a member the screen has not reached yet
+            // is not named).
             never_landed: r
                 .member_rollout_passes
                 .iter()
-                .filter(|(_, n)| *n == 0)
-                .map(|(p, _)| p.label())
+                .zip(&self.misses)
+                .filter(|((_, n), &missed)| *n == 0 && missed > 0)
+                .map(|((p, _), _)| p.label())
                 .collect(),
         })
     }

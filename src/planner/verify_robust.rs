@@ -1,7 +1,7 @@
 //! The robust whole-plan check: the whole-plan simulation beside the ensemble's rollouts of
-//! the candidate, with the wait at p timed for the slowest-settling member, then the plan's
-//! controls replayed on every member. Its four stages are the four functions below
-//! [`verify_robust`].
+//! the candidate (when the policy screens with them), with the wait at p timed for the
+//! slowest-settling member, then the plan's controls replayed on every member. Its four
+//! stages are the four functions below [`verify_robust`].
 use super::verify::{into_verified, to_path_end, Verified};
 use crate::mujoco::{self, Data};
 use crate::robust::{Ensemble, Screen};
@@ -70,8 +70,9 @@ struct Check<'a, const D: usize> {
 }
 
 /// The robust whole-plan check of `c` reached along `path`:
-/// 1. the nominal simulation up to p, beside the candidate's member rollouts (the likeliest
-///    to miss first, stopping at too many misses: then `Rejected`);
+/// 1. the nominal simulation up to p, beside the candidate's rollouts on the members of
+///    `screen.order` (the likeliest to miss first, stopping at too many misses: then
+///    `Rejected`; none when the order is empty);
 /// 2. the nominal waits at p until at rest (at most `crrt_max_dwell`; a part still moving
 ///    then goes on from its state) and every member (replaying the nominal controls so far)
 ///    until calm ([`CALM_SPEED`]); the plan's wait is the longest of them,
@@ -91,7 +92,6 @@ pub fn verify_robust<const D: usize>(
     path: &[Point<D>],
     job: MemberRollout<'_, D>,
     screen: Screen,
-    needed: usize,
     deadline: Deadline,
 ) -> mujoco::Result<RobustVerdict<D>> {
     let check = Check {
@@ -100,7 +100,7 @@ pub fn verify_robust<const D: usize>(
         screen: &screen,
         deadline,
     };
-    let tape = Tape::default();
+    let (way_to_p, tape) = (Tape::default(), Tape::default());
     let mut datas: Vec<Data> = ensemble
         .members
         .iter()
@@ -113,9 +113,9 @@ pub fn verify_robust<const D: usize>(
     let mut data = Data::new(&scene.model)?;
     let nominal = Sim::start_recording(scene, &mut data, deadline)?;
     let initial_qpos = nominal.data.qpos().to_vec();
-    let at_p = check.to_p_and_wait(nominal, path, job, &members)?;
-    let lands = |o: &&Outcome<D>| screen.lands(o);
-    let pass = at_p.member_rollouts.iter().flatten().filter(lands).count();
+    let at_p = check.to_p_and_wait(nominal, &way_to_p, path, job, &members)?;
+    let misses = |o: &&Outcome<D>| !screen.lands(o);
+    let missed = at_p.member_rollouts.iter().flatten().filter(misses).count();
     let AtP {
         nominal,
         to_p,
@@ -123,7 +123,7 @@ pub fn verify_robust<const D: usize>(
         rows_to_p,
         waits,
     } = at_p;
-    if pass < needed {
+    if missed > screen.allowed_misses {
         return Ok(RobustVerdict::Rejected { member_rollouts });
     }
     // The nominal simulation failed: nothing to replay on the members.
@@ -227,43 +227,59 @@ struct AfterP<'t, const D: usize> {
     tape: &'t Tape,
 }
 
-/// The nominal simulation's way to p, for the members' waits to start from: the controls
-/// of every step and the control held at p (None: it did not get there).
-type WayToP = Option<(Vec<Vec<f64>>, Vec<f64>)>;
+/// The nominal simulation's way to p, for the members to replay behind it: every step's
+/// controls on the tape as they come, then (once known) the control held at p (None: it
+/// did not get there).
+struct Way<'t> {
+    tape: &'t Tape,
+    hold: Mutex<Option<Option<Vec<f64>>>>,
+    known: std::sync::Condvar,
+}
 
-/// The way to p, once known, and the signal that it is.
-type Way = (Mutex<Option<WayToP>>, std::sync::Condvar);
-
-/// Publishes the way to p when set, or (dropped unset) that there is none: a member's
-/// wait never waits for a nominal simulation that stopped.
-struct Published<'w>(&'w Way);
-
-impl Published<'_> {
-    fn set(self, way: WayToP) {
-        *lock(&self.0 .0) = Some(way);
-        self.0 .1.notify_all();
+impl Way<'_> {
+    /// The control held at p, once the nominal simulation has got there or stopped.
+    fn hold(&self) -> Option<Vec<f64>> {
+        let mut got = lock(&self.hold);
+        while got.is_none() {
+            got = starvation::waiting(|| self.known.wait(got)).unwrap_or_else(|e| e.into_inner());
+        }
+        got.clone().flatten()
     }
 }
 
-impl Drop for Published<'_> {
+/// Publishes the control held at p when set, or (dropped unset) that there is none, and
+/// closes the tape: a member never waits for a nominal simulation that stopped (a panic
+/// too).
+struct Published<'w, 't>(&'w Way<'t>);
+
+impl Published<'_, '_> {
+    fn set(self, hold: Option<Vec<f64>>) {
+        *lock(&self.0.hold) = Some(hold);
+    }
+}
+
+impl Drop for Published<'_, '_> {
     fn drop(&mut self) {
-        let mut w = lock(&self.0 .0);
+        let mut w = lock(&self.0.hold);
         if w.is_none() {
             *w = Some(None);
         }
-        self.0 .1.notify_all();
+        self.0.known.notify_all();
+        drop(w);
+        self.0.tape.close();
     }
 }
 
 impl<const D: usize> Check<'_, D> {
     /// Stages 1 and 2 as one batch: the nominal simulation to p (the path, then p
-    /// commanded) and its wait at p, then the candidate's member rollouts (likeliest misses
-    /// first), then each member's replay of the way to p and its wait there. It stops once
-    /// too many member rollouts missed, so the members' waits run only for a candidate the
-    /// rollouts keep; they wait for the nominal to reach p.
+    /// commanded) and its wait at p, then the candidate's rollouts on the screen's members
+    /// (likeliest misses first), then each member's replay of the way to p and its wait
+    /// there. It stops once too many member rollouts missed, so the members' waits run
+    /// only for a candidate the rollouts keep; they wait for the nominal to reach p.
     fn to_p_and_wait<'a, 'm>(
         &self,
         nominal: Sim<'a, 'm, D>,
+        way_to_p: &'a Tape,
         path: &[Point<D>],
         job: MemberRollout<'_, D>,
         members: &[Mutex<Sim<'_, '_, D>>],
@@ -271,14 +287,18 @@ impl<const D: usize> Check<'_, D> {
         let screen = self.screen;
         let k = screen.order.len();
         let nominal = Mutex::new(nominal);
-        let way: Way = (Mutex::new(None), std::sync::Condvar::new());
+        let way = Way {
+            tape: way_to_p,
+            hold: Mutex::new(None),
+            known: std::sync::Condvar::new(),
+        };
         let misses = |j: &ToP<D>| match j {
             ToP::Member(Ok(o)) => !screen.lands(o),
             ToP::Member(Err(_)) => true,
             ToP::Nominal(..) | ToP::Wait(_) => false,
         };
         let ran = pool::map_until(
-            1 + 2 * k,
+            1 + k + members.len(),
             screen.threads,
             |j| match j {
                 0 => self.nominal_to_p(&mut lock(&nominal), path, job.candidate, &way),
@@ -314,27 +334,28 @@ impl<const D: usize> Check<'_, D> {
         })
     }
 
-    /// Stage 1's nominal simulation to p, whose way there it publishes for the members'
-    /// waits (on every path out, a panic too: they block until it is known), then its
-    /// wait at p until at rest.
-    fn nominal_to_p(
+    /// Stage 1's nominal simulation to p, whose way there it writes to the tape for the
+    /// members to replay behind it, then the control it holds at p (the members block
+    /// until both are known: they are on every path out, a panic too), then its wait at p
+    /// until at rest.
+    fn nominal_to_p<'a>(
         &self,
-        sim: &mut Sim<'_, '_, D>,
+        sim: &mut Sim<'a, '_, D>,
         path: &[Point<D>],
         c: &Candidate<D>,
-        way: &Way,
+        way: &Way<'a>,
     ) -> ToP<D> {
         let publish = Published(way);
         let to_p = {
             let _span = tracing::info_span!("verify: path").entered();
-            to_path_end(self.scene, sim, path).and_then(|_| sim.command(c.p).map_err(Stop::from))
+            sim.tape = Some(way.tape);
+            let to_p = to_path_end(self.scene, sim, path)
+                .and_then(|_| sim.command(c.p).map_err(Stop::from));
+            sim.tape = None;
+            to_p
         };
-        let rows = sim
-            .rows()
-            .map(|r| r.iter().map(|r| r.ctrl.clone()).collect());
-        let rows: Vec<Vec<f64>> = rows.unwrap_or_default();
-        let steps = rows.len();
-        publish.set(to_p.is_ok().then(|| (rows, sim.data.ctrl().to_vec())));
+        let steps = sim.rows().map_or(0, <[_]>::len);
+        publish.set(to_p.is_ok().then(|| sim.data.ctrl().to_vec()));
         let waited = to_p.is_ok().then(|| {
             let _span = tracing::info_span!("verify: wait at p").entered();
             wait(self.scene, sim, &Rest::default())
@@ -357,20 +378,17 @@ impl<const D: usize> Check<'_, D> {
         ))
     }
 
-    /// Stage 2 for a member: once the nominal way to p is known, its controls replayed,
-    /// then p held until calm ([`CALM_SPEED`]).
-    fn member_to_p(&self, sim: &mut Sim<'_, '_, D>, way: &Way) -> Wait {
-        let mut got = lock(&way.0);
-        while got.is_none() {
-            got = starvation::waiting(|| way.1.wait(got)).unwrap_or_else(|e| e.into_inner());
+    /// Stage 2 for a member: the nominal way to p replayed behind it, then the control
+    /// held at p until calm ([`CALM_SPEED`]).
+    fn member_to_p(&self, sim: &mut Sim<'_, '_, D>, way: &Way<'_>) -> Wait {
+        let _span = tracing::info_span!("member: path and wait at p").entered();
+        for steps in way.tape.chunks() {
+            sim.replay_controls(steps.iter().map(Vec::as_slice))?;
         }
-        let Some(Some((ctrl, hold))) = got.clone() else {
+        let Some(hold) = way.hold() else {
             // The nominal did not get to p: this wait is not used.
             return Err(Stop::TimeLimit);
         };
-        drop(got);
-        let _span = tracing::info_span!("member: path and wait at p").entered();
-        sim.replay_controls(ctrl.iter().map(Vec::as_slice))?;
         sim.data.ctrl_mut().copy_from_slice(&hold);
         let calm = Rest {
             speed: CALM_SPEED,
@@ -423,8 +441,7 @@ impl<const D: usize> Check<'_, D> {
                 Ok((_, waited)) => (|| {
                     sim.hold_steps(after.dwell - waited)?;
                     let mut done = 0;
-                    loop {
-                        let (steps, closed) = after.tape.read_from(done);
+                    for steps in after.tape.chunks() {
                         // The contact phase's part of these, then its end (the arrival).
                         let contact = after.transfer_steps.saturating_sub(done).min(steps.len());
                         sim.replay_controls(steps[..contact].iter().map(Vec::as_slice))?;
@@ -433,9 +450,6 @@ impl<const D: usize> Check<'_, D> {
                         }
                         sim.replay_controls(steps[contact..].iter().map(Vec::as_slice))?;
                         done += steps.len();
-                        if closed && steps.is_empty() {
-                            break;
-                        }
                     }
                     if done <= after.transfer_steps {
                         arrival = sim.tip_error_now()?;

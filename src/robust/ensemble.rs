@@ -125,7 +125,8 @@ pub fn perturbed_model<const D: usize>(
 /// How to run a check on the members: in which order, and when to stop.
 #[derive(Debug, Clone, Copy)]
 pub struct Screen<'o> {
-    /// Member indices in the order to simulate them (the likeliest to fail first).
+    /// Member indices in the order to simulate them (the likeliest to fail first; empty:
+    /// none).
     pub order: &'o [usize],
     /// Stop once more members than this have missed.
     pub allowed_misses: usize,

@@ -1,6 +1,6 @@
 //! The controls of a simulation as it runs, for others to replay while it goes on: the
-//! robust check's members replay the nominal contact phase step for step behind it,
-//! instead of after it (on 2 threads the other core would idle meanwhile).
+//! robust check's members replay the nominal way to p and contact phase step for step
+//! behind it, instead of after it (on 2 threads the other core would idle meanwhile).
 use std::sync::{Condvar, Mutex, MutexGuard};
 
 /// Readers are woken once per this many steps (and at the end): a wake-up costs a
@@ -57,13 +57,44 @@ impl Tape {
 
     /// The steps from `from` on, once there are any (waiting for the writer), and whether
     /// the tape is closed: an empty result means it ended before `from`.
-    pub fn read_from(&self, from: usize) -> (Vec<Vec<f64>>, bool) {
+    fn read_from(&self, from: usize) -> (Vec<Vec<f64>>, bool) {
         let mut s = self.lock();
         while s.ctrl.len() <= from && !s.closed {
             s = super::starvation::waiting(|| self.grew.wait(s)).unwrap_or_else(|e| e.into_inner());
         }
         let steps = s.ctrl.get(from..).map(<[_]>::to_vec).unwrap_or_default();
         (steps, s.closed)
+    }
+
+    /// Every step's controls from the first, in runs as they come, until the tape closes.
+    pub fn chunks(&self) -> Chunks<'_> {
+        Chunks {
+            tape: self,
+            done: 0,
+            ended: false,
+        }
+    }
+}
+
+/// The runs of a tape's steps as a reader gets them (see [`Tape::chunks`]).
+pub struct Chunks<'t> {
+    tape: &'t Tape,
+    done: usize,
+    ended: bool,
+}
+
+impl Iterator for Chunks<'_> {
+    type Item = Vec<Vec<f64>>;
+
+    fn next(&mut self) -> Option<Self::Item> {
+        if self.ended {
+            return None;
+        }
+        let (steps, closed) = self.tape.read_from(self.done);
+        self.done += steps.len();
+        // Closed, the read got everything left: the next would be empty.
+        self.ended = closed;
+        (!steps.is_empty()).then_some(steps)
     }
 }
 
@@ -93,5 +124,23 @@ mod tests {
             reader.join().unwrap()
         });
         assert_eq!(read, (0..100).map(|k| vec![k as f64]).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn chunks_behind_a_writer_are_every_step_in_order_then_none() {
+        let tape = Tape::default();
+        let read = std::thread::scope(|s| {
+            let reader = s.spawn(|| tape.chunks().flatten().collect::<Vec<_>>());
+            let _w = tape.writing();
+            for k in 0..1000 {
+                tape.push(&[k as f64]);
+            }
+            drop(_w);
+            reader.join().unwrap()
+        });
+        assert_eq!(read, (0..1000).map(|k| vec![k as f64]).collect::<Vec<_>>());
+        let closed_empty = Tape::default();
+        closed_empty.close();
+        assert_eq!(closed_empty.chunks().count(), 0);
     }
 }
