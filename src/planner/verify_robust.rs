@@ -275,7 +275,8 @@ impl<const D: usize> Check<'_, D> {
     /// commanded) and its wait at p, then the candidate's rollouts on the screen's members
     /// (likeliest misses first), then each member's replay of the way to p and its wait
     /// there. It stops once too many member rollouts missed, so the members' waits run
-    /// only for a candidate the rollouts keep; they wait for the nominal to reach p.
+    /// only for a candidate the rollouts keep; they replay the nominal's way to p behind
+    /// it, from the tape.
     fn to_p_and_wait<'a, 'm>(
         &self,
         nominal: Sim<'a, 'm, D>,
