@@ -199,6 +199,27 @@ fn robust_plans_do_not_depend_on_the_thread_count() {
 }
 
 #[test]
+fn the_robust_nominal_way_to_p_run_beside_the_rollout_is_the_one_run_after_it() {
+    // With an ensemble the robust check's nominal way to p and wait there run beside
+    // candidate 0's rollout: the plan is the one that runs them in the check.
+    let scene = pendulum();
+    for seed in 0..3 {
+        let cfg = |threads, ahead| PlanConfig {
+            seed,
+            threads,
+            ahead,
+            robust: robust(4),
+            ..PlanConfig::default()
+        };
+        let after = json(&scene, &cfg(1, false));
+        assert!(after.contains("\"success\": true"), "seed {seed}: {after}");
+        for threads in [1, 2, 3] {
+            assert_eq!(json(&scene, &cfg(threads, true)), after, "seed {seed}");
+        }
+    }
+}
+
+#[test]
 fn robust_plans_survive_low_damping_where_nominal_ones_fail() {
     // The case: hinge damping x0.1 leaves the pendulum swinging when a plan timed
     // for nominal damping leaves the pseudo goal. Both planners roll batches out in the

@@ -164,3 +164,41 @@ fn trace_needs_an_output_directory() {
     let err = String::from_utf8_lossy(&run.stderr);
     assert!(err.contains("--out"), "{err}");
 }
+
+#[test]
+fn a_robust_plan_runs_its_nominal_way_to_p_beside_the_first_rollout_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = repo("models/pendulum_shelf.xml");
+    let run = Command::new(bin())
+        .args([
+            "plan",
+            scene.to_str().unwrap(),
+            "--seed",
+            "1003",
+            "--robust",
+            "4",
+        ])
+        .args(["--threads", "1", "--trace", "--out"])
+        .arg(dir.path())
+        .output()
+        .unwrap();
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let trace: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(dir.path().join("trace.json")).unwrap()).unwrap();
+    let (counts, _) = spans(&trace);
+    // Accepted at its first check: one way to p, run in the batch beside candidate 0, and
+    // each member's way behind it in the check.
+    assert_eq!(counts.get("beside"), Some(&1), "{counts:?}");
+    assert_eq!(counts.get("verify: path"), Some(&1), "{counts:?}");
+    assert_eq!(counts.get("verify: wait at p"), Some(&1), "{counts:?}");
+    assert_eq!(
+        counts.get("member: path and wait at p"),
+        Some(&4),
+        "{counts:?}"
+    );
+    assert_eq!(counts.get("member rollout"), None, "{counts:?}");
+}

@@ -83,7 +83,8 @@ impl<const D: usize> Policy<D> for Nominal {
         Ok(Ok(match started.transpose()? {
             Some(Started::Prefix(p)) => verify::complete(scene, p, Some(c), deadline),
             Some(Started::Whole(v)) => v,
-            None => verify::verify(scene, path, Some(c), deadline)?,
+            // Made only for an ensemble.
+            Some(Started::RobustToP(_)) | None => verify::verify(scene, path, Some(c), deadline)?,
         }))
     }
 
@@ -247,9 +248,13 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
         c: &Candidate<D>,
         outcome: &mut Outcome<D>,
         path: &[Point<D>],
-        _started: Option<mujoco::Result<Started<'s, D>>>,
+        started: Option<mujoco::Result<Started<'s, D>>>,
         deadline: Deadline,
     ) -> Result<Result<Verified<D>, Problem>, PlanError> {
+        let started = match started.transpose()? {
+            Some(Started::RobustToP(s)) => Some(s),
+            _ => None,
+        };
         let tol = scene.tolerance_m;
         let law = c.contact_phase_law(scene)?;
         let order = if self.screening {
@@ -270,7 +275,7 @@ impl<const D: usize> Policy<D> for EnsemblePolicy<'_, D> {
             dwell_steps: outcome.dwell_steps,
             params: self.params,
         };
-        let verdict = verify_robust(scene, &self.ensemble, path, job, screen, deadline)?;
+        let verdict = verify_robust(scene, &self.ensemble, path, job, screen, started, deadline)?;
         let (members, verified) = match verdict {
             RobustVerdict::Rejected { member_rollouts } => {
                 self.replays = None;

@@ -9,6 +9,7 @@ use super::rrt::{self, RrtPath};
 use super::sampler::Sampler;
 use super::streams::{stream, RRT_STREAM, SAMPLER_STREAM};
 use super::verify::{self, Started};
+use super::verify_robust;
 use crate::mujoco;
 use crate::sim::Deadline;
 use crate::sim::{batch, Candidate, Outcome, Status};
@@ -166,10 +167,11 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
     /// Rolls `candidates` out, stopping (with early exit) at the first accepted one (the
     /// same one at any thread count): what follows sees the finished prefix only.
     ///
-    /// Without an ensemble, candidate 0's RRT and whole-plan simulation up to its contact
-    /// phase run beside its rollout: they are of use if it is accepted (the verified
-    /// candidate is then candidate 0), which on the pendulum is half the time. They start
-    /// from a copy of the RRT's random stream, so the plan is the same as if they ran after.
+    /// Candidate 0's RRT and whole-plan simulation (with an ensemble, the nominal part of
+    /// the robust check up to p) run beside its rollout: they are of use if it is accepted
+    /// (the verified candidate is then candidate 0), which on the pendulum is half the
+    /// time. They start from a copy of the RRT's random stream, so the plan is the same as
+    /// if they ran after.
     fn roll_out(&self, candidates: &[Candidate<D>]) -> Result<Rolled<'s, D>, PlanError> {
         let (scene, cfg, tol) = (self.scene, self.cfg, self.scene.tolerance_m);
         let accept_now = tol - self.margin;
@@ -186,6 +188,26 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             let mut rng = self.rrt_rng.clone();
             let path = self.rrt_to(first.p, &mut rng);
             let rrt_s = t.elapsed().as_secs_f64();
+            if self.policy.robust() {
+                // The robust check's nominal way to p and wait there; its members follow
+                // in the check, once the candidate is accepted.
+                let started = path.as_ref().ok().map(|p| {
+                    verify_robust::nominal_to_p(
+                        scene,
+                        &p.waypoints,
+                        first,
+                        self.deadline,
+                        Some(cancelled),
+                    )
+                    .map(Started::RobustToP)
+                });
+                return (!cancelled()).then_some(Ahead {
+                    path,
+                    rng,
+                    rrt_s,
+                    started,
+                });
+            }
             let prefix = match &path {
                 Ok(p) => Some(verify::prefix(
                     scene,
@@ -223,7 +245,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             })
         };
         let ahead_job: Option<&batch::Beside<'_, Option<Ahead<'s, D>>>> =
-            (!self.policy.robust() && cfg.early_exit && cfg.ahead).then_some(&ahead);
+            (cfg.early_exit && cfg.ahead).then_some(&ahead);
         let (outcomes, ahead) = batch::rollout_batch_beside(
             scene,
             candidates,

@@ -157,6 +157,25 @@ pub enum Started<'m, const D: usize> {
     Prefix(Prefix<'m, D>),
     /// Whole.
     Whole(Verified<D>),
+    /// The robust check's nominal simulation to p and its wait there
+    /// ([`super::verify_robust`] goes on).
+    RobustToP(RobustToP<'m, D>),
+}
+
+/// The robust check's nominal simulation up to p and its wait at p, as far as it ran
+/// beside the candidate's rollout: the robust check goes on from it bit for bit.
+pub struct RobustToP<'m, const D: usize> {
+    pub(super) data: Data<'m>,
+    pub(super) sim: Suspended<D>,
+    pub(super) initial_qpos: Vec<f64>,
+    /// How the way to p went.
+    pub(super) to_p: Result<(), Stop>,
+    /// Every step's controls on the way to p, for the members to replay.
+    pub(super) way: Vec<Vec<f64>>,
+    /// The control held at p (None: not reached).
+    pub(super) hold: Option<Vec<f64>>,
+    /// The wait at p: at rest in time, and its steps (None: not reached).
+    pub(super) wait: Option<Result<(bool, usize), Stop>>,
 }
 
 /// [`complete`], stopped if `cancel` turns true on the way (None: the rest of the

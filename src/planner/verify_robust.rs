@@ -2,11 +2,12 @@
 //! the candidate (when the policy screens with them), with the wait at p timed for the
 //! slowest-settling member, then the plan's controls replayed on every member. Its four
 //! stages are the four functions below [`verify_robust`].
-use super::verify::{into_verified, to_path_end, Verified};
+use super::verify::{into_verified, to_path_end, RobustToP, Verified};
 use crate::mujoco::{self, Data};
 use crate::robust::{Ensemble, Screen};
 use crate::sim::Deadline;
-use crate::sim::{pool, rollout, starvation, Candidate, Outcome, RolloutParams, Sim, Stop, Tape};
+use crate::sim::{pool, rollout, starvation, Candidate, Outcome, RolloutParams, Sim, Stop};
+use crate::sim::{Suspended, Tape};
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
@@ -92,6 +93,7 @@ pub fn verify_robust<const D: usize>(
     path: &[Point<D>],
     job: MemberRollout<'_, D>,
     screen: Screen,
+    started: Option<RobustToP<'_, D>>,
     deadline: Deadline,
 ) -> mujoco::Result<RobustVerdict<D>> {
     let check = Check {
@@ -110,10 +112,15 @@ pub fn verify_robust<const D: usize>(
         .iter_mut()
         .map(|d| Sim::start_replay(scene, d, deadline).map(Mutex::new))
         .collect::<mujoco::Result<Vec<_>>>()?;
-    let mut data = Data::new(&scene.model)?;
-    let nominal = Sim::start_recording(scene, &mut data, deadline)?;
-    let initial_qpos = nominal.data.qpos().to_vec();
-    let at_p = check.to_p_and_wait(nominal, &way_to_p, path, job, &members)?;
+    let (mut data, suspended, done) = nominal_start(scene, started)?;
+    let nominal = match suspended {
+        Some(s) => Sim::resume(scene, &mut data, s, deadline),
+        None => Sim::start_recording(scene, &mut data, deadline)?,
+    };
+    let initial_qpos = done
+        .as_ref()
+        .map_or_else(|| nominal.data.qpos().to_vec(), |d| d.initial_qpos.clone());
+    let at_p = check.to_p_and_wait(nominal, done, &way_to_p, path, job, &members)?;
     let misses = |o: &&Outcome<D>| !screen.lands(o);
     let missed = at_p.member_rollouts.iter().flatten().filter(misses).count();
     let AtP {
@@ -152,11 +159,7 @@ pub fn verify_robust<const D: usize>(
             return failed(verified, member_rollouts, 0.0, 0.0);
         }
     };
-    let member_dwell = |w: &Wait| w.as_ref().ok().map(|(_, n)| *n);
-    let dwell = waits[1..]
-        .iter()
-        .filter_map(member_dwell)
-        .fold(nominal_dwell, usize::max);
+    let dwell = longest_wait(nominal_dwell, &waits[1..]);
     let dt = scene.model.timestep_s();
     let transfer_steps = (job.law.duration_s() / dt).ceil() as usize;
     let after_p = AfterP {
@@ -187,6 +190,101 @@ pub fn verify_robust<const D: usize>(
 
 /// A wait at p: at rest (or calm) in time, and the steps it took.
 type Wait = Result<(bool, usize), Stop>;
+
+/// The plan's wait at p, steps: the longest of the nominal's and the members' that got
+/// there.
+fn longest_wait(nominal: usize, members: &[Wait]) -> usize {
+    members
+        .iter()
+        .filter_map(|w| w.as_ref().ok().map(|(_, n)| *n))
+        .fold(nominal, usize::max)
+}
+
+/// Stage 1's nominal part, already simulated beside the candidate's rollout.
+struct Done {
+    initial_qpos: Vec<f64>,
+    to_p: Result<(), Stop>,
+    way: Vec<Vec<f64>>,
+    hold: Option<Vec<f64>>,
+    wait: Option<Wait>,
+}
+
+/// The nominal simulation's Data, and where it goes on from: the way to p and the wait
+/// there that ran beside the candidate's rollout, or (None) a fresh start in stage 1.
+fn nominal_start<'m, const D: usize>(
+    scene: &'m Scene<D>,
+    started: Option<RobustToP<'m, D>>,
+) -> mujoco::Result<(Data<'m>, Option<Suspended<D>>, Option<Done>)> {
+    Ok(match started {
+        Some(s) => {
+            let done = Done {
+                initial_qpos: s.initial_qpos,
+                to_p: s.to_p,
+                way: s.way,
+                hold: s.hold,
+                wait: s.wait,
+            };
+            (s.data, Some(s.sim), Some(done))
+        }
+        None => (Data::new(&scene.model)?, None, None),
+    })
+}
+
+/// The robust check's nominal simulation to p and its wait there on its own, beside the
+/// candidate's rollout (`cancel` stops it: it is then of no use). [`verify_robust`] goes
+/// on from it as if it had run in its first batch.
+pub fn nominal_to_p<'m, const D: usize>(
+    scene: &'m Scene<D>,
+    path: &[Point<D>],
+    c: &Candidate<D>,
+    deadline: Deadline,
+    cancel: Option<&(dyn Fn() -> bool + Sync)>,
+) -> mujoco::Result<RobustToP<'m, D>> {
+    let mut data = Data::new(&scene.model)?;
+    let mut sim = Sim::start_recording(scene, &mut data, deadline)?;
+    sim.cancel = cancel;
+    let initial_qpos = sim.data.qpos().to_vec();
+    let to_p = path_to_p(scene, &mut sim, path, c);
+    let way = sim
+        .rows()
+        .map(|r| r.iter().map(|r| r.ctrl.clone()).collect())
+        .unwrap_or_default();
+    let hold = to_p.is_ok().then(|| sim.data.ctrl().to_vec());
+    let wait = rest_at_p(scene, &mut sim, &to_p);
+    let sim = sim.suspend();
+    Ok(RobustToP {
+        data,
+        sim,
+        initial_qpos,
+        to_p,
+        way,
+        hold,
+        wait,
+    })
+}
+
+/// The nominal simulation's way to p: the path, then p commanded.
+fn path_to_p<const D: usize>(
+    scene: &Scene<D>,
+    sim: &mut Sim<'_, '_, D>,
+    path: &[Point<D>],
+    c: &Candidate<D>,
+) -> Result<(), Stop> {
+    let _span = tracing::info_span!("verify: path").entered();
+    to_path_end(scene, sim, path).and_then(|_| sim.command(c.p).map_err(Stop::from))
+}
+
+/// The nominal simulation's wait at p until at rest, if it got there.
+fn rest_at_p<const D: usize>(
+    scene: &Scene<D>,
+    sim: &mut Sim<'_, '_, D>,
+    to_p: &Result<(), Stop>,
+) -> Option<Wait> {
+    to_p.is_ok().then(|| {
+        let _span = tracing::info_span!("verify: wait at p").entered();
+        wait(scene, sim, &Rest::default())
+    })
+}
 
 /// Waits at p until `rest` holds (at most `crrt_max_dwell`).
 fn wait<const D: usize>(scene: &Scene<D>, sim: &mut Sim<'_, '_, D>, rest: &Rest) -> Wait {
@@ -280,6 +378,7 @@ impl<const D: usize> Check<'_, D> {
     fn to_p_and_wait<'a, 'm>(
         &self,
         nominal: Sim<'a, 'm, D>,
+        done: Option<Done>,
         way_to_p: &'a Tape,
         path: &[Point<D>],
         job: MemberRollout<'_, D>,
@@ -293,6 +392,15 @@ impl<const D: usize> Check<'_, D> {
             hold: Mutex::new(None),
             known: std::sync::Condvar::new(),
         };
+        // Already at p: its way is all on the tape before the members start.
+        let done = done.map(|d| {
+            for ctrl in &d.way {
+                way.tape.push(ctrl);
+            }
+            Published(&way).set(d.hold);
+            ToP::Nominal(d.to_p, d.way.len(), d.wait)
+        });
+        let done = Mutex::new(done);
         let misses = |j: &ToP<D>| match j {
             ToP::Member(Ok(o)) => !screen.lands(o),
             ToP::Member(Err(_)) => true,
@@ -302,7 +410,10 @@ impl<const D: usize> Check<'_, D> {
             1 + k + members.len(),
             screen.threads,
             |j| match j {
-                0 => self.nominal_to_p(&mut lock(&nominal), path, job.candidate, &way),
+                0 => match lock(&done).take() {
+                    Some(at_p) => at_p,
+                    None => self.nominal_to_p(&mut lock(&nominal), path, job.candidate, &way),
+                },
                 j if j <= k => ToP::Member(self.member_rollout(screen.order[j - 1], &job)),
                 j => ToP::Wait(self.member_to_p(&mut lock(&members[j - k - 1]), &way)),
             },
@@ -347,20 +458,12 @@ impl<const D: usize> Check<'_, D> {
         way: &Way<'a>,
     ) -> ToP<D> {
         let publish = Published(way);
-        let to_p = {
-            let _span = tracing::info_span!("verify: path").entered();
-            sim.tape = Some(way.tape);
-            let to_p = to_path_end(self.scene, sim, path)
-                .and_then(|_| sim.command(c.p).map_err(Stop::from));
-            sim.tape = None;
-            to_p
-        };
+        sim.tape = Some(way.tape);
+        let to_p = path_to_p(self.scene, sim, path, c);
+        sim.tape = None;
         let steps = sim.rows().map_or(0, <[_]>::len);
         publish.set(to_p.is_ok().then(|| sim.data.ctrl().to_vec()));
-        let waited = to_p.is_ok().then(|| {
-            let _span = tracing::info_span!("verify: wait at p").entered();
-            wait(self.scene, sim, &Rest::default())
-        });
+        let waited = rest_at_p(self.scene, sim, &to_p);
         ToP::Nominal(to_p, steps, waited)
     }
 
