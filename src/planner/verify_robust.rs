@@ -71,7 +71,8 @@ struct Check<'a, const D: usize> {
 }
 
 /// The robust whole-plan check of `c` reached along `path`:
-/// 1. the nominal simulation up to p, beside the candidate's rollouts on the members of
+/// 1. the nominal simulation up to p (unless `started`: it ran beside the candidate's
+///    rollout, [`nominal_to_p`]), beside the candidate's rollouts on the members of
 ///    `screen.order` (the likeliest to miss first, stopping at too many misses: then
 ///    `Rejected`; none when the order is empty);
 /// 2. the nominal waits at p until at rest (at most `crrt_max_dwell`; a part still moving
@@ -82,8 +83,8 @@ struct Check<'a, const D: usize> {
 /// 3. the nominal simulation waits that long and runs the contact phase and the settle;
 /// 4. every member replays the plan's remaining controls and settles.
 ///
-/// Stages 1 and 2 run as one batch (a member's wait starts once the nominal is at p), and
-/// so do 3 and 4 (members replay the nominal controls from a [`Tape`] as they come): the
+/// Stages 1 and 2 run as one batch, and so do 3 and 4 (members replay the nominal
+/// controls from a [`Tape`] as they come, the way to p and then the contact phase): the
 /// verdict is the stages' run one after the other, at any thread count.
 ///
 /// Members' controls are the nominal simulation's, step for step: open loop.
