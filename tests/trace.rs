@@ -30,6 +30,15 @@ fn spans(trace: &serde_json::Value) -> (BTreeMap<String, usize>, Vec<String>) {
     (counts, threads)
 }
 
+/// Fails the test with the command's stderr unless it exited 0.
+fn succeeded(run: &std::process::Output) {
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+}
+
 /// `plan` on the pendulum (seed 3, 2 threads) into `out`, traced or not.
 fn plan_into(out: &std::path::Path, trace: bool) {
     let scene = repo("models/pendulum_shelf.xml");
@@ -48,11 +57,7 @@ fn plan_into(out: &std::path::Path, trace: bool) {
         cmd.arg("--trace");
     }
     let run = cmd.output().unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    succeeded(&run);
 }
 
 #[test]
@@ -116,11 +121,7 @@ fn draws_as_a_timeline(trace: &std::path::Path, svg: &std::path::Path) {
     else {
         return;
     };
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    succeeded(&run);
     let drawn = std::fs::read_to_string(svg).unwrap();
     assert!(
         drawn.starts_with("<svg") && drawn.contains(">main</text>"),
@@ -134,11 +135,7 @@ fn draws_as_a_timeline(trace: &std::path::Path, svg: &std::path::Path) {
         .args(["1", "2", "8"])
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    succeeded(&run);
     let table = String::from_utf8(run.stdout).unwrap();
     let bound = |n: &str| -> f64 {
         let row = table
@@ -182,11 +179,7 @@ fn a_robust_plan_runs_its_nominal_way_to_p_beside_the_first_rollout_once() {
         .arg(dir.path())
         .output()
         .unwrap();
-    assert!(
-        run.status.success(),
-        "{}",
-        String::from_utf8_lossy(&run.stderr)
-    );
+    succeeded(&run);
     let trace: serde_json::Value =
         serde_json::from_slice(&std::fs::read(dir.path().join("trace.json")).unwrap()).unwrap();
     let (counts, _) = spans(&trace);
