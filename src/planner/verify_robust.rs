@@ -395,11 +395,10 @@ impl<const D: usize> Check<'_, D> {
         };
         // Already at p: its way is all on the tape before the members start.
         let done = done.map(|d| {
-            for ctrl in &d.way {
-                way.tape.push(ctrl);
-            }
+            let steps = d.way.len();
+            way.tape.append(d.way);
             Published(&way).set(d.hold);
-            ToP::Nominal(d.to_p, d.way.len(), d.wait)
+            ToP::Nominal(d.to_p, steps, d.wait)
         });
         let done = Mutex::new(done);
         let misses = |j: &ToP<D>| match j {

@@ -49,6 +49,12 @@ impl Tape {
         }
     }
 
+    /// Appends steps already known, moved rather than copied.
+    pub fn append(&self, steps: Vec<Vec<f64>>) {
+        self.lock().ctrl.extend(steps);
+        self.grew.notify_all();
+    }
+
     /// No more steps come.
     pub fn close(&self) {
         self.lock().closed = true;
