@@ -135,9 +135,13 @@ fn regression((code, stdout, err): (i32, String, String), what: &str) {
 #[test]
 fn a_baseline_a_thousand_times_faster_is_a_slowdown() {
     let tmp = tempfile::tempdir().unwrap();
+    // The summary and its trials edited alike: a baseline consistent with itself.
     let base = edited(&baseline("underactuated"), tmp.path(), |v| {
         let t = &mut v["summary"][0]["median_time_s"];
         *t = (t.as_f64().unwrap() / 1000.0).into();
+        for t in v["trials"].as_array_mut().unwrap() {
+            t["time_s"] = (t["time_s"].as_f64().unwrap() / 1000.0).into();
+        }
     });
     regression(gate("underactuated", &base, &[]), "slowdown");
 }
@@ -167,6 +171,9 @@ fn a_baseline_that_succeeded_where_the_run_fails_is_a_success_drop() {
     let tmp = tempfile::tempdir().unwrap();
     let base = edited(&baseline("baseline"), tmp.path(), |v| {
         v["summary"][0]["successes"] = v["summary"][0]["total"].clone();
+        for t in v["trials"].as_array_mut().unwrap() {
+            t["success"] = true.into();
+        }
     });
     let (code, stdout, err) = gate("baseline", &base, &["--max-slowdown", "100"]);
     regression((code, stdout.clone(), err), "success_drop");
@@ -180,6 +187,11 @@ fn unmatched_rows_are_listed_and_pass_unless_asked() {
         let mut extra = v["summary"][0].clone();
         extra["method"] = "baseline".into();
         v["summary"].as_array_mut().unwrap().push(extra);
+        let trials: Vec<Value> = v["trials"].as_array().unwrap().clone();
+        for mut t in trials {
+            t["method"] = "baseline".into();
+            v["trials"].as_array_mut().unwrap().push(t);
+        }
     });
     let (code, stdout, err) = gate("underactuated", &base, &["--max-slowdown", "100"]);
     assert_eq!(code, 0, "{err}");
@@ -230,6 +242,9 @@ fn bad_baselines_and_thresholds_are_one_line_and_exit_2() {
         v["summary"][0]["median_time_s"] = "fast".into()
     });
     bad_input(gate("underactuated", &old, &[]), "incompatible version");
+    // A summary its own trials contradict.
+    let wrong = edited(&base, dir, |v| v["summary"][0]["successes"] = 0.into());
+    bad_input(gate("underactuated", &wrong, &[]), "contradicts its trials");
     let base_s = base.to_str().unwrap();
     for (flag, value) in [
         ("--max-slowdown", "-1"),

@@ -11,7 +11,14 @@ process loaded once: a worker keeps the scenes it loaded for the tasks after.
 import json
 import os
 
-from ._contact_rrt import Scene, bench_report, method_names, robustness_report, scene_paths
+from ._contact_rrt import (
+    Scene,
+    bench_report,
+    check_run,
+    method_names,
+    robustness_report,
+    scene_paths,
+)
 
 __all__ = ["sweep"]
 
@@ -94,10 +101,11 @@ def sweep(
     `bench(...)` (scene overrides and planning flags, but `threads`: tasks use one).
     The report's `threads` is 1, the tasks'.
     """
-    ray = _import_ray()
     if "threads" in options:
         raise TypeError("sweep() plans with one thread per task: it takes no 'threads'")
-    seed_list = list(range(seed, seed + seeds)) if isinstance(seeds, int) else [int(s) for s in seeds]
+    # Every argument checked as bench(...) checks it, before Ray starts.
+    seed_list = check_run(scenes, seeds, seed=seed, robust=robust, **options)
+    ray = _import_ray()
     overrides = {k: options.pop(k) for k in _SCENE_KEYS if k in options}
     plan_options = dict(options, robust=robust)
     method_list = _methods(methods)
@@ -152,3 +160,8 @@ def sweep(
         for f, rs in zip(files, results)
     ]
     return reports[0] if len(reports) == 1 else reports
+
+
+# `contact_rrt.sweep` is this function (the package exports it under the module's name),
+# so the last sweep's statistics hang on it as well: `contact_rrt.sweep.last_stats`.
+sweep.last_stats = last_stats

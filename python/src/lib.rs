@@ -127,7 +127,6 @@ fn parse_args<T: clap::Parser + Clone + Send + 'static>(
     what: &str,
 ) -> PyResult<T> {
     let mut argv = vec!["contact-rrt".to_string()];
-    argv.extend(args.iter().cloned());
     for (k, v) in kw.into_iter().flat_map(|d| d.iter()) {
         let key: String = k.extract()?;
         if !allowed.contains(&key.as_str()) {
@@ -148,6 +147,10 @@ fn parse_args<T: clap::Parser + Clone + Send + 'static>(
         }
         argv.push(format!("{flag}={}", flag_text(&v)?));
     }
+    // The positional arguments (scene paths) after `--`: values, never flags, whatever
+    // they start with (`-x.xml`, `--help`).
+    argv.push("--".into());
+    argv.extend(args.iter().cloned());
     parsed(argv)
 }
 
@@ -163,13 +166,49 @@ fn parsed<T: clap::Parser + Clone + Send + 'static>(argv: Vec<String>) -> PyResu
     if let Some(t) = memo.get(&key).and_then(|b| b.downcast_ref::<T>()) {
         return Ok(t.clone());
     }
-    let t = T::try_parse_from(&key.1).map_err(|e| scene_error(&parse_error_line(&e)))?;
+    let t = T::try_parse_from(&key.1)
+        .map_err(|e| scene_error(&python_terms(&e)))?;
     // Bounded: a sweep over many distinct keywords only forgets.
     if memo.len() >= 256 {
         memo.clear();
     }
     memo.insert(key, Box::new(t.clone()));
     Ok(t)
+}
+
+/// A clap error's line in Python terms: each argument it names (`'--time-limit
+/// <TIME_LIMIT>'`, `'--full-batches'`, `'<SCENES>...'`) becomes the keyword argument it
+/// came from (`'time_limit'`, `'scenes'`); the values quoted are left as given.
+pub(crate) fn python_terms(e: &clap::Error) -> String {
+    use clap::error::{ContextKind, ContextValue};
+    let mut line = parse_error_line(e);
+    for kind in [ContextKind::InvalidArg, ContextKind::PriorArg] {
+        let names = match e.get(kind) {
+            Some(ContextValue::String(s)) => vec![s.clone()],
+            Some(ContextValue::Strings(v)) => v.clone(),
+            _ => Vec::new(),
+        };
+        for name in names {
+            let quoted = format!("'{}'", keyword(&name));
+            line = line.replace(&format!("'{name}'"), &quoted);
+            // A missing positional is named bare (`... not provided: <SCENES>...`).
+            if name.starts_with('<') {
+                line = line.replace(&name, &quoted);
+            }
+        }
+    }
+    line
+}
+
+/// The keyword argument of a clap argument's display name: `--time-limit <TIME_LIMIT>`
+/// is `time_limit`, `<SCENES>...` is `scenes`, `<SCENE>` is `path`.
+fn keyword(name: &str) -> String {
+    match name.strip_prefix("--") {
+        Some(flag) => flag.split([' ', '=']).next().unwrap_or(flag).replace('-', "_"),
+        None if name.starts_with("<SCENES>") => "scenes".into(),
+        None if name.starts_with("<SCENE>") => "path".into(),
+        None => name.to_string(),
+    }
 }
 
 /// Loads the scene at `path` with `over` on a thread of its own (as the CLI does); the
@@ -202,6 +241,53 @@ struct Scene {
     inner: Arc<AnyScene>,
     /// The path as given.
     path: String,
+    /// The file loaded, absolute (where a pickled scene is loaded again).
+    file: PathBuf,
+    /// The overrides as given (a pickled scene's).
+    overrides: Py<PyDict>,
+}
+
+impl Scene {
+    /// Loads `file` with the keyword overrides `overrides`; the scene is named `shown` (its
+    /// path as the user gave it, in reports).
+    fn load(
+        py: Python<'_>,
+        shown: String,
+        file: PathBuf,
+        overrides: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Self> {
+        let flags = parse_flags(&shown, overrides, &SCENE_KEYS, "Scene()")?;
+        let over = flags.common.overrides();
+        // The workers start while the scene loads, as in the CLI.
+        contact_rrt::sim::pool::prepare(contact_rrt::PlanConfig::default().threads);
+        let loaded = file.clone();
+        let mut scene = py
+            .detach(move || load_scene(loaded, over))
+            .map_err(|m| scene_error(&m))?;
+        with_scene!(&mut scene, s => s.path = PathBuf::from(&shown));
+        let overrides = match overrides {
+            Some(d) => d.copy()?.unbind(),
+            None => PyDict::new(py).unbind(),
+        };
+        Ok(Scene {
+            inner: Arc::new(scene),
+            path: shown,
+            file: std::path::absolute(&file).unwrap_or(file),
+            overrides,
+        })
+    }
+}
+
+/// `_scene_from_pickle(path, file, overrides)`: a pickled `Scene`, loaded again from its
+/// absolute `file` and named by the `path` it was given.
+#[pyfunction]
+fn _scene_from_pickle(
+    py: Python<'_>,
+    path: String,
+    file: PathBuf,
+    overrides: &Bound<'_, PyDict>,
+) -> PyResult<Scene> {
+    Scene::load(py, path, file, Some(overrides))
 }
 
 #[pymethods]
@@ -209,18 +295,17 @@ impl Scene {
     #[new]
     #[pyo3(signature = (path, **overrides))]
     fn new(py: Python<'_>, path: PathBuf, overrides: Option<&Bound<'_, PyDict>>) -> PyResult<Self> {
-        let shown = path.display().to_string();
-        let flags = parse_flags(&shown, overrides, &SCENE_KEYS, "Scene()")?;
-        let over = flags.common.overrides();
-        // The workers start while the scene loads, as in the CLI.
-        contact_rrt::sim::pool::prepare(contact_rrt::PlanConfig::default().threads);
-        let scene = py
-            .detach(move || load_scene(path, over))
-            .map_err(|m| scene_error(&m))?;
-        Ok(Scene {
-            inner: Arc::new(scene),
-            path: shown,
-        })
+        Scene::load(py, path.display().to_string(), path, overrides)
+    }
+
+    /// Pickles as the file and the overrides: unpickling loads the scene again (on a Ray
+    /// worker, say), from the file's absolute path.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let f = py
+            .import("contact_rrt._contact_rrt")?
+            .getattr("_scene_from_pickle")?;
+        let args = (self.path.clone(), self.file.clone(), self.overrides.bind(py).copy()?);
+        Ok((f, args.into_pyobject(py)?.into_any()))
     }
 
     /// The scene file, as given.
@@ -251,12 +336,17 @@ impl Scene {
     /// `full_settles`, `no_ahead`, `drawn_order`). Returns a verified `Plan`; raises
     /// `NoPlan` without one, `SceneError` on bad input.
     #[pyo3(signature = (**options))]
-    fn plan(&self, py: Python<'_>, options: Option<&Bound<'_, PyDict>>) -> PyResult<Plan> {
-        let flags = parse_flags(&self.path, options, &PLAN_KEYS, "Scene.plan()")?;
+    fn plan(
+        slf: &Bound<'_, Self>,
+        py: Python<'_>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Plan> {
+        let this = slf.get();
+        let flags = parse_flags(&this.path, options, &PLAN_KEYS, "Scene.plan()")?;
         let mut cfg = flags.common.config(flags.method);
         cfg.robust =
-            with_scene!(&*self.inner, s => flags.common.robust_config(s, flags.common.robust));
-        let scene = Arc::clone(&self.inner);
+            with_scene!(&*this.inner, s => flags.common.robust_config(s, flags.common.robust));
+        let scene = Arc::clone(&this.inner);
         let planned = interrupt::run(py, |cancel| {
             contact_rrt::sim::pool::prepare(cfg.threads);
             cfg.deadline = Some(flags.common.deadline(Instant::now()));
@@ -267,7 +357,7 @@ impl Scene {
             }
             .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
         })?;
-        let plan = Plan::new(scene, planned.map_err(|m| scene_error(&m))?);
+        let plan = Plan::new(slf, planned.map_err(|m| scene_error(&m))?);
         match plan.failure_reason() {
             None => Ok(plan),
             Some(reason) => Err(no_plan(py, plan, reason)?),
@@ -334,6 +424,30 @@ macro_rules! with_plan {
     };
 }
 
+/// `_plan_from_pickle(scene, data)`: a pickled `Plan` on its (unpickled) scene.
+#[pyfunction]
+fn _plan_from_pickle(scene: &Bound<'_, Scene>, data: &[u8]) -> PyResult<Plan> {
+    let bad = |e: bincode::Error| PyValueError::new_err(format!("not a pickled Plan: {e}"));
+    let plan = match &*scene.get().inner {
+        AnyScene::Planar(_) => AnyPlan::Planar(bincode::deserialize(data).map_err(bad)?),
+        AnyScene::Spatial(_) => AnyPlan::Spatial(bincode::deserialize(data).map_err(bad)?),
+    };
+    let plan = Plan::new(scene, plan);
+    let fits = with_plan!(plan, s, p => {
+        let nu = s.actuator_names().len();
+        // A plan that simulated nothing has no initial state.
+        let qpos = p.initial_qpos.is_empty() || p.initial_qpos.len() == s.model.nq();
+        qpos && p.trajectory.iter().all(|r| r.ctrl.len() == nu)
+    });
+    if !fits {
+        return Err(PyValueError::new_err(format!(
+            "the pickled plan is not one of {} (another model's sizes)",
+            scene.get().path
+        )));
+    }
+    Ok(plan)
+}
+
 /// A plan: the report's fields as attributes (`plan.success`, `plan.tip_error_m`, ...),
 /// `report` (a dict equal to plan.json), the verifying simulation's rows as numpy arrays
 /// (`t`, `ctrl`, `tip`, `x_a`), and `save(dir)`.
@@ -341,6 +455,9 @@ macro_rules! with_plan {
 struct Plan {
     /// The scene planned on.
     scene: Arc<AnyScene>,
+    /// Its Python object (a pickled plan carries it; pickle stores a scene shared by
+    /// several plans once).
+    owner: Py<Scene>,
     /// The library's plan.
     plan: AnyPlan,
     /// plan.json's text, made on first use (as the arrays): a plan in a loop pays for
@@ -379,9 +496,10 @@ fn matrix<'a>(
 
 impl Plan {
     /// The Python view of `plan` on `scene`.
-    fn new(scene: Arc<AnyScene>, plan: AnyPlan) -> Plan {
+    fn new(owner: &Bound<'_, Scene>, plan: AnyPlan) -> Plan {
         Plan {
-            scene,
+            scene: Arc::clone(&owner.get().inner),
+            owner: owner.clone().unbind(),
             plan,
             json: OnceLock::new(),
             rows: OnceLock::new(),
@@ -525,7 +643,13 @@ impl Plan {
     #[pyo3(signature = (dir, force = false))]
     fn save(&self, py: Python<'_>, dir: PathBuf, force: bool) -> PyResult<()> {
         py.detach(|| {
-            output::check_out(&dir, "plan", force, &report::PLAN_FILES)?;
+            let inputs = with_scene!(&*self.scene, s => s.inputs());
+            let claim = contact_rrt::app::publish::Claim {
+                command: "plan",
+                force,
+                inputs: &inputs,
+            };
+            output::check_out(&dir, &claim, &report::PLAN_FILES)?;
             with_plan!(self, s, p => {
                 let svg = plot::plan_svg(s, p)
                     .map_err(|e| anyhow::anyhow!("drawing plan.svg: {e}"))?;
@@ -559,6 +683,21 @@ impl Plan {
         Ok(names)
     }
 
+    /// Pickles as its scene (which loads again) and the library's plan in bincode (every
+    /// float bit for bit): the unpickled plan saves, reports and replays the same.
+    fn __reduce__<'py>(&self, py: Python<'py>) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyAny>)> {
+        let f = py
+            .import("contact_rrt._contact_rrt")?
+            .getattr("_plan_from_pickle")?;
+        let bytes = match &self.plan {
+            AnyPlan::Planar(p) => bincode::serialize(p),
+            AnyPlan::Spatial(p) => bincode::serialize(p),
+        }
+        .map_err(|e| PyRuntimeError::new_err(format!("cannot pickle the plan: {e}")))?;
+        let args = (self.owner.clone_ref(py), pyo3::types::PyBytes::new(py, &bytes));
+        Ok((f, args.into_pyobject(py)?.into_any()))
+    }
+
     fn __repr__(&self) -> String {
         with_plan!(self, _s, p => format!(
             "Plan(success={}, tip_error_m={}, steps={})",
@@ -580,6 +719,9 @@ fn _contact_rrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(runs::robustness_report, m)?)?;
     m.add_function(wrap_pyfunction!(runs::scene_paths, m)?)?;
     m.add_function(wrap_pyfunction!(runs::method_names, m)?)?;
+    m.add_function(wrap_pyfunction!(runs::check_run, m)?)?;
+    m.add_function(wrap_pyfunction!(_scene_from_pickle, m)?)?;
+    m.add_function(wrap_pyfunction!(_plan_from_pickle, m)?)?;
     m.add("SceneError", m.py().get_type::<SceneError>())?;
     m.add("NoPlan", m.py().get_type::<NoPlan>())?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;

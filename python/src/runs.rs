@@ -10,13 +10,13 @@ use contact_rrt::app::bench::{self, BenchReport, Trial};
 use contact_rrt::app::cli::bench::{methods, Methods};
 use contact_rrt::app::cli::common::{scene_files, Common};
 use contact_rrt::app::heldout::{self, CellRecord, ModeReport, PlanRecord};
-use contact_rrt::app::shard::Shard;
+use contact_rrt::app::shard::{check_seeds, Shard};
 use contact_rrt::planner::{Method, PlanConfig, PlanError};
 use contact_rrt::with_scene;
 use contact_rrt::world::scene::AnyScene;
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
-use pyo3::types::{PyDict, PyString};
+use pyo3::types::{PyBool, PyDict, PyString};
 use std::path::PathBuf;
 
 /// The CLI's `bench` flags.
@@ -137,6 +137,7 @@ pub fn run_bench<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let keys = bench_keys();
     let a: BenchFlags = parse_args(&scene_args(scenes)?, options, &keys, "bench()")?;
+    check_seeds(a.common.seed, a.trials, "seed", "trials").map_err(|m| scene_error(&m))?;
     let methods: &[Method] = &a.method.0;
     let cfg = a.common.config(methods[0]);
     contact_rrt::sim::pool::prepare(cfg.threads);
@@ -177,6 +178,7 @@ pub fn run_robustness<'py>(
 ) -> PyResult<Bound<'py, PyAny>> {
     let keys = robustness_keys();
     let a: RobustnessFlags = parse_args(&scene_args(scenes)?, options, &keys, "robustness()")?;
+    check_seeds(a.common.seed, a.seeds, "seed", "seeds").map_err(|m| scene_error(&m))?;
     let k = robustness_members(a.common.robust);
     let loaded = load_all(py, &a.scenes, &a.common)?;
     let seeds = Shard::whole().seeds(a.seeds, a.common.seed);
@@ -360,4 +362,71 @@ pub fn scene_paths(scenes: &Bound<'_, PyAny>) -> PyResult<Vec<String>> {
     let args: Vec<PathBuf> = scene_args(scenes)?.into_iter().map(PathBuf::from).collect();
     let files = scene_files(&args).map_err(|e| scene_error(&format!("{e:#}")))?;
     Ok(files.iter().map(|f| f.display().to_string()).collect())
+}
+
+/// `check_run(scenes, seeds, **options)`: what `sweep` checks before it starts Ray, as
+/// `bench(...)` would: the scenes exist as scene files, the options are `bench`'s
+/// (`seed`, `method`, `robust`, the scene overrides, ...), and `seeds` is a count (1 to
+/// 100000, from `seed`) or a non-empty sequence of seeds (each 0 <= s < 2^64). Returns the
+/// seeds; raises `SceneError` (`TypeError` for a `seeds` of another type) naming the
+/// argument.
+#[pyfunction]
+#[pyo3(signature = (scenes, seeds, **options))]
+pub fn check_run(
+    scenes: &Bound<'_, PyAny>,
+    seeds: &Bound<'_, PyAny>,
+    options: Option<&Bound<'_, PyDict>>,
+) -> PyResult<Vec<u64>> {
+    let keys = bench_keys();
+    let a: BenchFlags = parse_args(&scene_args(scenes)?, options, &keys, "sweep()")?;
+    let files = scene_files(&a.scenes).map_err(|e| scene_error(&format!("{e:#}")))?;
+    // A scene that cannot be there is refused now; the rest, as bench() would, by the
+    // first task that loads it.
+    if let Some(missing) = files.iter().find(|f| !f.exists()) {
+        return Err(scene_error(&format!(
+            "cannot load {}: no such file; check the path",
+            missing.display()
+        )));
+    }
+    let bad_type = || {
+        pyo3::exceptions::PyTypeError::new_err(format!(
+            "seeds must be a count (int) or a sequence of seeds, not {}",
+            seeds.get_type().name().map_or("?".into(), |n| n.to_string())
+        ))
+    };
+    if seeds.is_instance_of::<PyBool>() || seeds.is_instance_of::<PyString>() {
+        return Err(bad_type());
+    }
+    if let Ok(n) = seeds.extract::<i128>() {
+        let runs = usize::try_from(n)
+            .ok()
+            .filter(|n| (1..=contact_rrt::app::args::MAX_RUNS).contains(n))
+            .ok_or_else(|| {
+                scene_error(&format!(
+                    "seeds {n} must be at least 1 and at most {}",
+                    contact_rrt::app::args::MAX_RUNS
+                ))
+            })?;
+        check_seeds(a.common.seed, runs, "seed", "seeds").map_err(|m| scene_error(&m))?;
+        return Ok(Shard::whole().seeds(runs, a.common.seed));
+    }
+    let items = seeds.try_iter().map_err(|_| bad_type())?;
+    let mut list = Vec::new();
+    for item in items {
+        let item = item?;
+        let seed = (!item.is_instance_of::<PyBool>())
+            .then(|| item.extract::<u64>().ok())
+            .flatten()
+            .ok_or_else(|| {
+                scene_error(&format!(
+                    "seeds: {} is not a seed (an int from 0 to 2^64 - 1)",
+                    item.repr().map_or("?".into(), |r| r.to_string())
+                ))
+            })?;
+        list.push(seed);
+    }
+    if list.is_empty() {
+        return Err(scene_error("seeds is empty: give a count or at least one seed"));
+    }
+    Ok(list)
 }

@@ -3,6 +3,7 @@ command line (the binary at $CONTACT_RRT_BIN, or target/release/contact-rrt)."""
 
 import json
 import os
+import re
 import subprocess
 import sys
 import threading
@@ -135,13 +136,22 @@ def test_bad_file_raises_scene_error_with_the_cli_message(tmp_path):
     assert "\n" not in str(e.value)
 
 
+def python_terms(line):
+    """A CLI error line as the package words it: each quoted flag ('--time-limit
+    <TIME_LIMIT>') named as its keyword argument ('time_limit')."""
+    return re.sub(
+        r"'--([a-z0-9-]+)(?:[ =][^']*)?'", lambda m: "'" + m[1].replace("-", "_") + "'", line
+    )
+
+
 def test_bad_option_raises_scene_error_with_the_cli_message(scene):
     with pytest.raises(contact_rrt.SceneError) as e:
         contact_rrt.Scene(PENDULUM, tolerance=-1)
     r = cli("plan", PENDULUM, "--tolerance=-1")
     assert r.returncode == 2
-    assert r.stderr.strip() == f"error: {e.value} (see --help)"
-    with pytest.raises(contact_rrt.SceneError, match="time-limit"):
+    assert python_terms(r.stderr.strip()) == f"error: {e.value} (see --help)"
+    assert "'tolerance'" in str(e.value) and "--" not in str(e.value)
+    with pytest.raises(contact_rrt.SceneError, match="'time_limit'"):
         scene.plan(time_limit=float("nan"))
     with pytest.raises(TypeError, match="unexpected keyword"):
         scene.plan(out="x")

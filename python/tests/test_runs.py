@@ -7,7 +7,7 @@ import sys
 import pytest
 
 import contact_rrt
-from test_package import PENDULUM, cli
+from test_package import PENDULUM, cli, python_terms
 
 # Fields of bench.json that measure time (everything else must be equal).
 TRIAL_TIMES = ("time_s", "timings")
@@ -57,7 +57,10 @@ def test_bench_options_are_the_clis():
         contact_rrt.bench(PENDULUM, trials=0)
     bad = cli("bench", PENDULUM, "--trials", "0")
     assert bad.returncode == 2
-    assert bad.stderr.strip().removesuffix(" (see --help)") == "error: " + str(e.value)
+    assert python_terms(bad.stderr.strip().removesuffix(" (see --help)")) == "error: " + str(
+        e.value
+    )
+    assert "'trials'" in str(e.value)
     with pytest.raises(TypeError, match="unexpected keyword argument 'trails'"):
         contact_rrt.bench(PENDULUM, trails=3)
 

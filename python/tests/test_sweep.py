@@ -84,3 +84,20 @@ def test_sweep_runs_a_group_of_peers(cluster):
     report = contact_rrt.sweep(PENDULUM, 2, methods="kinodynamic")
     assert [s["method"] for s in report["summary"]] == ["kino_rrt", "sst"]
     assert bench_untimed(report) == bench_untimed(expected)
+
+
+def test_scenes_plans_and_no_plan_cross_a_task_boundary(cluster):
+    # Defined here, so that Ray pickles it by value (the workers cannot import tests).
+    def plan_in_a_task(scene, time_limit):
+        return scene.plan(seed=0, threads=1, time_limit=time_limit)
+
+    task = ray.remote(num_cpus=1)(plan_in_a_task)
+    scene = contact_rrt.Scene(PENDULUM)
+    plan = ray.get(task.remote(scene, 60.0))
+    local = scene.plan(seed=0, threads=1)
+    untimed = lambda p: {k: v for k, v in p.report.items() if k != "timings"}  # noqa: E731
+    assert untimed(plan) == untimed(local)
+    with pytest.raises(contact_rrt.NoPlan) as e:
+        ray.get(task.remote(scene, 1e-9))
+    assert "time limit" in e.value.reason
+    assert e.value.plan.success is False

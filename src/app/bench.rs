@@ -1,6 +1,7 @@
 //! The `bench` job: N seeded trials of each method on one scene, summarised as the paper's
 //! Table I (plus median and p90 plan time, rollouts per plan and final tip error).
-use crate::app::shard::ShardInfo;
+use crate::app::shard::{seed_range, ShardInfo};
+use crate::app::words::count;
 use crate::planner::{self, Method, PlanConfig, PlanError, Timings};
 use crate::world::scene::Scene;
 use serde::{Deserialize, Serialize};
@@ -127,7 +128,9 @@ pub struct BenchReport {
 }
 
 /// Runs the trials of `seeds` (seed, seed+1, ... for a whole run) of each method;
-/// `progress` is called after each trial.
+/// `progress` is called after each trial. Once `base.cancel` is set no further trial
+/// starts: the report then holds the trials finished before it (the caller, which set
+/// the flag, discards it).
 pub fn run<const D: usize>(
     scene: &Scene<D>,
     methods: &[Method],
@@ -136,9 +139,17 @@ pub fn run<const D: usize>(
     mut progress: impl FnMut(),
 ) -> Result<BenchReport, PlanError> {
     let mut all = Vec::new();
-    for &method in methods {
+    'methods: for &method in methods {
         for &seed in seeds {
-            all.push(trial(scene, method, seed, base)?);
+            if base.cancelled() {
+                break 'methods;
+            }
+            let t = trial(scene, method, seed, base)?;
+            if base.cancelled() {
+                // Cut short by the flag: not a trial of the method.
+                break 'methods;
+            }
+            all.push(t);
             progress();
         }
     }
@@ -171,11 +182,10 @@ pub fn report(
 /// The footer line under a bench's table: the trials, seeds and threads of the run.
 pub fn footer(trials: usize, seed: u64, threads: usize) -> String {
     format!(
-        "{} trials per method and scene, seeds {}..{}, {} threads\n",
-        trials,
-        seed,
-        seed + trials as u64 - 1,
-        threads
+        "{} per method and scene, {}, {}\n",
+        count(trials, "trial"),
+        seed_range(seed, trials),
+        count(threads, "thread")
     )
 }
 
@@ -242,6 +252,17 @@ fn trial<const D: usize>(
     })
 }
 
+/// The mean of a sample; NaN (`null` in JSON, "-" in the tables) for none, as
+/// [`quantile`].
+pub fn mean(v: impl Iterator<Item = f64>) -> f64 {
+    let (sum, n) = v.fold((0.0, 0usize), |(s, n), x| (s + x, n + 1));
+    if n == 0 {
+        f64::NAN
+    } else {
+        sum / n as f64
+    }
+}
+
 /// The q-quantile (0..1) of a sample, by linear interpolation.
 pub fn quantile(values: &[f64], q: f64) -> f64 {
     if values.is_empty() {
@@ -258,7 +279,6 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
     let t: Vec<&Trial> = all.iter().filter(|t| t.method == method).collect();
     let times: Vec<f64> = t.iter().map(|t| t.time_s).collect();
     let errs: Vec<f64> = t.iter().filter_map(|t| t.tip_error_m).collect();
-    let n = t.len().max(1) as f64;
     let phase = |f: fn(&Timings) -> f64| {
         quantile(&t.iter().map(|t| f(&t.timings)).collect::<Vec<_>>(), 0.5)
     };
@@ -266,15 +286,11 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
         method,
         total: t.len(),
         successes: t.iter().filter(|t| t.success).count(),
-        mean_time_s: times.iter().sum::<f64>() / n,
+        mean_time_s: mean(times.iter().copied()),
         median_time_s: quantile(&times, 0.5),
         p90_time_s: quantile(&times, 0.9),
-        rollouts_per_plan: t.iter().map(|t| t.rollouts as f64).sum::<f64>() / n,
-        mean_tip_error_m: if errs.is_empty() {
-            f64::NAN
-        } else {
-            errs.iter().sum::<f64>() / errs.len() as f64
-        },
+        rollouts_per_plan: mean(t.iter().map(|t| t.rollouts as f64)),
+        mean_tip_error_m: mean(errs.iter().copied()),
         median_phase_s: [
             phase(|p| p.rollouts_s),
             phase(|p| p.rrt_s),
@@ -286,14 +302,9 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
             .map(|t| t.robot_contact_n)
             .fold(0.0, f64::max),
         max_contact_any_n: t.iter().map(|t| t.robot_contact_n).fold(0.0, f64::max),
-        mean_phase_steps: std::array::from_fn(|k| {
-            t.iter().map(|t| t.phase_steps[k] as f64).sum::<f64>() / n
-        }),
+        mean_phase_steps: std::array::from_fn(|k| mean(t.iter().map(|t| t.phase_steps[k] as f64))),
         mean_verify_phase_steps: std::array::from_fn(|k| {
-            t.iter()
-                .map(|t| t.verify_phase_steps[k] as f64)
-                .sum::<f64>()
-                / n
+            mean(t.iter().map(|t| t.verify_phase_steps[k] as f64))
         }),
         median_steps: quantile(&t.iter().map(|t| t.steps as f64).collect::<Vec<_>>(), 0.5),
         median_motion_s: quantile(
@@ -308,14 +319,7 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
                 .collect::<Vec<_>>(),
             0.5,
         ),
-        ensemble_within: {
-            let v: Vec<f64> = t.iter().filter_map(|t| t.ensemble_within).collect();
-            if v.is_empty() {
-                f64::NAN
-            } else {
-                v.iter().sum::<f64>() / v.len() as f64
-            }
-        },
+        ensemble_within: mean(t.iter().filter_map(|t| t.ensemble_within)),
         rollout_steps_per_s: {
             let secs: f64 = t.iter().map(|t| t.timings.rollouts_s).sum();
             let steps: usize = t.iter().map(|t| t.rollout_steps).sum();
@@ -337,18 +341,18 @@ impl BenchReport {
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {:.4} | {:.2} | {:.2} | {:.1} | {} | {:.2} / {:.2} / {:.2} | {} | {} | {} | {} / {} | {} / {} |\n",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} / {} | {} | {} | {} | {} / {} | {} / {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
-                r.mean_time_s,
-                1e3 * r.median_time_s,
-                1e3 * r.p90_time_s,
-                r.rollouts_per_plan,
+                num(r.mean_time_s, 4),
+                num(1e3 * r.median_time_s, 2),
+                num(1e3 * r.p90_time_s, 2),
+                num(r.rollouts_per_plan, 1),
                 num(r.mean_tip_error_m, 4),
-                1e3 * r.median_phase_s[0],
-                1e3 * r.median_phase_s[1],
-                1e3 * r.median_phase_s[2],
+                num(1e3 * r.median_phase_s[0], 2),
+                num(1e3 * r.median_phase_s[1], 2),
+                num(1e3 * r.median_phase_s[2], 2),
                 num(r.rollout_steps_per_s, 0),
                 percent(r.ensemble_within),
                 steps(r.median_steps),
@@ -397,7 +401,10 @@ impl BenchReport {
             let total: f64 = p.iter().sum();
             let cells: Vec<String> = p
                 .iter()
-                .map(|v| format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0)))
+                .map(|v| match v.is_finite() {
+                    true => format!("{v:.0} ({:.0}%)", 100.0 * v / total.max(1.0)),
+                    false => "-".into(),
+                })
                 .collect();
             s += &format!("| {} | {} |\n", r.method.label(), cells.join(" | "));
         }
@@ -406,7 +413,7 @@ impl BenchReport {
 }
 
 /// A number with `digits` decimals, or "-" where there is none (nothing was measured).
-fn num(v: f64, digits: usize) -> String {
+pub(crate) fn num(v: f64, digits: usize) -> String {
     if v.is_finite() {
         format!("{v:.digits$}")
     } else {
@@ -478,13 +485,13 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
     for (rep, name) in reports.iter().zip(labels(&scenes)) {
         for r in &rep.summary {
             s += &format!(
-                "| {name} | {} | {}/{} | {} | {} | {:.1} | {} | {:.1} / {:.1} | {} | {} | {} / {} | {} |\n",
+                "| {name} | {} | {}/{} | {} | {} | {} | {} | {:.1} / {:.1} | {} | {} | {} / {} | {} |\n",
                 r.method.label(),
                 r.successes,
                 r.total,
                 num(1e3 * r.median_time_s, 1),
                 num(1e3 * r.p90_time_s, 1),
-                r.rollouts_per_plan,
+                num(r.rollouts_per_plan, 1),
                 num(r.mean_tip_error_m, 4),
                 r.max_contact_verified_n,
                 r.max_contact_any_n,

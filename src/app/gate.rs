@@ -25,7 +25,7 @@ const EPS: f64 = 1e-12;
 #[derive(clap::Args, Clone)]
 pub struct GateArgs {
     /// Compare this run with BASELINE.json (a bench.json of an earlier `bench --out`) and
-    /// exit 3 on a regression (read before the run: it may be the bench.json --out replaces).
+    /// exit 3 on a regression (an input: --out never replaces it).
     #[arg(long, value_name = "BASELINE.json", value_parser = baseline, help_heading = GATE)]
     pub compare: Option<Baseline>,
     /// Largest allowed ratio of median plan times, new / baseline (1.5: up to 50% slower).
@@ -58,7 +58,7 @@ pub fn non_negative(s: &str) -> Result<f64, String> {
 pub struct Row {
     /// The scene's label (its file name, or the tail of its path that tells it apart).
     pub scene: String,
-    /// `underactuated` or `baseline`.
+    /// The method's bench.json name (`underactuated`, `baseline`, `cem-pinned`, ...).
     pub method: String,
     /// Trials.
     pub total: usize,
@@ -81,11 +81,7 @@ impl Row {
 
     /// `scene method-label`, naming the row in messages.
     fn name(&self) -> String {
-        let label = match self.method.as_str() {
-            "underactuated" => "RRT-underactuated",
-            "baseline" => "RRT-baseline",
-            m => m,
-        };
+        let label = method_label(&self.method).unwrap_or(&self.method);
         format!("{} {label}", self.scene)
     }
 }
@@ -112,12 +108,15 @@ struct SummaryIn {
     method: String,
     total: usize,
     successes: usize,
-    median_time_s: f64,
+    /// `null` in a summary of no trials (an empty shard's: the median of nothing).
+    median_time_s: Option<f64>,
 }
 
 #[derive(Deserialize)]
 struct TrialIn {
     method: String,
+    success: bool,
+    time_s: f64,
     tip_error_m: Option<f64>,
 }
 
@@ -147,39 +146,88 @@ pub fn baseline(s: &str) -> Result<Baseline, String> {
         .map_err(|e| {
             format!("{s} is a bench.json of an incompatible version ({e}); write a new baseline with this version's `bench --out`")
         })?;
-    let rows = rows_in(&reports).map_err(|e| format!("{s} is a bench.json of an incompatible version ({e}); write a new baseline with this version's `bench --out`"))?;
+    let rows = rows_in(&reports).map_err(|e| {
+        format!("{s} is not a baseline to compare with: {e}; write a new one with this version's `bench --out`")
+    })?;
+    if rows.is_empty() {
+        return Err(format!(
+            "{s} holds no trials (the bench.json of an empty shard, say): there is nothing to compare with; give the bench.json of a run that planned"
+        ));
+    }
     Ok(Baseline { path, rows })
 }
 
-/// The rows of a parsed bench.json, checked.
+/// The rows of a parsed bench.json, each summary checked against its trials (a baseline
+/// that contradicts itself is refused); summaries of no trials (an empty shard's) give
+/// no row.
 fn rows_in(reports: &[ReportIn]) -> Result<Vec<Row>, String> {
     let scenes: Vec<String> = reports.iter().map(|r| r.scene.clone()).collect();
     let mut rows = Vec::new();
     for (r, label) in reports.iter().zip(bench::labels(&scenes)) {
         for s in &r.summary {
-            if !matches!(s.method.as_str(), "underactuated" | "baseline") {
-                return Err(format!("unknown method `{}`", s.method));
+            if method_label(&s.method).is_none() {
+                return Err(format!(
+                    "its summary of {label} names an unknown method `{}`",
+                    s.method
+                ));
             }
-            if !s.median_time_s.is_finite() || s.median_time_s < 0.0 || s.successes > s.total {
-                return Err(format!("a bad summary of {} {}", label, s.method));
-            }
-            let errs: Vec<f64> = r
-                .trials
-                .iter()
-                .filter(|t| t.method == s.method)
-                .filter_map(|t| t.tip_error_m)
-                .collect();
+            let trials: Vec<&TrialIn> = r.trials.iter().filter(|t| t.method == s.method).collect();
+            check_summary(s, &trials).map_err(|e| {
+                format!(
+                    "its summary of {label} {} contradicts its trials ({e})",
+                    s.method
+                )
+            })?;
+            let Some(median_time_s) = s.median_time_s.filter(|_| s.total > 0) else {
+                continue;
+            };
+            let errs: Vec<f64> = trials.iter().filter_map(|t| t.tip_error_m).collect();
             rows.push(Row {
                 scene: label.clone(),
                 method: s.method.clone(),
                 total: s.total,
                 successes: s.successes,
-                median_time_s: s.median_time_s,
+                median_time_s,
                 median_tip_error_m: median(&errs),
             });
         }
     }
     Ok(rows)
+}
+
+/// Whether a summary says what its method's trials say: their number, their successes,
+/// and the median of their plan times.
+fn check_summary(s: &SummaryIn, trials: &[&TrialIn]) -> Result<(), String> {
+    let successes = trials.iter().filter(|t| t.success).count();
+    if s.total != trials.len() || s.successes != successes {
+        return Err(format!(
+            "{} of {} successes, but the trials hold {successes} of {}",
+            s.successes,
+            s.total,
+            trials.len()
+        ));
+    }
+    let times: Vec<f64> = trials.iter().map(|t| t.time_s).collect();
+    let bad_time = |t: &f64| !t.is_finite() || *t < 0.0;
+    if times.iter().any(bad_time) {
+        return Err("a trial's plan time is not a finite number >= 0".into());
+    }
+    match (s.median_time_s, median(&times)) {
+        (None, None) => Ok(()),
+        (Some(m), Some(want)) if (m - want).abs() <= 1e-9 * want.abs().max(1.0) => Ok(()),
+        (m, want) => Err(format!(
+            "a median plan time of {}, but the trials' is {}",
+            m.map_or("none".into(), |v| format!("{v} s")),
+            want.map_or("none".into(), |v| format!("{v} s"))
+        )),
+    }
+}
+
+/// The Table I label of a method's bench.json name, or None for a name no method has.
+fn method_label(name: &str) -> Option<&'static str> {
+    serde_json::from_value::<crate::planner::Method>(serde_json::Value::String(name.into()))
+        .ok()
+        .map(crate::planner::Method::label)
 }
 
 fn median(v: &[f64]) -> Option<f64> {
@@ -191,7 +239,8 @@ pub fn rows_of(reports: &[BenchReport]) -> Vec<Row> {
     let scenes: Vec<String> = reports.iter().map(|r| r.scene.clone()).collect();
     let mut rows = Vec::new();
     for (r, label) in reports.iter().zip(bench::labels(&scenes)) {
-        for s in &r.summary {
+        // A method with no trial here (an empty shard's) has nothing to compare.
+        for s in r.summary.iter().filter(|s| s.total > 0) {
             let errs: Vec<f64> = r
                 .trials
                 .iter()
@@ -401,7 +450,7 @@ fn row_markdown(d: &Delta) -> String {
     format!(
         "| {} | {} | {} -> {} | {:.2}{} | {}/{} -> {}/{} | {:.1}{} | {} -> {} | {}{} | {} |\n",
         d.new.scene,
-        d.new.name().rsplit(' ').next().unwrap_or(""),
+        method_label(&d.new.method).unwrap_or(&d.new.method),
         ms(d.baseline.median_time_s),
         ms(d.new.median_time_s),
         d.time_ratio,
@@ -442,7 +491,7 @@ pub fn finish(
     a: &GateArgs,
     reports: &[BenchReport],
     out: Option<&Path>,
-    force: bool,
+    claim: &publish::Claim,
     json: bool,
 ) -> anyhow::Result<ExitCode> {
     let Some(base) = &a.compare else {
@@ -454,7 +503,14 @@ pub fn finish(
         max_tip_error_rise_m: a.max_tip_error_rise,
         fail_unmatched: a.fail_unmatched,
     };
-    let c = compare(base, &rows_of(reports), thresholds);
+    let new = rows_of(reports);
+    if new.is_empty() {
+        anyhow::bail!(
+            "--compare {}: this run planned no trial (an empty shard), so there is nothing to compare",
+            base.path.display()
+        );
+    }
+    let c = compare(base, &new, thresholds);
     if c.rows.is_empty() {
         let names = |rows: &[Row]| rows.iter().map(Row::name).collect::<Vec<_>>().join(", ");
         anyhow::bail!(
@@ -466,7 +522,7 @@ pub fn finish(
     }
     let md = c.markdown();
     if let Some(dir) = out {
-        write_files(dir, force, &md, &c)?;
+        write_files(dir, claim, &md, &c)?;
     }
     if json {
         eprint!("\n{md}");
@@ -481,18 +537,14 @@ pub fn finish(
 }
 
 /// Writes `gate.md` and `gate.json` into `dir`, each attached to the bench set there.
-fn write_files(dir: &Path, force: bool, md: &str, c: &Comparison) -> anyhow::Result<()> {
+fn write_files(dir: &Path, claim: &publish::Claim, md: &str, c: &Comparison) -> anyhow::Result<()> {
     let json = serde_json::to_string_pretty(c).expect("the comparison serializes") + "\n";
     let md = format!("<!-- {MARK} -->\n{md}");
-    let claim = publish::Claim {
-        command: "bench",
-        force,
-    };
     let ours = |p: &Path| {
         std::fs::read_to_string(p).is_ok_and(|t| t.contains(MARK) && t.len() < 10_000_000)
     };
     for (name, bytes) in [("gate.md", md.as_bytes()), ("gate.json", json.as_bytes())] {
-        publish::place(dir, name, &claim, &ours, &mut |_| {
+        publish::place(dir, name, claim, &ours, &mut |_| {
             publish::write_atomic(dir, name, bytes)
         })
         .map_err(|e| anyhow::anyhow!("cannot write {}: {e}", dir.join(name).display()))?;

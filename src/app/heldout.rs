@@ -2,7 +2,7 @@
 //! then replay every verified plan open loop on a held-out grid of perturbed models (one
 //! parameter changed per cell, none of them drawn for planning), and count the (plan,
 //! cell) pairs that still land within tolerance.
-use crate::app::bench::quantile;
+use crate::app::bench::{mean, num, quantile};
 use crate::app::shard::ShardInfo;
 use crate::planner::{self, PlanConfig, PlanError};
 use crate::robust::{replay_on, Member, Perturbation};
@@ -75,7 +75,8 @@ pub struct ModeReport {
 
 /// Plans the seeds of `seeds` with `base` nominally and with an ensemble of `k`
 /// members, and replays each verified plan on the held-out grid; `progress` is called
-/// after each seed.
+/// after each seed. Once `base.cancel` is set no further plan or replay starts, and the
+/// seed it cut short is left out (the caller, which set the flag, discards the report).
 pub fn run<const D: usize>(
     scene: &Scene<D>,
     base: &PlanConfig,
@@ -89,30 +90,32 @@ pub fn run<const D: usize>(
         .collect::<Result<_, crate::mujoco::Error>>()?;
     let tol = scene.tolerance_m;
     let mut modes: Vec<(usize, Vec<PlanRecord>)> = vec![(0, Vec::new()), (k, Vec::new())];
-    for &seed in seeds {
-        for (members, records) in modes.iter_mut() {
+    let cancel = crate::sim::Deadline::NONE.cancelled_by(base.cancel);
+    'seeds: for &seed in seeds {
+        let mut seed_records = Vec::with_capacity(modes.len());
+        for (members, _) in &modes {
             let mut cfg = PlanConfig {
                 seed,
                 ..base.clone()
             };
             cfg.robust.members = *members;
             let p = planner::plan(scene, &cfg)?;
+            if base.cancelled() {
+                break 'seeds;
+            }
             let mut failed_cells = Vec::new();
             if p.success {
-                let out = replay_on(
-                    scene,
-                    &grid,
-                    &p.trajectory,
-                    cfg.threads,
-                    crate::sim::Deadline::NONE,
-                )?;
+                let out = replay_on(scene, &grid, &p.trajectory, cfg.threads, cancel)?;
+                if base.cancelled() {
+                    break 'seeds;
+                }
                 for (cell, o) in grid.iter().zip(&out) {
                     if !o.within(tol, tol) {
                         failed_cells.push(cell.perturbation.label());
                     }
                 }
             }
-            records.push(PlanRecord {
+            seed_records.push(PlanRecord {
                 seed: cfg.seed,
                 success: p.success,
                 time_s: p.timings.total_s,
@@ -123,6 +126,9 @@ pub fn run<const D: usize>(
                     .map_or(0, |r| r.member_rollouts + r.member_replays),
                 failed_cells,
             });
+        }
+        for ((_, records), r) in modes.iter_mut().zip(seed_records) {
+            records.push(r);
         }
         progress();
     }
@@ -144,7 +150,6 @@ pub fn report(
 ) -> ModeReport {
     let times: Vec<f64> = plans.iter().map(|p| p.time_s).collect();
     let verified: Vec<&PlanRecord> = plans.iter().filter(|p| p.success).collect();
-    let n = plans.len().max(1) as f64;
     let cells: Vec<CellRecord> = grid
         .iter()
         .map(|c| {
@@ -171,8 +176,8 @@ pub fn report(
         successes: verified.len(),
         median_time_s: quantile(&times, 0.5),
         p90_time_s: quantile(&times, 0.9),
-        rollouts_per_plan: plans.iter().map(|p| p.rollouts as f64).sum::<f64>() / n,
-        member_sims_per_plan: plans.iter().map(|p| p.member_sims as f64).sum::<f64>() / n,
+        rollouts_per_plan: mean(plans.iter().map(|p| p.rollouts as f64)),
+        member_sims_per_plan: mean(plans.iter().map(|p| p.member_sims as f64)),
         pairs_within: cells.iter().map(|c| c.within).sum(),
         pairs: verified.len() * grid.len(),
         plans_failing_any: verified
@@ -198,20 +203,23 @@ pub fn markdown(reports: &[ModeReport]) -> String {
     );
     for r in reports {
         s += &format!(
-            "| {} | {} | {}/{} | {}/{} ({:.1}%) | {}/{} | {:.1} | {:.1} | {:.1} | {:.1} |\n",
+            "| {} | {} | {}/{} | {}/{} ({}) | {}/{} | {} | {} | {} | {} |\n",
             name(&r.scene),
             r.mode,
             r.successes,
             r.seeds,
             r.pairs_within,
             r.pairs,
-            100.0 * r.pairs_within as f64 / r.pairs.max(1) as f64,
+            match r.pairs {
+                0 => "-".to_string(),
+                n => format!("{:.1}%", 100.0 * r.pairs_within as f64 / n as f64),
+            },
             r.plans_failing_any,
             r.successes,
-            1e3 * r.median_time_s,
-            1e3 * r.p90_time_s,
-            r.rollouts_per_plan,
-            r.member_sims_per_plan,
+            num(1e3 * r.median_time_s, 1),
+            num(1e3 * r.p90_time_s, 1),
+            num(r.rollouts_per_plan, 1),
+            num(r.member_sims_per_plan, 1),
         );
     }
     s += "\nVerified plans within tolerance per held-out cell:\n\n| scene | mode |";

@@ -125,6 +125,15 @@ fn sets<T: DeserializeOwned>(
 fn order<T>(sets: &mut [Set<T>]) -> anyhow::Result<RunInfo> {
     let first = &sets[0];
     let (run, count) = (first.info.run.clone(), first.info.shard.count);
+    if run.runs == 0 || shard::last_seed(run.seed, run.runs).is_none() {
+        bail!(
+            "{}: its run's {} seeds from {} do not fit below 2^64 (a {}.json was changed)",
+            first.dir,
+            run.runs,
+            run.seed,
+            run.command
+        );
+    }
     for s in sets.iter() {
         if let Some(d) = shard::difference(&run, &s.info.run) {
             bail!(

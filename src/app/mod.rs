@@ -13,3 +13,4 @@ pub mod render;
 pub mod report;
 pub mod shard;
 pub mod trace;
+pub mod words;

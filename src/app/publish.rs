@@ -56,14 +56,78 @@ const JOURNAL: &str = ".contact-rrt-publishing.json";
 /// `CONTACT_RRT_LOCK_WAIT_S` says otherwise.
 const LOCK_WAIT_S: f64 = 5.0;
 
-/// Who writes: the command (`plan`, `bench`, `robustness`, `render`, `keyframes`), and
-/// whether it may replace what it did not write (`--force`).
+/// Who writes: the command (`plan`, `bench`, `robustness`, `render`, `keyframes`),
+/// whether it may replace what it did not write (`--force`), and the files it reads.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Claim<'a> {
     /// The command writing.
     pub command: &'a str,
     /// Replace another command's set, or files no set of the directory names.
     pub force: bool,
+    /// The files the command reads (its scene and the files the scene names, a baseline,
+    /// a plan set): never replaced or removed, whatever their names and `force`.
+    pub inputs: &'a [PathBuf],
+}
+
+impl Claim<'_> {
+    /// The input that `path` is, if any.
+    fn input_at(&self, path: &Path) -> Option<&Path> {
+        if path.symlink_metadata().is_err() {
+            return None;
+        }
+        self.inputs
+            .iter()
+            .map(PathBuf::as_path)
+            .find(|i| same_file(path, i))
+    }
+
+    /// Refuses to replace or remove `path` if it is one of the inputs.
+    fn refuse_input(&self, path: &Path) -> io::Result<()> {
+        match self.input_at(path) {
+            None => Ok(()),
+            Some(input) => {
+                let alias = if input == path {
+                    String::new()
+                } else {
+                    format!(" (it is {})", input.display())
+                };
+                Err(refused(format!(
+                    "{}{alias} is an input of `{}`, which never replaces its inputs, even with --force; give another --out, or move the input elsewhere",
+                    path.display(),
+                    self.command
+                )))
+            }
+        }
+    }
+}
+
+/// True when `a` and `b` name the same file or directory: the same canonical path (of
+/// the parent, for a path that does not exist yet), or the same device and inode (hard
+/// links).
+pub fn same_file(a: &Path, b: &Path) -> bool {
+    let canon = |p: &Path| {
+        std::fs::canonicalize(p).ok().or_else(|| {
+            let parent = p.parent().filter(|d| !d.as_os_str().is_empty());
+            Some(
+                std::fs::canonicalize(parent.unwrap_or(Path::new(".")))
+                    .ok()?
+                    .join(p.file_name()?),
+            )
+        })
+    };
+    if let (Some(x), Some(y)) = (canon(a), canon(b)) {
+        if x == y {
+            return true;
+        }
+    }
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::MetadataExt;
+        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
+            return x.dev() == y.dev() && x.ino() == y.ino();
+        }
+    }
+    false
 }
 
 /// `manifest.json`: which files make up the set of one run.
@@ -358,6 +422,7 @@ impl Previous {
         ours: &dyn Fn(&Path) -> bool,
     ) -> io::Result<()> {
         let path = dir.join(name);
+        claim.refuse_input(&path)?;
         if claim.force || path.symlink_metadata().is_err() || self.owns(name) || ours(&path) {
             return Ok(());
         }
@@ -476,7 +541,7 @@ fn stage_and_publish(
         for (name, _) in files {
             prev.refuse_foreign(dir, name, claim, &|_| false)?;
         }
-        swap_in(dir, stage, &prev, manifest)
+        swap_in(dir, stage, &prev, claim, manifest)
     })();
     handle.unlock()?;
     result
@@ -488,7 +553,13 @@ fn to_json(m: &Manifest) -> Vec<u8> {
 
 /// The publish proper (under the exclusive lock): journal, old manifest out, files in,
 /// the previous set's other files out, manifest in, journal out.
-fn swap_in(dir: &Path, stage: &Path, prev: &Previous, manifest: &Manifest) -> io::Result<()> {
+fn swap_in(
+    dir: &Path,
+    stage: &Path,
+    prev: &Previous,
+    claim: &Claim,
+    manifest: &Manifest,
+) -> io::Result<()> {
     let journal = Manifest {
         files: prev.entries().chain(&manifest.files).cloned().collect(),
         attached: Vec::new(),
@@ -511,6 +582,7 @@ fn swap_in(dir: &Path, stage: &Path, prev: &Previous, manifest: &Manifest) -> io
         if check_name(&e.name).is_ok()
             && !manifest.files.iter().any(|f| f.name == e.name)
             && e.matches(&path)
+            && claim.input_at(&path).is_none()
         {
             let _ = fs::remove_file(&path);
         }
@@ -743,6 +815,7 @@ mod tests {
     const TEST: Claim = Claim {
         command: "test",
         force: false,
+        inputs: &[],
     };
 
     /// The set found must be exactly one of the given sets.

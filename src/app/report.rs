@@ -1,5 +1,6 @@
 //! Plan -> `plan.json`, `trajectory.csv` (formats in docs/outputs.md), and
 //! the writers of `--out` files.
+use crate::app::words::count;
 use crate::planner::flown::Flown;
 use crate::planner::{Method, Plan, Timings};
 use crate::sim::effort::ActuatorEffort;
@@ -271,7 +272,8 @@ pub const TRACE_FILE: &str = "trace.json";
 /// Publishes plan.json, trajectory.csv and plan.svg (and `extra` files, such as
 /// [`TRACE_FILE`]) into `dir` (created if needed) as one set of the `plan` command with its
 /// `manifest.json` ([`crate::app::publish`]); `svg` is [`crate::app::plot::plan_svg`]'s.
-/// `force`: replace another command's set or files no set of `dir` names.
+/// `force`: replace another command's set or files no set of `dir` names. The scene's
+/// files ([`Scene::inputs`]) are never replaced.
 pub fn write_plan_set<const D: usize>(
     dir: &Path,
     scene: &Scene<D>,
@@ -283,9 +285,11 @@ pub fn write_plan_set<const D: usize>(
     let json = PlanJson::new(scene, plan).to_string_pretty();
     let mut csv = Vec::new();
     write_trajectory_csv(&mut csv, scene, plan)?;
+    let inputs = scene.inputs();
     let claim = crate::app::publish::Claim {
         command: "plan",
         force,
+        inputs: &inputs,
     };
     let mut files: Vec<(&str, &[u8])> = vec![
         ("plan.json", json.as_bytes()),
@@ -305,6 +309,28 @@ pub fn write_plan_files<const D: usize>(
     let svg = crate::app::plot::plan_svg(scene, plan)
         .map_err(|e| io::Error::other(format!("drawing plan.svg: {e}")))?;
     write_plan_set(dir, scene, plan, &svg, &[], false)
+}
+
+/// The summary's line of times, ms: every phase with what ran in it, the whole-plan
+/// simulation counted whole even where it ran beside the rollouts (the phases then
+/// overlap: their sum exceeds the total).
+fn timing_line(t: &crate::planner::Timings, members: &str) -> String {
+    let sim = t.verify_s + t.verify_beside_s;
+    let beside = if t.verify_beside_s > 0.0 {
+        format!(
+            " ({:.1} of it beside the rollouts, on another core: the phases overlap)",
+            1e3 * t.verify_beside_s
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "  time {:.1} ms: rollouts {:.1}, RRT {:.1}, whole-plan simulation {:.1}{beside}{members}\n",
+        1e3 * t.total_s,
+        1e3 * t.rollouts_s,
+        1e3 * t.rrt_s,
+        1e3 * sim
+    )
 }
 
 /// The summary's lines on how the verifying simulation flew the plan: the speed and the
@@ -390,12 +416,12 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     }
     s += &flown_lines(scene, plan);
     s += &format!(
-        "  {} waypoints; {} rollouts in {} batches; {} whole-plan simulation(s), {} steps\n",
-        plan.waypoints.len(),
-        plan.stats.rollouts,
-        plan.stats.batches,
-        plan.stats.verifications,
-        plan.trajectory.len()
+        "  {}; {} in {}; {}; the plan is {}\n",
+        count(plan.waypoints.len(), "waypoint"),
+        count(plan.stats.rollouts, "rollout"),
+        count(plan.stats.batches, "batch"),
+        count(plan.stats.verifications, "whole-plan simulation"),
+        count(plan.trajectory.len(), "step"),
     );
     if let Some(r) = &plan.robust {
         let k = r.config.as_ref().map_or(0, |c| c.members);
@@ -403,11 +429,11 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
             s += &format!("  robust over {k} perturbed models: no plan reached the ensemble\n");
         } else {
             s += &format!(
-                "  robust over {k} perturbed models: {:.0}% within tolerance, worst tip error {:.4} m; rejected {} candidate(s) by rollouts, {} plan(s) whole, {} by arrival\n",
+                "  robust over {k} perturbed models: {:.0}% within tolerance, worst tip error {:.4} m; rejected {} by rollouts, {} whole, {} by arrival\n",
                 100.0 * r.fraction_within,
                 r.worst_tip_error_m,
-                r.rejected_by_rollouts,
-                r.rejected_whole_plans,
+                count(r.rejected_by_rollouts, "candidate"),
+                count(r.rejected_whole_plans, "plan"),
                 r.rejected_by_arrival
             );
         }
@@ -415,19 +441,13 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     let t = &plan.timings;
     let members = if plan.robust.is_some() {
         format!(
-            ", member rollouts of rejected candidates {:.1}",
+            "; member rollouts of rejected candidates {:.1}",
             1e3 * t.members_s
         )
     } else {
         String::new()
     };
-    s += &format!(
-        "  time {:.1} ms (rollouts {:.1}, rrt {:.1}, verify {:.1}{members})\n",
-        1e3 * t.total_s,
-        1e3 * t.rollouts_s,
-        1e3 * t.rrt_s,
-        1e3 * t.verify_s
-    );
+    s += &timing_line(t, &members);
     if let Some(f) = &plan.failure {
         s += &format!("  reason: {f}\n");
     }

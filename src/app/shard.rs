@@ -38,24 +38,28 @@ impl Shard {
         Shard { index: 0, count: 1 }
     }
 
-    /// The footer under a shard's table: which of the run's `runs` `what` (trials per
-    /// method and scene, seeds per scene and mode) from `seed` it ran, on `threads`.
-    pub fn footer(&self, runs: usize, what: &str, seed: u64, threads: usize) -> String {
+    /// The footer under a shard's table: which of the run's `runs` `what`s (`trial`,
+    /// `seed`) `per` (per method and scene, per scene and mode) from `seed` it ran, on
+    /// `threads`.
+    pub fn footer(&self, runs: usize, what: &str, per: &str, seed: u64, threads: usize) -> String {
+        let ran = self.seeds(runs, seed).len();
         format!(
-            "shard {self} of a run of {runs} {what}, seeds {seed}..{}: the {} of index i (from 0) with i mod {} = {}, {threads} threads\n",
-            seed + runs as u64 - 1,
-            self.seeds(runs, seed).len(),
+            "shard {self} of a run of {} {per}, {}: the {ran} of index i (from 0) with i mod {} = {}, {}\n",
+            crate::app::words::count(runs, what),
+            seed_range(seed, runs),
             self.count,
-            self.index
+            self.index,
+            crate::app::words::count(threads, "thread")
         )
     }
 
     /// The seeds of this shard among the run's `runs` seeds from `seed`: seed + i for
-    /// every i < runs with i mod count = index, in order.
+    /// every i < runs with i mod count = index, in order. The run must fit in u64
+    /// ([`last_seed`]); seeds past 2^64 - 1 are left out, never wrapped.
     pub fn seeds(&self, runs: usize, seed: u64) -> Vec<u64> {
         (0..runs as u64)
             .filter(|i| *i % self.count as u64 == self.index as u64)
-            .map(|i| seed + i)
+            .map_while(|i| seed.checked_add(i))
             .collect()
     }
 }
@@ -64,6 +68,40 @@ impl std::fmt::Display for Shard {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         write!(f, "{}/{}", self.index, self.count)
     }
+}
+
+/// The last seed of a run of `runs` (at least 1) seeds from `first`: `first + runs - 1`,
+/// or None if that passes the largest seed, 2^64 - 1 ([`check_seeds`] says so in words).
+pub fn last_seed(first: u64, runs: usize) -> Option<u64> {
+    first.checked_add((runs as u64).saturating_sub(1))
+}
+
+/// The seeds of a run of `runs` from `first`: `seed 7` for one, `seeds 7..9` for more.
+pub fn seed_range(first: u64, runs: usize) -> String {
+    match last_seed(first, runs) {
+        Some(last) if last == first => format!("seed {first}"),
+        Some(last) => format!("seeds {first}..{last}"),
+        None => format!("seeds {first}..{}", u64::MAX),
+    }
+}
+
+/// Checks that a run of `runs` seeds from `first` fits below 2^64: seeds are never
+/// wrapped round to 0. `seed_name` and `runs_name` name the two options as the caller
+/// spells them (`--seed` and `--trials` on the command line, `seed` and `trials` in
+/// Python). Returns the last seed.
+pub fn check_seeds(
+    first: u64,
+    runs: usize,
+    seed_name: &str,
+    runs_name: &str,
+) -> Result<u64, String> {
+    last_seed(first, runs).ok_or_else(|| {
+        format!(
+            "{seed_name} {first} with {runs_name} {runs} runs past the largest seed, {} (2^64 - 1); give {seed_name} at most {}",
+            u64::MAX,
+            u64::MAX - (runs as u64 - 1)
+        )
+    })
 }
 
 /// What a sharded run is: the same for all its shards.

@@ -12,14 +12,16 @@ use std::path::{Path, PathBuf};
 const MAX_DOCUMENTS: usize = 1000;
 
 /// Checks `scene` and the files it names; the error names the file and what it is.
-pub fn check(scene: &Path) -> Result<(), String> {
+/// Returns the files that MuJoCo may read: the scene, its includes, and every existing
+/// file an asset attribute can name (the inputs a command must never write over).
+pub fn check(scene: &Path) -> Result<Vec<PathBuf>, String> {
     if let Some(kind) = irregular(scene) {
         return Err(format!(
             "it is {kind}, not a regular file; only regular files are read (opening it would block); give the scene's .xml file"
         ));
     }
     if !scene.is_file() {
-        return Ok(()); // missing or a directory: MuJoCo's message, as before
+        return Ok(Vec::new()); // missing or a directory: MuJoCo's message, as before
     }
     let main_dir = scene.parent().unwrap_or(Path::new(".")).to_path_buf();
     let mut scan = Scan {
@@ -28,12 +30,15 @@ pub fn check(scene: &Path) -> Result<(), String> {
         seen: HashSet::new(),
         pending: vec![scene.to_path_buf()],
         named: Vec::new(),
+        read: Vec::new(),
     };
     scan.read_all()?;
+    let mut files: Vec<PathBuf> = std::mem::take(&mut scan.read);
     for (tag, attr, value, dir) in std::mem::take(&mut scan.named) {
-        scan.check_named(&tag, &attr, &value, &dir)?;
+        files.extend(scan.check_named(&tag, &attr, &value, &dir)?);
     }
-    Ok(())
+    files.dedup();
+    Ok(files)
 }
 
 /// The state of a scan: directories files may be relative to, documents read and to read,
@@ -45,6 +50,8 @@ struct Scan {
     seen: HashSet<PathBuf>,
     pending: Vec<PathBuf>,
     named: Vec<(String, String, String, PathBuf)>,
+    /// The documents read, in order.
+    read: Vec<PathBuf>,
 }
 
 impl Scan {
@@ -59,6 +66,7 @@ impl Scan {
             let Ok(text) = std::fs::read_to_string(&doc) else {
                 continue; // unreadable: MuJoCo reports it
             };
+            self.read.push(doc.clone());
             let Ok(xml) = roxmltree::Document::parse(&text) else {
                 continue; // not XML: MuJoCo reports it, with the line
             };
@@ -96,12 +104,23 @@ impl Scan {
         Ok(())
     }
 
-    /// An asset file named by `<tag attr="value">` in a document in `dir`.
-    fn check_named(&self, tag: &str, attr: &str, value: &str, dir: &Path) -> Result<(), String> {
+    /// An asset file named by `<tag attr="value">` in a document in `dir`; returns the
+    /// candidates that exist.
+    fn check_named(
+        &self,
+        tag: &str,
+        attr: &str,
+        value: &str,
+        dir: &Path,
+    ) -> Result<Vec<PathBuf>, String> {
+        let mut found = Vec::new();
         for c in candidates(&self.asset_dirs, &self.main_dir, dir, value) {
             refuse_irregular(&c, tag, attr, value)?;
+            if c.is_file() {
+                found.push(c);
+            }
         }
-        Ok(())
+        Ok(found)
     }
 }
 

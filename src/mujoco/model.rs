@@ -3,7 +3,7 @@ use super::{ffi, init, Error, Result};
 use mujoco_sys as sys;
 use std::ffi::{CStr, CString};
 use std::os::raw::{c_char, c_int};
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::ptr::NonNull;
 
 /// Kinds of named MuJoCo objects (a subset of `mjtObj`).
@@ -142,6 +142,9 @@ pub enum Field {
 /// threads, each with its own [`Data`](super::Data).
 pub struct Model {
     raw: NonNull<sys::mjModel>,
+    /// The files it was compiled from (the XML, its includes, its assets); empty for a
+    /// copy.
+    files: Vec<PathBuf>,
 }
 
 // SAFETY: the Model owns its mjModel exclusively; MuJoCo never writes to an mjModel during
@@ -191,15 +194,15 @@ impl Model {
             path: path.to_path_buf(),
             message,
         };
-        super::files::check(path).map_err(refused)?;
-        let model = Model::load_xml(path)?;
+        let files = super::files::check(path).map_err(refused)?;
+        let mut model = Model::load_xml(path)?;
+        model.files = files;
         let dt = model.timestep_s();
         if !(dt.is_finite() && dt > 0.0) {
             return Err(refused(format!(
                 "<option timestep> is {dt}; it must be a positive number of seconds (e.g. 0.002)"
             )));
         }
-        let mut model = model;
         model.skip_empty_broadphase();
         Ok(model)
     }
@@ -238,7 +241,10 @@ impl Model {
         // (MuJoCo NUL-terminates what it writes), raw is a valid out-pointer.
         unsafe { ffi::crrt_load_xml(c_path.as_ptr(), &mut raw, err.as_mut_ptr(), 1024) };
         match NonNull::new(raw) {
-            Some(raw) => Ok(Model { raw }),
+            Some(raw) => Ok(Model {
+                raw,
+                files: Vec::new(),
+            }),
             None => {
                 // SAFETY: MuJoCo NUL-terminates the error buffer it was given.
                 let msg = unsafe { CStr::from_ptr(err.as_ptr()) }.to_string_lossy();
@@ -250,6 +256,12 @@ impl Model {
                 }))
             }
         }
+    }
+
+    /// The files the model was compiled from: the XML file, its includes and the asset
+    /// files it names that exist (empty for a copy, or a model not loaded from a file).
+    pub fn source_files(&self) -> &[PathBuf] {
+        &self.files
     }
 
     pub(super) fn raw(&self) -> *const sys::mjModel {
@@ -272,7 +284,10 @@ impl Model {
             call: "mj_copyModel",
             message: "returned no model".into(),
         })?;
-        Ok(Model { raw })
+        Ok(Model {
+            raw,
+            files: Vec::new(),
+        })
     }
 
     /// Recomputes the derived constants (`mj_setConst`: subtree masses, inverse weights,

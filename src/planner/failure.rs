@@ -5,7 +5,7 @@ use crate::sim::{Outcome, Status};
 use std::fmt;
 
 /// Why a planner returned no plan.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Failure {
     /// The deadline passed between two batches.
     TimeLimit {
@@ -145,7 +145,7 @@ impl fmt::Display for Failure {
 
 /// The last thing that went wrong before the search ended, as the message's tail
 /// (`"; ..."`, empty for [`Problem::None`]).
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub enum Problem {
     /// Nothing went wrong beyond the failure itself.
     #[default]
@@ -216,7 +216,7 @@ impl fmt::Display for Problem {
 }
 
 /// What to change when an ensemble rejected candidates or plans.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RobustHint {
     /// The members no candidate landed on, by their parameters.
     pub never_landed: Vec<String>,
@@ -239,7 +239,7 @@ impl fmt::Display for RobustHint {
 }
 
 /// What the best rollouts got to, for a failure message.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Best {
     /// Lowest tip error among rollouts that settled with the base at X_a(g).
     pub tip_m: Option<f64>,

@@ -3,10 +3,10 @@
 use super::verify::VerifyPhases;
 use crate::sim::effort::{ActuatorEffort, Effort};
 use crate::sim::Row;
-use crate::world::geometry::{dist, dist_point_segment, Point};
+use crate::world::geometry::{de, dist, dist_point_segment, ser, Point};
 
 /// The flown motion's measures (all zero / empty before any verification).
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Flown<const D: usize> {
     /// Per actuator, in actuator order.
     pub actuators: Vec<ActuatorEffort>,
@@ -17,6 +17,7 @@ pub struct Flown<const D: usize> {
     /// Simulated time of that largest distance, s.
     pub max_deviation_at_s: f64,
     /// X_a there.
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub max_deviation_x_a: Point<D>,
     /// The largest speed of the simulated X_a (over one step), m/s.
     pub peak_speed_mps: f64,

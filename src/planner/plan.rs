@@ -9,7 +9,7 @@ use super::verify::Verified;
 use crate::mujoco;
 use crate::robust::{RobustConfig, RobustReport};
 use crate::sim::{Candidate, Outcome, RolloutParams, Row};
-use crate::world::geometry::Point;
+use crate::world::geometry::{de, ser, Point};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
@@ -166,6 +166,11 @@ pub struct Timings {
     pub rrt_s: f64,
     /// Simulating the whole plan after the batch (what did not run beside the rollout).
     pub verify_s: f64,
+    /// Of `rollouts_s`, the whole-plan simulation of the verified candidate run beside its
+    /// rollout (on another core, or after it at 1 thread), s: the verification's time is
+    /// `verify_s + verify_beside_s`.
+    #[serde(default)]
+    pub verify_beside_s: f64,
     /// Robust plans: rolling candidates out on the ensemble's members (the nominal
     /// simulation to p beside them) when the members rejected the candidate before any
     /// whole-plan simulation ended (0 for nominal plans).
@@ -174,8 +179,9 @@ pub struct Timings {
     pub total_s: f64,
 }
 
-/// What a planner did and how it ended.
-#[derive(Debug, Clone)]
+/// What a planner did and how it ended. It serializes whole (the Python package pickles
+/// it), floats bit for bit in a binary format; `plan.json` is [`crate::app::report`]'s.
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct Plan<const D: usize = 2> {
     /// Planner used.
     pub method: Method,
@@ -189,8 +195,10 @@ pub struct Plan<const D: usize = 2> {
     pub candidate: Option<Candidate<D>>,
     /// The actuated path: the start, the escape point out of C (if the start is in C),
     /// the RRT waypoints, then (RRT-underactuated) the via points and g.
+    #[serde(serialize_with = "ser::points", deserialize_with = "de::points")]
     pub waypoints: Vec<Point<D>>,
     /// The part's final pose in the verifying simulation, as segments in X_a's coordinates.
+    #[serde(serialize_with = "ser::segments", deserialize_with = "de::segments")]
     pub final_part: Vec<[Point<D>; 2]>,
     /// The RRT tree that found the path.
     pub tree: Tree<D>,
@@ -225,6 +233,15 @@ pub enum PlanError {
     /// MuJoCo failed outside any rollout (allocating the data).
     #[error(transparent)]
     Mujoco(#[from] mujoco::Error),
+}
+
+impl PlanConfig {
+    /// Whether the caller's cancel flag is set: a loop over plans (trials, seeds, cells,
+    /// methods) stops before its next item.
+    pub fn cancelled(&self) -> bool {
+        self.cancel
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    }
 }
 
 impl<const D: usize> Plan<D> {

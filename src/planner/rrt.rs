@@ -1,7 +1,7 @@
 //! RRT over the actuated space (any dimension D), with goal bias, a step length, nearest neighbours from
 //! a k-d tree (kiddo) and path shortcutting. The RNG is always an argument.
 use crate::sim::Deadline;
-use crate::world::geometry::{dist, lerp, Aabb, Point};
+use crate::world::geometry::{de, dist, lerp, ser, Aabb, Point};
 use kiddo::{KdTree, SquaredEuclidean};
 use rand::Rng;
 
@@ -30,9 +30,10 @@ impl Default for RrtParams {
 }
 
 /// A tree grown by RRT: nodes and each node's parent (the root is its own parent).
-#[derive(Debug, Clone, Default)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct Tree<const D: usize = 2> {
     /// Node positions.
+    #[serde(serialize_with = "ser::points", deserialize_with = "de::points")]
     pub nodes: Vec<Point<D>>,
     /// Parent index of each node.
     pub parent: Vec<usize>,

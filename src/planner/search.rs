@@ -44,6 +44,8 @@ struct Ahead<'m, const D: usize> {
     /// The RRT's random stream after it.
     rng: ChaCha8Rng,
     rrt_s: f64,
+    /// Wall time of the whole-plan simulation (or its start) run beside, s.
+    sim_s: f64,
     /// None: the RRT found no path.
     started: Option<mujoco::Result<Started<'m, D>>>,
 }
@@ -188,6 +190,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             let mut rng = self.rrt_rng.clone();
             let path = self.rrt_to(first.p, &mut rng);
             let rrt_s = t.elapsed().as_secs_f64();
+            let t = Instant::now();
             if self.policy.robust() {
                 // The robust check's nominal way to p and wait there; its members follow
                 // in the check, once the candidate is accepted.
@@ -205,6 +208,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                     path,
                     rng,
                     rrt_s,
+                    sim_s: t.elapsed().as_secs_f64(),
                     started,
                 });
             }
@@ -241,6 +245,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 path,
                 rng,
                 rrt_s,
+                sim_s: t.elapsed().as_secs_f64(),
                 started,
             })
         };
@@ -327,6 +332,9 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             Some(a) => {
                 self.rrt_rng = a.rng;
                 self.plan.timings.rrt_s += a.rrt_s;
+                if a.started.is_some() {
+                    self.plan.timings.verify_beside_s += a.sim_s;
+                }
                 (a.path, a.started)
             }
             None => {

@@ -3,7 +3,7 @@ use super::verify::VerifyPhases;
 use crate::sim::{Outcome, RolloutPhases, Status};
 
 /// A plan's counters.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct PlanStats {
     /// Rollouts simulated.
     pub rollouts: usize,

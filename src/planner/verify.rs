@@ -12,7 +12,7 @@ use crate::world::rest::Rest;
 use crate::world::scene::Scene;
 
 /// A whole-plan simulation's MuJoCo steps by phase (a phase not reached counts 0).
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct VerifyPhases {
     /// To the end of the path (with the move out of C).
     pub path: usize,

@@ -8,7 +8,7 @@ pub use crate::world::uncertainty::{Perturbation, Uncertainty, NAMES};
 pub use ensemble::{perturbed_model, replay_on, Ensemble, Member, Screen};
 
 /// Robust planning settings.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct RobustConfig {
     /// Ensemble size K; 0 plans on the nominal model alone (bit for bit as before).
     pub members: usize,
@@ -46,7 +46,7 @@ impl RobustConfig {
 }
 
 /// One member's result on the whole plan.
-#[derive(Debug, Clone, serde::Serialize)]
+#[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]
 pub struct MemberResult {
     /// Its index in the ensemble.
     pub member: usize,
@@ -66,7 +66,7 @@ pub struct MemberResult {
 }
 
 /// What the robust planner did, for `plan.json`.
-#[derive(Debug, Clone, Default, serde::Serialize)]
+#[derive(Debug, Clone, Default, serde::Serialize, serde::Deserialize)]
 pub struct RobustReport {
     /// The ensemble settings.
     pub config: Option<RobustConfig>,

@@ -9,7 +9,7 @@ use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use super::tape::Tape;
 use crate::mujoco::{self, Data};
 use crate::world::damping::{ActiveDamping, SwingDamper};
-use crate::world::geometry::{dist, Point};
+use crate::world::geometry::{de, dist, ser, Point};
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::scene::{Scene, Touch};
 use crate::world::schedule::Schedule;
@@ -18,15 +18,17 @@ use crate::world::schedule::Schedule;
 const CLOCK_EVERY: usize = 32;
 /// One row of the verifying simulation: the controls applied before a step, and the
 /// state after it.
-#[derive(Debug, Clone, PartialEq)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Row<const D: usize = 2> {
     /// Simulated time after the step, s.
     pub t: f64,
     /// ctrl applied for this step (one value per actuator).
     pub ctrl: Vec<f64>,
     /// Tip of the state after the step (poses recomputed by mj_kinematics).
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub tip: Point<D>,
     /// X_a of the state after the step.
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub base: Point<D>,
 }
 

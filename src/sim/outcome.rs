@@ -1,7 +1,7 @@
 //! How a simulation ends: why it stopped early ([`Stop`]), its final [`Status`], and the
 //! measured [`Outcome`] of a rollout or a whole-plan simulation.
 use crate::mujoco;
-use crate::world::geometry::{ser, Point};
+use crate::world::geometry::{de, ser, Point};
 use crate::world::scene::Touch;
 
 /// Why a simulation stopped before its end.
@@ -23,7 +23,7 @@ impl From<mujoco::Error> for Stop {
     }
 }
 /// How a simulation ended.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Came to rest at the end.
@@ -47,7 +47,7 @@ pub enum Status {
 }
 
 /// A rollout's MuJoCo steps by phase.
-#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize)]
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
 pub struct RolloutPhases {
     /// Waiting for rest at p.
     pub dwell: usize,
@@ -76,13 +76,13 @@ impl std::ops::AddAssign for RolloutPhases {
 }
 
 /// The result of one rollout.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Outcome<const D: usize = 2> {
     /// Final tip.
-    #[serde(serialize_with = "ser::point")]
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub tip: Point<D>,
     /// Final X_a.
-    #[serde(serialize_with = "ser::point")]
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub base: Point<D>,
     /// Distance of the tip from the goal tip, m.
     pub tip_error_m: f64,

@@ -9,7 +9,7 @@ use super::decisive::Decisive;
 use super::driver::{Row, Sim};
 use super::outcome::{Outcome, RolloutPhases, Stop};
 use crate::mujoco::{self, Data};
-use crate::world::geometry::{ser, Point};
+use crate::world::geometry::{de, ser, Point};
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
 use crate::world::schedule::Schedule;
@@ -36,16 +36,16 @@ impl Default for RolloutParams {
 
 /// A pseudo-goal candidate: rest at `p`, then move to `g` through the via points (none: a
 /// straight line) at `speed_mps`.
-#[derive(Debug, Clone, PartialEq, serde::Serialize)]
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Candidate<const D: usize = 2> {
     /// X_a(p).
-    #[serde(serialize_with = "ser::point")]
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub p: Point<D>,
     /// Via points of the contact phase, in order (at most two).
-    #[serde(serialize_with = "ser::points")]
+    #[serde(serialize_with = "ser::points", deserialize_with = "de::points")]
     pub via: Vec<Point<D>>,
     /// X_a(g) commanded at the end.
-    #[serde(serialize_with = "ser::point")]
+    #[serde(serialize_with = "ser::point", deserialize_with = "de::point")]
     pub g: Point<D>,
     /// Cruise speed of the p -> g motion, m/s.
     pub speed_mps: f64,

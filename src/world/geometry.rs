@@ -415,3 +415,51 @@ pub mod ser {
         s.collect_seq(v.iter().map(|[a, b]| [&a[..], &b[..]]))
     }
 }
+
+/// Deserializers matching [`ser`]: a point is read back from a sequence of exactly D
+/// numbers (any other length is an error).
+pub mod de {
+    use super::Point;
+    use serde::de::Error;
+    use serde::{Deserialize, Deserializer};
+
+    fn to_point<E: Error, const D: usize>(v: Vec<f64>) -> Result<Point<D>, E> {
+        let n = v.len();
+        v.try_into()
+            .map_err(|_| E::custom(format!("a point of {n} coordinates, not {D}")))
+    }
+
+    /// One point.
+    pub fn point<'de, De: Deserializer<'de>, const D: usize>(d: De) -> Result<Point<D>, De::Error> {
+        to_point(Vec::<f64>::deserialize(d)?)
+    }
+
+    /// A list of points.
+    pub fn points<'de, De: Deserializer<'de>, const D: usize>(
+        d: De,
+    ) -> Result<Vec<Point<D>>, De::Error> {
+        Vec::<Vec<f64>>::deserialize(d)?
+            .into_iter()
+            .map(to_point)
+            .collect()
+    }
+
+    /// An optional point.
+    pub fn opt_point<'de, De: Deserializer<'de>, const D: usize>(
+        d: De,
+    ) -> Result<Option<Point<D>>, De::Error> {
+        Option::<Vec<f64>>::deserialize(d)?
+            .map(to_point)
+            .transpose()
+    }
+
+    /// A list of segments.
+    pub fn segments<'de, De: Deserializer<'de>, const D: usize>(
+        d: De,
+    ) -> Result<Vec<[Point<D>; 2]>, De::Error> {
+        Vec::<[Vec<f64>; 2]>::deserialize(d)?
+            .into_iter()
+            .map(|[a, b]| Ok([to_point(a)?, to_point(b)?]))
+            .collect()
+    }
+}

@@ -8,7 +8,7 @@ use serde::Serialize;
 /// Ranges of the physical parameters a plan must tolerate. Factors multiply the nominal
 /// value and are drawn log-uniformly in `[lo, hi]`; the obstacle shift is drawn uniformly
 /// in `[-obstacle_mm, obstacle_mm]`, in x and in z separately.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Uncertainty {
     /// Friction of every geom and explicit contact pair. Default 0.5 .. 2.
     pub friction: [f64; 2],

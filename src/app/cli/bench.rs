@@ -4,7 +4,7 @@ use super::common::Common;
 use super::output::{check_out, emit, progress_bar, publish_set};
 use crate::app::bench::{self, BenchReport};
 use crate::app::plot;
-use crate::app::shard::{RunInfo, Shard, ShardInfo};
+use crate::app::shard::{check_seeds, RunInfo, Shard, ShardInfo};
 use crate::planner::{Method, PlanConfig};
 use crate::with_scene;
 use std::path::PathBuf;
@@ -46,8 +46,13 @@ pub struct BenchArgs {
 /// Runs `bench`.
 pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     let methods: &[Method] = &a.method.0;
+    check_seeds(a.common.seed, a.trials, "--seed", "--trials").map_err(anyhow::Error::msg)?;
+    // The scenes and the --compare baseline are inputs: never written over.
+    let mut inputs = super::common::scene_files(&a.scenes)?;
+    inputs.extend(a.gate.compare.as_ref().map(|b| b.path.clone()));
     if let Some(dir) = &a.common.out {
-        check_out(dir, "bench", a.common.force, &["table.md", "bench.json"])?;
+        let claim = a.common.claim("bench", &inputs);
+        check_out(dir, &claim, &["table.md", "bench.json"])?;
     }
     let cfg = a.common.config(methods[0]);
     crate::sim::pool::prepare(cfg.threads);
@@ -56,10 +61,11 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
         .iter()
         .map(|s| with_scene!(s, s => s.path.display().to_string()))
         .collect();
+    inputs.extend(scenes.iter().flat_map(|s| with_scene!(s, s => s.inputs())));
     let names = out_names(&paths);
     if let Some(dir) = &a.common.out {
         let names: Vec<&str> = names.iter().map(String::as_str).collect();
-        check_out(dir, "bench", a.common.force, &names)?;
+        check_out(dir, &a.common.claim("bench", &inputs), &names)?;
     }
     let seeds = a
         .shard
@@ -103,7 +109,8 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
                 .for_each(|r| r.shard = Some(info.clone()));
             shard.footer(
                 a.trials,
-                "trials per method and scene",
+                "trial",
+                "per method and scene",
                 a.common.seed,
                 threads,
             )
@@ -114,11 +121,12 @@ pub fn run(a: BenchArgs) -> anyhow::Result<ExitCode> {
     if let Some(dir) = &a.common.out {
         let files = out_files(&reports, &names, &table, &json)?;
         let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
-        publish_set(dir, "bench", a.common.force, &files)?;
+        publish_set(dir, &a.common.claim("bench", &inputs), &files)?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     let out = a.common.out.as_deref();
-    crate::app::gate::finish(&a.gate, &reports, out, a.common.force, a.common.json)
+    let claim = a.common.claim("bench", &inputs);
+    crate::app::gate::finish(&a.gate, &reports, out, &claim, a.common.json)
 }
 
 /// The table to print (one scene's Table I, or a suite's) with `footer`, and the JSON.

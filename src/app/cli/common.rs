@@ -2,6 +2,7 @@
 //! overrides, the planner and robust configurations, the scenes loaded.
 use super::output::check_out;
 use crate::app::args;
+use crate::app::publish::Claim;
 use crate::planner::{Method, PlanConfig};
 use crate::robust::RobustConfig;
 use crate::with_scene;
@@ -155,10 +156,21 @@ impl Common {
         }
     }
 
+    /// The claim of `command` on `--out`, which reads `inputs`.
+    pub fn claim<'a>(&self, command: &'a str, inputs: &'a [PathBuf]) -> Claim<'a> {
+        Claim {
+            command,
+            force: self.force,
+            inputs,
+        }
+    }
+
     /// Validates the options and loads the scene; errors here are bad input.
     pub fn setup(&self, scene: &Path, method: Method) -> anyhow::Result<(AnyScene, PlanConfig)> {
         if let Some(dir) = &self.out {
-            check_out(dir, "plan", self.force, &crate::app::report::PLAN_FILES)?;
+            let inputs = [scene.to_path_buf()];
+            let claim = self.claim("plan", &inputs);
+            check_out(dir, &claim, &crate::app::report::PLAN_FILES)?;
         }
         let deadline = self.deadline(Instant::now());
         let mut cfg = self.config(method);

@@ -4,6 +4,7 @@
 //! is `bench` or `robustness`: the set is that command's).
 use super::output::{check_out, emit, publish_set};
 use super::{bench, robustness};
+use crate::app::publish::Claim;
 use crate::app::{bench as bench_report, merge, shard::RunInfo};
 use anyhow::bail;
 use std::path::{Path, PathBuf};
@@ -59,7 +60,7 @@ pub fn run(a: MergeArgs) -> anyhow::Result<ExitCode> {
     };
     if let Some(dir) = &a.out {
         let files: Vec<(&str, &[u8])> = files.iter().map(|(n, b)| (n.as_str(), &b[..])).collect();
-        publish_set(dir, &command, a.force, &files)?;
+        publish_set(dir, &claim(&command, a.force, &shard_files(&a)), &files)?;
     }
     emit(&if a.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)
@@ -99,7 +100,25 @@ fn check(a: &MergeArgs, command: &str, names: &[String]) -> anyhow::Result<()> {
         return Ok(());
     };
     let names: Vec<&str> = names.iter().map(String::as_str).collect();
-    check_out(dir, command, a.force, &names)
+    check_out(dir, &claim(command, a.force, &shard_files(a)), &names)
+}
+
+/// The files of the shards' sets: the merge's inputs, never written over.
+fn shard_files(a: &MergeArgs) -> Vec<PathBuf> {
+    let names = ["bench.json", "robustness.json", "table.md", "manifest.json"];
+    a.dirs
+        .iter()
+        .flat_map(|d| names.iter().map(move |n| d.join(n)))
+        .collect()
+}
+
+/// The claim of a merge of `command`'s shards on `--out`.
+fn claim<'a>(command: &'a str, force: bool, inputs: &'a [PathBuf]) -> Claim<'a> {
+    Claim {
+        command,
+        force,
+        inputs,
+    }
 }
 
 /// Whether `a` and `b` name one directory (both exist and canonicalize alike, or are

@@ -70,23 +70,22 @@ pub fn check_writable(dir: &Path) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// Fails before any work if `command` may not publish `names` into `dir`: not writable,
-/// another command's set there, or a file to replace that no set of `dir` names (unless
-/// `force`); creates nothing.
-pub fn check_out(dir: &Path, command: &str, force: bool, names: &[&str]) -> anyhow::Result<()> {
+/// Fails before any work if `claim` may not publish `names` into `dir`: not writable,
+/// another command's set there, a file to replace that no set of `dir` names (unless
+/// forced), or one of the command's inputs (never); creates nothing.
+pub fn check_out(dir: &Path, claim: &publish::Claim, names: &[&str]) -> anyhow::Result<()> {
     check_writable(dir)?;
-    publish::check(dir, &publish::Claim { command, force }, names)
+    publish::check(dir, claim, names)
         .with_context(|| format!("cannot write into {}", dir.display()))
 }
 
-/// Publishes `files` into `dir` as one set of `command`.
+/// Publishes `files` into `dir` as one set of `claim`'s command.
 pub fn publish_set(
     dir: &Path,
-    command: &str,
-    force: bool,
+    claim: &publish::Claim,
     files: &[(&str, &[u8])],
 ) -> anyhow::Result<()> {
-    publish::publish(dir, &publish::Claim { command, force }, files)
+    publish::publish(dir, claim, files)
         .map(drop)
         .with_context(|| format!("cannot write into {}", dir.display()))
 }

@@ -35,7 +35,8 @@ pub struct PlanArgs {
 pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
     if let (Some(dir), true) = (&a.common.out, a.trace) {
         let names = [&report::PLAN_FILES[..], &[report::TRACE_FILE]].concat();
-        check_out(dir, "plan", a.common.force, &names)?;
+        let inputs = [a.scene.clone()];
+        check_out(dir, &a.common.claim("plan", &inputs), &names)?;
     }
     let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
     if let (Some(dir), true) = (&a.common.out, a.video) {
@@ -89,7 +90,14 @@ fn plan_in<const D: usize>(
     let text = if a.common.json {
         report::PlanJson::new(scene, &plan).to_string_pretty() + "\n"
     } else {
-        report::summary(scene, &plan)
+        let mut text = report::summary(scene, &plan);
+        if let Some(dir) = &a.common.out {
+            let mut names = report::PLAN_FILES.to_vec();
+            names.extend(trace.iter().map(|_| report::TRACE_FILE));
+            names.push(crate::app::publish::MANIFEST);
+            text += &format!("  wrote {} into {}\n", names.join(", "), dir.display());
+        }
+        text
     };
     let failure = (!plan.success).then(|| {
         plan.failure

@@ -3,7 +3,7 @@
 use super::common::Common;
 use super::output::{check_out, emit, progress_bar, publish_set};
 use crate::app::heldout::{self, ModeReport};
-use crate::app::shard::{RunInfo, Shard, ShardInfo};
+use crate::app::shard::{check_seeds, RunInfo, Shard, ShardInfo};
 use crate::planner::Method;
 use crate::with_scene;
 use std::path::PathBuf;
@@ -31,10 +31,16 @@ pub struct RobustnessArgs {
 
 /// Runs `robustness`.
 pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
+    check_seeds(a.common.seed, a.seeds, "--seed", "--seeds").map_err(anyhow::Error::msg)?;
+    let given = super::common::scene_files(&a.scenes)?;
     if let Some(dir) = &a.common.out {
-        check_out(dir, "robustness", a.common.force, &NAMES)?;
+        check_out(dir, &a.common.claim("robustness", &given), &NAMES)?;
     }
     let scenes = a.common.load_scenes(&a.scenes)?;
+    let inputs: Vec<PathBuf> = scenes
+        .iter()
+        .flat_map(|s| with_scene!(s, s => s.inputs()))
+        .collect();
     let k = if a.common.robust == 0 {
         4
     } else {
@@ -75,14 +81,20 @@ pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
             reports
                 .iter_mut()
                 .for_each(|r| r.shard = Some(info.clone()));
-            shard.footer(a.seeds, "seeds per scene and mode", a.common.seed, threads)
+            shard.footer(
+                a.seeds,
+                "seed",
+                "per scene and mode",
+                a.common.seed,
+                threads,
+            )
         }
         None => footer(a.seeds, a.common.seed, threads),
     };
     let (table, json) = table_and_json(&reports, &footer);
     if let Some(dir) = &a.common.out {
         let files: [(&str, &[u8]); 2] = [(NAMES[0], table.as_bytes()), (NAMES[1], json.as_bytes())];
-        publish_set(dir, "robustness", a.common.force, &files)?;
+        publish_set(dir, &a.common.claim("robustness", &inputs), &files)?;
     }
     emit(&if a.common.json { json + "\n" } else { table })?;
     Ok(ExitCode::SUCCESS)
@@ -90,12 +102,12 @@ pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
 
 /// The footer line under the table of a whole run: its seeds and threads.
 pub(super) fn footer(seeds: usize, seed: u64, threads: usize) -> String {
+    use crate::app::{shard::seed_range, words::count};
     format!(
-        "{} seeds per scene and mode, seeds {}..{}, {} threads\n",
-        seeds,
-        seed,
-        seed + seeds as u64 - 1,
-        threads
+        "{} per scene and mode, {}, {}\n",
+        count(seeds, "seed"),
+        seed_range(seed, seeds),
+        count(threads, "thread")
     )
 }
 

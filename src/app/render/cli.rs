@@ -275,7 +275,7 @@ fn check_keyframes_outputs(
     );
     super::replay::refuse_input("--out", out, &ins)?;
     super::replay::refuse_input("--qpos", qpos, &ins)?;
-    if super::replay::same_file(out, qpos) {
+    if crate::app::publish::same_file(out, qpos) {
         return Err(format!(
             "--out {} and --qpos {} are the same file: give two paths",
             out.display(),
@@ -328,9 +328,14 @@ pub fn run_keyframes(a: &KeyframesArgs) -> anyhow::Result<String> {
     // qpos.csv joins the output set of its directory (a plan's, say), so that a new set
     // there removes it; a qpos.csv of this scene counts as this command's own.
     let (qpos_dir, qpos_name) = split(&qpos_path)?;
+    let read: Vec<PathBuf> = inputs(&a.scene, &a.plan_dir)
+        .into_iter()
+        .map(|(_, p)| p)
+        .collect();
     let claim = publish::Claim {
         command: "keyframes",
         force: a.force,
+        inputs: &read,
     };
     let ours = |p: &Path| keyframes::is_qpos_csv(model, p);
     publish::check_place(&qpos_dir, &qpos_name, &claim, &ours)

@@ -13,11 +13,14 @@ use std::process::{Child, Command, Stdio};
 /// existing file that carries it may be replaced.
 pub const MARK: &str = "written by contact-rrt render";
 
-/// The command's claim on what it writes.
+/// The command's claim on what it writes. `render` refuses an `--out` that is one of its
+/// inputs (the scene, the plan set) before it renders (`render::cli`), so no input is
+/// named here.
 fn claim(force: bool) -> Claim<'static> {
     Claim {
         command: "render",
         force,
+        inputs: &[],
     }
 }
 

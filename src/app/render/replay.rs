@@ -360,38 +360,12 @@ pub fn set_paths(dir: &Path) -> Vec<PathBuf> {
     names.into_iter().map(|n| dir.join(n)).collect()
 }
 
-/// True when `a` and `b` name the same file or directory: the same canonical path (of
-/// the parent, for a path that does not exist yet), or the same device and inode (hard
-/// links).
-pub fn same_file(a: &Path, b: &Path) -> bool {
-    let canon = |p: &Path| {
-        std::fs::canonicalize(p).ok().or_else(|| {
-            let parent = p.parent().filter(|d| !d.as_os_str().is_empty());
-            Some(
-                std::fs::canonicalize(parent.unwrap_or(Path::new(".")))
-                    .ok()?
-                    .join(p.file_name()?),
-            )
-        })
-    };
-    if let (Some(x), Some(y)) = (canon(a), canon(b)) {
-        if x == y {
-            return true;
-        }
-    }
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::MetadataExt;
-        if let (Ok(x), Ok(y)) = (std::fs::metadata(a), std::fs::metadata(b)) {
-            return x.dev() == y.dev() && x.ino() == y.ino();
-        }
-    }
-    false
-}
-
 /// Refuses an output (`flag` names it) that is one of the command's inputs.
 pub fn refuse_input(flag: &str, out: &Path, inputs: &[(&str, PathBuf)]) -> Result<(), String> {
-    match inputs.iter().find(|(_, p)| same_file(out, p)) {
+    match inputs
+        .iter()
+        .find(|(_, p)| crate::app::publish::same_file(out, p))
+    {
         Some((what, p)) => Err(format!(
             "{flag} {} is {what} {}, an input of this command: write it elsewhere",
             out.display(),

@@ -271,6 +271,17 @@ impl Scene<2> {
 }
 
 impl<const D: usize> Scene<D> {
+    /// The files the scene was read from: its MJCF file, the includes and the asset files
+    /// it names. A command never writes over them (`publish::Claim::inputs`).
+    pub fn inputs(&self) -> Vec<PathBuf> {
+        let files = self.model.source_files();
+        if files.is_empty() {
+            vec![self.path.clone()]
+        } else {
+            files.to_vec()
+        }
+    }
+
     /// Loads and validates a scene file whose X_a has dimension D.
     pub fn open(path: impl AsRef<Path>, over: &Overrides) -> Result<Scene<D>, SceneError> {
         let path = path.as_ref();
