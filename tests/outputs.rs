@@ -235,7 +235,7 @@ fn benches_racing_into_one_out_leave_the_set_of_one_run() {
         let json: serde_json::Value = serde_json::from_slice(&contents[1]).unwrap();
         let seed = json["trials"][0]["seed"].as_u64().unwrap();
         assert!(
-            table.contains(&format!("seeds {seed}..{seed}")),
+            table.contains(&format!("seed {seed}, ")),
             "table.md and bench.json of different runs (bench.json seed {seed})"
         );
     }
