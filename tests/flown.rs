@@ -109,3 +109,54 @@ fn a_servo_that_cannot_hold_its_load_is_at_the_limit_every_step() {
     let after = ((0.2 - first) / 0.002).round() as usize + 1;
     assert!(a.steps_at_limit >= after && a.steps_at_limit < 100, "{a:?}");
 }
+
+/// The largest contact force between `part` and `obstacle` (geom ids) over an open-loop
+/// replay of `p`'s controls.
+fn replayed_part_force(model: &Model, p: &contact_rrt::Plan, part: usize, obstacle: usize) -> f64 {
+    let mut d = Data::new(model).unwrap();
+    d.reset().unwrap();
+    d.qpos_mut().copy_from_slice(&p.initial_qpos);
+    let mut peak = 0.0f64;
+    for row in &p.trajectory {
+        d.ctrl_mut().copy_from_slice(&row.ctrl);
+        d.step().unwrap();
+        let hits: Vec<usize> = d
+            .contacts()
+            .enumerate()
+            .filter(|(_, c)| {
+                (c.geom1, c.geom2) == (part, obstacle) || (c.geom1, c.geom2) == (obstacle, part)
+            })
+            .map(|(i, _)| i)
+            .collect();
+        for i in hits {
+            peak = peak.max(d.contact_normal_force(i));
+        }
+    }
+    peak
+}
+
+#[test]
+fn the_part_obstacle_force_is_the_replayed_plans_and_shows_a_strike() {
+    let path = common::repo("models/pendulum_shelf.xml");
+    let scene = Scene::load(&path, &Overrides::default()).unwrap();
+    let model = Model::from_xml(&path).unwrap();
+    let geom = |n: &str| model.id(contact_rrt::mujoco::ObjType::Geom, n).unwrap();
+    let (rod, shelf) = (geom("rod"), geom("shelf"));
+    let ours = plan(&scene, &cfg(Method::Underactuated, 0, 2)).unwrap();
+    assert!(ours.success);
+    let f = ours.flown.part_obstacle_peak_n;
+    assert_eq!(f, replayed_part_force(&model, &ours, rod, shelf));
+    // Lying on the shelf the rod presses with about its weight, 0.2 kg x 9.81: more.
+    assert!(f > 1.0, "{f}");
+    let at = ours.flown.part_obstacle_peak_at_s;
+    assert!(at > 0.0 && at <= ours.trajectory.last().unwrap().t, "{at}");
+    // The baseline's pendulum hangs beside the shelf, and MPC's CEM plan of this seed
+    // strikes it into the shelf: the column tells them apart.
+    let cem = plan(&scene, &cfg(Method::Cem, 0, 2)).unwrap();
+    assert!(cem.success);
+    let g = cem.flown.part_obstacle_peak_n;
+    assert_eq!(g, replayed_part_force(&model, &cem, rod, shelf));
+    assert!(g > 2.0 * f, "CEM {g} N, ours {f} N");
+    let json = serde_json::to_value(PlanJson::new(&scene, &ours)).unwrap();
+    assert_eq!(json["flown"]["part_obstacle_peak_force_n"], f);
+}

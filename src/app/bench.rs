@@ -61,6 +61,15 @@ pub struct Trial {
     /// tolerance (the summary's warning).
     #[serde(default)]
     pub flown_off_path: bool,
+    /// The verifying simulation's largest part-obstacle normal contact force, N (`plan.json`'s
+    /// `flown`; None if nothing was simulated).
+    #[serde(default)]
+    pub part_obstacle_peak_n: Option<f64>,
+    /// The verified motion's phases, s: to p (the path, with the move out of C), the wait
+    /// at p, the crossing of C (the contact phase), the settle at the goal (None without a
+    /// verified plan; a peer's or the baseline's motion is all "to p").
+    #[serde(default)]
+    pub motion_phases_s: Option<[f64; 4]>,
 }
 
 /// Table I row for one method.
@@ -82,7 +91,9 @@ pub struct Summary {
     pub rollouts_per_plan: f64,
     /// Mean final tip error over trials that simulated a plan, m.
     pub mean_tip_error_m: f64,
-    /// Median time per phase, s: rollouts, RRT, verification.
+    /// Median time per phase, s: rollouts, RRT, whole-plan simulation (wherever it ran:
+    /// `verify_s + verify_beside_s`, so the phases overlap where it ran beside the
+    /// rollouts).
     pub median_phase_s: [f64; 3],
     /// Rollout throughput over all trials: MuJoCo steps per second of rollout phase.
     pub rollout_steps_per_s: f64,
@@ -109,6 +120,14 @@ pub struct Summary {
     pub flown_off_path: usize,
     /// Median of X_a's peak speed over the successes, m/s.
     pub median_flown_peak_speed_mps: f64,
+    /// Median over the successes of the verifying simulation's largest part-obstacle
+    /// normal contact force, N: how hard the method lays the part on the obstacle.
+    pub median_part_obstacle_peak_n: f64,
+    /// The largest of those forces, N.
+    pub max_part_obstacle_peak_n: f64,
+    /// Medians over the successes of the motion's phases, s: to p, the wait at p, the
+    /// crossing, the settle (see [`Trial::motion_phases_s`]).
+    pub median_motion_phases_s: [f64; 4],
 }
 
 /// Everything a bench measured.
@@ -249,6 +268,11 @@ fn trial<const D: usize>(
         flown_off_path_m: p.success.then_some(p.flown.max_deviation_m),
         flown_peak_speed_mps: p.success.then_some(p.flown.peak_speed_mps),
         flown_off_path: p.success && p.flown.max_deviation_m > scene.tolerance_m,
+        part_obstacle_peak_n: (!p.trajectory.is_empty()).then_some(p.flown.part_obstacle_peak_n),
+        motion_phases_s: p.success.then(|| {
+            let dt = scene.model.timestep_s();
+            v.to_array().map(|n| n as f64 * dt)
+        }),
     })
 }
 
@@ -261,6 +285,14 @@ pub fn mean(v: impl Iterator<Item = f64>) -> f64 {
     } else {
         sum / n as f64
     }
+}
+
+/// The part-obstacle peak forces of the verified trials, N.
+fn verified_forces(t: &[&Trial]) -> Vec<f64> {
+    t.iter()
+        .filter(|t| t.success)
+        .filter_map(|t| t.part_obstacle_peak_n)
+        .collect()
 }
 
 /// The q-quantile (0..1) of a sample, by linear interpolation.
@@ -294,7 +326,7 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
         median_phase_s: [
             phase(|p| p.rollouts_s),
             phase(|p| p.rrt_s),
-            phase(|p| p.verify_s),
+            phase(|p| p.verify_s + p.verify_beside_s),
         ],
         max_contact_verified_n: t
             .iter()
@@ -319,6 +351,16 @@ fn summarise(method: Method, all: &[Trial]) -> Summary {
                 .collect::<Vec<_>>(),
             0.5,
         ),
+        median_part_obstacle_peak_n: quantile(&verified_forces(&t), 0.5),
+        max_part_obstacle_peak_n: verified_forces(&t).into_iter().fold(f64::NAN, f64::max),
+        median_motion_phases_s: std::array::from_fn(|k| {
+            let v: Vec<f64> = t
+                .iter()
+                .filter_map(|t| t.motion_phases_s)
+                .map(|p| p[k])
+                .collect();
+            quantile(&v, 0.5)
+        }),
         ensemble_within: mean(t.iter().filter_map(|t| t.ensemble_within)),
         rollout_steps_per_s: {
             let secs: f64 = t.iter().map(|t| t.timings.rollouts_s).sum();
@@ -336,12 +378,12 @@ impl BenchReport {
     /// The Markdown table: Table I's columns, then the extra measurements.
     pub fn markdown(&self) -> String {
         let mut s = String::from(
-            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within | median steps/plan | median motion (s, m) | flown off path / peak speed (m/s) |\n\
-             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+            "| method | total tests | success | avg time (s) | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | median rollouts / rrt / verify (ms) | rollout steps/s | ensemble within | median steps/plan | median motion (s, m) | flown off path / peak speed (m/s) | part-obstacle force, median / max (N) |\n\
+             |---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
         );
         for r in &self.summary {
             s += &format!(
-                "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} / {} | {} | {} | {} | {} / {} | {} / {} |\n",
+                "| {} | {} | {} | {} | {} | {} | {} | {} | {} / {} / {} | {} | {} | {} | {} / {} | {} / {} | {} / {} |\n",
                 r.method.label(),
                 r.total,
                 r.successes,
@@ -360,8 +402,11 @@ impl BenchReport {
                 num(r.median_path_m, 2),
                 r.flown_off_path,
                 num(r.median_flown_peak_speed_mps, 2),
+                num(r.median_part_obstacle_peak_n, 1),
+                num(r.max_part_obstacle_peak_n, 1),
             );
         }
+        s += &self.phases_table();
         s += &self.steps_table(
             "MuJoCo steps per plan (mean), where the time goes",
             &[
@@ -383,6 +428,26 @@ impl BenchReport {
             ],
             |r| r.mean_verify_phase_steps.to_vec(),
         );
+        s
+    }
+
+    /// The verified motions' phases per method (medians, s).
+    fn phases_table(&self) -> String {
+        let mut s = String::from(
+            "\nVerified motion by phase (median s): to p, wait at p, crossing, settle:\n\n| method | to p | wait | crossing | settle | motion |\n|---|---|---|---|---|---|\n",
+        );
+        for r in &self.summary {
+            let [to_p, wait, cross, settle] = r.median_motion_phases_s;
+            s += &format!(
+                "| {} | {} | {} | {} | {} | {} |\n",
+                r.method.label(),
+                num(to_p, 2),
+                num(wait, 2),
+                num(cross, 2),
+                num(settle, 2),
+                num(r.median_motion_s, 2)
+            );
+        }
         s
     }
 
@@ -478,14 +543,14 @@ pub fn labels(scenes: &[String]) -> Vec<String> {
 /// One row per scene and method: the suite table.
 pub fn suite_markdown(reports: &[BenchReport]) -> String {
     let mut s = String::from(
-        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within | median steps/plan | median motion (s, m) | flown off path |\n\
-         |---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "| scene | method | success | median (ms) | p90 (ms) | rollouts/plan | mean tip error (m) | max robot contact, verified / any (N) | ensemble within | median steps/plan | median motion (s, m) | flown off path | part-obstacle force, median (N) |\n\
+         |---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     let scenes: Vec<String> = reports.iter().map(|r| r.scene.clone()).collect();
     for (rep, name) in reports.iter().zip(labels(&scenes)) {
         for r in &rep.summary {
             s += &format!(
-                "| {name} | {} | {}/{} | {} | {} | {} | {} | {:.1} / {:.1} | {} | {} | {} / {} | {} |\n",
+                "| {name} | {} | {}/{} | {} | {} | {} | {} | {:.1} / {:.1} | {} | {} | {} / {} | {} | {} |\n",
                 r.method.label(),
                 r.successes,
                 r.total,
@@ -500,6 +565,7 @@ pub fn suite_markdown(reports: &[BenchReport]) -> String {
                 num(r.median_motion_s, 1),
                 num(r.median_path_m, 2),
                 r.flown_off_path,
+                num(r.median_part_obstacle_peak_n, 1),
             );
         }
     }

@@ -120,6 +120,11 @@ pub struct FlownJson<'a> {
     pub peak_speed_mps: f64,
     /// The same in the contact phase (p to g), m/s.
     pub contact_peak_speed_mps: f64,
+    /// The largest normal contact force between the part and a listed obstacle, N (a part
+    /// struck into the obstacle shows here).
+    pub part_obstacle_peak_force_n: f64,
+    /// Simulated time of it, s.
+    pub part_obstacle_peak_force_at_s: f64,
 }
 
 /// One actuator in `flown`: its name, then its [`ActuatorEffort`] (`force_limits`: its
@@ -149,6 +154,8 @@ impl<'a> FlownJson<'a> {
             max_path_deviation_x_a: f.max_deviation_x_a.to_vec(),
             peak_speed_mps: f.peak_speed_mps,
             contact_peak_speed_mps: f.contact_peak_speed_mps,
+            part_obstacle_peak_force_n: f.part_obstacle_peak_n,
+            part_obstacle_peak_force_at_s: f.part_obstacle_peak_at_s,
         }
     }
 }
@@ -342,8 +349,8 @@ fn flown_lines<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
         return String::new();
     }
     let mut s = format!(
-        "  flown: X_a at up to {:.2} m/s ({:.2} m/s from p to g), at most {:.4} m off the commanded path\n",
-        f.peak_speed_mps, f.contact_peak_speed_mps, f.max_deviation_m
+        "  flown: X_a at up to {:.2} m/s ({:.2} m/s from p to g), at most {:.4} m off the commanded path; the part met the obstacles with at most {:.1} N\n",
+        f.peak_speed_mps, f.contact_peak_speed_mps, f.max_deviation_m, f.part_obstacle_peak_n
     );
     for (name, a) in scene.actuator_names().iter().zip(&f.actuators) {
         if let (Some(t), Some(r)) = (a.first_at_limit_s, a.peak_ratio) {

@@ -23,6 +23,14 @@ pub struct Flown<const D: usize> {
     pub peak_speed_mps: f64,
     /// The same in the contact phase (p to g; 0 without one), m/s.
     pub contact_peak_speed_mps: f64,
+    /// The largest normal contact force between the part and a listed obstacle, N: a part
+    /// laid on the obstacle presses with little more than its weight, one struck into it
+    /// with far more.
+    #[serde(default)]
+    pub part_obstacle_peak_n: f64,
+    /// Simulated time of it, s.
+    #[serde(default)]
+    pub part_obstacle_peak_at_s: f64,
 }
 
 impl<const D: usize> Default for Flown<D> {
@@ -34,6 +42,8 @@ impl<const D: usize> Default for Flown<D> {
             max_deviation_x_a: [0.0; D],
             peak_speed_mps: 0.0,
             contact_peak_speed_mps: 0.0,
+            part_obstacle_peak_n: 0.0,
+            part_obstacle_peak_at_s: 0.0,
         }
     }
 }
@@ -51,6 +61,8 @@ impl<const D: usize> Flown<D> {
         let contact = dwell.end..dwell.end + phases.contact;
         let mut f = Flown {
             actuators: effort.actuators,
+            part_obstacle_peak_n: effort.part_obstacle_peak_n,
+            part_obstacle_peak_at_s: effort.part_obstacle_peak_at_s,
             ..Flown::default()
         };
         let off = |p: Point<D>| match waypoints {

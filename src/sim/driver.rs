@@ -143,6 +143,10 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         }
         if let Some(e) = &mut self.effort {
             e.update(self.data);
+            e.update_part_force(
+                self.scene.contacts.part_force_n(self.data),
+                self.data.time_s(),
+            );
         }
         if let Some(t) = self.scene.contacts.touch(self.data) {
             if self.worst_touch.is_none_or(|w| t.force_n > w.force_n) {

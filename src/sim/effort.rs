@@ -24,11 +24,16 @@ pub struct ActuatorEffort {
     pub first_at_limit_s: Option<f64>,
 }
 
-/// Every actuator's effort over a run, in actuator order.
+/// Every actuator's effort over a run, in actuator order, and how hard the part met the
+/// obstacles.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Effort {
     /// Per actuator.
     pub actuators: Vec<ActuatorEffort>,
+    /// The largest part-obstacle normal contact force of the run, N.
+    pub part_obstacle_peak_n: f64,
+    /// Simulated time of it, s.
+    pub part_obstacle_peak_at_s: f64,
 }
 
 impl Effort {
@@ -43,7 +48,19 @@ impl Effort {
                 first_at_limit_s: None,
             })
             .collect();
-        Effort { actuators }
+        Effort {
+            actuators,
+            part_obstacle_peak_n: 0.0,
+            part_obstacle_peak_at_s: 0.0,
+        }
+    }
+
+    /// Counts the part-obstacle contact force `force_n` of the step just taken, at `t`.
+    pub fn update_part_force(&mut self, force_n: f64, t: f64) {
+        if force_n > self.part_obstacle_peak_n {
+            self.part_obstacle_peak_n = force_n;
+            self.part_obstacle_peak_at_s = t;
+        }
     }
 
     /// Counts the forces of the step just taken.

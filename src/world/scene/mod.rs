@@ -126,6 +126,22 @@ impl ContactWatch {
         &self.roles
     }
 
+    /// The largest normal force between a part geom and a listed obstacle in `data`'s
+    /// contacts, N (0: none touches): how hard the part meets the obstacle it is laid on.
+    pub fn part_force_n(&self, data: &Data) -> f64 {
+        let mut worst: f64 = 0.0;
+        for (i, c) in data.contacts().enumerate() {
+            let pair = (self.roles[c.geom1], self.roles[c.geom2]);
+            if matches!(
+                pair,
+                (GeomRole::Part, GeomRole::Obstacle) | (GeomRole::Obstacle, GeomRole::Part)
+            ) {
+                worst = worst.max(data.contact_normal_force(i));
+            }
+        }
+        worst
+    }
+
     /// A robot geom that MuJoCo does not collide with an obstacle but that overlaps it now
     /// (poses of `data`, which must be current: after kinematics).
     pub fn unseen_touch(&self, data: &Data) -> Option<Touch> {
