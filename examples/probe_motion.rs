@@ -1,7 +1,7 @@
 //! Simulates one actuated motion of a scene, to author its goal: the part at rest with X_a at
 //! the first point, then X_a along the polyline at a speed, then held at the last point
-//! until at rest. Prints where the tip came to rest, the final X_a, and the strongest
-//! robot-obstacle contact. The numbers the test scenes' goals come from (tests/scenes/).
+//! until at rest. Prints where the tip came to rest, the final X_a, the strongest
+//! robot-obstacle contact and the part's peak contact force on the obstacles. The numbers the test scenes' goals come from (tests/scenes/).
 //!
 //! `cargo run --release --example probe_motion -- SCENE "x0,z0;x1,z1;..." [SPEED_MPS]`
 use contact_rrt::mujoco::Data;
@@ -58,5 +58,10 @@ fn main() -> Result<(), String> {
         Some(touch) => println!("robot contact: {}", scene.describe_touch(&touch)),
         None => println!("robot contact: none"),
     }
+    let effort = sim.take_effort();
+    println!(
+        "part-obstacle peak force {:.1} N at t {:.3} s",
+        effort.part_obstacle_peak_n, effort.part_obstacle_peak_at_s
+    );
     Ok(())
 }

@@ -122,7 +122,7 @@ fn method_names_and_groups_parse() {
         Method::parse_list("kinodynamic").unwrap(),
         [Method::KinoRrt, Method::Sst]
     );
-    assert_eq!(Method::parse_list("all").unwrap().len(), 8);
+    assert_eq!(Method::parse_list("all").unwrap().len(), 9);
     assert_eq!(
         Method::parse_list("underactuated,cem-pinned,underactuated").unwrap(),
         [Method::Underactuated, Method::CemPinned]

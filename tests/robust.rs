@@ -7,7 +7,7 @@ use common::{pendulum, pendulum_variant, repo};
 use contact_rrt::app::report::PlanJson;
 use contact_rrt::mujoco::{Data, Field, ObjType};
 use contact_rrt::planner::sampler::SamplerParams;
-use contact_rrt::planner::{plan, PlanConfig};
+use contact_rrt::planner::{plan, Method, PlanConfig};
 use contact_rrt::robust::{perturbed_model, replay_on, Ensemble, Member, Perturbation};
 use contact_rrt::robust::{RobustConfig, Uncertainty};
 use contact_rrt::sim::Deadline;
@@ -247,6 +247,10 @@ fn robust_plans_survive_low_damping_where_nominal_ones_fail() {
             let p = plan(
                 &scene,
                 &PlanConfig {
+                    // The paper's rule for the nominal plans: they arrive with the
+                    // pendulum nearly at rest (the real-state search's, planned from a
+                    // swinging part, all land on this member).
+                    method: Method::UnderactuatedRest,
                     seed,
                     threads: 2,
                     robust: robust(k),

@@ -21,7 +21,9 @@ fn plan_seed(scene: &Scene, seed: u64) -> Plan {
     plan(
         scene,
         &PlanConfig {
-            method: Method::Underactuated,
+            // The paper's rule, whose wait at p these scenes test (the default's
+            // shaped transit: tests/real_state.rs).
+            method: Method::UnderactuatedRest,
             seed,
             threads: 2,
             ..PlanConfig::default()

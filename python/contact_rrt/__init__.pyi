@@ -60,6 +60,7 @@ class Scene:
         time_limit: float = 60.0,
         method: _Method = "underactuated",
         max_verifications: int = 8,
+        max_rollouts: Optional[int] = None,
         robust_pass: float = 0.75,
         arrival_tolerance: Optional[float] = None,
         full_batches: bool = False,
@@ -98,7 +99,15 @@ class Scene:
 
 _Scenes = Union[_Path, Sequence[_Path]]
 _Method = Literal[
-    "underactuated", "baseline", "predictive-sampling", "cem", "mppi", "cem-pinned", "kino-rrt", "sst"
+    "underactuated",
+    "underactuated-rest",
+    "baseline",
+    "predictive-sampling",
+    "cem",
+    "mppi",
+    "cem-pinned",
+    "kino-rrt",
+    "sst",
 ]
 
 def bench(
@@ -106,7 +115,7 @@ def bench(
     *,
     trials: int = 20,
     seed: int = 0,
-    method: Union[_Method, Literal["both", "mpc", "kinodynamic", "peers", "all"], str] = "both",
+    method: Union[_Method, Literal["both", "paper", "mpc", "kinodynamic", "peers", "all"], str] = "both",
     threads: Optional[int] = None,
     robust: int = 0,
     time_limit: float = 60.0,

@@ -49,13 +49,14 @@ create_exception!(
 const SCENE_KEYS: [&str; 5] = ["goal", "goal_base", "tolerance", "max_dwell", "uncertainty"];
 
 /// The keywords of `Scene.plan(...)`: the CLI's planning flags.
-const PLAN_KEYS: [&str; 12] = [
+const PLAN_KEYS: [&str; 13] = [
     "seed",
     "threads",
     "robust",
     "time_limit",
     "method",
     "max_verifications",
+    "max_rollouts",
     "robust_pass",
     "arrival_tolerance",
     "full_batches",

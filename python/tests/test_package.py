@@ -237,8 +237,8 @@ def test_concurrent_plans_are_the_sequential_ones(scene):
 
 UR5 = str(ROOT / "models" / "ur5_paper_shelf.xml")
 
-# A UR5 plan whose rollouts never get within this tolerance runs its 320 rollouts, about
-# 10 s on one core; Ctrl-C half a second in must end it long before.
+# A UR5 plan whose rollouts never get within this tolerance runs to its cap of 320
+# rollouts, about 10 s on one core; Ctrl-C half a second in must end it long before.
 CTRL_C = """
 import os, signal, threading, time, contact_rrt
 # A shell that starts a job in the background ignores SIGINT for it, and Python then keeps
@@ -253,12 +253,12 @@ def run(call):
     except KeyboardInterrupt:
         return time.perf_counter() - started
     raise SystemExit("not interrupted")
-alone = run(lambda: slow.plan(seed=0, threads=1))
+alone = run(lambda: slow.plan(seed=0, threads=1, max_rollouts=320))
 full = time.perf_counter()
 try:
-    slow.plan(seed=0, threads=1, time_limit=60)
+    slow.plan(seed=0, threads=1, time_limit=60, max_rollouts=320)
 except contact_rrt.NoPlan as e:
-    assert "320 rollouts" in e.reason, e.reason
+    assert "rollout cap of 320" in e.reason, e.reason
 full = time.perf_counter() - full
 swept = run(lambda: contact_rrt.bench(%r, trials=1000, method="underactuated", threads=1))
 ok = contact_rrt.Scene(%r).plan(seed=0)

@@ -430,6 +430,15 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
         count(plan.stats.verifications, "whole-plan simulation"),
         count(plan.trajectory.len(), "step"),
     );
+    if plan.stats.retries > 0 {
+        s += &format!(
+            "  {} tried again from the state reached at p before the one flown\n",
+            count(plan.stats.retries, "contact phase")
+        );
+    }
+    if plan.stats.rest_fallback {
+        s += "  no contact phase from the real state at p laid the part in place: planned by the paper's rule (rest at p)\n";
+    }
     if let Some(r) = &plan.robust {
         let k = r.config.as_ref().map_or(0, |c| c.members);
         if r.members.is_empty() {

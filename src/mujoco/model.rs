@@ -404,6 +404,11 @@ impl Model {
     pub fn timestep_s(&self) -> f64 {
         self.m().opt.timestep
     }
+    /// `<option gravity>`, m/s².
+    pub fn gravity_mps2(&self) -> [f64; 3] {
+        self.m().opt.gravity
+    }
+
     /// Sets the timestep (seconds). Takes `&mut self`: no Data can be simulating.
     pub fn set_timestep_s(&mut self, dt: f64) {
         // SAFETY: &mut self proves no Data borrows this model; writing a plain field.

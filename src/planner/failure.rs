@@ -20,6 +20,19 @@ pub enum Failure {
         /// The last problem met.
         problem: Problem,
     },
+    /// The rollout cap (`--max-rollouts`) was reached.
+    RolloutCap {
+        /// The cap.
+        cap: usize,
+        /// Rollouts simulated.
+        rollouts: usize,
+        /// Batches simulated.
+        batches: usize,
+        /// What the best rollouts got to.
+        best: Best,
+        /// The last problem met.
+        problem: Problem,
+    },
     /// The caller's cancel flag was set ([`PlanConfig::cancel`](crate::planner::PlanConfig)).
     Cancelled {
         /// Rollouts simulated.
@@ -94,6 +107,16 @@ impl fmt::Display for Failure {
             } => write!(
                 f,
                 "time limit of {limit_s} s reached after {rollouts} rollouts in {batches} batches ({best}){problem}"
+            ),
+            Failure::RolloutCap {
+                cap,
+                rollouts,
+                batches,
+                best,
+                problem,
+            } => write!(
+                f,
+                "rollout cap of {cap} (--max-rollouts) reached after {rollouts} rollouts in {batches} batches ({best}){problem}; raise --max-rollouts, or drop it to search until the time limit"
             ),
             Failure::Cancelled { rollouts, batches } => write!(
                 f,

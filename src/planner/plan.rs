@@ -19,8 +19,12 @@ use std::time::Instant;
 )]
 #[serde(rename_all = "snake_case")]
 pub enum Method {
-    /// Pseudo goal just outside C, validated in simulation, then RRT to it (the paper's).
+    /// Pseudo goal just outside C, judged by the whole-plan simulation from the real state
+    /// at p (no wait for rest, the quickest crossing that lands), RRT to it.
     Underactuated,
+    /// The paper's rule: rest at p, then the crossing validated from rest (the search of
+    /// earlier versions, bit for bit).
+    UnderactuatedRest,
     /// RRT over X_a alone straight to X_a(g), ignoring the part (the paper's baseline).
     Baseline,
     /// Receding-horizon predictive sampling over knots of the servo targets (MuJoCo MPC's).
@@ -42,6 +46,7 @@ impl Method {
     pub fn label(self) -> &'static str {
         match self {
             Method::Underactuated => "RRT-underactuated",
+            Method::UnderactuatedRest => "RRT-underactuated, rest at p (the paper's)",
             Method::Baseline => "RRT-baseline",
             Method::PredictiveSampling => "MPC predictive sampling",
             Method::Cem => "MPC CEM",
@@ -76,9 +81,10 @@ impl Method {
                 "kinodynamic" => Method::PEERS[4..].to_vec(),
                 "peers" => Method::PEERS.to_vec(),
                 "all" => Method::value_variants().to_vec(),
+                "paper" => vec![Method::UnderactuatedRest, Method::Baseline],
                 _ => vec![Method::from_str(name, true).map_err(|_| {
                     format!(
-                        "unknown method {name:?}: expected one of underactuated, baseline, predictive-sampling, cem, mppi, cem-pinned, kino-rrt, sst, or a group: both, mpc, kinodynamic, peers, all"
+                        "unknown method {name:?}: expected one of underactuated, underactuated-rest, baseline, predictive-sampling, cem, mppi, cem-pinned, kino-rrt, sst, or a group: both, paper, mpc, kinodynamic, peers, all"
                     )
                 })?],
             };
@@ -122,6 +128,9 @@ pub struct PlanConfig {
     pub initial_margin_fraction: f64,
     /// Verified attempts (RRT + whole-plan simulation) before giving up. Default 8.
     pub max_verifications: usize,
+    /// Rollouts before giving up (None, the default: none, the search goes on, its draw
+    /// widening, until the time limit).
+    pub max_rollouts: Option<usize>,
     /// Stop each batch at its first accepted candidate instead of rolling it out whole.
     /// Default true.
     pub early_exit: bool,
@@ -132,6 +141,8 @@ pub struct PlanConfig {
     pub robust: RobustConfig,
     /// The peers' parameters (the methods beside the paper's two).
     pub peers: super::peers::params::PeerParams,
+    /// The real-state search's parameters (the default method).
+    pub real_state: super::real_state_params::RealStateParams,
 }
 
 impl Default for PlanConfig {
@@ -148,10 +159,12 @@ impl Default for PlanConfig {
             rollout: RolloutParams::default(),
             initial_margin_fraction: 0.1,
             max_verifications: 8,
+            max_rollouts: None,
             early_exit: true,
             ahead: true,
             robust: RobustConfig::default(),
             peers: super::peers::params::PeerParams::default(),
+            real_state: super::real_state_params::RealStateParams::default(),
         }
     }
 }

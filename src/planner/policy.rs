@@ -30,6 +30,13 @@ pub trait Policy<const D: usize>: Sync {
     /// The ranking key of an accepted rollout, lower first.
     fn rank_key(&self, scene: &Scene<D>, o: &Outcome<D>) -> f64;
 
+    /// How the whole-plan simulation reaches p. Without the wait at p (the real-state
+    /// search, [`super::real_state`]) the search also draws fast candidates ordered by
+    /// their motion and flies simplified paths. Default: the paper's rest at p.
+    fn approach(&self) -> verify::Approach {
+        verify::Approach::rest()
+    }
+
     /// Simulates the whole plan through `path` and the candidate `c` (whose rollout is
     /// `outcome`; an ensemble replaces it with its worst member's, for the sampler to
     /// learn from). `started` is that simulation, or its first part, if it ran already. A candidate

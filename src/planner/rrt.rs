@@ -204,6 +204,78 @@ pub fn shortcut<R: Rng, const D: usize>(
     path
 }
 
+/// Rounds of [`simplify`]'s pulling.
+const TAUT_ROUNDS: usize = 24;
+
+/// A path made short and of few legs, as OMPL's path simplifier does, deterministically:
+/// the waypoints no later one needs are dropped (from each waypoint, straight to the
+/// farthest one it sees), then each inner waypoint is pulled towards the chord of its
+/// neighbours while both its edges stay free (a string pulled taut round the keep-out),
+/// and the waypoints that became unneeded are dropped again. Every edge it returns is
+/// `free`; the ends are kept.
+pub fn simplify<const D: usize>(
+    path: Vec<Point<D>>,
+    free: &impl Fn(Point<D>, Point<D>) -> bool,
+) -> Vec<Point<D>> {
+    let mut path = reduce(path, free);
+    for _ in 0..TAUT_ROUNDS {
+        let mut moved = false;
+        for i in 1..path.len().saturating_sub(1) {
+            let (a, v, b) = (path[i - 1], path[i], path[i + 1]);
+            let local = |w: Point<D>| dist(a, w) + dist(w, b);
+            // Towards the chord, its middle, or either neighbour: the free move that
+            // shortens the two edges most.
+            let targets = [nearest_on_segment(v, a, b), lerp(a, b, 0.5), a, b];
+            let best = targets
+                .iter()
+                .flat_map(|&to| [0.5, 0.25, 0.125, 0.0625].map(|t| lerp(v, to, t)))
+                .filter(|&w| local(w) < local(v) - 1e-9 && free(a, w) && free(w, b))
+                .min_by(|&x, &y| local(x).total_cmp(&local(y)));
+            if let Some(w) = best {
+                path[i] = w;
+                moved = true;
+            }
+        }
+        path = reduce(path, free);
+        if !moved {
+            break;
+        }
+    }
+    path
+}
+
+/// From each waypoint, straight to the farthest later one it sees.
+fn reduce<const D: usize>(
+    path: Vec<Point<D>>,
+    free: &impl Fn(Point<D>, Point<D>) -> bool,
+) -> Vec<Point<D>> {
+    if path.len() < 3 {
+        return path;
+    }
+    let mut out = vec![path[0]];
+    let mut i = 0;
+    while i + 1 < path.len() {
+        let j = (i + 1..path.len())
+            .rev()
+            .find(|&j| j == i + 1 || free(path[i], path[j]))
+            .expect("the next waypoint is always reached");
+        out.push(path[j]);
+        i = j;
+    }
+    out
+}
+
+/// The point of segment ab nearest `p`.
+fn nearest_on_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> Point<D> {
+    let ab: Point<D> = std::array::from_fn(|k| b[k] - a[k]);
+    let len2: f64 = ab.iter().map(|x| x * x).sum();
+    if len2 < 1e-18 {
+        return a;
+    }
+    let t = (0..D).map(|k| (p[k] - a[k]) * ab[k]).sum::<f64>() / len2;
+    lerp(a, b, t.clamp(0.0, 1.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -495,5 +567,33 @@ mod tests {
         assert!(s.len() <= 7 && s.len() >= 2, "{}", s.len());
         let closed = |_: Point<2>, _: Point<2>| false;
         assert_eq!(shortcut(zigzag.clone(), &closed, 100, &mut rng), zigzag);
+    }
+
+    #[test]
+    fn simplify_pulls_a_detour_taut_round_a_wall_and_keeps_every_edge_free() {
+        // A wall at x = 0.5 from y = 0 to 0.6; the detour climbs far above it.
+        let free = |a: Point<2>, b: Point<2>| !meets_wall(a, b, 0.5, [0.0, 0.6]);
+        let detour = vec![
+            [0.1, 0.1],
+            [0.2, 0.9],
+            [0.3, 0.95],
+            [0.6, 0.97],
+            [0.8, 0.5],
+            [0.9, 0.1],
+        ];
+        let length = |p: &[Point<2>]| p.windows(2).map(|w| dist(w[0], w[1])).sum::<f64>();
+        let s = simplify(detour.clone(), &free);
+        assert_eq!(s.first(), detour.first());
+        assert_eq!(s.last(), detour.last());
+        assert!(s.windows(2).all(|w| free(w[0], w[1])), "{s:?}");
+        // Over the wall's top once: start, one corner just above (0.5, 0.6), goal.
+        assert_eq!(s.len(), 3, "{s:?}");
+        assert!(length(&s) < 0.65 * length(&detour), "{s:?}");
+        assert!(
+            (s[1][0] - 0.5).abs() < 0.05 && s[1][1] > 0.6 && s[1][1] < 0.7,
+            "{s:?}"
+        );
+        // A straight path stays as it is.
+        assert_eq!(simplify(vec![[0.1, 0.8], [0.9, 0.8]], &free).len(), 2);
     }
 }

@@ -29,7 +29,8 @@ use rand_distr::{Distribution, StandardNormal};
 pub struct SamplerParams {
     /// Candidates per batch. Default 8.
     pub batch_size: usize,
-    /// Batches before giving up. Default 40.
+    /// Batches between widenings of the draw ([`Sampler::widen`]; the search itself goes
+    /// on until the time limit or the rollout cap). Default 40.
     pub max_batches: usize,
     /// p lies at most this far outside C, m. Default 0.2.
     pub band_m: f64,
@@ -68,6 +69,10 @@ impl Default for SamplerParams {
 /// Uniform draws of a slot that keeps the most trailing one (see the module notes).
 pub const TRAIL_DRAWS: usize = 4;
 
+/// The most via points a contact phase gets, however wide the draw grows
+/// ([`Sampler::widen`]).
+pub const MAX_VIA: usize = 4;
+
 /// Mean and standard deviation of (p, speed, via_1, ...), each point's D coordinates.
 type Gaussian = (Vec<f64>, Vec<f64>);
 
@@ -77,11 +82,25 @@ pub struct Sampler<const D: usize = 2> {
     params: SamplerParams,
     goal: Point<D>,
     /// One Gaussian per number of via points, once refined.
-    gaussians: [Option<Gaussian>; 3],
+    gaussians: [Option<Gaussian>; MAX_VIA + 1],
     batches: usize,
     /// Unit vector from the actuated goal towards the goal tip: where the part should lie.
     trail: Option<Point<D>>,
+    /// Where the motion starts and the speed limit: with it, uniform candidates are
+    /// ordered by the motion they would make, the shortest first ([`Sampler::with_motion`]).
+    motion: Option<(Point<D>, f64)>,
 }
+
+/// In a motion-ordered batch, uniform candidates trailing the part at least this well (the
+/// cosine, [`Sampler::trail_score`]) go first, shortest motion first: of them 94 of 94
+/// landed on the pendulum (the module notes), and they lay the part in place where the
+/// ones arriving from above strike it (on the pendulum from rest at p at 0.8 m/s: 12-24 N
+/// at cosines 0.45-0.75, 150-600 N at 0-0.35).
+pub const TRAILING: f64 = 0.5;
+
+/// A uniform candidate whose contact phase arrives from farther than this against the
+/// part's trail goes last in a motion-ordered batch: of such candidates 4 of 706 landed.
+pub const AGAINST_TRAIL: f64 = -0.5;
 
 impl<const D: usize> Sampler<D> {
     /// A sampler aiming at the actuated goal `goal`.
@@ -89,9 +108,44 @@ impl<const D: usize> Sampler<D> {
         Sampler {
             params,
             goal,
-            gaussians: [None, None, None],
+            gaussians: Default::default(),
             batches: 0,
             trail: None,
+            motion: None,
+        }
+    }
+
+    /// The sampler, ordering uniform candidates by the motion they would make from `from`
+    /// at speed limit `v` ([`motion_estimate_s`]), the shortest first, in three tiers of
+    /// trail: trailing ([`TRAILING`]) first, those far against the trail
+    /// ([`AGAINST_TRAIL`]) last. Before anything is learned, every other uniform slot keeps
+    /// the first of a few draws in that order.
+    pub fn with_motion(mut self, from: Point<D>, v: f64) -> Sampler<D> {
+        self.motion = Some((from, v));
+        self
+    }
+
+    /// The key a uniform candidate is ordered by (lower first): with
+    /// [`Sampler::with_motion`] its motion (s) behind its [`Sampler::tier`]; else the
+    /// trail score, negated.
+    fn order_key(&self, c: &Candidate<D>) -> f64 {
+        match self.motion {
+            Some((from, v)) => motion_estimate_s(c, from, v) + self.tier(c),
+            None => -self.trail_score(c),
+        }
+    }
+
+    /// How well `c` trails the part, as an offset to order by: 0 for trailing candidates
+    /// ([`TRAILING`]), 1000 for the middle, a million far against the trail
+    /// ([`AGAINST_TRAIL`]).
+    pub fn tier(&self, c: &Candidate<D>) -> f64 {
+        let trail = self.trail_score(c);
+        if trail >= TRAILING {
+            0.0
+        } else if trail >= AGAINST_TRAIL {
+            1e3
+        } else {
+            1e6
         }
     }
 
@@ -221,15 +275,31 @@ impl<const D: usize> Sampler<D> {
 
     /// How many via points slot `i` of the next batch has.
     fn via_count(&self, i: usize) -> usize {
-        if self.batches < self.params.straight_batches || self.params.max_via == 0 {
+        let most = self.params.max_via.min(MAX_VIA);
+        if self.batches < self.params.straight_batches || most == 0 {
             return 0;
         }
-        // Half straight, a quarter with one via point, a quarter with two.
+        // Half straight, a quarter with one via point, a quarter with two; with more
+        // allowed (a widened draw), the last quarter takes 2.. of them in turn.
         match i % 4 {
             0 | 1 => 0,
             2 => 1,
-            _ => self.params.max_via.min(2),
+            _ if most <= 2 => most,
+            _ => 2 + (i / 4) % (most - 1),
         }
+    }
+
+    /// Widens the draw, for a search that found nothing in its batches so far and has
+    /// time left: p up to half as far out again from C, the speeds down to a sixth of the
+    /// lowest and up to `v_max`, one via point more (at most [`MAX_VIA`]) from the next
+    /// batch on, and what was learned forgotten (the search starts afresh wider).
+    pub fn widen(&mut self, v_max: f64) {
+        let p = &mut self.params;
+        p.band_m *= 1.5;
+        p.speed_range_mps = [p.speed_range_mps[0] / 6.0, v_max.max(p.speed_range_mps[1])];
+        p.max_via = (p.max_via + 1).min(MAX_VIA);
+        p.straight_batches = self.batches;
+        self.gaussians = Default::default();
     }
 
     /// The next batch. `None` if the band just outside C holds no admissible point (C
@@ -241,7 +311,8 @@ impl<const D: usize> Sampler<D> {
         rng: &mut R,
     ) -> Option<Vec<Candidate<D>>> {
         let explore = self.params.batch_size / 4;
-        let trail_first = self.params.trail_first && self.trail.is_some();
+        let trail_first =
+            self.params.trail_first && (self.trail.is_some() || self.motion.is_some());
         // A slot that finds no admissible candidate (a via-point kind, say) is dropped.
         // Each is (candidate, drawn uniformly).
         let mut drawn: Vec<(Candidate<D>, bool)> = (0..self.params.batch_size)
@@ -266,7 +337,8 @@ impl<const D: usize> Sampler<D> {
                         };
                         (0..tries)
                             .filter_map(|_| self.uniform(region, n_via, rng))
-                            .max_by(|a, b| self.trail_score(a).total_cmp(&self.trail_score(b)))
+                            // (max of the negated key: the last of equal ones, as ever.)
+                            .max_by(|a, b| (-self.order_key(a)).total_cmp(&-self.order_key(b)))
                             .map(|c| (c, true))
                     }
                 }
@@ -277,7 +349,7 @@ impl<const D: usize> Sampler<D> {
             // A stable sort: ties keep draw order, so the order is the seed's alone.
             let key = |(c, uniform): &(Candidate<D>, bool)| {
                 if *uniform {
-                    -self.trail_score(c)
+                    self.order_key(c)
                 } else {
                     f64::NEG_INFINITY
                 }
@@ -317,7 +389,7 @@ impl<const D: usize> Sampler<D> {
             };
             tip + o.base_error_m + unsettled
         };
-        for n_via in 0..3 {
+        for n_via in 0..=MAX_VIA {
             let mut order: Vec<usize> = (0..batch.len())
                 .filter(|&i| batch[i].via.len() == n_via)
                 .collect();
@@ -368,6 +440,13 @@ impl<const D: usize> Sampler<D> {
             self.gaussians[n_via] = Some((mean, std));
         }
     }
+}
+
+/// The motion `c` makes from `from` at speed limit `v` (a lower bound: straight to p at
+/// `v`, then its contact phase at its own speed), s: what the sampler orders by.
+pub fn motion_estimate_s<const D: usize>(c: &Candidate<D>, from: Point<D>, v: f64) -> f64 {
+    let cross: f64 = c.polyline().windows(2).map(|w| dist(w[0], w[1])).sum();
+    dist(from, c.p) / v + cross / c.speed_mps.max(1e-9)
 }
 
 // A `Region` with obstacles needs a `Solid`, which only `Solid::of_geom` (a MuJoCo model

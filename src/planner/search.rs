@@ -74,11 +74,20 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         let mut sampler_params = cfg.sampler.clone();
         let v = scene.limits.max_speed_mps;
         sampler_params.speed_range_mps = sampler_params.speed_range_mps.map(|s| s.min(v));
+        let mut sampler = Sampler::new(sampler_params, scene.goal_base).with_trail(scene.goal_tip);
+        if !policy.approach().wait_at_p {
+            // From the real state at p: fast crossings, the quickest motion first.
+            let mut params = cfg.sampler.clone();
+            params.speed_range_mps = cfg.real_state.speed_fraction.map(|f| f * v);
+            sampler = Sampler::new(params, scene.goal_base)
+                .with_trail(scene.goal_tip)
+                .with_motion(scene.escape.unwrap_or(scene.start), v);
+        }
         Search {
             scene,
             cfg,
             deadline,
-            sampler: Sampler::new(sampler_params, scene.goal_base).with_trail(scene.goal_tip),
+            sampler,
             sample_rng: stream(cfg.seed, SAMPLER_STREAM),
             rrt_rng: stream(cfg.seed, RRT_STREAM),
             margin: cfg.initial_margin_fraction * scene.tolerance_m,
@@ -89,9 +98,40 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         }
     }
 
-    /// Searches batch by batch until a plan is accepted or the search gives up.
+    /// Searches batch by batch until a plan is accepted, the time limit, the rollout cap
+    /// (`--max-rollouts`) or the whole-plan simulations allowed run out, or nothing can be
+    /// drawn. From the real state at p, every `max_batches` batches without a plan the
+    /// draw widens ([`Sampler::widen`]): the search uses the time it is given; the
+    /// others give up after `max_batches`, as the paper's search.
     pub fn run(mut self) -> Result<Plan<D>, PlanError> {
-        for _ in 0..self.cfg.sampler.max_batches {
+        let every = self.cfg.sampler.max_batches.max(1);
+        let anytime = !self.policy.approach().wait_at_p;
+        let mut rounds = 0;
+        loop {
+            if let Some(cap) = self
+                .cfg
+                .max_rollouts
+                .filter(|&c| self.plan.stats.rollouts >= c)
+            {
+                let failure = Failure::RolloutCap {
+                    cap,
+                    rollouts: self.plan.stats.rollouts,
+                    batches: self.plan.stats.batches,
+                    best: self.best.clone(),
+                    problem: self.problem.clone(),
+                };
+                self.plan.accept_margin_m = self.margin;
+                return Ok(self.end(Some(failure)));
+            }
+            if !anytime && rounds == self.cfg.sampler.max_batches {
+                // The paper's search and the ensemble's give up after their batches.
+                return Ok(self.give_up());
+            }
+            rounds += 1;
+            let batches = self.plan.stats.batches;
+            if anytime && batches > 0 && batches.is_multiple_of(every) {
+                self.sampler.widen(self.scene.limits.max_speed_mps);
+            }
             if self.deadline.passed() {
                 self.plan.accept_margin_m = self.margin;
                 let failure = Failure::TimeLimit {
@@ -118,7 +158,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 BatchEnd::Failed(f) => return Ok(self.end(Some(f))),
                 BatchEnd::Learn(seen, outcomes) => {
                     if self.out_of_verifications() {
-                        break;
+                        return Ok(self.give_up());
                     }
                     let tol = self.scene.tolerance_m;
                     let funnel = self.policy.robust();
@@ -126,7 +166,6 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 }
             }
         }
-        Ok(self.give_up())
     }
 
     /// Rolls a batch out and tries what landed. Without an ensemble a batch is rolled out
@@ -212,13 +251,15 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                     started,
                 });
             }
+            let approach = self.policy.approach();
             let prefix = match &path {
-                Ok(p) => Some(verify::prefix(
+                Ok(p) => Some(verify::prefix_approach(
                     scene,
                     &p.waypoints,
                     Some(first),
                     self.deadline,
                     Some(cancelled),
+                    &approach,
                 )),
                 Err(_) => None,
             };
@@ -273,7 +314,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         let _span = tracing::info_span!("rrt").entered();
         let region = &self.scene.region;
         let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
-        rrt::plan(
+        let path = rrt::plan(
             self.scene.escape.unwrap_or(self.scene.start),
             p,
             &region.bounds,
@@ -281,7 +322,15 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             &self.cfg.rrt,
             rng,
             self.deadline,
-        )
+        );
+        if self.policy.approach().wait_at_p {
+            return path;
+        }
+        // Short and of few legs: every leg starts and ends at rest.
+        path.map(|p| RrtPath {
+            waypoints: rrt::simplify(p.waypoints, &free),
+            ..p
+        })
     }
 
     /// The candidates that landed, best first.
@@ -369,7 +418,11 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             Err(_) => self.plan.timings.members_s += spent,
         }
         let verified = match checked {
-            Ok(v) => v,
+            Ok(v) => {
+                self.plan.stats.retries += v.retries.0;
+                self.plan.stats.retry_steps += v.retries.1;
+                v
+            }
             Err(problem) => {
                 self.problem = problem;
                 return Ok(false);
@@ -383,7 +436,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         waypoints.extend_from_slice(&c.via);
         waypoints.push(c.g);
         self.grow_margin(dist(verified.outcome.tip, outcome.tip));
-        self.plan.candidate = Some(c.clone());
+        self.plan.candidate = Some(verified.refined.clone().unwrap_or_else(|| c.clone()));
         self.plan.accept_margin_m = self.margin;
         if self.plan.record(waypoints, path.tree, verified, tol) {
             match self.policy.accept_plan(tol) {

@@ -2,7 +2,7 @@
 //! [`super::verify_robust`]): from the initial state, the path, the wait at p, the contact
 //! phase, the settle. It can run in two parts ([`prefix`], [`complete`]) so that the first
 //! runs beside the candidate's rollout.
-use crate::mujoco::{self, Data};
+use crate::mujoco::{self, Data, State};
 use crate::sim::effort::Effort;
 use crate::sim::Deadline;
 use crate::sim::{Candidate, Outcome, Row, Sim, Status, Stop, Suspended};
@@ -10,6 +10,7 @@ use crate::world::damping::ActiveDamping;
 use crate::world::geometry::Point;
 use crate::world::rest::Rest;
 use crate::world::scene::Scene;
+use crate::world::shaping::Shaper;
 
 /// A whole-plan simulation's MuJoCo steps by phase (a phase not reached counts 0).
 #[derive(Debug, Clone, Copy, Default, PartialEq, Eq, serde::Serialize, serde::Deserialize)]
@@ -40,6 +41,39 @@ impl std::ops::AddAssign for VerifyPhases {
     }
 }
 
+/// How a whole-plan simulation reaches p and starts its contact phase.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Approach {
+    /// The legs to p (outside C) convolved with this shaper (the identity: unshaped).
+    pub shaper: Shaper,
+    /// Wait at p until the part is at rest (the paper's rule), or start the contact phase
+    /// on arrival, from the state the simulation is in.
+    pub wait_at_p: bool,
+}
+
+impl Approach {
+    /// The paper's: unshaped legs, then rest at p.
+    pub fn rest() -> Approach {
+        Approach {
+            shaper: Shaper::none(),
+            wait_at_p: true,
+        }
+    }
+}
+
+/// The state a whole-plan simulation reached at p, where its contact phase began: MuJoCo's
+/// ([`Data::state`]) and the simulation's record so far, to go on from again (a contact
+/// phase tried anew from the real state).
+#[derive(Debug, Clone)]
+pub struct AtP<const D: usize> {
+    /// MuJoCo's state.
+    pub state: State,
+    /// The simulation so far.
+    pub sim: Suspended<D>,
+    /// Steps at the end of the path.
+    pub path_end: usize,
+}
+
 /// A simulated plan.
 #[derive(Debug, Clone)]
 pub struct Verified<const D: usize = 2> {
@@ -55,6 +89,14 @@ pub struct Verified<const D: usize = 2> {
     pub final_part: Vec<[Point<D>; 2]>,
     /// Steps by phase.
     pub phases: VerifyPhases,
+    /// Its state at p, kept when it did not wait there ([`Approach::wait_at_p`]).
+    pub at_p: Option<AtP<D>>,
+    /// The candidate as flown, when it is not the one given (a contact phase refined from
+    /// the state at p: another speed, a wait).
+    pub refined: Option<Candidate<D>>,
+    /// Contact phases tried again from the state at p before this one (each a simulation
+    /// from p on), and their MuJoCo steps.
+    pub retries: (usize, usize),
 }
 
 impl<const D: usize> Verified<D> {
@@ -86,9 +128,20 @@ pub fn verify<const D: usize>(
     c: Option<&Candidate<D>>,
     deadline: Deadline,
 ) -> mujoco::Result<Verified<D>> {
+    verify_approach(scene, path, c, deadline, &Approach::rest())
+}
+
+/// [`verify`], reaching p by `approach`.
+pub fn verify_approach<const D: usize>(
+    scene: &Scene<D>,
+    path: &[Point<D>],
+    c: Option<&Candidate<D>>,
+    deadline: Deadline,
+    approach: &Approach,
+) -> mujoco::Result<Verified<D>> {
     Ok(complete(
         scene,
-        prefix(scene, path, c, deadline, None)?,
+        prefix_approach(scene, path, c, deadline, None, approach)?,
         c,
         deadline,
     ))
@@ -105,6 +158,8 @@ pub struct Prefix<'m, const D: usize> {
     so_far: Result<(), Stop>,
     /// Steps at the end of the path and of the wait at p, if reached.
     ends: [Option<usize>; 2],
+    /// The state at p, if it did not wait there.
+    at_p: Option<AtP<D>>,
 }
 
 /// Runs [`verify`]'s simulation up to the contact phase; `cancel`, polled as the
@@ -116,16 +171,39 @@ pub fn prefix<'m, const D: usize>(
     deadline: Deadline,
     cancel: Option<&(dyn Fn() -> bool + Sync)>,
 ) -> mujoco::Result<Prefix<'m, D>> {
+    prefix_approach(scene, path, c, deadline, cancel, &Approach::rest())
+}
+
+/// [`prefix`], reaching p by `approach`: with no wait at p, the state there is kept.
+pub fn prefix_approach<'m, const D: usize>(
+    scene: &'m Scene<D>,
+    path: &[Point<D>],
+    c: Option<&Candidate<D>>,
+    deadline: Deadline,
+    cancel: Option<&(dyn Fn() -> bool + Sync)>,
+    approach: &Approach,
+) -> mujoco::Result<Prefix<'m, D>> {
     let _span = tracing::info_span!("verify: path and wait at p").entered();
     let mut data = Data::new(&scene.model)?;
     let mut sim = Sim::start_recording(scene, &mut data, deadline)?;
     sim.cancel = cancel;
     let initial_qpos = sim.data.qpos().to_vec();
     let mut ends = [None; 2];
-    let so_far = to_path_end(scene, &mut sim, path).and_then(|_| {
+    let mut at_p = None;
+    let so_far = to_path_end_shaped(scene, &mut sim, path, &approach.shaper).and_then(|_| {
         ends[0] = Some(sim.steps);
-        if let Some(c) = c {
-            wait_at_p(scene, &mut sim, c.p)?;
+        match c {
+            Some(c) if approach.wait_at_p => {
+                wait_at_p(scene, &mut sim, c.p)?;
+            }
+            Some(_) => {
+                at_p = Some(AtP {
+                    state: sim.data.state(),
+                    sim: sim.snapshot(),
+                    path_end: sim.steps,
+                })
+            }
+            None => {}
         }
         ends[1] = Some(sim.steps);
         Ok(())
@@ -137,6 +215,7 @@ pub fn prefix<'m, const D: usize>(
         initial_qpos,
         so_far,
         ends,
+        at_p,
     })
 }
 
@@ -205,6 +284,7 @@ fn complete_polling<const D: usize>(
         initial_qpos,
         so_far,
         ends,
+        at_p,
     } = prefix;
     let _span = tracing::info_span!("verify: contact phase and settle").entered();
     let mut sim = Sim::resume(scene, &mut data, sim, deadline);
@@ -219,6 +299,7 @@ fn complete_polling<const D: usize>(
     });
     let mut v = into_verified(scene, sim, settled, initial_qpos);
     v.split_at([ends[0], ends[1], contact_end]);
+    v.at_p = at_p;
     v
 }
 
@@ -260,6 +341,9 @@ pub(super) fn into_verified<const D: usize>(
         initial_qpos,
         final_part,
         phases,
+        at_p: None,
+        refined: None,
+        retries: (0, 0),
     }
 }
 
@@ -268,6 +352,17 @@ pub(super) fn to_path_end<const D: usize>(
     scene: &Scene<D>,
     sim: &mut Sim<'_, '_, D>,
     path: &[Point<D>],
+) -> Result<(), Stop> {
+    to_path_end_shaped(scene, sim, path, &Shaper::none())
+}
+
+/// [`to_path_end`], each leg of the path convolved with `shaper` on its own (so the
+/// command stays on the path; the move out of C is not shaped).
+pub(super) fn to_path_end_shaped<const D: usize>(
+    scene: &Scene<D>,
+    sim: &mut Sim<'_, '_, D>,
+    path: &[Point<D>],
+    shaper: &Shaper,
 ) -> Result<(), Stop> {
     let law = |points: Vec<Point<D>>| {
         scene.law(
@@ -285,5 +380,10 @@ pub(super) fn to_path_end<const D: usize>(
             "the point outside C the start moves to",
         )?;
     }
-    sim.follow(&law(path.to_vec())?)
+    let law = law(path.to_vec())?;
+    if shaper.is_none() {
+        sim.follow(&law)
+    } else {
+        sim.follow(&law.shaped_per_leg(shaper.clone()))
+    }
 }

@@ -458,6 +458,19 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         }
     }
 
+    /// What [`Sim::suspend`] would keep, without stopping: with the `Data`'s state
+    /// ([`Data::state`]), a point to go on from several times.
+    pub fn snapshot(&self) -> Suspended<D> {
+        Suspended {
+            pending: self.pending,
+            record: self.record.clone(),
+            effort: self.effort.clone(),
+            steps: self.steps,
+            stop_on_touch: self.stop_on_touch,
+            worst_touch: self.worst_touch,
+        }
+    }
+
     /// Goes on with a suspended simulation on its `Data`, bit for bit as if it had never
     /// stopped.
     pub fn resume(
@@ -544,8 +557,9 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
     }
 }
 
-/// A [`Sim`] between [`Sim::suspend`] and [`Sim::resume`].
-#[derive(Debug)]
+/// A [`Sim`] between [`Sim::suspend`] and [`Sim::resume`] (cloned, it resumes several
+/// times from one state, each on a `Data` set to that state).
+#[derive(Debug, Clone)]
 pub struct Suspended<const D: usize> {
     record: Option<Vec<Row<D>>>,
     effort: Option<Effort>,

@@ -9,5 +9,6 @@ pub mod rest;
 pub mod scene;
 pub mod schedule;
 pub mod shape;
+pub mod shaping;
 pub mod tip;
 pub mod uncertainty;

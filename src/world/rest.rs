@@ -20,6 +20,15 @@ impl Default for Rest {
 }
 
 impl Rest {
+    /// Calm rather than at rest: every |qvel| below 0.2 for 0.1 s (a pendulum swinging
+    /// under about 3 degrees).
+    pub fn calm() -> Rest {
+        Rest {
+            speed: 0.2,
+            hold_s: 0.1,
+        }
+    }
+
     /// A watch for a simulation with timestep `dt`.
     pub fn watch(&self, dt: f64) -> RestWatch {
         RestWatch {

@@ -6,6 +6,7 @@
 //! velocity's direction instantly at a corner (an unbounded acceleration). RRT paths are
 //! shortcut to a few legs, so the stops cost little.
 use crate::world::geometry::{dist, lerp, Point};
+use crate::world::shaping::Shaper;
 
 /// One leg: a straight motion from rest to rest.
 #[derive(Debug, Clone)]
@@ -92,13 +93,18 @@ impl<const D: usize> Leg<D> {
     }
 }
 
-/// A polyline with a rest-to-rest trapezoidal profile on each leg.
+/// A polyline with a rest-to-rest trapezoidal profile on each leg, optionally convolved
+/// with an input shaper ([`Schedule::shaped`], [`Schedule::shaped_per_leg`]).
 #[derive(Debug, Clone)]
 pub struct Schedule<const D: usize = 2> {
     legs: Vec<Leg<D>>,
     start: Point<D>,
     end: Point<D>,
+    /// Of the shaped motion.
     duration_s: f64,
+    shaper: Shaper,
+    /// Each leg shaped on its own (so the command stays on the polyline), or the whole.
+    per_leg: bool,
 }
 
 impl<const D: usize> Schedule<D> {
@@ -129,7 +135,34 @@ impl<const D: usize> Schedule<D> {
             start: points[0],
             end: *points.last().expect("not empty"),
             duration_s: t,
+            shaper: Shaper::none(),
+            per_leg: false,
         }
+    }
+
+    /// The motion convolved with `shaper` as a whole: it ends `shaper.length_s()` later,
+    /// within the same speed and acceleration limits, but across a corner the command is
+    /// a mean of points on both legs, so it cuts the corner (by up to the distance flown
+    /// in the shaper's length).
+    pub fn shaped(mut self, shaper: Shaper) -> Schedule<D> {
+        self.duration_s = self.unshaped_s() + shaper.length_s();
+        self.shaper = shaper;
+        self.per_leg = false;
+        self
+    }
+
+    /// Each leg convolved with `shaper` on its own: the command stays on the polyline (a
+    /// mean of points of one straight leg), and every leg ends `shaper.length_s()` later.
+    pub fn shaped_per_leg(mut self, shaper: Shaper) -> Schedule<D> {
+        self.duration_s = self.unshaped_s() + self.legs.len() as f64 * shaper.length_s();
+        self.shaper = shaper;
+        self.per_leg = true;
+        self
+    }
+
+    /// The motion's duration without its shaper, s.
+    fn unshaped_s(&self) -> f64 {
+        self.legs.last().map_or(0.0, |l| l.t0 + l.duration)
     }
 
     /// Total time of the motion, s.
@@ -144,11 +177,57 @@ impl<const D: usize> Schedule<D> {
 
     /// The commanded position at time t (clamped to the ends).
     pub fn at(&self, t: f64) -> Point<D> {
+        if self.shaper.is_none() {
+            return self.unshaped_at(t);
+        }
+        if t >= self.duration_s {
+            return self.end;
+        }
+        let mean = |at: &dyn Fn(f64) -> Point<D>| {
+            let mut p = [0.0; D];
+            for &(ti, w) in &self.shaper.impulses {
+                let q = at(t - ti);
+                for k in 0..D {
+                    p[k] += w * q[k];
+                }
+            }
+            p
+        };
+        if !self.per_leg {
+            return mean(&|u| self.unshaped_at(u));
+        }
+        // Leg i runs from its own start shifted by i shaper lengths, for its duration
+        // and one shaper length more.
+        let ls = self.shaper.length_s();
+        let start_of = |i: usize| self.legs[i].t0 + i as f64 * ls;
+        let i = self
+            .legs
+            .partition_point(|l| t >= l.t0)
+            .saturating_sub(1)
+            .min(self.legs.len().saturating_sub(1));
+        let i = (0..=i).rev().find(|&j| t >= start_of(j)).unwrap_or(0);
+        let Some(leg) = self.legs.get(i) else {
+            return self.start;
+        };
+        let t0 = start_of(i);
+        mean(&|u| {
+            let local = u - t0;
+            lerp(
+                leg.from,
+                leg.to,
+                (leg.s_at(local) / leg.length).clamp(0.0, 1.0),
+            )
+        })
+    }
+
+    /// [`Schedule::at`] of the unshaped motion.
+    fn unshaped_at(&self, t: f64) -> Point<D> {
         // With no legs every point coincides: start == end.
         if t <= 0.0 || self.legs.is_empty() {
             return self.start;
         }
-        if t >= self.duration_s {
+        let end = self.unshaped_s();
+        if t >= end {
             return self.end;
         }
         let i = self
@@ -225,5 +304,33 @@ mod tests {
         assert_eq!(p.duration_s(), 0.0);
         assert_eq!(p.at(0.0), [0.3, 0.4]);
         assert_eq!(p.at(5.0), [0.3, 0.4]);
+    }
+
+    #[test]
+    fn a_leg_shaped_on_its_own_stays_on_the_polyline_within_the_limits() {
+        use crate::world::shaping::{Mode, Shaper};
+        let pts = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 0.6]];
+        let shaper = Shaper::zv(Mode {
+            omega: 4.0,
+            zeta: 0.05,
+        });
+        let plain = Schedule::new(pts.clone(), 0.6, 2.0);
+        let s = Schedule::new(pts, 0.6, 2.0).shaped_per_leg(shaper.clone());
+        // Each of the two legs ends one shaper length later.
+        let longer = s.duration_s() - plain.duration_s();
+        assert!((longer - 2.0 * shaper.length_s()).abs() < 1e-9, "{longer}");
+        assert_eq!(s.at(0.0), [0.0, 0.0]);
+        assert_eq!(s.at(s.duration_s()), [1.0, 0.6]);
+        // On a leg at every instant: z = 0 on the first, x = 1 on the second.
+        let n = (s.duration_s() / 0.01) as usize;
+        for k in 0..=n {
+            let p = s.at(k as f64 * 0.01);
+            let on_first = p[1].abs() < 1e-12 && (-1e-12..=1.0 + 1e-12).contains(&p[0]);
+            let on_second = (p[0] - 1.0).abs() < 1e-12;
+            assert!(on_first || on_second, "{p:?} at {} s", k as f64 * 0.01);
+        }
+        let (v, a) = sampled_limits(&s, 0.005);
+        assert!(v <= 0.6 + 1e-9, "speed {v}");
+        assert!(a <= 2.0 * (1.0 + 1e-6), "accel {a}");
     }
 }

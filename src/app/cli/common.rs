@@ -43,6 +43,10 @@ pub struct Common {
     /// Whole-plan simulations (each after an RRT to an accepted pseudo goal) before giving up.
     #[arg(long, value_parser = args::at_least_one, default_value = "8", allow_negative_numbers = true)]
     pub max_verifications: usize,
+    /// Rollouts before giving up (default: no cap; the search goes on, widening its draw,
+    /// until --time-limit).
+    #[arg(long, value_parser = args::at_least_one, allow_negative_numbers = true)]
+    pub max_rollouts: Option<usize>,
     /// Wall-clock limit per plan (s, at most 1000000); it covers loading the scene too.
     #[arg(long, value_parser = args::time_limit, default_value = "60", allow_negative_numbers = true)]
     pub time_limit: f64,
@@ -111,6 +115,7 @@ impl Common {
             seed: self.seed,
             time_limit_s: self.time_limit,
             max_verifications: self.max_verifications,
+            max_rollouts: self.max_rollouts,
             early_exit: !self.full_batches,
             ..PlanConfig::default()
         };
@@ -134,6 +139,7 @@ impl Common {
             "tolerance": self.tolerance,
             "max_dwell": self.max_dwell,
             "max_verifications": self.max_verifications,
+            "max_rollouts": self.max_rollouts,
             "time_limit": self.time_limit,
             "robust": self.robust,
             "uncertainty": self.uncertainty,

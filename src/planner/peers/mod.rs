@@ -73,7 +73,9 @@ pub(crate) fn plan<const D: usize>(
         Method::CemPinned => offline::plan(k, cfg, &p.offline, &mut rng, &mut count),
         Method::KinoRrt => kinodynamic::plan(k, cfg, &p.kinodynamic, false, &mut rng, &mut count),
         Method::Sst => kinodynamic::plan(k, cfg, &p.kinodynamic, true, &mut rng, &mut count),
-        Method::Underactuated | Method::Baseline => unreachable!("not a peer"),
+        Method::Underactuated | Method::UnderactuatedRest | Method::Baseline => {
+            unreachable!("not a peer")
+        }
     };
     plan.timings.rollouts_s = t.elapsed().as_secs_f64();
     plan.stats.rollouts = count.rollouts;

@@ -93,6 +93,7 @@ impl<const D: usize> Scene<D> {
             uncertainty: spec.uncertainty,
             plane_y,
             contacts,
+            modes: Vec::new(),
         };
         if scene.region.in_contact_region(start) {
             scene.leave_contact_region().map_err(|e| match e {
@@ -106,6 +107,10 @@ impl<const D: usize> Scene<D> {
                 },
             })?;
         }
+        scene.modes = scene.identify_modes().map_err(|error| SceneError::Mujoco {
+            path: p.clone(),
+            error,
+        })?;
         Ok(scene)
     }
 }

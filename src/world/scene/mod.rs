@@ -17,6 +17,7 @@ use std::path::{Path, PathBuf};
 
 mod build;
 pub mod limits;
+mod modes;
 pub mod spec;
 pub use limits::MotionLimits;
 pub use spec::{dimension, ArmSpec, Custom, Overrides, SceneSpec, SpecError};
@@ -227,6 +228,10 @@ pub struct Scene<const D: usize = 2> {
     pub contacts: ContactWatch,
     /// What robust planning must tolerate (`crrt_uncertainty`).
     pub uncertainty: Uncertainty,
+    /// The part's swing modes as the carrier's horizontal motion excites them, identified
+    /// by simulation at load (`modes.rs`; none for a part that shows no swing): what a
+    /// swing-free transit's shaper is made for.
+    pub modes: Vec<crate::world::shaping::Mode>,
 }
 
 /// One obstacle geom and its solid.
@@ -287,6 +292,18 @@ impl Scene<2> {
 }
 
 impl<const D: usize> Scene<D> {
+    /// The part's weight, N: its bodies' masses times gravity.
+    pub fn part_weight_n(&self) -> f64 {
+        let m = &self.model;
+        let masses = m.field(crate::mujoco::Field::BodyMass);
+        let mass: f64 = (1..m.nbody())
+            .filter(|&b| self.actuation.in_part(m, b))
+            .map(|b| masses[b])
+            .sum();
+        let g = m.gravity_mps2();
+        mass * (g[0] * g[0] + g[1] * g[1] + g[2] * g[2]).sqrt()
+    }
+
     /// The files the scene was read from: its MJCF file, the includes and the asset files
     /// it names. A command never writes over them (`publish::Claim::inputs`).
     pub fn inputs(&self) -> Vec<PathBuf> {
@@ -383,7 +400,11 @@ impl<const D: usize> Scene<D> {
 
     /// Simulates the escape to `e`: Ok(Err(why)) if it does not leave the part at rest with
     /// the robot clear; on Ok(Ok(())), `data` holds the state at rest at e.
-    fn simulate_escape(&self, data: &mut Data, e: Point<D>) -> mujoco::Result<Result<(), String>> {
+    pub(super) fn simulate_escape(
+        &self,
+        data: &mut Data,
+        e: Point<D>,
+    ) -> mujoco::Result<Result<(), String>> {
         self.start_initial(data)?;
         let dt = self.model.timestep_s();
         let law = self.law(

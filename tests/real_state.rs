@@ -1,0 +1,89 @@
+//! The default search, RRT-underactuated from the real state at p (issue 34): its contact
+//! phase starts on arrival at p, from the state the whole-plan simulation reached there,
+//! and is accepted on that simulation alone, which must lay the part in place gently.
+mod common;
+use common::cfg;
+use contact_rrt::planner::{plan, Method};
+use contact_rrt::world::geometry::dist;
+use contact_rrt::world::scene::{Overrides, Scene};
+
+/// The speed of the tip relative to X_a over the rows `i - 1 .. i + 1`, m/s: the part's
+/// swing.
+fn swing_speed(p: &contact_rrt::planner::Plan, i: usize) -> f64 {
+    let (a, b) = (&p.trajectory[i - 1], &p.trajectory[i + 1]);
+    let rel = |r: &contact_rrt::sim::Row| [r.tip[0] - r.base[0], r.tip[1] - r.base[1]];
+    dist(rel(a), rel(b)) / (b.t - a.t)
+}
+
+#[test]
+fn the_contact_phase_starts_on_arrival_and_lays_the_part_gently() {
+    let scene = common::pendulum();
+    let gentle = (15.0 * scene.part_weight_n()).max(2.0);
+    let (mut ours, mut rest) = (Vec::new(), Vec::new());
+    let mut moving_at_p = 0;
+    for seed in 0..4 {
+        let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        assert!(p.success, "seed {seed}: {:?}", p.failure);
+        let ph = p.stats.last_verify_phases;
+        assert_eq!(
+            ph.path + ph.dwell + ph.contact + ph.settle,
+            p.trajectory.len(),
+            "seed {seed}: the phases are the plan's rows"
+        );
+        // Gentle and on its path: the acceptance of the real-state search.
+        assert!(
+            p.flown.part_obstacle_peak_n <= gentle,
+            "seed {seed}: {:?}",
+            p.flown
+        );
+        assert!(p.flown.max_deviation_m <= scene.tolerance_m, "seed {seed}");
+        if ph.dwell == 0 && swing_speed(&p, ph.path) > 0.01 {
+            moving_at_p += 1;
+        }
+        ours.push(p.trajectory.len());
+        let r = plan(&scene, &cfg(Method::UnderactuatedRest, seed, 2)).unwrap();
+        assert!(r.success, "seed {seed}, rest at p: {:?}", r.failure);
+        assert!(
+            r.stats.last_verify_phases.dwell > 0,
+            "the paper's rule waits at p"
+        );
+        rest.push(r.trajectory.len());
+    }
+    // Planned from a part still swinging at p, not waited for.
+    assert!(
+        moving_at_p >= 2,
+        "{moving_at_p} of 4 plans left p with the part moving"
+    );
+    ours.sort();
+    rest.sort();
+    assert!(
+        ours[1] + ours[2] < rest[1] + rest[2],
+        "the median motion, steps: {ours:?} against the paper's rule {rest:?}"
+    );
+}
+
+#[test]
+fn a_lightly_damped_part_arrives_at_p_nearly_still() {
+    // A light pendulum: damped ratio about 0.03, so a transit at the limits leaves it
+    // swinging for many seconds unless shaped.
+    let path = common::repo("tests/scenes/pendulum_light.xml");
+    let scene = Scene::load(&path, &Overrides::default()).unwrap();
+    assert!(
+        scene.modes.iter().any(|m| m.zeta < 0.2),
+        "the scene's modes: {:?}",
+        scene.modes
+    );
+    let p = plan(&scene, &cfg(Method::Underactuated, 0, 2)).unwrap();
+    assert!(p.success, "{:?}", p.failure);
+    let ph = p.stats.last_verify_phases;
+    if ph.dwell == 0 {
+        // Shaped: the swing at p is a small part of the one the leg's peak speed would
+        // leave (the tip's swing speed at p against X_a's peak speed).
+        let v = swing_speed(&p, ph.path);
+        assert!(
+            v < 0.25 * p.flown.peak_speed_mps,
+            "swing {v} m/s at p, X_a's peak {} m/s",
+            p.flown.peak_speed_mps
+        );
+    }
+}
