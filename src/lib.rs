@@ -1,8 +1,8 @@
 //! contact-rrt: sampling-based planning for underactuated and deformable systems that use
 //! contact (Ma, Ratner, Lee, Tomlin), on MuJoCo 2.2.
 //!
-//! The modules are layers, each using only those below it (`tests/architecture.rs` holds
-//! the code to that):
+//! The modules are layers, each using only those below it
+//! (`tests/suite/architecture.rs` holds the code to that):
 //! - [`mujoco`]: the safe layer over MuJoCo 2.2, the only `unsafe` code;
 //! - [`world`]: the planning problem: a scene loaded from MJCF, its shapes, the contact
 //!   region C, the actuation, the motion laws and the rest rule;

@@ -14,9 +14,9 @@
 //! know the least potential energy the part can have with its tip at the goal, which
 //! depends on what supports it, and bounds that ignore supports never fire on a strip lying
 //! on the wrong part of a shelf. So it is measured instead:
-//! - `tests/decisive.rs` rolls out 1,200 candidates (refined batches of the pendulum, the
-//!   double pendulum, the UR5 strip and a rope) with the rule and without it: no accepted
-//!   rollout is touched, 303 rejected ones stop early.
+//! - `tests/suite/decisive.rs` rolls out 1,200 candidates (refined batches of the pendulum,
+//!   the double pendulum, the UR5 strip and a rope) with the rule and without it: no
+//!   accepted rollout is touched, 303 rejected ones stop early.
 //! - In per-step traces of 1,248 settles of those scenes, no accepted rollout met the rule
 //!   at 0.02 or 0.03 m/s; at 0.04 m/s 5 of 250 accepted pendulum rollouts did, at 0.05 m/s
 //!   9. The default keeps a factor of 2 below where it starts to err.

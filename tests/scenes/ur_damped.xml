@@ -5,7 +5,7 @@
      200 N*m*s/rad allows at most 0.75 rad/s before gravity, while the joint speed limit is
      pi rad/s: a time law blind to the actuators' force saturates the shoulder and elbow
      servos, and the gripper leaves the path the planner checked. Used by
-     tests/force_feasible.rs. -->
+     tests/suite/force_feasible.rs. -->
 <mujoco model="ur_damped">
   <compiler angle="radian" autolimits="true"/>
   <option timestep="0.002" integrator="Euler" gravity="0 0 -9.81"/>

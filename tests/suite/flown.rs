@@ -1,7 +1,7 @@
 //! `plan.json`'s `flown`: the actuators' effort against their force limits and the path
 //! flown against the commanded one, measured in the verifying simulation and checked here
 //! against an independent replay of the plan in MuJoCo.
-mod common;
+use crate::common;
 use common::{cfg, pendulum_variant};
 use contact_rrt::app::report::{summary, PlanJson};
 use contact_rrt::mujoco::{Data, Model};

@@ -3,7 +3,7 @@
 //! limits; the carrier's damping hold calms a swinging pendulum within the motion limits;
 //! a part still moving at crrt_max_dwell goes on to its contact phase and the whole-plan
 //! simulation decides. Real MuJoCo.
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method, Plan, PlanConfig};

@@ -1,7 +1,7 @@
 //! `--out` files through the real binary: runs racing into one directory, and runs killed
 //! while writing, never leave a mixed set, a partial file under a final name, or a
 //! temporary behind (see `contact_rrt::app::publish`).
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::app::publish::{self, fnv1a64};
 use std::collections::BTreeSet;

@@ -3,7 +3,7 @@
 //! same plan; a composite rope, whose generated bodies have no sites, plans with its end
 //! body as the tip; two kinds at once, or a body or geom tip on the robot, are refused at
 //! load with one line (exit 2).
-mod common;
+use crate::common;
 use common::{pendulum_variant, repo};
 use contact_rrt::mujoco::Data;
 use contact_rrt::world::scene::{Overrides, Scene};

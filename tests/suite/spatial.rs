@@ -1,6 +1,6 @@
 //! Three-dimensional X_a end to end on the x-y-z gantry with a ball-joint pendulum
 //! (models/gantry_pendulum_3d.xml), every success checked by the real MuJoCo.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use common::{cfg, gantry, repo, variant};
 use contact_rrt::app::report::{write_plan_files, PlanJson};

@@ -5,7 +5,7 @@
 //! the robot or the world, or a `<size>` too large for memory are refused at load naming
 //! that element; robust member rollouts are not counted as verification time; `render`
 //! to an unwritable output fails before rendering.
-mod common;
+use crate::common;
 use common::{pendulum_variant, repo, variant};
 use std::path::Path;
 use std::process::{Command, Output};

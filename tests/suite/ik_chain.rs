@@ -3,7 +3,7 @@
 //! `mj_kinematics` and `mj_jacSite`: on both UR5 scenes, and on an arm built to take every
 //! branch (a mocap base, an unactuated ball and hinge on the chain, two joints on one body,
 //! a slide, joints with a reference angle, a rotated site, a joint off the chain).
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::mujoco::{Data, JointType, Model, ObjType};
 use contact_rrt::world::actuation::chain::{Chain, Frames};

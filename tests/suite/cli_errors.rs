@@ -1,7 +1,7 @@
 //! Bad input, impossible goals and MuJoCo failures through the real binary: each exits 2
 //! (bad input) or 1 (no plan) with one clear line on stderr, never panics, never hangs,
 //! never prints MuJoCo's "Press Enter to exit", and leaves no partial output behind.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use common::{pendulum_variant, repo};
 use std::path::Path;

@@ -1,7 +1,7 @@
 //! Job arrays through the real binary: `bench --shard I/N` and `robustness --shard I/N`
 //! run slices of the seeds, and `merge` of all the shards' `--out` sets gives what the
 //! unsharded run gives (timings apart); shards that do not make one run are refused.
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::app::publish;
 use serde_json::Value;

@@ -3,7 +3,7 @@
 //! by editing a copy of the baseline (never by timing anything), exit 3 naming the row;
 //! a baseline that is not a bench.json, or of an incompatible version, and bad thresholds
 //! exit 2 with one line.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use common::repo;
 use serde_json::Value;

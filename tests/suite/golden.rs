@@ -3,8 +3,8 @@
 //! parry or nalgebra that changes plans cannot pass unnoticed. When a change is meant to
 //! change plans, refresh the copies and review the diff:
 //!
-//! `GOLDEN_UPDATE=1 cargo test --release --test golden`
-mod common;
+//! `GOLDEN_UPDATE=1 cargo test --release --test suite -- golden::`
+use crate::common;
 use common::repo;
 use contact_rrt::app::report::PlanJson;
 use contact_rrt::planner::{plan, PlanConfig};
@@ -34,7 +34,7 @@ fn check(scene_file: &str, seed: u64, golden: &str) {
     }
     let want = std::fs::read_to_string(&path).unwrap_or_else(|_| {
         panic!(
-            "no {}; run GOLDEN_UPDATE=1 cargo test --release --test golden",
+            "no {}; run GOLDEN_UPDATE=1 cargo test --release --test suite -- golden::",
             path.display()
         )
     });
@@ -45,7 +45,7 @@ fn check(scene_file: &str, seed: u64, golden: &str) {
             .position(|(a, b)| a != b)
             .unwrap_or(0);
         panic!(
-            "{scene_file} seed {seed} no longer plans as {golden} (first difference at line {}: got {:?}, stored {:?}); if that is meant, run GOLDEN_UPDATE=1 cargo test --release --test golden and review the diff",
+            "{scene_file} seed {seed} no longer plans as {golden} (first difference at line {}: got {:?}, stored {:?}); if that is meant, run GOLDEN_UPDATE=1 cargo test --release --test suite -- golden:: and review the diff",
             line + 1,
             got.lines().nth(line),
             want.lines().nth(line)

@@ -2,7 +2,7 @@
 //! tests/scenes/ur5_low_bounds.xml is the default UR5 scene with crrt_bounds' z_min lowered
 //! from 0.25 to 0.15; before the fix its grid kept 68 of 1140 cells (none of them inside
 //! the default bounds) and the start was refused as out of the arm's reach.
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::mujoco::{Data, ObjType};
 use contact_rrt::planner::{plan, PlanConfig};

@@ -1,7 +1,7 @@
 //! User scenes (tests/scenes/): every family plans or is refused as it should, with real
 //! MuJoCo; every tree edge, contact-phase leg and verified trajectory keeps the carrier off
 //! the obstacles; no verified plan has a robot-obstacle contact.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use common::{pendulum_variant, repo};
 use contact_rrt::mujoco::{Data, Model};
@@ -123,7 +123,7 @@ fn a_swinging_rope_is_waited_for() {
     let p = plan(&scene, &cfg(0)).unwrap();
     check_plan(&scene, "rope_dwell", &p);
     // With a 4 s dwell the rope still swings when p -> g starts: the plan goes on from
-    // there (tests/swinging_part.rs).
+    // there (tests/suite/swinging_part.rs).
 }
 
 #[test]

@@ -1,6 +1,6 @@
 //! The same planner on the UR5 + paper-strip scene: IK actuation, the strip's reach, a few
 //! verified plans, and an exact replay of the joint-target trajectory.
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::app::report::write_plan_files;
 use contact_rrt::mujoco::{Data, Model, ObjType};

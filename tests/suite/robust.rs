@@ -1,7 +1,7 @@
 //! Robust plans (real MuJoCo): perturbed model copies change exactly the fields they name,
 //! ensemble members really differ, `--robust 0` is today's planner bit for bit, robust
 //! plans are thread-count deterministic and survive what the nominal ones do not.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use common::{pendulum, pendulum_variant, repo};
 use contact_rrt::app::report::PlanJson;

@@ -3,7 +3,7 @@
 //! trajectory.csv) keeps the scene's speed and acceleration limits at every step (in X_a for
 //! slide servos, per joint for an arm), every ctrl stays inside its actuator's range, and
 //! the plan replays step by step with no MuJoCo warning that means wrong physics.
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method, PlanConfig};

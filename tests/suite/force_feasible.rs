@@ -4,7 +4,7 @@
 //! `initial_qpos`, each row's ctrl, one `mj_step`), keeps every actuator's |force| below
 //! its forcerange at every step, and the flown X_a within the scene's tolerance of the
 //! commanded path (X_a of each row's joint targets by forward kinematics).
-mod common;
+use crate::common;
 use common::repo;
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::{plan, Method, PlanConfig};

@@ -1,6 +1,6 @@
 //! CI regression gate: a short bench through the real binary. RRT-underactuated must stay
 //! at 10/10 verified plans and the baseline far below it. The table goes to the log.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use std::io::Write;
 

@@ -1,6 +1,6 @@
 //! `plan --trace`: where a plan's time goes, as a Chrome trace in the plan's set, through
 //! the real binary.
-mod common;
+use crate::common;
 use common::repo;
 use std::collections::BTreeMap;
 use std::process::Command;

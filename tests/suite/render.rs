@@ -1,7 +1,7 @@
 //! Headless rendering against the real MuJoCo and Mesa (EGL surfaceless, llvmpipe): the
 //! frames of a plan, its overlays where they belong, the keyframe export, and the errors
 //! when EGL is missing or a frame is too large.
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use common::repo;
 use contact_rrt::app::render::replay::PlanFiles;

@@ -1,6 +1,6 @@
 //! The planner end to end on the pendulum-and-shelf scene, every success checked by the
 //! real MuJoCo.
-mod common;
+use crate::common;
 use common::{cfg, pendulum, repo};
 use contact_rrt::app::report::{write_plan_files, PlanJson};
 use contact_rrt::mujoco::Data;

@@ -2,9 +2,9 @@
 //! parsers: whatever they are given, they never panic, and what they accept is valid.
 //!
 //! A normal test run does a few hundred cases. A long run:
-//! `FUZZ_SECONDS=600 cargo test --release --test fuzz_inputs -- --nocapture`
+//! `FUZZ_SECONDS=600 cargo test --release --test suite -- fuzz_inputs:: --nocapture`
 //! keeps drawing new cases for that long and prints how many it ran.
-mod common;
+use crate::common;
 use contact_rrt::app::args;
 use contact_rrt::world::scene::{Custom, Overrides, Scene, SceneSpec};
 use proptest::prelude::*;

@@ -1,7 +1,7 @@
 //! The decisive-outcome rule (src/decisive.rs) never rejects a rollout that, left to run,
 //! would have been accepted: 1,000+ rollouts over the pendulum, the double pendulum, the
 //! UR5 strip and a rope, each simulated with the rule and without it, real MuJoCo.
-mod common;
+use crate::common;
 
 use common::repo;
 use contact_rrt::planner::sampler::{Sampler, SamplerParams};

@@ -1,7 +1,7 @@
 //! The peers beside RRT-underactuated (issue 26): each solves a goal with no wrong side,
 //! each is deterministic at any thread count, and a plan built knot by knot is stepped by
 //! the whole-plan simulation exactly as the peer predicted it.
-mod common;
+use crate::common;
 use common::{cfg, pendulum, repo};
 use contact_rrt::mujoco::Data;
 use contact_rrt::planner::peers::knots::{Knots, Reached, Worker};

@@ -3,7 +3,7 @@
 //! inputs, a file `keyframes` did not write is not replaced without `--force`, and the
 //! keyframe scene is built with an XML parser, compiled by MuJoCo before it is written, and
 //! the same when `keyframes` runs on its own output. Through the binary, on the real MuJoCo.
-mod common;
+use crate::common;
 use common::repo;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

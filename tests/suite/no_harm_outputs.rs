@@ -3,7 +3,7 @@
 //! removes its predecessor's files, the staging cleanup keeps user directories, foreign
 //! files need `--force`, suite labels are distinct, the lock wait and `plan --video` are
 //! bounded, and a dangling `--out` is named.
-mod common;
+use crate::common;
 use common::repo;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};

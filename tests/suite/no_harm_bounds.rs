@@ -4,7 +4,7 @@
 //! ended (a zero timestep, a FIFO as a file, a huge model under a short time limit, keys
 //! every 10^-12 s); now each ends in time with one line and exit code 2 (or 1: the time
 //! limit reached while loading is "no plan within the limits", as during planning).
-mod common;
+use crate::common;
 use assert_cmd::Command;
 use clap::Parser;
 use common::{pendulum_variant, repo, variant};

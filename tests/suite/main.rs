@@ -1,0 +1,43 @@
+//! The integration tests, as one test binary: each file of tests/ used to be a binary of
+//! its own, every one linking the library and compiling again the library's generic code
+//! it used (the planner, for each dimension), so building them took most of
+//! `cargo test --release`; and libtest can share the two cores between the files' tests
+//! only within one binary. A module per file, named as the file was: run one file's tests
+//! with `cargo test --release --test suite -- golden::`.
+//!
+//! Tests that must have a process of their own stay files of their own in tests/:
+//! `soak.rs` measures the process's resident memory, and `loader_threads.rs` re-runs its
+//! own binary as a child, by test name, to watch it abort.
+#[path = "../common/mod.rs"]
+mod common;
+
+mod architecture;
+mod cli_errors;
+mod collision_rules;
+mod decisive;
+mod executable;
+mod flown;
+mod force_feasible;
+mod fuzz_inputs;
+mod gate;
+mod golden;
+mod ik_chain;
+mod mujoco_layer;
+mod no_harm_bounds;
+mod no_harm_messages;
+mod no_harm_outputs;
+mod no_harm_plan_sets;
+mod outputs;
+mod peers;
+mod planner;
+mod regression;
+mod render;
+mod robust;
+mod scene_suite;
+mod shards;
+mod spatial;
+mod swinging_part;
+mod tip_kinds;
+mod trace;
+mod ur5_bounds;
+mod ur5_paper;
