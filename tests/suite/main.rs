@@ -5,9 +5,10 @@
 //! only within one binary. A module per file, named as the file was: run one file's tests
 //! with `cargo test --release --test suite -- golden::`.
 //!
-//! Tests that must have a process of their own stay files of their own in tests/:
-//! `soak.rs` measures the process's resident memory, and `loader_threads.rs` re-runs its
-//! own binary as a child, by test name, to watch it abort.
+//! A test that must have a process of its own runs in a child, this binary re-run on it
+//! alone (`soak`, which measures the resident memory of its process); `loader_threads.rs`
+//! stays a binary of its own in tests/ (it re-runs its binary by test name, to watch it
+//! abort, and loads models on several threads while others step).
 #[path = "../common/mod.rs"]
 mod common;
 
@@ -35,6 +36,7 @@ mod render;
 mod robust;
 mod scene_suite;
 mod shards;
+mod soak;
 mod spatial;
 mod swinging_part;
 mod tip_kinds;

@@ -1,7 +1,10 @@
 //! Concurrency soak: 1,000 plans in one process with 2 rollout threads on the pendulum
 //! scene, every reported success re-verified by an independent replay of its trajectory,
 //! and the resident memory at the end within 10% of what it was after the first 100.
-mod common;
+//!
+//! The process is a child of its own: this test binary, re-run on the test below alone, so
+//! that the memory measured is the soak's, not that of the suite's other tests.
+use crate::common;
 use contact_rrt::mujoco::{Data, Model, ObjType};
 use contact_rrt::planner::{plan, PlanConfig};
 
@@ -17,6 +20,30 @@ fn rss_kb() -> u64 {
 
 #[test]
 fn a_thousand_plans_leak_nothing_and_every_success_replays() {
+    let exe = std::env::current_exe().unwrap();
+    let out = std::process::Command::new(exe)
+        .args([
+            "--exact",
+            "soak::child_plans_a_thousand_times",
+            "--nocapture",
+            "--test-threads=1",
+        ])
+        .env("CRRT_SOAK_CHILD", "1")
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    eprint!("{stderr}");
+    assert!(out.status.success(), "the soak failed: {stderr}");
+    // It ran: exactly the one test, in the child.
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(stdout.contains("test result: ok. 1 passed"), "{stdout}");
+}
+
+#[test]
+fn child_plans_a_thousand_times() {
+    if std::env::var_os("CRRT_SOAK_CHILD").is_none() {
+        return; // only meaningful as the child of the test above
+    }
     let scene = common::pendulum();
     // The replay uses a model of its own, loaded separately: independent of the planner's.
     let model = Model::from_xml(common::repo("models/pendulum_shelf.xml")).unwrap();
