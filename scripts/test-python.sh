@@ -17,9 +17,20 @@ fi
 PY="$VENV/bin/python"
 # maturin's build backend runs the maturin command of the environment.
 export PATH="$VENV/bin:$PATH"
-"$PY" -m pip install -q --disable-pip-version-check maturin numpy pytest mujoco ray
+# --no-compile: no bytecode for the thousands of modules installed (ray's most of all), a
+# third of the installs' time; Python compiles what the tests import, once.
+PIP=("$PY" -m pip install -q --disable-pip-version-check --no-compile)
+"${PIP[@]}" maturin
+# The test tools install while the package builds (maturin, then cargo: about a minute,
+# most of it compiling pyo3 and the extension module), which needs none of them. The two
+# pips write disjoint packages (the build installs the package alone: --no-deps).
+"${PIP[@]}" numpy pytest mujoco ray &
+tools=$!
+trap 'kill "$tools" 2>/dev/null || true' EXIT
 # Built through maturin with the build tools just installed (no isolated build env).
-"$PY" -m pip install -q --disable-pip-version-check --no-build-isolation --force-reinstall --no-deps ./python
+"${PIP[@]}" --no-build-isolation --force-reinstall --no-deps ./python
+wait "$tools"
+trap - EXIT
 # The CLI the tests compare with (already built by `cargo test --release`).
 if [ -z "${CONTACT_RRT_BIN:-}" ]; then
   cargo build --release --quiet --bin contact-rrt
