@@ -167,8 +167,7 @@ fn parsed<T: clap::Parser + Clone + Send + 'static>(argv: Vec<String>) -> PyResu
     if let Some(t) = memo.get(&key).and_then(|b| b.downcast_ref::<T>()) {
         return Ok(t.clone());
     }
-    let t = T::try_parse_from(&key.1)
-        .map_err(|e| scene_error(&python_terms(&e)))?;
+    let t = T::try_parse_from(&key.1).map_err(|e| scene_error(&python_terms(&e)))?;
     // Bounded: a sweep over many distinct keywords only forgets.
     if memo.len() >= 256 {
         memo.clear();
@@ -205,7 +204,11 @@ pub(crate) fn python_terms(e: &clap::Error) -> String {
 /// is `time_limit`, `<SCENES>...` is `scenes`, `<SCENE>` is `path`.
 fn keyword(name: &str) -> String {
     match name.strip_prefix("--") {
-        Some(flag) => flag.split([' ', '=']).next().unwrap_or(flag).replace('-', "_"),
+        Some(flag) => flag
+            .split([' ', '='])
+            .next()
+            .unwrap_or(flag)
+            .replace('-', "_"),
         None if name.starts_with("<SCENES>") => "scenes".into(),
         None if name.starts_with("<SCENE>") => "path".into(),
         None => name.to_string(),
@@ -305,7 +308,11 @@ impl Scene {
         let f = py
             .import("contact_rrt._contact_rrt")?
             .getattr("_scene_from_pickle")?;
-        let args = (self.path.clone(), self.file.clone(), self.overrides.bind(py).copy()?);
+        let args = (
+            self.path.clone(),
+            self.file.clone(),
+            self.overrides.bind(py).copy()?,
+        );
         Ok((f, args.into_pyobject(py)?.into_any()))
     }
 
@@ -695,7 +702,10 @@ impl Plan {
             AnyPlan::Spatial(p) => bincode::serialize(p),
         }
         .map_err(|e| PyRuntimeError::new_err(format!("cannot pickle the plan: {e}")))?;
-        let args = (self.owner.clone_ref(py), pyo3::types::PyBytes::new(py, &bytes));
+        let args = (
+            self.owner.clone_ref(py),
+            pyo3::types::PyBytes::new(py, &bytes),
+        );
         Ok((f, args.into_pyobject(py)?.into_any()))
     }
 

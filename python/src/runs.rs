@@ -391,7 +391,10 @@ pub fn check_run(
     let bad_type = || {
         pyo3::exceptions::PyTypeError::new_err(format!(
             "seeds must be a count (int) or a sequence of seeds, not {}",
-            seeds.get_type().name().map_or("?".into(), |n| n.to_string())
+            seeds
+                .get_type()
+                .name()
+                .map_or("?".into(), |n| n.to_string())
         ))
     };
     if seeds.is_instance_of::<PyBool>() || seeds.is_instance_of::<PyString>() {
@@ -426,7 +429,9 @@ pub fn check_run(
         list.push(seed);
     }
     if list.is_empty() {
-        return Err(scene_error("seeds is empty: give a count or at least one seed"));
+        return Err(scene_error(
+            "seeds is empty: give a count or at least one seed",
+        ));
     }
     Ok(list)
 }

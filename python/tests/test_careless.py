@@ -2,7 +2,7 @@
 flags, and errors name them as Python does; seeds past 2^64 and empty runs are refused
 before any work (before Ray starts); Scene, Plan, NoPlan and SceneError pickle; a plan
 never saves over its own scene; Ctrl-C stops a multi-method bench or a robustness run
-between trials. The CLI half is tests/careless_user.rs."""
+between trials. The CLI half is tests/suite/careless_user.rs."""
 
 import pickle
 import shutil

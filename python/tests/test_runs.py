@@ -111,6 +111,6 @@ def test_bench_runs_the_peers_as_the_cli_does():
     assert p.success == expected["success"]
     assert p.report["waypoints"] == expected["waypoints"]
     assert contact_rrt.method_names("kinodynamic") == ["kino-rrt", "sst"]
-    assert len(contact_rrt.method_names("all")) == 8
+    assert len(contact_rrt.method_names("all")) == 9
     with pytest.raises(ValueError, match="unknown method"):
         contact_rrt.method_names("mcp")

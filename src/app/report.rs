@@ -69,6 +69,11 @@ pub struct PlanJson<'a> {
     pub verifications: usize,
     /// RRT iterations.
     pub rrt_iterations: usize,
+    /// Contact phases tried again from the state a whole-plan simulation reached at p.
+    pub retries: usize,
+    /// Whether the real-state search ran out of whole-plan simulations and the paper's
+    /// search (rest at p) made the plan.
+    pub rest_fallback: bool,
     /// Nodes of the final RRT tree.
     pub rrt_nodes: usize,
     /// Steps of the verifying simulation (rows of trajectory.csv).
@@ -206,6 +211,8 @@ impl<'a> PlanJson<'a> {
             batches: plan.stats.batches,
             verifications: plan.stats.verifications,
             rrt_iterations: plan.stats.rrt_iterations,
+            retries: plan.stats.retries,
+            rest_fallback: plan.stats.rest_fallback,
             rrt_nodes: plan.tree.nodes.len(),
             sim_steps: plan.trajectory.len(),
             flown: FlownJson::new(scene, &plan.flown),
