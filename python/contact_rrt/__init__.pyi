@@ -67,10 +67,14 @@ class Scene:
         full_settles: bool = False,
         no_ahead: bool = False,
         drawn_order: bool = False,
+        qpos: Optional[Sequence[float]] = None,
+        qvel: Optional[Sequence[float]] = None,
     ) -> "Plan":
         """Plans (the GIL released) and verifies the plan by simulating it whole; the
         keywords are the CLI's `plan` flags (`time_limit` counts planning only: the scene
-        is loaded). Returns a verified plan; raises `NoPlan` without one and `SceneError`
+        is loaded). `qpos` and `qvel` (the model's nq and nv; qvel zeros if left out)
+        plan from that measured state, as the CLI's `--start`: the part may be moving, X_a
+        anywhere in the bounds. Returns a verified plan; raises `NoPlan` without one and `SceneError`
         on bad input. Ctrl-C stops it within a clock check (milliseconds) and raises
         `KeyboardInterrupt`, as do `bench`, `robustness` and their per-seed calls."""
     def bench_trial(

@@ -282,6 +282,50 @@ impl Scene {
     }
 }
 
+/// `options` without `qpos` and `qvel`, and the start state they give (qvel zeros if
+/// only qpos is given; qvel alone is refused).
+fn split_start<'py>(
+    py: Python<'py>,
+    options: Option<&Bound<'py, PyDict>>,
+) -> PyResult<(Option<Bound<'py, PyDict>>, Option<StartValues>)> {
+    let Some(kw) = options else {
+        return Ok((None, None));
+    };
+    let (qpos, qvel) = (kw.get_item("qpos")?, kw.get_item("qvel")?);
+    if qpos.is_none() && qvel.is_none() {
+        return Ok((Some(kw.clone()), None));
+    }
+    let rest = kw.copy()?;
+    let values = |v: &Bound<'py, PyAny>, name: &str| -> PyResult<Vec<f64>> {
+        if v.is_instance_of::<PyString>() {
+            return Err(scene_error(&format!(
+                "{name} must be a sequence of numbers, not a str"
+            )));
+        }
+        v.extract::<Vec<f64>>()
+            .map_err(|_| scene_error(&format!("{name} must be a sequence of numbers")))
+    };
+    let Some(qpos) = qpos else {
+        return Err(scene_error(
+            "qvel is given without qpos: give both, or qpos alone",
+        ));
+    };
+    let qpos = values(&qpos, "qpos")?;
+    rest.del_item("qpos")?;
+    let qvel = match qvel {
+        Some(v) => {
+            rest.del_item("qvel")?;
+            Some(values(&v, "qvel")?)
+        }
+        None => None,
+    };
+    let _ = py;
+    Ok((Some(rest), Some((qpos, qvel))))
+}
+
+/// `Scene.plan`'s `qpos=` and `qvel=` (if given).
+type StartValues = (Vec<f64>, Option<Vec<f64>>);
+
 /// `_scene_from_pickle(path, file, overrides)`: a pickled `Scene`, loaded again from its
 /// absolute `file` and named by the `path` it was given.
 #[pyfunction]
@@ -341,35 +385,41 @@ impl Scene {
     /// whole. Keywords: the CLI's planning flags (`seed=0`, `threads`, `robust=0`,
     /// `time_limit=60.0` (s, of planning: the scene is already loaded), `method`,
     /// `max_verifications`, `robust_pass`, `arrival_tolerance`, `full_batches`,
-    /// `full_settles`, `no_ahead`, `drawn_order`). Returns a verified `Plan`; raises
-    /// `NoPlan` without one, `SceneError` on bad input.
+    /// `full_settles`, `no_ahead`, `drawn_order`). `qpos=` and `qvel=` (sequences of the
+    /// model's nq and nv; qvel zeros if left out) plan from that measured state, as the
+    /// CLI's `--start`, instead of the scene's start at rest. Returns a verified `Plan`;
+    /// raises `NoPlan` without one, `SceneError` on bad input.
     #[pyo3(signature = (**options))]
     fn plan(
         slf: &Bound<'_, Self>,
         py: Python<'_>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Plan> {
-        let this = slf.get();
-        let flags = parse_flags(&this.path, options, &PLAN_KEYS, "Scene.plan()")?;
-        let mut cfg = flags.common.config(flags.method);
-        cfg.robust =
-            with_scene!(&*this.inner, s => flags.common.robust_config(s, flags.common.robust));
-        let scene = Arc::clone(&this.inner);
-        let planned = interrupt::run(py, |cancel| {
-            contact_rrt::sim::pool::prepare(cfg.threads);
-            cfg.deadline = Some(flags.common.deadline(Instant::now()));
-            cfg.cancel = Some(cancel);
-            match &*scene {
-                AnyScene::Planar(s) => planner::plan(s, &cfg).map(AnyPlan::Planar),
-                AnyScene::Spatial(s) => planner::plan(s, &cfg).map(AnyPlan::Spatial),
-            }
-            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
-        })?;
-        let plan = Plan::new(slf, planned.map_err(|m| scene_error(&m))?);
-        match plan.failure_reason() {
-            None => Ok(plan),
-            Some(reason) => Err(no_plan(py, plan, reason)?),
+        let (options, start) = split_start(py, options)?;
+        if let Some((qpos, qvel)) = start {
+            // A copy of this scene starting there owns the plan.
+            let this = slf.get();
+            let nv = with_scene!(&*this.inner, s => s.model.nv());
+            let state = contact_rrt::world::scene::StartState {
+                qpos,
+                qvel: qvel.unwrap_or_else(|| vec![0.0; nv]),
+            };
+            let mut copy = with_scene!(&*this.inner, s => s.try_clone().map(AnyScene::from))
+                .map_err(|e| scene_error(&e.to_string()))?;
+            with_scene!(&mut copy, s => s.set_start_state(&state))
+                .map_err(|e| scene_error(&e.to_string()))?;
+            let started = Bound::new(
+                py,
+                Scene {
+                    inner: Arc::new(copy),
+                    path: this.path.clone(),
+                    file: this.file.clone(),
+                    overrides: this.overrides.bind(py).copy()?.unbind(),
+                },
+            )?;
+            return Scene::plan_on(&started, py, options.as_ref());
         }
+        Scene::plan_on(slf, py, options.as_ref())
     }
 
     /// One trial of `bench` on this scene (the GIL released): the record, a dict equal to
@@ -565,6 +615,9 @@ impl Plan {
                 let mut d = contact_rrt::mujoco::Data::new(&s.model)?;
                 d.reset()?;
                 d.qpos_mut().copy_from_slice(&p.initial_qpos);
+                if p.initial_qvel.len() == d.qvel().len() {
+                    d.qvel_mut().copy_from_slice(&p.initial_qvel);
+                }
                 let (nq, nv) = (d.qpos().len(), d.qvel().len());
                 let n = p.trajectory.len();
                 let (mut qpos, mut qvel) = (Vec::with_capacity(n * nq), Vec::with_capacity(n * nv));
@@ -738,4 +791,35 @@ fn _contact_rrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     m.add("MUJOCO_VERSION", contact_rrt::mujoco::version_string())?;
     Ok(())
+}
+
+impl Scene {
+    /// [`Scene::plan`] on `slf` as it starts.
+    fn plan_on(
+        slf: &Bound<'_, Self>,
+        py: Python<'_>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<Plan> {
+        let this = slf.get();
+        let flags = parse_flags(&this.path, options, &PLAN_KEYS, "Scene.plan()")?;
+        let mut cfg = flags.common.config(flags.method);
+        cfg.robust =
+            with_scene!(&*this.inner, s => flags.common.robust_config(s, flags.common.robust));
+        let scene = Arc::clone(&this.inner);
+        let planned = interrupt::run(py, |cancel| {
+            contact_rrt::sim::pool::prepare(cfg.threads);
+            cfg.deadline = Some(flags.common.deadline(Instant::now()));
+            cfg.cancel = Some(cancel);
+            match &*scene {
+                AnyScene::Planar(s) => planner::plan(s, &cfg).map(AnyPlan::Planar),
+                AnyScene::Spatial(s) => planner::plan(s, &cfg).map(AnyPlan::Spatial),
+            }
+            .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
+        })?;
+        let plan = Plan::new(slf, planned.map_err(|m| scene_error(&m))?);
+        match plan.failure_reason() {
+            None => Ok(plan),
+            Some(reason) => Err(no_plan(py, plan, reason)?),
+        }
+    }
 }

@@ -12,5 +12,6 @@ pub mod publish;
 pub mod render;
 pub mod report;
 pub mod shard;
+pub mod start;
 pub mod trace;
 pub mod words;

@@ -90,6 +90,11 @@ pub struct PlanJson<'a> {
     pub timestep_s: f64,
     /// qpos to set after mj_resetData before replaying trajectory.csv.
     pub initial_qpos: &'a [f64],
+    /// qvel of the initial state (zeros but for a plan from a measured state).
+    pub initial_qvel: &'a [f64],
+    /// Whether the plan starts from a measured state (`plan --start`, `--start-key`,
+    /// `--from`) rather than X_a at crrt_start with the part at rest.
+    pub measured_start: bool,
     /// Actuator names: the ctrl columns of trajectory.csv.
     pub actuator_names: Vec<String>,
     /// Tip site name (a site tip only).
@@ -220,6 +225,8 @@ impl<'a> PlanJson<'a> {
             mujoco_version: crate::mujoco::version_string(),
             timestep_s: scene.model.timestep_s(),
             initial_qpos: &plan.initial_qpos,
+            initial_qvel: &plan.initial_qvel,
+            measured_start: plan.measured_start,
             actuator_names: scene.actuator_names(),
             tip_site: scene.tip.site_name(),
             tip_frame: scene.tip.json(),
@@ -381,6 +388,36 @@ fn flown_lines<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     s
 }
 
+/// The summary's line on a measured start (none for the scene's start at rest).
+fn start_line<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
+    if !plan.measured_start {
+        return String::new();
+    }
+    let speed = plan.initial_qvel.iter().map(|v| v * v).sum::<f64>().sqrt();
+    let escape = scene.escape.map_or(String::new(), |e| {
+        format!(" (inside C: first out to {})", fmt_point(e))
+    });
+    format!(
+        "  from a measured state: X_a {}{escape}, |qvel| {speed:.3}\n",
+        fmt_point(scene.start)
+    )
+}
+
+/// The summary's lines on the real-state search's retries and fallback.
+fn search_lines<const D: usize>(plan: &Plan<D>) -> String {
+    let mut s = String::new();
+    if plan.stats.retries > 0 {
+        s += &format!(
+            "  {} tried again from the state reached at p before the one flown\n",
+            count(plan.stats.retries, "contact phase")
+        );
+    }
+    if plan.stats.rest_fallback {
+        s += "  no contact phase from the real state at p laid the part in place: planned by the paper's rule (rest at p)\n";
+    }
+    s
+}
+
 /// The human summary printed by `plan`.
 pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
     let mut s = format!(
@@ -428,6 +465,7 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
             c.speed_mps
         );
     }
+    s += &start_line(scene, plan);
     s += &flown_lines(scene, plan);
     s += &format!(
         "  {}; {} in {}; {}; the plan is {}\n",
@@ -437,15 +475,7 @@ pub fn summary<const D: usize>(scene: &Scene<D>, plan: &Plan<D>) -> String {
         count(plan.stats.verifications, "whole-plan simulation"),
         count(plan.trajectory.len(), "step"),
     );
-    if plan.stats.retries > 0 {
-        s += &format!(
-            "  {} tried again from the state reached at p before the one flown\n",
-            count(plan.stats.retries, "contact phase")
-        );
-    }
-    if plan.stats.rest_fallback {
-        s += "  no contact phase from the real state at p laid the part in place: planned by the paper's rule (rest at p)\n";
-    }
+    s += &search_lines(plan);
     if let Some(r) = &plan.robust {
         let k = r.config.as_ref().map_or(0, |c| c.members);
         if r.members.is_empty() {

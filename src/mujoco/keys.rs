@@ -22,4 +22,18 @@ impl Model {
             Some((*m.key_time.add(k), qpos))
         }
     }
+
+    /// Keyframe `k`'s qvel (nv values), or `None` if out of range.
+    pub fn key_qvel(&self, k: usize) -> Option<&[f64]> {
+        if k >= self.nkey() {
+            return None;
+        }
+        let nv = self.nv();
+        // SAFETY: key_qvel holds nkey * nv values (mjmodel.h), k < nkey; the memory
+        // lives, unchanged, as long as the Model.
+        unsafe {
+            let m = &*self.raw();
+            Some(std::slice::from_raw_parts(m.key_qvel.add(k * nv), nv))
+        }
+    }
 }

@@ -19,6 +19,8 @@ pub enum ObjType {
     Site,
     /// An actuator.
     Actuator,
+    /// A keyframe (`<key>`).
+    Key,
 }
 
 impl ObjType {
@@ -29,6 +31,7 @@ impl ObjType {
             ObjType::Geom => sys::mjtObj__mjOBJ_GEOM,
             ObjType::Site => sys::mjtObj__mjOBJ_SITE,
             ObjType::Actuator => sys::mjtObj__mjOBJ_ACTUATOR,
+            ObjType::Key => sys::mjtObj__mjOBJ_KEY,
         }) as c_int
     }
 }
@@ -271,6 +274,14 @@ impl Model {
     fn m(&self) -> &sys::mjModel {
         // SAFETY: raw is non-null, owned, and valid for our lifetime; we only read.
         unsafe { self.raw.as_ref() }
+    }
+
+    /// A deep copy that still names the files it was compiled from (a scene's copy, where
+    /// [`Model::try_clone`] makes a perturbed model's).
+    pub fn try_clone_named(&self) -> Result<Model> {
+        let mut m = self.try_clone()?;
+        m.files = self.files.clone();
+        Ok(m)
     }
 
     /// A deep copy (`mj_copyModel`), for editing without touching the original.

@@ -82,6 +82,10 @@ pub fn plan<const D: usize>(scene: &Scene<D>, cfg: &PlanConfig) -> Result<Plan<D
             batches: plan.stats.batches,
         });
     }
+    if !plan.initial_qpos.is_empty() {
+        plan.initial_qvel = scene.initial_qvel.clone();
+    }
+    plan.measured_start = scene.measured_start;
     plan.timings.total_s = t0.elapsed().as_secs_f64();
     Ok(plan)
 }

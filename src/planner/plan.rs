@@ -224,6 +224,14 @@ pub struct Plan<const D: usize = 2> {
     pub flown: Flown<D>,
     /// qpos before the first step of the verifying simulation.
     pub initial_qpos: Vec<f64>,
+    /// qvel then: zeros but for a plan from a measured state.
+    #[serde(default)]
+    pub initial_qvel: Vec<f64>,
+    /// Whether the plan starts from a measured state ([`Scene::set_start_state`]).
+    ///
+    /// [`Scene::set_start_state`]: crate::world::scene::Scene::set_start_state
+    #[serde(default)]
+    pub measured_start: bool,
     /// What the search did: rollouts, batches, simulations, steps.
     pub stats: PlanStats,
     /// The acceptance margin in force at the end, m (see `initial_margin_fraction`).
@@ -273,6 +281,8 @@ impl<const D: usize> Plan<D> {
             trajectory: Vec::new(),
             flown: Flown::default(),
             initial_qpos: Vec::new(),
+            initial_qvel: Vec::new(),
+            measured_start: false,
             stats: PlanStats::default(),
             accept_margin_m: 0.0,
             timings: Timings::default(),

@@ -2,7 +2,9 @@
 //! that carry an output's name, `--force` on them, seeds at the end of u64, baselines and
 //! shards that say nothing or contradict themselves, cancel flags, and what the plan
 //! summary tells a newcomer. Each case failed before the fix it guards. The Python half is
-//! `python/tests/test_careless.py`.
+//! `python/tests/test_careless.py`. The start states of `plan --start`, `--start-key` and
+//! `--from --at` (bad states, a start file named as an output) are in `start_state.rs`
+//! and `python/tests/test_start.py`.
 use crate::common;
 use assert_cmd::Command;
 use common::{pendulum, repo};

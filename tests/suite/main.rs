@@ -40,6 +40,7 @@ mod scene_suite;
 mod shards;
 mod soak;
 mod spatial;
+mod start_state;
 mod swinging_part;
 mod tip_kinds;
 mod trace;

@@ -172,9 +172,14 @@ impl Common {
     }
 
     /// Validates the options and loads the scene; errors here are bad input.
-    pub fn setup(&self, scene: &Path, method: Method) -> anyhow::Result<(AnyScene, PlanConfig)> {
+    pub fn setup(
+        &self,
+        scene: &Path,
+        more_inputs: &[PathBuf],
+        method: Method,
+    ) -> anyhow::Result<(AnyScene, PlanConfig)> {
         if let Some(dir) = &self.out {
-            let inputs = [scene.to_path_buf()];
+            let inputs = [&[scene.to_path_buf()], more_inputs].concat();
             let claim = self.claim("plan", &inputs);
             check_out(dir, &claim, &crate::app::report::PLAN_FILES)?;
         }

@@ -3,6 +3,7 @@
 //! written is a warning on stderr: the exit code is the plan's.
 use super::common::Common;
 use super::output::{check_out, emit};
+use crate::app::start::StartSource;
 use crate::app::{plot, render, report, trace};
 use crate::planner::{self, Method, PlanConfig};
 use crate::with_scene;
@@ -29,16 +30,67 @@ pub struct PlanArgs {
     /// --out): a Chrome trace, for Perfetto or benches/python/timeline.py.
     #[arg(long, requires = "out")]
     trace: bool,
+    #[command(flatten)]
+    start: StartArgs,
+}
+
+/// Where the plan starts; by default X_a at crrt_start with the part at rest.
+#[derive(clap::Args)]
+#[command(next_help_heading = "Start state (default: crrt_start, at rest)")]
+struct StartArgs {
+    /// Start from a measured state: a JSON file {"qpos": [...], "qvel": [...]} of the
+    /// model's nq and nv (the part may be moving, X_a anywhere in the bounds).
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["start_key", "from"])]
+    start: Option<PathBuf>,
+    /// Start from a <key> of the scene: its qpos and qvel.
+    #[arg(long, value_name = "NAME", conflicts_with = "from")]
+    start_key: Option<String>,
+    /// Start from the state an earlier plan (its --out DIR, made on this scene) reached
+    /// at --at, replayed from its files.
+    #[arg(long, value_name = "PLAN_DIR", requires = "at")]
+    from: Option<PathBuf>,
+    /// The time into --from's plan, s.
+    #[arg(
+        long,
+        value_name = "S",
+        requires = "from",
+        allow_negative_numbers = true
+    )]
+    at: Option<f64>,
+}
+
+impl StartArgs {
+    /// The source given, if any.
+    fn source(&self) -> Option<StartSource> {
+        if let Some(f) = &self.start {
+            return Some(StartSource::File(f.clone()));
+        }
+        if let Some(k) = &self.start_key {
+            return Some(StartSource::Key(k.clone()));
+        }
+        match (&self.from, self.at) {
+            (Some(dir), Some(at_s)) => Some(StartSource::Plan {
+                dir: dir.clone(),
+                at_s,
+            }),
+            _ => None,
+        }
+    }
 }
 
 /// Runs `plan`; the time limit counts from `started`.
 pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
+    let start = a.start.source();
+    let start_inputs = start.as_ref().map(StartSource::inputs).unwrap_or_default();
     if let (Some(dir), true) = (&a.common.out, a.trace) {
         let names = [&report::PLAN_FILES[..], &[report::TRACE_FILE]].concat();
-        let inputs = [a.scene.clone()];
+        let inputs = [std::slice::from_ref(&a.scene), &start_inputs[..]].concat();
         check_out(dir, &a.common.claim("plan", &inputs), &names)?;
     }
-    let (mut scene, mut cfg) = a.common.setup(&a.scene, a.method)?;
+    let (mut scene, mut cfg) = a.common.setup(&a.scene, &start_inputs, a.method)?;
+    if let Some(source) = &start {
+        with_scene!(&mut scene, s => start_from(s, source))?;
+    }
     if let (Some(dir), true) = (&a.common.out, a.video) {
         render::cli::check_video_after_plan(dir, a.common.force)?;
     }
@@ -68,6 +120,13 @@ pub fn run(a: PlanArgs, started: Instant) -> anyhow::Result<ExitCode> {
             Ok(ExitCode::from(1))
         }
     }
+}
+
+/// Sets `scene`'s start to the state `source` names.
+fn start_from<const D: usize>(scene: &mut Scene<D>, source: &StartSource) -> anyhow::Result<()> {
+    let state = source.state(scene).map_err(anyhow::Error::msg)?;
+    scene.set_start_state(&state)?;
+    Ok(())
 }
 
 /// Plans, writes `--out`'s files, and returns the text to print and, without a plan, why.

@@ -26,6 +26,9 @@ pub struct PlanInfo {
     pub timestep_s: f64,
     /// qpos after mj_resetData.
     pub initial_qpos: Vec<f64>,
+    /// qvel then (absent from plans made before it was written: zeros).
+    #[serde(default)]
+    pub initial_qvel: Vec<f64>,
     /// The ctrl columns of trajectory.csv.
     pub actuator_names: Vec<String>,
     /// The scene file, as the `plan` command was given it.
@@ -154,6 +157,13 @@ impl PlanFiles {
             return Err(format!(
                 "the plan's initial_qpos has {} values, the scene's model nq = {nq}; render a plan with the scene it was made on",
                 self.info.initial_qpos.len()
+            ));
+        }
+        let nv = scene.model.nv();
+        if !self.info.initial_qvel.is_empty() && self.info.initial_qvel.len() != nv {
+            return Err(format!(
+                "the plan's initial_qvel has {} values, the scene's model nv = {nv}; render a plan with the scene it was made on",
+                self.info.initial_qvel.len()
             ));
         }
         let dt = scene.model.timestep_s();
@@ -438,6 +448,9 @@ impl<'m> Replay<'m> {
         let mut data = Data::new(model)?;
         data.reset()?;
         data.qpos_mut().copy_from_slice(&plan.info.initial_qpos);
+        if plan.info.initial_qvel.len() == data.qvel().len() {
+            data.qvel_mut().copy_from_slice(&plan.info.initial_qvel);
+        }
         data.poses()?;
         Ok(Replay {
             data,

@@ -287,6 +287,19 @@ impl Actuation {
         data.forward()
     }
 
+    /// Sets the controls that hold the robot where `data`'s state has it (X_a `at`): an
+    /// arm's joint targets start from its joint positions, so that the IK that follows
+    /// stays on the branch the robot is on, not the one nearest the home pose.
+    pub fn hold<const D: usize>(&self, data: &mut Data, at: Point<D>) -> mujoco::Result<()> {
+        if let Kind::Ik(ik) = &self.kind {
+            for j in &ik.joints {
+                let q = data.qpos()[j.qpos];
+                data.ctrl_mut()[j.actuator] = q;
+            }
+        }
+        self.command(data, at)
+    }
+
     /// Sets the controls that drive X_a towards `target`. For IK this runs a few damped
     /// least-squares iterations warm-started from the current joint targets; only the ctrl
     /// of `data` changes (its state and poses are only read).

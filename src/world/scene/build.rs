@@ -76,6 +76,7 @@ impl<const D: usize> Scene<D> {
         region.reach_m = st.part_reach(&data, &actuation)?;
         drop(data);
 
+        let nv = model.nv();
         let mut scene = Scene {
             path,
             tip,
@@ -84,7 +85,9 @@ impl<const D: usize> Scene<D> {
             obstacles,
             region,
             start,
+            initial_qvel: vec![0.0; nv],
             initial_qpos,
+            measured_start: false,
             escape: None,
             goal_tip: spec.goal_tip,
             goal_base: spec.goal_base,

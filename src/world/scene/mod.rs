@@ -19,8 +19,10 @@ mod build;
 pub mod limits;
 mod modes;
 pub mod spec;
+mod start;
 pub use limits::MotionLimits;
 pub use spec::{dimension, ArmSpec, Custom, Overrides, SceneSpec, SpecError};
+pub use start::StartState;
 
 /// Why a scene could not be used.
 #[derive(Debug, thiserror::Error)]
@@ -209,8 +211,14 @@ pub struct Scene<const D: usize = 2> {
     /// X_a(init).
     pub start: Point<D>,
     /// qpos of the initial state: X_a at the start, the part at rest there (from the
-    /// model's reference pose); every whole-plan simulation starts from it.
+    /// model's reference pose), or a measured state ([`Scene::set_start_state`]); every
+    /// whole-plan simulation starts from it.
     pub initial_qpos: Vec<f64>,
+    /// qvel of the initial state: zeros, or a measured state's.
+    pub initial_qvel: Vec<f64>,
+    /// Whether the initial state is a measured one, set whole (qpos and qvel), rather
+    /// than X_a placed at the start with the part at rest.
+    pub measured_start: bool,
     /// For a start inside C: the point outside C the robot first moves to (straight, then
     /// waiting for rest), found by simulation at load.
     pub escape: Option<Point<D>>,
@@ -269,6 +277,18 @@ impl AnyScene {
         } else {
             AnyScene::Planar(Scene::parse_and_build(path, model, &custom, over)?)
         })
+    }
+}
+
+impl From<Scene<2>> for AnyScene {
+    fn from(s: Scene<2>) -> AnyScene {
+        AnyScene::Planar(s)
+    }
+}
+
+impl From<Scene<3>> for AnyScene {
+    fn from(s: Scene<3>) -> AnyScene {
+        AnyScene::Spatial(s)
     }
 }
 
@@ -468,8 +488,16 @@ impl<const D: usize> Scene<D> {
     }
 
     /// Resets `data` to the initial state: X_a exactly at the start, the part as it rests
-    /// there, everything still.
+    /// there, everything still; or the measured state, whole, the servos holding it.
     pub fn start_initial(&self, data: &mut Data) -> mujoco::Result<()> {
+        if self.measured_start {
+            data.reset()?;
+            data.qpos_mut().copy_from_slice(&self.initial_qpos);
+            data.qvel_mut().copy_from_slice(&self.initial_qvel);
+            data.forward()?;
+            self.actuation.hold(data, self.start)?;
+            return data.forward();
+        }
         self.actuation.place(data, self.start)?;
         let actuated = self.actuation.actuated_qpos();
         for (a, &v) in self.initial_qpos.iter().enumerate() {
