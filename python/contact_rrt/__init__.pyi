@@ -67,6 +67,7 @@ class Scene:
         full_settles: bool = False,
         no_ahead: bool = False,
         drawn_order: bool = False,
+        no_polish: bool = False,
         qpos: Optional[Sequence[float]] = None,
         qvel: Optional[Sequence[float]] = None,
     ) -> "Plan":

@@ -49,7 +49,7 @@ create_exception!(
 const SCENE_KEYS: [&str; 5] = ["goal", "goal_base", "tolerance", "max_dwell", "uncertainty"];
 
 /// The keywords of `Scene.plan(...)`: the CLI's planning flags.
-const PLAN_KEYS: [&str; 13] = [
+const PLAN_KEYS: [&str; 14] = [
     "seed",
     "threads",
     "robust",
@@ -63,6 +63,7 @@ const PLAN_KEYS: [&str; 13] = [
     "full_settles",
     "no_ahead",
     "drawn_order",
+    "no_polish",
 ];
 
 /// Stack of the thread that loads a scene (MuJoCo's XML reader recurses; as the CLI's).
@@ -385,7 +386,7 @@ impl Scene {
     /// whole. Keywords: the CLI's planning flags (`seed=0`, `threads`, `robust=0`,
     /// `time_limit=60.0` (s, of planning: the scene is already loaded), `method`,
     /// `max_verifications`, `robust_pass`, `arrival_tolerance`, `full_batches`,
-    /// `full_settles`, `no_ahead`, `drawn_order`). `qpos=` and `qvel=` (sequences of the
+    /// `full_settles`, `no_ahead`, `drawn_order`, `no_polish`). `qpos=` and `qvel=` (sequences of the
     /// model's nq and nv; qvel zeros if left out) plan from that measured state, as the
     /// CLI's `--start`, instead of the scene's start at rest. Returns a verified `Plan`;
     /// raises `NoPlan` without one, `SceneError` on bad input.

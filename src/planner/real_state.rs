@@ -76,6 +76,16 @@ pub const VARIANTS: [Variant; 6] = [
     },
 ];
 
+/// A landed plan's tip error, as a fraction of the tolerance, above which its end is
+/// polished ([`RealState::polish`]).
+pub const POLISH_ABOVE: f64 = 0.1;
+
+/// The moves of the end tried, as fractions of the tip's error (against it).
+pub const POLISH_GAINS: [f64; 4] = [1.0, 0.6, 1.6, 2.4];
+
+/// The least gain, as a fraction of the tip's error, for which a polished end is kept.
+pub const POLISH_GAIN_MIN: f64 = 0.1;
+
 /// The policy of the real-state search.
 pub struct RealState {
     approach: Approach,
@@ -84,6 +94,8 @@ pub struct RealState {
     gentle_n: f64,
     /// Whether the last plan verified was gentle and on its path.
     last_gentle: bool,
+    /// [`RealStateParams::polish`].
+    polish: bool,
 }
 
 impl RealState {
@@ -103,6 +115,7 @@ impl RealState {
             threads,
             gentle_n: (params.gentle_weights * scene.part_weight_n()).max(params.gentle_floor_n),
             last_gentle: true,
+            polish: params.polish,
         }
     }
 
@@ -132,7 +145,7 @@ impl RealState {
         v: &Verified<D>,
         waypoints: &[Point<D>],
         deadline: Deadline,
-    ) -> Option<Verified<D>> {
+    ) -> Option<(Verified<D>, Wait)> {
         let at = v.at_p.as_ref()?;
         let tol = scene.tolerance_m;
         let runs = pool::map_until_with(
@@ -181,7 +194,82 @@ impl RealState {
             ..c.clone()
         });
         r.retries = tried;
-        Some(r)
+        Some((r, VARIANTS[i].wait))
+    }
+
+    /// `v`, a plan of `c` (after `wait` at p) that landed with its tip off the goal tip,
+    /// flown again from its state at p `at` with its end moved against the tip's error
+    /// ([`POLISH_GAINS`], at most half the tolerance): the one accepted whose tip lands
+    /// closest, if closer by a tenth. With X_a held at g the part's pose is fixed by what
+    /// it leans on, so the tip's error there is the scene's (7 mm on the pendulum); a
+    /// base a few millimetres off g, within its tolerance, lays it nearer.
+    #[allow(clippy::too_many_arguments)]
+    fn polish<const D: usize>(
+        &self,
+        scene: &Scene<D>,
+        c: &Candidate<D>,
+        wait: Wait,
+        v: &Verified<D>,
+        at: &AtP<D>,
+        path: &[Point<D>],
+        deadline: Deadline,
+    ) -> Option<Verified<D>> {
+        let tol = scene.tolerance_m;
+        let e: Point<D> = std::array::from_fn(|k| v.outcome.tip[k] - scene.goal_tip[k]);
+        let err = crate::world::geometry::norm(e);
+        if !self.polish || err <= POLISH_ABOVE * tol {
+            return None;
+        }
+        let ends: Vec<Candidate<D>> = POLISH_GAINS
+            .iter()
+            .map(|&k| {
+                let scale = (k * err).min(0.5 * tol) / err;
+                Candidate {
+                    g: std::array::from_fn(|i| c.g[i] - scale * e[i]),
+                    ..c.clone()
+                }
+            })
+            .collect();
+        let runs = pool::map_until_with(
+            ends.len(),
+            self.threads,
+            || None,
+            |data: &mut Option<Data>, i, cut| {
+                if data.is_none() {
+                    *data = Data::new(&scene.model).ok();
+                }
+                let passed = || cut.passed();
+                let variant = Variant {
+                    speed_factor: 1.0,
+                    wait,
+                };
+                let initial = v.initial_qpos.clone();
+                Some(from_p(
+                    scene,
+                    data.as_mut()?,
+                    at,
+                    &ends[i],
+                    variant,
+                    initial,
+                    deadline,
+                    &passed,
+                ))
+            },
+            |_: &[Option<Verified<D>>]| false,
+        );
+        let (i, mut best) = runs
+            .into_iter()
+            .enumerate()
+            .filter_map(|(i, r)| Some((i, r??)))
+            .filter(|(i, r)| self.accepts(r, &plan_waypoints(scene, path, &ends[*i]), tol, true))
+            .min_by(|a, b| a.1.outcome.tip_error_m.total_cmp(&b.1.outcome.tip_error_m))?;
+        if best.outcome.tip_error_m > (1.0 - POLISH_GAIN_MIN) * v.outcome.tip_error_m {
+            return None;
+        }
+        best.refined = Some(ends[i].clone());
+        best.retries = v.retries;
+        best.unpolished_tip = Some(v.outcome.tip);
+        Some(best)
     }
 }
 
@@ -220,23 +308,32 @@ impl<const D: usize> Policy<D> for RealState {
         };
         let tol = scene.tolerance_m;
         let waypoints = plan_waypoints(scene, path, c);
+        let Some(at) = v.at_p.clone() else {
+            self.last_gentle = self.accepts(&v, &waypoints, tol, false);
+            return Ok(Ok(v));
+        };
+        let polished = |this: &Self, c: &Candidate<D>, wait, v: Verified<D>| {
+            this.polish(scene, c, wait, &v, &at, path, deadline)
+                .unwrap_or(v)
+        };
         if self.accepts(&v, &waypoints, tol, true) {
             self.last_gentle = true;
-            return Ok(Ok(v));
+            return Ok(Ok(polished(self, c, Wait::None, v)));
         }
         let refined = self.refine(scene, c, &v, &waypoints, deadline);
         // A plan on its path but pressing harder than gentle is kept over its refinements
         // only when none of them is gentle.
         let gentle_refined = refined
             .as_ref()
-            .is_some_and(|r| self.accepts(r, &waypoints, tol, true));
+            .is_some_and(|(r, _)| self.accepts(r, &waypoints, tol, true));
         if !gentle_refined && self.accepts(&v, &waypoints, tol, false) {
             self.last_gentle = true;
             return Ok(Ok(v));
         }
-        if let Some(r) = refined {
+        if let Some((r, wait)) = refined {
             self.last_gentle = true;
-            return Ok(Ok(r));
+            let flown = r.refined.clone().unwrap_or_else(|| c.clone());
+            return Ok(Ok(polished(self, &flown, wait, r)));
         }
         // Judged by the search as it is: a miss, or (within the tolerance) a strike.
         self.last_gentle = false;
@@ -314,7 +411,7 @@ fn from_p<const D: usize>(
         )?;
         sim.follow(&law)?;
         contact_end = Some(sim.steps);
-        sim.hold_until_rest(scene.goal_base, scene.limits.max_settle_s, &Rest::default())
+        sim.hold_until_rest(c.g, scene.limits.max_settle_s, &Rest::default())
     });
     let mut v = into_verified(scene, sim, settled, initial_qpos);
     v.split_at([Some(at.path_end), dwell_end, contact_end]);

@@ -20,6 +20,9 @@ pub struct RealStateParams {
     /// grams) presses with its stiffness, not its weight. Default 2 (the UR5 strip's
     /// rest-at-p plans: at most 1.2 N).
     pub gentle_floor_n: f64,
+    /// Polish a landed plan's end to lay the tip closer (`RealState::polish`). Default
+    /// true.
+    pub polish: bool,
 }
 
 impl Default for RealStateParams {
@@ -29,6 +32,7 @@ impl Default for RealStateParams {
             shape_below_zeta: 0.2,
             gentle_weights: 15.0,
             gentle_floor_n: 2.0,
+            polish: true,
         }
     }
 }

@@ -433,10 +433,13 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             waypoints.push(self.scene.start);
         }
         waypoints.extend_from_slice(&path.waypoints);
-        waypoints.extend_from_slice(&c.via);
-        waypoints.push(c.g);
-        self.grow_margin(dist(verified.outcome.tip, outcome.tip));
-        self.plan.candidate = Some(verified.refined.clone().unwrap_or_else(|| c.clone()));
+        // The candidate flown: a refinement's speed, a polished end.
+        let flown = verified.refined.clone().unwrap_or_else(|| c.clone());
+        waypoints.extend_from_slice(&flown.via);
+        waypoints.push(flown.g);
+        let predicted = verified.unpolished_tip.unwrap_or(verified.outcome.tip);
+        self.grow_margin(dist(predicted, outcome.tip));
+        self.plan.candidate = Some(flown);
         self.plan.accept_margin_m = self.margin;
         if self.plan.record(waypoints, path.tree, verified, tol) {
             match self.policy.accept_plan(tol) {

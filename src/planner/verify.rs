@@ -97,6 +97,9 @@ pub struct Verified<const D: usize = 2> {
     /// Contact phases tried again from the state at p before this one (each a simulation
     /// from p on), and their MuJoCo steps.
     pub retries: (usize, usize),
+    /// For a plan whose end was moved to land the tip closer ([`super::real_state`]'s
+    /// polish): the tip the unmoved plan reached, which the rollout predicted.
+    pub unpolished_tip: Option<Point<D>>,
 }
 
 impl<const D: usize> Verified<D> {
@@ -344,6 +347,7 @@ pub(super) fn into_verified<const D: usize>(
         at_p: None,
         refined: None,
         retries: (0, 0),
+        unpolished_tip: None,
     }
 }
 

@@ -87,3 +87,38 @@ fn a_lightly_damped_part_arrives_at_p_nearly_still() {
         );
     }
 }
+
+#[test]
+fn a_polished_end_lays_the_tip_closer_within_the_base_tolerance() {
+    let scene = common::pendulum();
+    let (mut polished, mut plain) = (0.0, 0.0);
+    for seed in 0..4 {
+        let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        let mut c = cfg(Method::Underactuated, seed, 2);
+        c.real_state.polish = false;
+        let q = plan(&scene, &c).unwrap();
+        assert!(p.success && q.success, "seed {seed}");
+        let (o, oq) = (p.outcome.as_ref().unwrap(), q.outcome.as_ref().unwrap());
+        // The unpolished plan ends at X_a(g); a polished one at most half the tolerance
+        // off it, its base still within the tolerance.
+        assert_eq!(q.candidate.as_ref().unwrap().g, scene.goal_base);
+        let g = p.candidate.as_ref().unwrap().g;
+        assert!(dist(g, scene.goal_base) <= 0.5 * scene.tolerance_m + 1e-12);
+        assert!(
+            o.base_error_m <= scene.tolerance_m,
+            "seed {seed}: {}",
+            o.base_error_m
+        );
+        assert!(o.tip_error_m <= oq.tip_error_m, "seed {seed}");
+        // Its commanded path ends where it flew.
+        assert_eq!(*p.waypoints.last().unwrap(), g);
+        polished += o.tip_error_m;
+        plain += oq.tip_error_m;
+    }
+    // The pendulum's tip cannot reach the goal with X_a at g (7-10 mm off).
+    assert!(plain / 4.0 > 0.007, "{plain}");
+    assert!(
+        polished < 0.85 * plain,
+        "mean tip error {polished} against {plain} (sums)"
+    );
+}

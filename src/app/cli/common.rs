@@ -93,6 +93,10 @@ pub struct Common {
     /// phase trails the part into place first (for comparison; plans differ).
     #[arg(long, help_heading = COMPARISON)]
     pub drawn_order: bool,
+    /// End every plan at X_a(g), instead of moving a landed plan's end (by at most half
+    /// the tolerance) so that its tip lands closer (for comparison; plans differ).
+    #[arg(long, help_heading = COMPARISON)]
+    pub no_polish: bool,
 }
 
 impl Common {
@@ -124,6 +128,7 @@ impl Common {
         }
         cfg.ahead = !self.no_ahead;
         cfg.sampler.trail_first = !self.drawn_order;
+        cfg.real_state.polish = !self.no_polish;
         if let Some(t) = self.threads {
             cfg.threads = t;
         }
@@ -149,6 +154,7 @@ impl Common {
             "full_settles": self.full_settles,
             "no_ahead": self.no_ahead,
             "drawn_order": self.drawn_order,
+            "no_polish": self.no_polish,
         })
     }
 
