@@ -111,6 +111,41 @@ fn a_plan_from_an_earlier_plans_state_starts_there_moving_and_replays_exactly() 
 }
 
 #[test]
+fn an_arm_plans_from_its_state_in_an_earlier_plan_and_replays_exactly() {
+    // The arm's joint targets start from its joint positions, not the IK from home.
+    let dir = tempfile::tempdir().unwrap();
+    let (first, second) = (dir.path().join("first"), dir.path().join("second"));
+    let scene = repo("models/ur5_paper_shelf.xml");
+    cli()
+        .args(["plan", scene.to_str().unwrap(), "--threads", "2", "--out"])
+        .arg(&first)
+        .assert()
+        .success();
+    cli()
+        .args([
+            "plan",
+            scene.to_str().unwrap(),
+            "--threads",
+            "2",
+            "--at",
+            "1.5",
+        ])
+        .arg("--from")
+        .arg(&first)
+        .arg("--out")
+        .arg(&second)
+        .assert()
+        .success();
+    let j = plan_json(&second);
+    assert_eq!(j["success"], true);
+    assert!(floats(&j["initial_qvel"]).iter().any(|v| v.abs() > 0.05));
+    let tip = replayed_tip(&scene, &second);
+    let stored = floats(&j["final_tip"]);
+    let err = (tip[0] - stored[0]).hypot(tip[2] - stored[1]);
+    assert!(err < 1e-6, "replayed tip {tip:?} against {stored:?}");
+}
+
+#[test]
 fn a_swinging_part_and_a_start_inside_c_plan() {
     let base = pendulum();
     // At crrt_start, the pendulum swinging at 2 rad/s.
