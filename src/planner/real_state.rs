@@ -148,29 +148,13 @@ impl RealState {
     ) -> Option<(Verified<D>, Wait)> {
         let at = v.at_p.as_ref()?;
         let tol = scene.tolerance_m;
-        let runs = pool::map_until_with(
-            VARIANTS.len(),
-            self.threads,
-            || None,
-            |data: &mut Option<Data>, i, cut| {
-                if data.is_none() {
-                    *data = Data::new(&scene.model).ok();
-                }
-                let passed = || cut.passed();
-                let out = from_p(
-                    scene,
-                    data.as_mut()?,
-                    at,
-                    c,
-                    VARIANTS[i],
-                    v.initial_qpos.clone(),
-                    deadline,
-                    &passed,
-                );
-                Some(out)
-            },
-            |prefix: &[Option<Verified<D>>]| matches!(prefix.last(), Some(Some(v)) if self.accepts(v, waypoints, tol, true)),
-        );
+        let runs: Vec<(Candidate<D>, Variant)> = VARIANTS
+            .iter()
+            .map(|&variant| (c.clone(), variant))
+            .collect();
+        let runs = self.each_from_p(scene, at, &runs, &v.initial_qpos, deadline, |prefix| {
+            matches!(prefix.last(), Some(Some(v)) if self.accepts(v, waypoints, tol, true))
+        });
         // The first gentle run; else the first on its path (a scene whose part must press
         // hard, as into a cubby, still plans, its force reported).
         let runs: Vec<(usize, Verified<D>)> = runs
@@ -195,6 +179,43 @@ impl RealState {
         });
         r.retries = tried;
         Some((r, VARIANTS[i].wait))
+    }
+
+    /// The whole-plan simulation from its state at p `at`, gone on as each of `runs`
+    /// (a candidate and its variant), over the pool, up to the first prefix `stop` takes.
+    fn each_from_p<const D: usize>(
+        &self,
+        scene: &Scene<D>,
+        at: &AtP<D>,
+        runs: &[(Candidate<D>, Variant)],
+        initial_qpos: &[f64],
+        deadline: Deadline,
+        stop: impl Fn(&[Option<Verified<D>>]) -> bool + Sync,
+    ) -> Vec<Option<Option<Verified<D>>>> {
+        pool::map_until_with(
+            runs.len(),
+            self.threads,
+            || None,
+            |data: &mut Option<Data>, i, cut| {
+                if data.is_none() {
+                    *data = Data::new(&scene.model).ok();
+                }
+                let passed = || cut.passed();
+                let (c, variant) = &runs[i];
+                let initial = initial_qpos.to_vec();
+                Some(from_p(
+                    scene,
+                    data.as_mut()?,
+                    at,
+                    c,
+                    *variant,
+                    initial,
+                    deadline,
+                    &passed,
+                ))
+            },
+            stop,
+        )
     }
 
     /// `v`, a plan of `c` (after `wait` at p) that landed with its tip off the goal tip,
@@ -230,33 +251,13 @@ impl RealState {
                 }
             })
             .collect();
-        let runs = pool::map_until_with(
-            ends.len(),
-            self.threads,
-            || None,
-            |data: &mut Option<Data>, i, cut| {
-                if data.is_none() {
-                    *data = Data::new(&scene.model).ok();
-                }
-                let passed = || cut.passed();
-                let variant = Variant {
-                    speed_factor: 1.0,
-                    wait,
-                };
-                let initial = v.initial_qpos.clone();
-                Some(from_p(
-                    scene,
-                    data.as_mut()?,
-                    at,
-                    &ends[i],
-                    variant,
-                    initial,
-                    deadline,
-                    &passed,
-                ))
-            },
-            |_: &[Option<Verified<D>>]| false,
-        );
+        let variant = Variant {
+            speed_factor: 1.0,
+            wait,
+        };
+        let runs: Vec<(Candidate<D>, Variant)> =
+            ends.iter().map(|e| (e.clone(), variant)).collect();
+        let runs = self.each_from_p(scene, at, &runs, &v.initial_qpos, deadline, |_| false);
         let (i, mut best) = runs
             .into_iter()
             .enumerate()
