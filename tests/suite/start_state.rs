@@ -7,7 +7,7 @@ use common::{cfg, pendulum, pendulum_variant, repo};
 use contact_rrt::mujoco::{Data, Model};
 use contact_rrt::planner::{plan, Method};
 use contact_rrt::world::scene::StartState;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 
 fn cli() -> Command {
     Command::cargo_bin("contact-rrt").unwrap()
@@ -63,11 +63,10 @@ fn replayed_tip(model: &Path, dir: &Path) -> [f64; 3] {
     d.site_xpos(site)
 }
 
-#[test]
-fn a_plan_from_an_earlier_plans_state_starts_there_moving_and_replays_exactly() {
-    let dir = tempfile::tempdir().unwrap();
-    let (first, second) = (dir.path().join("first"), dir.path().join("second"));
-    let scene = repo("models/pendulum_shelf.xml");
+/// Plans `scene` into `dir/first`, then from its state `at` seconds in into
+/// `dir/second`: that run's output (exit 0 asserted) and `dir/second`.
+fn plan_from_earlier(scene: &Path, at: &str, dir: &Path) -> (std::process::Output, PathBuf) {
+    let (first, second) = (dir.join("first"), dir.join("second"));
     cli()
         .args(["plan", scene.to_str().unwrap(), "--threads", "2", "--out"])
         .arg(&first)
@@ -80,7 +79,7 @@ fn a_plan_from_an_earlier_plans_state_starts_there_moving_and_replays_exactly() 
             "--threads",
             "2",
             "--at",
-            "2.0",
+            at,
         ])
         .arg("--from")
         .arg(&first)
@@ -88,12 +87,24 @@ fn a_plan_from_an_earlier_plans_state_starts_there_moving_and_replays_exactly() 
         .arg(&second)
         .output()
         .unwrap();
-    assert_eq!(
-        out.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    let err = String::from_utf8_lossy(&out.stderr).to_string();
+    assert_eq!(out.status.code(), Some(0), "{err}");
+    (out, second)
+}
+
+/// Asserts that `dir`'s plan replays on `scene` to its stored final tip within 1e-6 m.
+fn assert_replays(scene: &Path, dir: &Path) {
+    let tip = replayed_tip(scene, dir);
+    let stored = floats(&plan_json(dir)["final_tip"]);
+    let err = (tip[0] - stored[0]).hypot(tip[2] - stored[1]);
+    assert!(err < 1e-6, "replayed tip {tip:?} against {stored:?}");
+}
+
+#[test]
+fn a_plan_from_an_earlier_plans_state_starts_there_moving_and_replays_exactly() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = repo("models/pendulum_shelf.xml");
+    let (out, second) = plan_from_earlier(&scene, "2.0", dir.path());
     let text = String::from_utf8_lossy(&out.stdout);
     assert!(text.contains("from a measured state: X_a ("), "{text}");
     let j = plan_json(&second);
@@ -102,47 +113,24 @@ fn a_plan_from_an_earlier_plans_state_starts_there_moving_and_replays_exactly() 
     // 2 s into the first plan the carrier is on its way and the pendulum swings.
     let qvel = floats(&j["initial_qvel"]);
     assert!(qvel.iter().map(|v| v.abs()).sum::<f64>() > 0.1, "{qvel:?}");
-    assert_ne!(j["initial_qpos"], plan_json(&first)["initial_qpos"]);
+    assert_ne!(
+        j["initial_qpos"],
+        plan_json(&dir.path().join("first"))["initial_qpos"]
+    );
     // Any client replays it from the state it starts in.
-    let tip = replayed_tip(&scene, &second);
-    let stored = floats(&j["final_tip"]);
-    let err = (tip[0] - stored[0]).hypot(tip[2] - stored[1]);
-    assert!(err < 1e-6, "replayed tip {tip:?} against {stored:?}");
+    assert_replays(&scene, &second);
 }
 
 #[test]
 fn an_arm_plans_from_its_state_in_an_earlier_plan_and_replays_exactly() {
     // The arm's joint targets start from its joint positions, not the IK from home.
     let dir = tempfile::tempdir().unwrap();
-    let (first, second) = (dir.path().join("first"), dir.path().join("second"));
     let scene = repo("models/ur5_paper_shelf.xml");
-    cli()
-        .args(["plan", scene.to_str().unwrap(), "--threads", "2", "--out"])
-        .arg(&first)
-        .assert()
-        .success();
-    cli()
-        .args([
-            "plan",
-            scene.to_str().unwrap(),
-            "--threads",
-            "2",
-            "--at",
-            "1.5",
-        ])
-        .arg("--from")
-        .arg(&first)
-        .arg("--out")
-        .arg(&second)
-        .assert()
-        .success();
+    let (_, second) = plan_from_earlier(&scene, "1.5", dir.path());
     let j = plan_json(&second);
     assert_eq!(j["success"], true);
     assert!(floats(&j["initial_qvel"]).iter().any(|v| v.abs() > 0.05));
-    let tip = replayed_tip(&scene, &second);
-    let stored = floats(&j["final_tip"]);
-    let err = (tip[0] - stored[0]).hypot(tip[2] - stored[1]);
-    assert!(err < 1e-6, "replayed tip {tip:?} against {stored:?}");
+    assert_replays(&scene, &second);
 }
 
 #[test]
