@@ -16,6 +16,7 @@
 #![deny(unsafe_code)]
 
 pub mod app;
+pub mod closed;
 pub mod mujoco;
 pub mod planner;
 pub mod robust;

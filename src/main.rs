@@ -5,7 +5,8 @@
 //! 2 bad input, 3 a regression against `bench --compare`'s baseline.
 use clap::{Parser, Subcommand};
 use contact_rrt::app::cli::{
-    self, bench::BenchArgs, merge::MergeArgs, plan::PlanArgs, robustness::RobustnessArgs,
+    self, bench::BenchArgs, execute::ExecuteArgs, merge::MergeArgs, plan::PlanArgs,
+    robustness::RobustnessArgs,
 };
 use contact_rrt::app::render::cli::{KeyframesArgs, RenderArgs};
 use std::process::ExitCode;
@@ -31,6 +32,10 @@ enum Command {
     /// Plans seeds nominally and robustly (--robust K, default 4), then replays every
     /// verified plan on a held-out grid of perturbed models and counts what still lands.
     Robustness(RobustnessArgs),
+    /// Plans on the scene, then runs the plan in closed loop on a world that is not the
+    /// model (--world FILE, or --world-uncertainty): observes it, corrects the model,
+    /// replans from the observed state.
+    Execute(ExecuteArgs),
     /// Merges the --out sets of the shards of one `bench --shard I/N` or `robustness
     /// --shard I/N` run into the whole run's report, tables and figures.
     Merge(MergeArgs),
@@ -55,6 +60,7 @@ fn run(command: Command, started: Instant) -> ExitCode {
         Command::Plan(a) => cli::plan::run(a, started),
         Command::Bench(a) => cli::bench::run(a),
         Command::Robustness(a) => cli::robustness::run(a),
+        Command::Execute(a) => cli::execute::run(a),
         Command::Merge(a) => cli::merge::run(a),
         Command::Render(a) => cli::render(&a),
         Command::Keyframes(a) => cli::keyframes(&a),

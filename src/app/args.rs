@@ -24,6 +24,16 @@ pub fn positive(s: &str) -> Result<f64, String> {
     }
 }
 
+/// A finite number >= 0.
+pub fn non_negative(s: &str) -> Result<f64, String> {
+    let v = finite(s)?;
+    if v >= 0.0 {
+        Ok(v)
+    } else {
+        Err(format!("`{s}` must be 0 or more"))
+    }
+}
+
 /// The longest time limit, s: 10^6 s (11.6 days). Far beyond any plan, and far inside what
 /// `Instant + Duration` holds (a time limit of 10^19 s overflowed it and panicked).
 pub const MAX_TIME_LIMIT_S: f64 = 1e6;

@@ -4,6 +4,7 @@
 pub mod args;
 pub mod bench;
 pub mod cli;
+pub mod execution;
 pub mod gate;
 pub mod heldout;
 pub mod merge;

@@ -303,14 +303,28 @@ pub fn write_plan_set<const D: usize>(
     extra: &[(&str, &[u8])],
     force: bool,
 ) -> io::Result<crate::app::publish::Manifest> {
+    write_set_of("plan", dir, scene, plan, svg, extra, &scene.inputs(), force)
+}
+
+/// [`write_plan_set`] as `command`'s set, which reads `inputs`.
+#[allow(clippy::too_many_arguments)]
+pub fn write_set_of<const D: usize>(
+    command: &str,
+    dir: &Path,
+    scene: &Scene<D>,
+    plan: &Plan<D>,
+    svg: &str,
+    extra: &[(&str, &[u8])],
+    inputs: &[std::path::PathBuf],
+    force: bool,
+) -> io::Result<crate::app::publish::Manifest> {
     let json = PlanJson::new(scene, plan).to_string_pretty();
     let mut csv = Vec::new();
     write_trajectory_csv(&mut csv, scene, plan)?;
-    let inputs = scene.inputs();
     let claim = crate::app::publish::Claim {
-        command: "plan",
+        command,
         force,
-        inputs: &inputs,
+        inputs,
     };
     let mut files: Vec<(&str, &[u8])> = vec![
         ("plan.json", json.as_bytes()),

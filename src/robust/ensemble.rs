@@ -122,6 +122,49 @@ pub fn perturbed_model<const D: usize>(
     Ok(m)
 }
 
+/// The scene as it would be in the world `p` describes: its model perturbed
+/// ([`perturbed_model`]), and the obstacles' solids, the goal tip and the goal base moved
+/// with the obstacles, since the goal is a place on an obstacle. The closed loop plans on
+/// it once it has estimated `p`; the part's modes stay the nominal's.
+pub fn perturbed_scene<const D: usize>(
+    scene: &Scene<D>,
+    p: &Perturbation,
+) -> mujoco::Result<Scene<D>> {
+    let mut s = scene.try_clone()?;
+    s.model = perturbed_model(scene, p)?;
+    let ([dx, dz], dy) = (p.obstacle_shift_m, p.obstacle_shift_y_m);
+    let d = [dx, dy, dz];
+    for o in &mut s.obstacles {
+        o.solid = o.solid.translated(d);
+    }
+    for o in &mut s.region.obstacles {
+        *o = o.translated(d);
+    }
+    s.contacts = s.contacts.translated(d);
+    // X_a's coordinates: (x, z) in a plane, (x, y, z) in space.
+    let shift: [f64; D] = std::array::from_fn(|i| if D == 2 { [dx, dz][i] } else { d[i] });
+    for i in 0..D {
+        s.goal_tip[i] += shift[i];
+        s.goal_base[i] += shift[i];
+    }
+    // The task moved with the obstacles: so does the side of the bounds they moved towards
+    // (a shelf 6 cm lower puts X_a(g) 6 cm lower too), and an arm's reach is mapped anew.
+    let b = &mut s.region.bounds;
+    let before = *b;
+    for i in 0..D {
+        b.min[i] += shift[i].min(0.0);
+        b.max[i] += shift[i].max(0.0);
+    }
+    if *b != before {
+        if let Some(cell) = s.region.reachable.as_ref().map(|g| g.cell_m) {
+            let mut data = Data::new(&s.model)?;
+            let bounds = s.region.bounds;
+            s.region.reachable = s.actuation.reachability(&mut data, &bounds, cell)?;
+        }
+    }
+    Ok(s)
+}
+
 /// How to run a check on the members: in which order, and when to stop.
 #[derive(Debug, Clone, Copy)]
 pub struct Screen<'o> {

@@ -5,7 +5,7 @@
 mod ensemble;
 
 pub use crate::world::uncertainty::{Perturbation, Uncertainty, NAMES};
-pub use ensemble::{perturbed_model, replay_on, Ensemble, Member, Screen};
+pub use ensemble::{perturbed_model, perturbed_scene, replay_on, Ensemble, Member, Screen};
 
 /// Robust planning settings.
 #[derive(Debug, Clone, serde::Serialize, serde::Deserialize)]

@@ -65,6 +65,22 @@ impl Solid {
             ..self.clone()
         }
     }
+    /// The solid's world position (its frame's origin), m.
+    pub fn center(&self) -> [f64; 3] {
+        let t = self.pose.translation.vector;
+        [t.x, t.y, t.z]
+    }
+
+    /// The same solid moved by `d` in the world, m (an obstacle of a corrected model).
+    pub fn translated(&self, d: [f64; 3]) -> Solid {
+        let mut pose = self.pose;
+        pose.translation.vector += Vector::new(d[0], d[1], d[2]);
+        Solid {
+            pose,
+            ..self.clone()
+        }
+    }
+
     /// Distance from the X_a point p (a planar one at the plane's y) to the solid; 0 inside.
     pub fn distance<const D: usize>(&self, p: Point<D>) -> f64 {
         self.distance_3d(lift(p, self.plane_y))

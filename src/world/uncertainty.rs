@@ -136,6 +136,37 @@ impl Uncertainty {
     }
 }
 
+impl Uncertainty {
+    /// One world drawn at random from the ranges: each factor log-uniform in its range,
+    /// each obstacle shift uniform (y only for `dims` = 3). For `execute
+    /// --world-uncertainty`: a world, not an ensemble member.
+    pub fn sample<R: Rng>(&self, rng: &mut R, dims: usize) -> Perturbation {
+        let mut factor = |[lo, hi]: [f64; 2]| {
+            let u: f64 = rng.gen();
+            (lo.ln() + u * (hi.ln() - lo.ln())).exp()
+        };
+        let (friction, mass, damping, stiffness, gain) = (
+            factor(self.friction),
+            factor(self.mass),
+            factor(self.damping),
+            factor(self.stiffness),
+            factor(self.gain),
+        );
+        let mut shift = || (2.0 * rng.gen::<f64>() - 1.0) * self.obstacle_mm * 1e-3;
+        let obstacle_shift_m = [shift(), shift()];
+        let obstacle_shift_y_m = if dims == 3 { shift() } else { 0.0 };
+        Perturbation {
+            friction,
+            mass,
+            damping,
+            stiffness,
+            gain,
+            obstacle_shift_m,
+            obstacle_shift_y_m,
+        }
+    }
+}
+
 /// One perturbed world: factors on the nominal parameters and a shift of the obstacles.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, serde::Deserialize)]
 pub struct Perturbation {

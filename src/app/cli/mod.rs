@@ -7,6 +7,7 @@
 //! 3 a regression against `bench --compare`'s baseline ([`crate::app::gate`]).
 pub mod bench;
 pub mod common;
+pub mod execute;
 pub mod merge;
 pub mod output;
 pub mod plan;

@@ -20,6 +20,7 @@ pub mod limits;
 mod modes;
 pub mod spec;
 mod start;
+mod world_file;
 pub use limits::MotionLimits;
 pub use spec::{dimension, ArmSpec, Custom, Overrides, SceneSpec, SpecError};
 pub use start::StartState;
@@ -164,6 +165,17 @@ impl ContactWatch {
             }
         }
         None
+    }
+
+    /// The same watch with every obstacle's solid moved by `d`, m.
+    pub fn translated(&self, d: [f64; 3]) -> ContactWatch {
+        let mut w = self.clone();
+        for u in &mut w.unseen {
+            for (_, o) in &mut u.obstacles {
+                *o = o.translated(d);
+            }
+        }
+        w
     }
 
     /// The strongest robot-obstacle contact in `data` now, if any.

@@ -1,0 +1,413 @@
+//! The executor: observations in, commands out. It plays its plan; when an observation
+//! leaves the plan's prediction by more than the deviation threshold, it fits a corrected
+//! model to what it observed, predicts where the world will be once the replan is ready
+//! (the latency: the old commands play on meanwhile), plans from there on the corrected
+//! model, and switches to the new plan at that time. It never sees the world itself.
+use super::estimate::{self, FitParams, Seen};
+use super::plant::Observation;
+use crate::mujoco::{self, Data};
+use crate::planner::{self, Plan, PlanConfig, PlanError};
+use crate::robust::{perturbed_scene, Perturbation};
+use crate::sim::Row;
+use crate::world::geometry::Point;
+use crate::world::scene::{Scene, StartState};
+use std::time::Instant;
+
+/// How the executor runs.
+#[derive(Debug, Clone)]
+pub struct ExecConfig {
+    /// Every plan's configuration (replans get seeds of their own from its seed).
+    pub plan: PlanConfig,
+    /// Observations per second the loop gives (for the rest rule and the cooldown).
+    pub rate_hz: f64,
+    /// The latency charged per replan, s; `None`: its measured wall-clock time.
+    pub latency_s: Option<f64>,
+    /// Replan when the observed tip or X_a strays from the prediction by more than this,
+    /// m; `None`: half the scene's tolerance.
+    pub deviation_m: Option<f64>,
+    /// The observation noise the loop expects (sigma), for the rest rule.
+    pub noise_sigma: f64,
+    /// The model correction.
+    pub fit: FitParams,
+    /// Observations, at most this far back, the correction fits, s.
+    pub window_s: f64,
+    /// Replans at most.
+    pub max_replans: usize,
+    /// Wall-clock limit of one replan, s (the first plan has the plan's own).
+    pub replan_limit_s: f64,
+}
+
+impl ExecConfig {
+    /// The defaults around `plan`.
+    pub fn new(plan: PlanConfig) -> ExecConfig {
+        ExecConfig {
+            plan,
+            rate_hz: 50.0,
+            latency_s: None,
+            deviation_m: None,
+            noise_sigma: 0.0,
+            fit: FitParams::default(),
+            window_s: 3.0,
+            max_replans: 8,
+            replan_limit_s: 5.0,
+        }
+    }
+}
+
+/// One replan, for `execution.json` and Python's `ex.replans`.
+#[derive(Debug, Clone, serde::Serialize)]
+pub struct Replan {
+    /// The observation that set it off, s of world time.
+    pub t_s: f64,
+    /// Why.
+    pub reason: String,
+    /// How far the observation was from the prediction, m.
+    pub deviation_m: f64,
+    /// The latency charged, s: the new plan takes over at `t_s` plus this.
+    pub latency_s: f64,
+    /// Its measured wall-clock time, s.
+    pub wall_s: f64,
+    /// The model correction in force from it on.
+    pub correction: Perturbation,
+    /// The same, in words.
+    pub correction_label: String,
+    /// The correction's RMS distance from the observations, m, and the previous
+    /// estimate's.
+    pub fit_rms_m: f64,
+    /// The previous estimate's RMS distance, m.
+    pub previous_rms_m: f64,
+    /// Candidate worlds the correction simulated.
+    pub fit_sims: usize,
+    /// Whether a plan was found (if not, the old one plays on).
+    pub planned: bool,
+    /// Why not, if not.
+    pub failure: Option<String>,
+    /// The new plan's steps.
+    pub steps: usize,
+}
+
+/// What stops a step of the executor.
+#[derive(Debug, thiserror::Error)]
+pub enum ExecError {
+    /// The observation does not fit the model.
+    #[error("{0}")]
+    BadObservation(String),
+    /// MuJoCo failed.
+    #[error(transparent)]
+    Mujoco(#[from] mujoco::Error),
+}
+
+/// One plan of the timeline: its rows start at `t0`; it takes over at `from`.
+#[derive(Debug, Clone)]
+struct Leg<const D: usize> {
+    rows: Vec<Row<D>>,
+    t0: f64,
+    from: f64,
+    tip0: Point<D>,
+    base0: Point<D>,
+}
+
+impl<const D: usize> Leg<D> {
+    /// The row of time t (the one whose step starts at t), clamped to the plan's end.
+    fn row(&self, t: f64, dt: f64) -> &Row<D> {
+        let k = ((t - self.t0) / dt).round().max(0.0) as usize;
+        &self.rows[k.min(self.rows.len() - 1)]
+    }
+
+    /// Predicted tip and X_a at t (after the steps up to t).
+    fn predict(&self, t: f64, dt: f64) -> (Point<D>, Point<D>) {
+        let k = ((t - self.t0) / dt).round();
+        if k < 1.0 {
+            return (self.tip0, self.base0);
+        }
+        let r = &self.rows[(k as usize - 1).min(self.rows.len() - 1)];
+        (r.tip, r.base)
+    }
+
+    fn end_s(&self, dt: f64) -> f64 {
+        self.t0 + self.rows.len() as f64 * dt
+    }
+}
+
+/// The closed loop's controller.
+pub struct Executor<'s, const D: usize> {
+    nominal: &'s Scene<D>,
+    kin: Data<'s>,
+    cfg: ExecConfig,
+    dt: f64,
+    /// The corrected model, and the correction.
+    model: Scene<D>,
+    estimate: Perturbation,
+    /// The plans, in the order they take over.
+    legs: Vec<Leg<D>>,
+    seen: Vec<Seen<D>>,
+    /// Where the correction's evidence starts: a window before the first deviation.
+    evidence_from: Option<f64>,
+    replans: Vec<Replan>,
+    quiet_until: f64,
+    calm_since: Option<f64>,
+    latency_guess_s: f64,
+    done: bool,
+    first: Plan<D>,
+}
+
+impl<'s, const D: usize> Executor<'s, D> {
+    /// Plans on `nominal` from its start; the loop starts at time 0 from there.
+    pub fn new(nominal: &'s Scene<D>, cfg: ExecConfig) -> Result<Self, PlanError> {
+        let first = planner::plan(nominal, &cfg.plan)?;
+        let mut kin = Data::new(&nominal.model)?;
+        nominal.start_initial(&mut kin)?;
+        let (tip0, base0) = (nominal.tip(&kin), nominal.actuation.measure(&kin));
+        let legs = if first.success {
+            vec![Leg {
+                rows: first.trajectory.clone(),
+                t0: 0.0,
+                from: 0.0,
+                tip0,
+                base0,
+            }]
+        } else {
+            Vec::new()
+        };
+        Ok(Executor {
+            model: nominal.try_clone()?,
+            dt: nominal.model.timestep_s(),
+            nominal,
+            kin,
+            estimate: Perturbation::default(),
+            legs,
+            seen: Vec::new(),
+            evidence_from: None,
+            replans: Vec::new(),
+            quiet_until: 0.0,
+            calm_since: None,
+            latency_guess_s: cfg.latency_s.unwrap_or(0.0),
+            done: false,
+            first,
+            cfg,
+        })
+    }
+
+    /// The first plan, made open loop from the start.
+    pub fn first_plan(&self) -> &Plan<D> {
+        &self.first
+    }
+
+    /// The replans so far.
+    pub fn replans(&self) -> &[Replan] {
+        &self.replans
+    }
+
+    /// True once the current plan has ended and the world rests where it predicts.
+    pub fn done(&self) -> bool {
+        self.done
+    }
+
+    /// The correction in force.
+    pub fn estimate(&self) -> &Perturbation {
+        &self.estimate
+    }
+
+    /// When the newest plan's rows end, s of world time.
+    pub fn end_s(&self) -> f64 {
+        self.legs.last().map_or(0.0, |l| l.end_s(self.dt))
+    }
+
+    /// The plan in force at t.
+    fn leg_at(&self, t: f64) -> &Leg<D> {
+        leg_at(&self.legs, t, self.dt)
+    }
+
+    /// The ctrl to apply for the step that starts at t (the plan's own resolution).
+    pub fn command(&self, t: f64) -> Vec<f64> {
+        self.leg_at(t).row(t, self.dt).ctrl.clone()
+    }
+
+    /// Takes an observation; returns the ctrl to apply now.
+    pub fn step(&mut self, obs: &Observation) -> Result<Vec<f64>, ExecError> {
+        if self.legs.is_empty() {
+            return Ok(self.kin.ctrl().to_vec());
+        }
+        let seen = self.see(obs)?;
+        let (tip, base) = self.leg_at(obs.t).predict(obs.t, self.dt);
+        let deviation = dist(&seen.tip, &tip).max(dist(&seen.base, &base));
+        self.seen.push(seen);
+        let still = (3.0 * self.cfg.noise_sigma).max(crate::world::rest::Rest::default().speed);
+        if obs.qvel.iter().all(|v| v.abs() <= still) {
+            self.calm_since.get_or_insert(obs.t);
+        } else {
+            self.calm_since = None;
+        }
+        let threshold = self
+            .cfg
+            .deviation_m
+            .unwrap_or(0.5 * self.nominal.tolerance_m);
+        let pending = self.legs.last().is_some_and(|l| l.from > obs.t);
+        if deviation > threshold
+            && !pending
+            && obs.t >= self.quiet_until
+            && self.replans.len() < self.cfg.max_replans
+        {
+            self.replan(obs, deviation)?;
+        }
+        let ended = obs.t >= self.end_s() && !self.legs.last().is_some_and(|l| l.from > obs.t);
+        let rested = self
+            .calm_since
+            .is_some_and(|t0| obs.t - t0 >= crate::world::rest::Rest::default().hold_s);
+        self.done = ended
+            && rested
+            && (deviation <= threshold || self.replans.len() >= self.cfg.max_replans);
+        Ok(self.command(obs.t))
+    }
+
+    /// The observation with the tip and X_a the model puts it at.
+    fn see(&mut self, obs: &Observation) -> Result<Seen<D>, ExecError> {
+        let (nq, nv) = (self.kin.qpos().len(), self.kin.qvel().len());
+        if obs.qpos.len() != nq || obs.qvel.len() != nv {
+            return Err(ExecError::BadObservation(format!(
+                "an observation has {} qpos and {} qvel; the model's nq is {nq} and nv {nv}",
+                obs.qpos.len(),
+                obs.qvel.len()
+            )));
+        }
+        self.kin.qpos_mut().copy_from_slice(&obs.qpos);
+        self.kin.poses()?;
+        Ok(Seen {
+            t: obs.t,
+            qpos: obs.qpos.clone(),
+            qvel: obs.qvel.clone(),
+            tip: self.nominal.tip(&self.kin),
+            base: self.nominal.actuation.measure(&self.kin),
+        })
+    }
+
+    /// Corrects the model from the window, predicts the state at the end of the latency,
+    /// and plans from it.
+    fn replan(&mut self, obs: &Observation, deviation: f64) -> mujoco::Result<()> {
+        let wall = Instant::now();
+        let n = self.replans.len() as u64;
+        // From a second before the first deviation, at most the window's length back.
+        let first = *self.evidence_from.get_or_insert(obs.t - 1.0);
+        let from = first.max(obs.t - self.cfg.window_s);
+        let start = self.seen.iter().position(|s| s.t >= from).unwrap_or(0);
+        let (legs, dt) = (&self.legs, self.dt);
+        let ctrl_at = move |t: f64| leg_at(legs, t, dt).row(t, dt).ctrl.clone();
+        let fit = estimate::fit(
+            self.nominal,
+            &self.estimate,
+            &self.seen[start..],
+            &ctrl_at,
+            &FitParams {
+                good_m: self.cfg.fit.good_m.max(3.0 * self.cfg.noise_sigma),
+                ..self.cfg.fit
+            },
+            self.cfg.plan.threads,
+        )?;
+        if fit.best != self.estimate {
+            self.model = perturbed_scene(self.nominal, &fit.best)?;
+            self.estimate = fit.best;
+        }
+        let latency = self.cfg.latency_s.unwrap_or(self.latency_guess_s);
+        let lag = (latency / self.dt).ceil() as usize;
+        let start = self.predict_state(obs, lag)?;
+        let at = obs.t + lag as f64 * self.dt;
+        let (plan, failure) = self.plan_from(&start, n + 1);
+        let wall_s = wall.elapsed().as_secs_f64();
+        let charged = self.cfg.latency_s.unwrap_or(wall_s);
+        self.latency_guess_s = self.latency_guess_s.max(wall_s);
+        let takes_over = obs.t + (charged / self.dt).ceil().max(lag as f64) * self.dt;
+        let steps = plan.as_ref().map_or(0, |p| p.trajectory.len());
+        if let Some(p) = plan {
+            let (tip0, base0) = self.leg_at(at).predict(at, self.dt);
+            self.legs.push(Leg {
+                rows: p.trajectory,
+                t0: at,
+                from: takes_over,
+                tip0,
+                base0,
+            });
+        }
+        self.quiet_until = takes_over + 2.0 / self.cfg.rate_hz;
+        self.replans.push(Replan {
+            t_s: obs.t,
+            reason: format!(
+                "observed tip or X_a {:.1} mm from the plan's prediction",
+                deviation * 1e3
+            ),
+            deviation_m: deviation,
+            latency_s: charged,
+            wall_s,
+            correction: self.estimate,
+            correction_label: self.estimate.label(),
+            fit_rms_m: fit.rms_m,
+            previous_rms_m: fit.current_rms_m,
+            fit_sims: fit.sims,
+            planned: failure.is_none(),
+            failure,
+            steps,
+        });
+        Ok(())
+    }
+
+    /// The corrected model's state `lag` steps after `obs`, under the commands in force.
+    fn predict_state(&self, obs: &Observation, lag: usize) -> mujoco::Result<StartState> {
+        let mut data = Data::new(&self.model.model)?;
+        data.reset()?;
+        data.qpos_mut().copy_from_slice(&obs.qpos);
+        data.qvel_mut().copy_from_slice(&obs.qvel);
+        data.forward()?;
+        for k in 0..lag {
+            let ctrl = self.command(obs.t + k as f64 * self.dt);
+            data.ctrl_mut().copy_from_slice(&ctrl);
+            data.step()?;
+        }
+        Ok(StartState {
+            qpos: data.qpos().to_vec(),
+            qvel: data.qvel().to_vec(),
+        })
+    }
+
+    /// A plan on the corrected model from `start`, with the `n`th replan's seed; or why not.
+    fn plan_from(&self, start: &StartState, n: u64) -> (Option<Plan<D>>, Option<String>) {
+        let mut scene = match self.model.try_clone() {
+            Ok(s) => s,
+            Err(e) => return (None, Some(e.to_string())),
+        };
+        if let Err(e) = scene.set_start_state(start) {
+            return (None, Some(format!("the predicted state: {e}")));
+        }
+        let cfg = PlanConfig {
+            seed: self.cfg.plan.seed.wrapping_add(n.wrapping_mul(0x9e37_79b9)),
+            deadline: None,
+            time_limit_s: self.cfg.plan.time_limit_s.min(self.cfg.replan_limit_s),
+            ..self.cfg.plan.clone()
+        };
+        match planner::plan(&scene, &cfg) {
+            Ok(p) if p.success => (Some(p), None),
+            Ok(p) => (
+                None,
+                Some(
+                    p.failure
+                        .map_or_else(|| "no plan".into(), |f| format!("no plan: {f}")),
+                ),
+            ),
+            Err(e) => (None, Some(e.to_string())),
+        }
+    }
+}
+
+/// The leg of `legs` in force at t (the first before any took over).
+fn leg_at<const D: usize>(legs: &[Leg<D>], t: f64, dt: f64) -> &Leg<D> {
+    legs.iter()
+        .rev()
+        .find(|l| l.from <= t + 0.5 * dt)
+        .unwrap_or(&legs[0])
+}
+
+fn dist<const D: usize>(a: &Point<D>, b: &Point<D>) -> f64 {
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| (x - y).powi(2))
+        .sum::<f64>()
+        .sqrt()
+}
