@@ -43,6 +43,9 @@ pub struct ExecutionJson<'a, const D: usize> {
     pub closed_loop: Option<&'a WorldResult<D>>,
     /// Every replan.
     pub replans: &'a [Replan],
+    /// Every model correction that kept the plan (continued from the observed state on
+    /// the corrected model, it still landed).
+    pub kept: &'a [Replan],
     /// The model correction at the end.
     pub estimate: Perturbation,
     /// The same, in words.
@@ -67,6 +70,7 @@ impl<'a, const D: usize> ExecutionJson<'a, D> {
             planned: run.first.success,
             closed_loop: run.closed.as_ref(),
             replans: &run.replans,
+            kept: &run.kept,
             estimate: run.estimate,
             estimate_label: run.estimate.label(),
             replan_wall_median_s: q(0.5),
@@ -131,8 +135,9 @@ pub fn summary<const D: usize>(s: &Settings, run: &Execution<D>) -> String {
     };
     t += &format!("  closed loop: {}\n", verdict(c));
     t += &format!(
-        "  {} (deviation over {:.1} mm); model correction at the end: {}\n",
+        "  {} and {} kept (deviation over {:.1} mm); model correction at the end: {}\n",
         count(run.replans.len(), "replan"),
+        count(run.kept.len(), "plan"),
         s.deviation_m * 1e3,
         run.estimate.label()
     );

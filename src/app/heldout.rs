@@ -4,8 +4,9 @@
 //! cell) pairs that still land within tolerance.
 use crate::app::bench::{mean, num, quantile};
 use crate::app::shard::ShardInfo;
+use crate::closed::{execute_plan, ExecConfig, ExecError, RunError};
 use crate::planner::{self, PlanConfig, PlanError};
-use crate::robust::{replay_on, Member, Perturbation};
+use crate::robust::{perturbed_scene, replay_on, Member, Perturbation};
 use crate::world::scene::Scene;
 use serde::{Deserialize, Serialize};
 
@@ -24,6 +25,16 @@ pub struct PlanRecord {
     pub member_sims: usize,
     /// The held-out cells it fails (labels), if verified.
     pub failed_cells: Vec<String>,
+    /// With `--closed-loop`: the cells its closed-loop run fails.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed_failed_cells: Option<Vec<String>>,
+    /// With `--closed-loop`: per cell, the closed loop's motion time over the open
+    /// loop's in the same world.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub closed_motion_ratios: Vec<f64>,
+    /// With `--closed-loop`: replans over all its cells.
+    #[serde(default)]
+    pub closed_replans: usize,
 }
 
 /// One held-out cell's tally.
@@ -35,6 +46,9 @@ pub struct CellRecord {
     pub perturbation: Perturbation,
     /// Verified plans landing within tolerance in it.
     pub within: usize,
+    /// With `--closed-loop`: verified plans whose closed-loop run lands in it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub closed_within: Option<usize>,
 }
 
 /// One scene and planning mode.
@@ -64,6 +78,13 @@ pub struct ModeReport {
     pub pairs: usize,
     /// Verified plans that fail at least one cell.
     pub plans_failing_any: usize,
+    /// With `--closed-loop`: (verified plan, cell) pairs landed in closed loop.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_pairs_within: Option<usize>,
+    /// With `--closed-loop`: the median, over pairs, of closed-loop motion time over
+    /// open-loop motion time in the same world.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub closed_motion_ratio: Option<f64>,
     /// Per cell.
     pub cells: Vec<CellRecord>,
     /// Per plan.
@@ -82,6 +103,7 @@ pub fn run<const D: usize>(
     base: &PlanConfig,
     seeds: &[u64],
     k: usize,
+    closed: Option<&ExecConfig>,
     mut progress: impl FnMut(),
 ) -> Result<Vec<ModeReport>, PlanError> {
     let grid: Vec<Member> = Perturbation::held_out_grid(D)
@@ -104,6 +126,7 @@ pub fn run<const D: usize>(
                 break 'seeds;
             }
             let mut failed_cells = Vec::new();
+            let mut closed_run = closed.map(|_| ClosedTally::default());
             if p.success {
                 let out = replay_on(scene, &grid, &p.trajectory, cfg.threads, cancel)?;
                 if base.cancelled() {
@@ -112,6 +135,12 @@ pub fn run<const D: usize>(
                 for (cell, o) in grid.iter().zip(&out) {
                     if !o.within(tol, tol) {
                         failed_cells.push(cell.perturbation.label());
+                    }
+                }
+                if let (Some(ec), Some(tally)) = (closed, closed_run.as_mut()) {
+                    tally.run(scene, &grid, ec, &cfg, &p)?;
+                    if base.cancelled() {
+                        break 'seeds;
                     }
                 }
             }
@@ -125,6 +154,11 @@ pub fn run<const D: usize>(
                     .as_ref()
                     .map_or(0, |r| r.member_rollouts + r.member_replays),
                 failed_cells,
+                closed_failed_cells: closed_run.as_ref().map(|c| c.failed.clone()),
+                closed_motion_ratios: closed_run
+                    .as_ref()
+                    .map_or_else(Vec::new, |c| c.ratios.clone()),
+                closed_replans: closed_run.as_ref().map_or(0, |c| c.replans),
             });
         }
         for ((_, records), r) in modes.iter_mut().zip(seed_records) {
@@ -140,6 +174,56 @@ pub fn run<const D: usize>(
         .collect())
 }
 
+/// One verified plan's closed-loop runs over the held-out grid.
+#[derive(Debug, Default)]
+struct ClosedTally {
+    failed: Vec<String>,
+    ratios: Vec<f64>,
+    replans: usize,
+}
+
+impl ClosedTally {
+    /// Runs `plan` in closed loop in each cell's world (the goal moved with the obstacles).
+    fn run<const D: usize>(
+        &mut self,
+        scene: &Scene<D>,
+        grid: &[Member],
+        ec: &ExecConfig,
+        cfg: &PlanConfig,
+        plan: &planner::Plan<D>,
+    ) -> Result<(), PlanError> {
+        for cell in grid {
+            if cfg.cancelled() {
+                return Ok(());
+            }
+            let world = perturbed_scene(scene, &cell.perturbation)?;
+            let ec = ExecConfig {
+                plan: cfg.clone(),
+                ..ec.clone()
+            };
+            let run =
+                execute_plan(scene, &world, ec, plan.clone(), cfg.seed).map_err(|e| match e {
+                    RunError::Plan(p) => p,
+                    RunError::World(m) | RunError::Exec(ExecError::Mujoco(m)) => {
+                        PlanError::Mujoco(m)
+                    }
+                    RunError::Exec(e) => PlanError::BadGoal(e.to_string()),
+                })?;
+            self.replans += run.replans.len();
+            match (&run.closed, &run.open) {
+                (Some(c), Some(o)) => {
+                    if !c.success {
+                        self.failed.push(cell.perturbation.label());
+                    }
+                    self.ratios.push(c.duration_s / o.duration_s.max(1e-9));
+                }
+                _ => self.failed.push(cell.perturbation.label()),
+            }
+        }
+        Ok(())
+    }
+}
+
 /// The report of one scene and mode from its plans (by seed) and the held-out grid's
 /// `cells`: every tally recomputed from the plans alone, as `merge` does for shards.
 pub fn report(
@@ -150,6 +234,11 @@ pub fn report(
 ) -> ModeReport {
     let times: Vec<f64> = plans.iter().map(|p| p.time_s).collect();
     let verified: Vec<&PlanRecord> = plans.iter().filter(|p| p.success).collect();
+    let closed = verified.iter().any(|p| p.closed_failed_cells.is_some());
+    let ratios: Vec<f64> = verified
+        .iter()
+        .flat_map(|p| p.closed_motion_ratios.iter().copied())
+        .collect();
     let cells: Vec<CellRecord> = grid
         .iter()
         .map(|c| {
@@ -159,6 +248,16 @@ pub fn report(
                     .iter()
                     .filter(|p| !p.failed_cells.contains(&label))
                     .count(),
+                closed_within: closed.then(|| {
+                    verified
+                        .iter()
+                        .filter(|p| {
+                            p.closed_failed_cells
+                                .as_ref()
+                                .is_some_and(|f| !f.contains(&label))
+                        })
+                        .count()
+                }),
                 label,
                 perturbation: *c,
             }
@@ -179,6 +278,8 @@ pub fn report(
         rollouts_per_plan: mean(plans.iter().map(|p| p.rollouts as f64)),
         member_sims_per_plan: mean(plans.iter().map(|p| p.member_sims as f64)),
         pairs_within: cells.iter().map(|c| c.within).sum(),
+        closed_pairs_within: closed.then(|| cells.iter().filter_map(|c| c.closed_within).sum()),
+        closed_motion_ratio: (!ratios.is_empty()).then(|| quantile(&ratios, 0.5)),
         pairs: verified.len() * grid.len(),
         plans_failing_any: verified
             .iter()
@@ -198,12 +299,20 @@ pub fn markdown(reports: &[ModeReport]) -> String {
             .map_or(s.to_string(), |f| f.to_string_lossy().into_owned())
     };
     let mut s = String::from(
-        "| scene | mode | verified | (plan, cell) within | plans failing any cell | median (ms) | p90 (ms) | rollouts/plan | member sims/plan |\n\
-         |---|---|---|---|---|---|---|---|---|\n",
+        "| scene | mode | verified | (plan, cell) within | plans failing any cell | median (ms) | p90 (ms) | rollouts/plan | member sims/plan |",
     );
+    let closed = reports.iter().any(|r| r.closed_pairs_within.is_some());
+    if closed {
+        s += " closed loop within | closed/open motion |";
+    }
+    s += "\n|---|---|---|---|---|---|---|---|---|";
+    if closed {
+        s += "---|---|";
+    }
+    s += "\n";
     for r in reports {
         s += &format!(
-            "| {} | {} | {}/{} | {}/{} ({}) | {}/{} | {} | {} | {} | {} |\n",
+            "| {} | {} | {}/{} | {}/{} ({}) | {}/{} | {} | {} | {} | {} |",
             name(&r.scene),
             r.mode,
             r.successes,
@@ -221,6 +330,16 @@ pub fn markdown(reports: &[ModeReport]) -> String {
             num(r.rollouts_per_plan, 1),
             num(r.member_sims_per_plan, 1),
         );
+        if closed {
+            s += &format!(
+                " {} | {} |",
+                r.closed_pairs_within
+                    .map_or("-".into(), |c| format!("{c}/{}", r.pairs)),
+                r.closed_motion_ratio
+                    .map_or("-".into(), |m| format!("{m:.2}x")),
+            );
+        }
+        s += "\n";
     }
     s += "\nVerified plans within tolerance per held-out cell:\n\n| scene | mode |";
     let Some(first) = reports.first() else {
@@ -238,6 +357,13 @@ pub fn markdown(reports: &[ModeReport]) -> String {
             s += &format!(" {}/{} |", c.within, r.successes);
         }
         s += "\n";
+        if r.closed_pairs_within.is_some() {
+            s += &format!("| {} | {}, closed loop |", name(&r.scene), r.mode);
+            for c in &r.cells {
+                s += &format!(" {}/{} |", c.closed_within.unwrap_or(0), r.successes);
+            }
+            s += "\n";
+        }
     }
     s
 }

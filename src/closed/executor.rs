@@ -78,6 +78,11 @@ pub struct Replan {
     pub previous_rms_m: f64,
     /// Candidate worlds the correction simulated.
     pub fit_sims: usize,
+    /// Wall-clock time of the correction, s (the rest of `wall_s` is the plan's).
+    pub fit_s: f64,
+    /// The plan was kept, not replaced: continued from the observed state on the corrected
+    /// model, it still lands (its forecast is the new prediction).
+    pub kept: bool,
     /// Whether a plan was found (if not, the old one plays on).
     pub planned: bool,
     /// Why not, if not.
@@ -85,6 +90,12 @@ pub struct Replan {
     /// The new plan's steps.
     pub steps: usize,
 }
+
+/// A plan is kept when its forecast on the corrected model puts the tip within this
+/// fraction of the tolerance: close enough to land, with a margin for the forecast's own
+/// error (at half the tolerance, shelves 1 cm off were replanned for nothing, and those
+/// replans cost 1.5-3x the motion).
+const KEEP_WITHIN: f64 = 0.8;
 
 /// What stops a step of the executor.
 #[derive(Debug, thiserror::Error)]
@@ -141,6 +152,8 @@ pub struct Executor<'s, const D: usize> {
     /// The plans, in the order they take over.
     legs: Vec<Leg<D>>,
     seen: Vec<Seen<D>>,
+    /// Corrections that kept the plan.
+    kept: Vec<Replan>,
     /// Where the correction's evidence starts: a window before the first deviation.
     evidence_from: Option<f64>,
     replans: Vec<Replan>,
@@ -155,6 +168,15 @@ impl<'s, const D: usize> Executor<'s, D> {
     /// Plans on `nominal` from its start; the loop starts at time 0 from there.
     pub fn new(nominal: &'s Scene<D>, cfg: ExecConfig) -> Result<Self, PlanError> {
         let first = planner::plan(nominal, &cfg.plan)?;
+        Ok(Executor::with_plan(nominal, cfg, first)?)
+    }
+
+    /// Runs `first`, a plan made on `nominal` from its start, instead of planning it.
+    pub fn with_plan(
+        nominal: &'s Scene<D>,
+        cfg: ExecConfig,
+        first: Plan<D>,
+    ) -> mujoco::Result<Self> {
         let mut kin = Data::new(&nominal.model)?;
         nominal.start_initial(&mut kin)?;
         let (tip0, base0) = (nominal.tip(&kin), nominal.actuation.measure(&kin));
@@ -177,6 +199,7 @@ impl<'s, const D: usize> Executor<'s, D> {
             estimate: Perturbation::default(),
             legs,
             seen: Vec::new(),
+            kept: Vec::new(),
             evidence_from: None,
             replans: Vec::new(),
             quiet_until: 0.0,
@@ -196,6 +219,11 @@ impl<'s, const D: usize> Executor<'s, D> {
     /// The replans so far.
     pub fn replans(&self) -> &[Replan] {
         &self.replans
+    }
+
+    /// The corrections that kept the plan (its forecast on the corrected model lands).
+    pub fn kept(&self) -> &[Replan] {
+        &self.kept
     }
 
     /// True once the current plan has ended and the world rests where it predicts.
@@ -247,8 +275,9 @@ impl<'s, const D: usize> Executor<'s, D> {
             && !pending
             && obs.t >= self.quiet_until
             && self.replans.len() < self.cfg.max_replans
+            && self.kept.len() < 4 * self.cfg.max_replans
         {
-            self.replan(obs, deviation)?;
+            self.react(obs, deviation)?;
         }
         let ended = obs.t >= self.end_s() && !self.legs.last().is_some_and(|l| l.from > obs.t);
         let rested = self
@@ -281,11 +310,10 @@ impl<'s, const D: usize> Executor<'s, D> {
         })
     }
 
-    /// Corrects the model from the window, predicts the state at the end of the latency,
-    /// and plans from it.
-    fn replan(&mut self, obs: &Observation, deviation: f64) -> mujoco::Result<()> {
+    /// Corrects the model from the window; keeps the plan if, continued from `obs` on the
+    /// corrected model, it still lands; otherwise replans.
+    fn react(&mut self, obs: &Observation, deviation: f64) -> mujoco::Result<()> {
         let wall = Instant::now();
-        let n = self.replans.len() as u64;
         // From a second before the first deviation, at most the window's length back.
         let first = *self.evidence_from.get_or_insert(obs.t - 1.0);
         let from = first.max(obs.t - self.cfg.window_s);
@@ -303,10 +331,108 @@ impl<'s, const D: usize> Executor<'s, D> {
             },
             self.cfg.plan.threads,
         )?;
+        let fit_s = wall.elapsed().as_secs_f64();
         if fit.best != self.estimate {
             self.model = perturbed_scene(self.nominal, &fit.best)?;
             self.estimate = fit.best;
         }
+        let mut event = Replan {
+            t_s: obs.t,
+            reason: format!(
+                "observed tip or X_a {:.1} mm from the plan's prediction",
+                deviation * 1e3
+            ),
+            deviation_m: deviation,
+            latency_s: 0.0,
+            wall_s: 0.0,
+            correction: self.estimate,
+            correction_label: self.estimate.label(),
+            fit_rms_m: fit.rms_m,
+            previous_rms_m: fit.current_rms_m,
+            fit_sims: fit.sims,
+            fit_s,
+            kept: false,
+            planned: false,
+            failure: None,
+            steps: 0,
+        };
+        if let Some(leg) = self.forecast(obs)? {
+            self.legs.push(leg);
+            self.quiet_until = obs.t + 2.0 / self.cfg.rate_hz;
+            event.kept = true;
+            event.wall_s = wall.elapsed().as_secs_f64();
+            self.kept.push(event);
+            return Ok(());
+        }
+        self.replan(obs, event, wall)
+    }
+
+    /// The current plan's remaining commands from `obs` on the corrected model, then held
+    /// until rest: a leg predicting that, if it lands within [`KEEP_WITHIN`] of the tolerance.
+    fn forecast(&self, obs: &Observation) -> mujoco::Result<Option<Leg<D>>> {
+        let m = &self.model;
+        let leg = self.leg_at(obs.t);
+        let k = ((obs.t - leg.t0) / self.dt).round().max(0.0) as usize;
+        let rest_of: Vec<Vec<f64>> = leg.rows[k.min(leg.rows.len())..]
+            .iter()
+            .map(|r| r.ctrl.clone())
+            .collect();
+        let Some(last) = leg.rows.last().map(|r| r.ctrl.clone()) else {
+            return Ok(None);
+        };
+        let mut data = Data::new(&m.model)?;
+        data.reset()?;
+        data.qpos_mut().copy_from_slice(&obs.qpos);
+        data.qvel_mut().copy_from_slice(&obs.qvel);
+        data.forward()?;
+        let (tip0, base0) = (m.tip(&data), m.actuation.measure(&data));
+        let mut rows = Vec::with_capacity(rest_of.len());
+        let mut watch = crate::world::rest::Rest::default().watch(self.dt);
+        let settle = (2.0 * m.limits.max_settle_s / self.dt).ceil() as usize;
+        let mut rested = false;
+        for (i, u) in rest_of
+            .iter()
+            .chain(std::iter::repeat(&last).take(settle))
+            .enumerate()
+        {
+            data.ctrl_mut().copy_from_slice(u);
+            if data.step().is_err() || data.warnings().unstable() {
+                return Ok(None);
+            }
+            rested = watch.update(data.qvel());
+            data.poses()?;
+            rows.push(Row {
+                t: obs.t + (i + 1) as f64 * self.dt,
+                ctrl: u.clone(),
+                tip: m.tip(&data),
+                base: m.actuation.measure(&data),
+            });
+            if rested && i >= rest_of.len() {
+                break;
+            }
+            if m.contacts.touch(&data).is_some() {
+                return Ok(None);
+            }
+        }
+        let end = rows.last().map_or(tip0, |r| r.tip);
+        let lands = rested && dist(&end, &m.goal_tip) <= KEEP_WITHIN * m.tolerance_m;
+        Ok(lands.then_some(Leg {
+            rows,
+            t0: obs.t,
+            from: obs.t,
+            tip0,
+            base0,
+        }))
+    }
+
+    /// Predicts the state at the end of the latency and plans from it.
+    fn replan(
+        &mut self,
+        obs: &Observation,
+        mut event: Replan,
+        wall: Instant,
+    ) -> mujoco::Result<()> {
+        let n = self.replans.len() as u64;
         let latency = self.cfg.latency_s.unwrap_or(self.latency_guess_s);
         let lag = (latency / self.dt).ceil() as usize;
         let start = self.predict_state(obs, lag)?;
@@ -316,7 +442,7 @@ impl<'s, const D: usize> Executor<'s, D> {
         let charged = self.cfg.latency_s.unwrap_or(wall_s);
         self.latency_guess_s = self.latency_guess_s.max(wall_s);
         let takes_over = obs.t + (charged / self.dt).ceil().max(lag as f64) * self.dt;
-        let steps = plan.as_ref().map_or(0, |p| p.trajectory.len());
+        event.steps = plan.as_ref().map_or(0, |p| p.trajectory.len());
         if let Some(p) = plan {
             let (tip0, base0) = self.leg_at(at).predict(at, self.dt);
             self.legs.push(Leg {
@@ -328,24 +454,11 @@ impl<'s, const D: usize> Executor<'s, D> {
             });
         }
         self.quiet_until = takes_over + 2.0 / self.cfg.rate_hz;
-        self.replans.push(Replan {
-            t_s: obs.t,
-            reason: format!(
-                "observed tip or X_a {:.1} mm from the plan's prediction",
-                deviation * 1e3
-            ),
-            deviation_m: deviation,
-            latency_s: charged,
-            wall_s,
-            correction: self.estimate,
-            correction_label: self.estimate.label(),
-            fit_rms_m: fit.rms_m,
-            previous_rms_m: fit.current_rms_m,
-            fit_sims: fit.sims,
-            planned: failure.is_none(),
-            failure,
-            steps,
-        });
+        event.latency_s = charged;
+        event.wall_s = wall_s;
+        event.planned = failure.is_none();
+        event.failure = failure;
+        self.replans.push(event);
         Ok(())
     }
 
@@ -376,12 +489,17 @@ impl<'s, const D: usize> Executor<'s, D> {
         if let Err(e) = scene.set_start_state(start) {
             return (None, Some(format!("the predicted state: {e}")));
         }
-        let cfg = PlanConfig {
+        let mut cfg = PlanConfig {
             seed: self.cfg.plan.seed.wrapping_add(n.wrapping_mul(0x9e37_79b9)),
             deadline: None,
             time_limit_s: self.cfg.plan.time_limit_s.min(self.cfg.replan_limit_s),
             ..self.cfg.plan.clone()
         };
+        // The latency is charged: an arm's replan does not polish (that costs it up to two
+        // more whole-plan simulations of its many bodies; a direct drive's is cheap).
+        if self.nominal.actuation.is_arm() {
+            cfg.real_state.polish = false;
+        }
         match planner::plan(&scene, &cfg) {
             Ok(p) if p.success => (Some(p), None),
             Ok(p) => (

@@ -10,4 +10,4 @@ mod run;
 
 pub use executor::{ExecConfig, ExecError, Executor, Replan};
 pub use plant::{Observation, Plant, WorldResult};
-pub use run::{execute, open_loop, Execution};
+pub use run::{execute, execute_plan, open_loop, Execution, RunError};

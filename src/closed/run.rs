@@ -17,6 +17,8 @@ pub struct Execution<const D: usize> {
     pub open: Option<WorldResult<D>>,
     /// Every replan.
     pub replans: Vec<Replan>,
+    /// Every correction that kept the plan.
+    pub kept: Vec<Replan>,
     /// The model correction at the end.
     pub estimate: Perturbation,
 }
@@ -44,15 +46,28 @@ pub fn execute<const D: usize>(
     cfg: ExecConfig,
     noise_seed: u64,
 ) -> Result<Execution<D>, RunError> {
+    let first = crate::planner::plan(model, &cfg.plan)?;
+    execute_plan(model, world, cfg, first, noise_seed)
+}
+
+/// [`execute`] with its first plan given (made on `model` from its start).
+pub fn execute_plan<const D: usize>(
+    model: &Scene<D>,
+    world: &Scene<D>,
+    cfg: ExecConfig,
+    first: Plan<D>,
+    noise_seed: u64,
+) -> Result<Execution<D>, RunError> {
     let rate = cfg.rate_hz;
     let noise = cfg.noise_sigma;
-    let mut ex = Executor::new(model, cfg)?;
+    let mut ex = Executor::with_plan(model, cfg, first)?;
     if !ex.first_plan().success {
         return Ok(Execution {
             first: ex.first_plan().clone(),
             closed: None,
             open: None,
             replans: Vec::new(),
+            kept: Vec::new(),
             estimate: Perturbation::default(),
         });
     }
@@ -63,7 +78,7 @@ pub fn execute<const D: usize>(
     let mut k = 0usize;
     loop {
         let t = plant.time_s();
-        if k % every == 0 {
+        if k.is_multiple_of(every) {
             let obs = plant.observe();
             ex.step(&obs)?;
             if ex.done() {
@@ -84,6 +99,7 @@ pub fn execute<const D: usize>(
         closed: Some(closed),
         open: Some(open),
         replans: ex.replans().to_vec(),
+        kept: ex.kept().to_vec(),
         estimate: *ex.estimate(),
     })
 }

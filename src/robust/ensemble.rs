@@ -143,17 +143,17 @@ pub fn perturbed_scene<const D: usize>(
     s.contacts = s.contacts.translated(d);
     // X_a's coordinates: (x, z) in a plane, (x, y, z) in space.
     let shift: [f64; D] = std::array::from_fn(|i| if D == 2 { [dx, dz][i] } else { d[i] });
-    for i in 0..D {
-        s.goal_tip[i] += shift[i];
-        s.goal_base[i] += shift[i];
+    for (i, d) in shift.iter().enumerate() {
+        s.goal_tip[i] += d;
+        s.goal_base[i] += d;
     }
     // The task moved with the obstacles: so does the side of the bounds they moved towards
     // (a shelf 6 cm lower puts X_a(g) 6 cm lower too), and an arm's reach is mapped anew.
     let b = &mut s.region.bounds;
     let before = *b;
-    for i in 0..D {
-        b.min[i] += shift[i].min(0.0);
-        b.max[i] += shift[i].max(0.0);
+    for (i, d) in shift.iter().enumerate() {
+        b.min[i] += d.min(0.0);
+        b.max[i] += d.max(0.0);
     }
     if *b != before {
         if let Some(cell) = s.region.reachable.as_ref().map(|g| g.cell_m) {

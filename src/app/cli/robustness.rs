@@ -27,6 +27,13 @@ pub struct RobustnessArgs {
     /// scene and mode (a job array's task; `merge` joins the shards' --out).
     #[arg(long, value_name = "I/N", value_parser = Shard::parse, allow_hyphen_values = true)]
     shard: Option<Shard>,
+    /// Also run every verified plan in closed loop in each held-out world (`execute`'s
+    /// executor at 50 Hz): a closed-loop column beside the open loop's.
+    #[arg(long)]
+    closed_loop: bool,
+    /// With --closed-loop: the latency charged per replan, s (default: measured).
+    #[arg(long, value_name = "S", requires = "closed_loop", value_parser = crate::app::args::non_negative, allow_negative_numbers = true)]
+    latency: Option<f64>,
 }
 
 /// Runs `robustness`.
@@ -58,7 +65,11 @@ pub fn run(a: RobustnessArgs) -> anyhow::Result<ExitCode> {
         reports.extend(with_scene!(scene, scene => {
             let mut cfg = a.common.config(Method::Underactuated);
             cfg.robust = a.common.robust_config(scene, k);
-            heldout::run(scene, &cfg, &seeds, k, || bar.inc(1))
+            let closed = a.closed_loop.then(|| crate::closed::ExecConfig {
+                latency_s: a.latency,
+                ..crate::closed::ExecConfig::new(cfg.clone())
+            });
+            heldout::run(scene, &cfg, &seeds, k, closed.as_ref(), || bar.inc(1))
         })?);
     }
     bar.finish_and_clear();
@@ -114,9 +125,14 @@ pub(super) fn footer(seeds: usize, seed: u64, threads: usize) -> String {
 /// The table (with `footer` and the grid's note) and the JSON of `reports`.
 pub(super) fn table_and_json(reports: &[ModeReport], footer: &str) -> (String, String) {
     let table = format!(
-        "{}\n{}; held-out grid: one parameter per cell, replayed open loop\n",
+        "{}\n{}; held-out grid: one parameter per cell, replayed open loop{}\n",
         heldout::markdown(reports),
         footer.trim_end(),
+        if reports.iter().any(|r| r.closed_pairs_within.is_some()) {
+            " and run in closed loop (the goal moved with the obstacles)"
+        } else {
+            ""
+        },
     );
     let json = serde_json::to_string_pretty(&reports).expect("robustness reports serialize");
     (table, json)

@@ -35,9 +35,9 @@ impl<const D: usize> Scene<D> {
         let custom = Custom::of_model(m);
         let mut world = Scene::parse_and_build(path, model, &custom, over)?;
         let shift = world.goal_obstacle_shift(task);
-        for i in 0..D {
-            world.goal_tip[i] += shift[i];
-            world.goal_base[i] += shift[i];
+        for (i, d) in shift.iter().enumerate() {
+            world.goal_tip[i] += d;
+            world.goal_base[i] += d;
         }
         Ok(world)
     }
