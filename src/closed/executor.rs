@@ -392,7 +392,7 @@ impl<'s, const D: usize> Executor<'s, D> {
         let mut rested = false;
         for (i, u) in rest_of
             .iter()
-            .chain(std::iter::repeat(&last).take(settle))
+            .chain(std::iter::repeat_n(&last, settle))
             .enumerate()
         {
             data.ctrl_mut().copy_from_slice(u);
