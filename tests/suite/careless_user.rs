@@ -256,11 +256,11 @@ fn a_cancel_flag_stops_bench_and_robustness_between_items() {
     // Set before: nothing runs.
     let r = bench::run(&scene, &methods, &[0, 1], &cfg, || {}).unwrap();
     assert!(r.trials.is_empty());
-    let modes = heldout::run(&scene, &cfg, &[0, 1, 2], 2, || {}).unwrap();
+    let modes = heldout::run(&scene, &cfg, &[0, 1, 2], 2, None, || {}).unwrap();
     assert!(modes.iter().all(|m| m.plans.is_empty()), "{modes:?}");
     // Set after the first seed: the other seeds are not planned.
     FLAG.store(false, Ordering::Relaxed);
-    let modes = heldout::run(&scene, &cfg, &[0, 1, 2], 2, || {
+    let modes = heldout::run(&scene, &cfg, &[0, 1, 2], 2, None, || {
         FLAG.store(true, Ordering::Relaxed)
     })
     .unwrap();
