@@ -190,7 +190,7 @@ pub fn run_robustness<'py>(
                 cfg.cancel = Some(cancel);
                 cfg.robust = a.common.robust_config(s, k);
                 contact_rrt::sim::pool::prepare(cfg.threads);
-                heldout::run(s, &cfg, &seeds, k, || {})
+                heldout::run(s, &cfg, &seeds, k, None, || {})
             })?);
         }
         Ok::<_, PlanError>(all)
@@ -333,7 +333,7 @@ impl Scene {
                 cfg.cancel = Some(cancel);
                 cfg.robust = f.common.robust_config(s, k);
                 contact_rrt::sim::pool::prepare(cfg.threads);
-                heldout::run(s, &cfg, &[f.common.seed], k, || {})
+                heldout::run(s, &cfg, &[f.common.seed], k, None, || {})
             })
         })?
         .map_err(plan_error)?;
