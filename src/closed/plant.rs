@@ -22,7 +22,15 @@ pub struct Observation {
     pub qvel: Vec<f64>,
 }
 
-/// The world, stepped with commands and observed; nothing else of it is visible.
+/// The world, stepped with commands and observed; nothing else of it is visible. Its
+/// scene and state are private, so no caller can read the world's obstacles, goal or
+/// parameters:
+///
+/// ```compile_fail
+/// fn peek(p: &contact_rrt::closed::Plant<'_, 2>) -> f64 {
+///     p.world.goal_tip[0] // error: field `world` is private
+/// }
+/// ```
 pub struct Plant<'w, const D: usize> {
     world: &'w Scene<D>,
     data: Data<'w>,

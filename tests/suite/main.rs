@@ -15,6 +15,7 @@ mod common;
 mod architecture;
 mod careless_user;
 mod cli_errors;
+mod closed_loop;
 mod collision_rules;
 mod decisive;
 mod executable;

@@ -3,64 +3,13 @@
 //! moving and X_a inside C; a bad state is one line on stderr and exit 2, nothing written.
 use crate::common;
 use assert_cmd::Command;
-use common::{cfg, pendulum, pendulum_variant, repo};
-use contact_rrt::mujoco::{Data, Model};
+use common::{cfg, floats, pendulum, pendulum_variant, plan_json, replayed_tip, repo};
 use contact_rrt::planner::{plan, Method};
 use contact_rrt::world::scene::StartState;
 use std::path::{Path, PathBuf};
 
 fn cli() -> Command {
     Command::cargo_bin("contact-rrt").unwrap()
-}
-
-fn plan_json(dir: &Path) -> serde_json::Value {
-    serde_json::from_slice(&std::fs::read(dir.join("plan.json")).unwrap()).unwrap()
-}
-
-fn floats(v: &serde_json::Value) -> Vec<f64> {
-    v.as_array()
-        .unwrap()
-        .iter()
-        .map(|x| x.as_f64().unwrap())
-        .collect()
-}
-
-/// Replays `dir`'s trajectory.csv on `model` from plan.json's initial qpos and qvel, as
-/// docs/outputs.md tells any client to: the tip site's final position.
-fn replayed_tip(model: &Path, dir: &Path) -> [f64; 3] {
-    let m = Model::from_xml(model).unwrap();
-    let j = plan_json(dir);
-    let mut d = Data::new(&m).unwrap();
-    d.reset().unwrap();
-    d.qpos_mut().copy_from_slice(&floats(&j["initial_qpos"]));
-    d.qvel_mut().copy_from_slice(&floats(&j["initial_qvel"]));
-    let csv = std::fs::read_to_string(dir.join("trajectory.csv")).unwrap();
-    let header: Vec<&str> = csv.lines().next().unwrap().split(',').collect();
-    let names: Vec<String> = j["actuator_names"]
-        .as_array()
-        .unwrap()
-        .iter()
-        .map(|n| n.as_str().unwrap().to_string())
-        .collect();
-    let cols: Vec<usize> = names
-        .iter()
-        .map(|n| header.iter().position(|h| *h == n).unwrap())
-        .collect();
-    for line in csv.lines().skip(1) {
-        let f: Vec<f64> = line.split(',').map(|x| x.parse().unwrap()).collect();
-        for (a, &c) in cols.iter().enumerate() {
-            d.ctrl_mut()[a] = f[c];
-        }
-        d.step().unwrap();
-    }
-    d.poses().unwrap();
-    let site = m
-        .id(
-            contact_rrt::mujoco::ObjType::Site,
-            j["tip_site"].as_str().unwrap(),
-        )
-        .unwrap();
-    d.site_xpos(site)
 }
 
 /// Plans `scene` into `dir/first`, then from its state `at` seconds in into
