@@ -14,6 +14,12 @@ fields as attributes, `report` (a dict equal to plan.json), the numpy arrays `t`
 raises `SceneError` (a `ValueError`) with the CLI's message; no plan raises `NoPlan`
 carrying the reason, the report and the plan.
 
+`Scene.executor(**options)` closes the loop in your own loop: it plans, then
+`ex.step(t, qpos, qvel)` takes each observation of your world (a PyPI `mujoco` model, a
+robot driver) and returns the ctrl to apply, replanning from the observed state on a
+corrected model when the world leaves the plan's prediction; `ex.command(t)` gives the
+ctrl between observations (docs/closed-loop.md).
+
 `bench(scenes, **flags)` and `robustness(scenes, **flags)` run the CLI's jobs and return
 their reports (dicts equal to bench.json / robustness.json); `sweep(scenes, seeds, ...)`
 runs the same on a Ray cluster, one task per (scene, seed, method), and returns the same
@@ -28,6 +34,7 @@ import numpy as _numpy  # noqa: F401  (imported here, not inside the first plan(
 
 from ._contact_rrt import (
     MUJOCO_VERSION,
+    Executor,
     NoPlan,
     Plan,
     Scene,
@@ -45,6 +52,7 @@ from .sweep import sweep
 __all__ = [
     "Scene",
     "Plan",
+    "Executor",
     "SceneError",
     "NoPlan",
     "bench",

@@ -26,6 +26,36 @@ class NoPlan(Exception):
     plan: "Plan"
     """The unverified plan (it can be saved like any other)."""
 
+class Executor:
+    """The closed loop (`Scene.executor`): observations in, ctrl out. Time t is the
+    world's, s, 0 with the world at the scene's start (`plan.report["initial_qpos"]`, at
+    rest)."""
+
+    def step(self, t: float, qpos: Sequence[float], qvel: Sequence[float]) -> "npt.NDArray[np.float64]":
+        """Takes the observation at `t` (the model's nq and nv) and returns the ctrl to
+        apply now; may replan (the GIL released, Ctrl-C stops it). Raises `SceneError`
+        on an observation that does not fit the model."""
+    def command(self, t: float) -> "npt.NDArray[np.float64]":
+        """The ctrl for the physics step that starts at `t`, up to the next observation."""
+    @property
+    def replans(self) -> List[dict]:
+        """The replans so far: time, reason, latency, model correction, ..."""
+    @property
+    def kept(self) -> List[dict]:
+        """The model corrections that kept the plan (its forecast landed)."""
+    @property
+    def done(self) -> bool:
+        """True once the plan in force has ended and the world rests where it predicts."""
+    @property
+    def estimate(self) -> dict:
+        """The model correction in force (factors and obstacle shifts)."""
+    @property
+    def plan(self) -> "Plan":
+        """The first plan, made on the scene from its start."""
+    @property
+    def end_s(self) -> float:
+        """When the newest plan's rows end, s of world time."""
+
 class Scene:
     """A loaded scene: one MJCF file and its planning problem, overrides applied."""
 
@@ -78,6 +108,20 @@ class Scene:
         anywhere in the bounds. Returns a verified plan; raises `NoPlan` without one and `SceneError`
         on bad input. Ctrl-C stops it within a clock check (milliseconds) and raises
         `KeyboardInterrupt`, as do `bench`, `robustness` and their per-seed calls."""
+    def executor(
+        self,
+        *,
+        rate_hz: float = 50.0,
+        latency_s: Optional[float] = None,
+        noise_sigma: float = 0.0,
+        deviation_m: Optional[float] = None,
+        max_replans: int = 8,
+        **plan_options: Any,
+    ) -> Executor:
+        """Plans (as `plan`, from the scene's start; raises `NoPlan` without a plan) and
+        returns the closed loop's executor. `latency_s` is charged per replan (default:
+        its measured time); `deviation_m` sets off a replan (default half the
+        tolerance)."""
     def bench_trial(
         self,
         *,

@@ -25,6 +25,7 @@ use std::path::PathBuf;
 use std::sync::{Arc, Mutex, OnceLock};
 use std::time::Instant;
 
+mod executor;
 mod interrupt;
 mod runs;
 
@@ -230,7 +231,7 @@ fn load_scene(path: PathBuf, over: contact_rrt::Overrides) -> Result<AnyScene, S
 }
 
 /// A [`SceneError`] from a CLI error line (`error: ` dropped).
-fn scene_error(line: &str) -> PyErr {
+pub(crate) fn scene_error(line: &str) -> PyErr {
     SceneError::new_err(line.strip_prefix("error: ").unwrap_or(line).to_string())
 }
 
@@ -241,9 +242,9 @@ fn scene_error(line: &str) -> PyErr {
 /// `--max-dwell` and `--uncertainty` (points as sequences of numbers). Raises
 /// `SceneError` (a `ValueError`) on bad input, with the CLI's message.
 #[pyclass(frozen, module = "contact_rrt")]
-struct Scene {
+pub(crate) struct Scene {
     /// The loaded scene, shared with the plans made on it.
-    inner: Arc<AnyScene>,
+    pub(crate) inner: Arc<AnyScene>,
     /// The path as given.
     path: String,
     /// The file loaded, absolute (where a pickled scene is loaded again).
@@ -448,6 +449,22 @@ impl Scene {
         self.run_robustness_seed(py, options)
     }
 
+    /// The closed loop for your own loop: plans on this scene (as `plan`, from its start;
+    /// raises `NoPlan` without a plan), then `ex.step(t, qpos, qvel)` takes each
+    /// observation and returns the ctrl to apply, replanning from the observed state when
+    /// the world leaves the plan's prediction. Keywords: `plan`'s, and `rate_hz=50.0`
+    /// (observations per second), `latency_s` (charged per replan; default measured),
+    /// `noise_sigma=0.0` (the sensor's), `deviation_m` (default half the tolerance),
+    /// `max_replans=8`.
+    #[pyo3(signature = (**options))]
+    fn executor(
+        slf: &Bound<'_, Self>,
+        py: Python<'_>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<executor::Executor> {
+        Scene::make_executor(slf, py, options)
+    }
+
     fn __repr__(&self) -> String {
         format!("Scene({:?}, dim={})", self.path, self.dim())
     }
@@ -465,7 +482,7 @@ fn no_plan(py: Python<'_>, plan: Plan, reason: String) -> PyResult<PyErr> {
 }
 
 /// A plan of either dimension.
-enum AnyPlan {
+pub(crate) enum AnyPlan {
     /// On a planar scene.
     Planar(RPlan<2>),
     /// On a spatial scene.
@@ -511,14 +528,14 @@ fn _plan_from_pickle(scene: &Bound<'_, Scene>, data: &[u8]) -> PyResult<Plan> {
 /// `report` (a dict equal to plan.json), the verifying simulation's rows as numpy arrays
 /// (`t`, `ctrl`, `tip`, `x_a`), and `save(dir)`.
 #[pyclass(frozen, module = "contact_rrt")]
-struct Plan {
+pub(crate) struct Plan {
     /// The scene planned on.
     scene: Arc<AnyScene>,
     /// Its Python object (a pickled plan carries it; pickle stores a scene shared by
     /// several plans once).
     owner: Py<Scene>,
     /// The library's plan.
-    plan: AnyPlan,
+    pub(crate) plan: AnyPlan,
     /// plan.json's text, made on first use (as the arrays): a plan in a loop pays for
     /// what it reads.
     json: OnceLock<String>,
@@ -778,6 +795,7 @@ impl Plan {
 fn _contact_rrt(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<Scene>()?;
     m.add_class::<Plan>()?;
+    m.add_class::<executor::Executor>()?;
     m.add_function(wrap_pyfunction!(runs::run_bench, m)?)?;
     m.add_function(wrap_pyfunction!(runs::run_robustness, m)?)?;
     m.add_function(wrap_pyfunction!(runs::bench_report, m)?)?;
@@ -801,6 +819,15 @@ impl Scene {
         py: Python<'_>,
         options: Option<&Bound<'_, PyDict>>,
     ) -> PyResult<Plan> {
+        Scene::plan_with_config(slf, py, options).map(|(p, _)| p)
+    }
+
+    /// [`Scene::plan_on`], and the configuration it planned with.
+    fn plan_with_config(
+        slf: &Bound<'_, Self>,
+        py: Python<'_>,
+        options: Option<&Bound<'_, PyDict>>,
+    ) -> PyResult<(Plan, contact_rrt::PlanConfig)> {
         let this = slf.get();
         let flags = parse_flags(&this.path, options, &PLAN_KEYS, "Scene.plan()")?;
         let mut cfg = flags.common.config(flags.method);
@@ -818,8 +845,10 @@ impl Scene {
             .map_err(|e| format!("{:#}", anyhow::Error::from(e)))
         })?;
         let plan = Plan::new(slf, planned.map_err(|m| scene_error(&m))?);
+        cfg.deadline = None;
+        cfg.cancel = None;
         match plan.failure_reason() {
-            None => Ok(plan),
+            None => Ok((plan, cfg)),
             Some(reason) => Err(no_plan(py, plan, reason)?),
         }
     }

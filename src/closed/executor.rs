@@ -141,9 +141,10 @@ impl<const D: usize> Leg<D> {
 }
 
 /// The closed loop's controller.
-pub struct Executor<'s, const D: usize> {
-    nominal: &'s Scene<D>,
-    kin: Data<'s>,
+pub struct Executor<const D: usize> {
+    /// The model as loaded (the corrections are made from it); a copy of the caller's,
+    /// so that the executor outlives it (a Python object holds one).
+    nominal: Scene<D>,
     cfg: ExecConfig,
     dt: f64,
     /// The corrected model, and the correction.
@@ -164,22 +165,23 @@ pub struct Executor<'s, const D: usize> {
     first: Plan<D>,
 }
 
-impl<'s, const D: usize> Executor<'s, D> {
+impl<const D: usize> Executor<D> {
     /// Plans on `nominal` from its start; the loop starts at time 0 from there.
-    pub fn new(nominal: &'s Scene<D>, cfg: ExecConfig) -> Result<Self, PlanError> {
+    pub fn new(nominal: &Scene<D>, cfg: ExecConfig) -> Result<Self, PlanError> {
         let first = planner::plan(nominal, &cfg.plan)?;
         Ok(Executor::with_plan(nominal, cfg, first)?)
     }
 
     /// Runs `first`, a plan made on `nominal` from its start, instead of planning it.
     pub fn with_plan(
-        nominal: &'s Scene<D>,
+        nominal: &Scene<D>,
         cfg: ExecConfig,
         first: Plan<D>,
     ) -> mujoco::Result<Self> {
         let mut kin = Data::new(&nominal.model)?;
         nominal.start_initial(&mut kin)?;
         let (tip0, base0) = (nominal.tip(&kin), nominal.actuation.measure(&kin));
+        drop(kin);
         let legs = if first.success {
             vec![Leg {
                 rows: first.trajectory.clone(),
@@ -194,8 +196,7 @@ impl<'s, const D: usize> Executor<'s, D> {
         Ok(Executor {
             model: nominal.try_clone()?,
             dt: nominal.model.timestep_s(),
-            nominal,
-            kin,
+            nominal: nominal.try_clone()?,
             estimate: Perturbation::default(),
             legs,
             seen: Vec::new(),
@@ -209,6 +210,11 @@ impl<'s, const D: usize> Executor<'s, D> {
             first,
             cfg,
         })
+    }
+
+    /// Replans stop once `cancel` is set (a Python caller's Ctrl-C); `None` clears it.
+    pub fn set_cancel(&mut self, cancel: Option<&'static std::sync::atomic::AtomicBool>) {
+        self.cfg.plan.cancel = cancel;
     }
 
     /// The first plan, made open loop from the start.
@@ -254,7 +260,7 @@ impl<'s, const D: usize> Executor<'s, D> {
     /// Takes an observation; returns the ctrl to apply now.
     pub fn step(&mut self, obs: &Observation) -> Result<Vec<f64>, ExecError> {
         if self.legs.is_empty() {
-            return Ok(self.kin.ctrl().to_vec());
+            return Ok(vec![0.0; self.nominal.model.nu()]);
         }
         let seen = self.see(obs)?;
         let (tip, base) = self.leg_at(obs.t).predict(obs.t, self.dt);
@@ -290,8 +296,8 @@ impl<'s, const D: usize> Executor<'s, D> {
     }
 
     /// The observation with the tip and X_a the model puts it at.
-    fn see(&mut self, obs: &Observation) -> Result<Seen<D>, ExecError> {
-        let (nq, nv) = (self.kin.qpos().len(), self.kin.qvel().len());
+    fn see(&self, obs: &Observation) -> Result<Seen<D>, ExecError> {
+        let (nq, nv) = (self.nominal.model.nq(), self.nominal.model.nv());
         if obs.qpos.len() != nq || obs.qvel.len() != nv {
             return Err(ExecError::BadObservation(format!(
                 "an observation has {} qpos and {} qvel; the model's nq is {nq} and nv {nv}",
@@ -299,14 +305,20 @@ impl<'s, const D: usize> Executor<'s, D> {
                 obs.qvel.len()
             )));
         }
-        self.kin.qpos_mut().copy_from_slice(&obs.qpos);
-        self.kin.poses()?;
+        if let Some(x) = obs.qpos.iter().chain(&obs.qvel).find(|x| !x.is_finite()) {
+            return Err(ExecError::BadObservation(format!(
+                "an observation holds {x}: qpos and qvel must be finite"
+            )));
+        }
+        let mut kin = Data::new(&self.nominal.model)?;
+        kin.qpos_mut().copy_from_slice(&obs.qpos);
+        kin.poses()?;
         Ok(Seen {
             t: obs.t,
             qpos: obs.qpos.clone(),
             qvel: obs.qvel.clone(),
-            tip: self.nominal.tip(&self.kin),
-            base: self.nominal.actuation.measure(&self.kin),
+            tip: self.nominal.tip(&kin),
+            base: self.nominal.actuation.measure(&kin),
         })
     }
 
@@ -321,7 +333,7 @@ impl<'s, const D: usize> Executor<'s, D> {
         let (legs, dt) = (&self.legs, self.dt);
         let ctrl_at = move |t: f64| leg_at(legs, t, dt).row(t, dt).ctrl.clone();
         let fit = estimate::fit(
-            self.nominal,
+            &self.nominal,
             &self.estimate,
             &self.seen[start..],
             &ctrl_at,
@@ -333,7 +345,7 @@ impl<'s, const D: usize> Executor<'s, D> {
         )?;
         let fit_s = wall.elapsed().as_secs_f64();
         if fit.best != self.estimate {
-            self.model = perturbed_scene(self.nominal, &fit.best)?;
+            self.model = perturbed_scene(&self.nominal, &fit.best)?;
             self.estimate = fit.best;
         }
         let mut event = Replan {
