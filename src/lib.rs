@@ -9,6 +9,8 @@
 //! - [`sim`]: simulating motions: the driver, rollouts and batches over a worker pool;
 //! - [`robust`]: perturbed model ensembles;
 //! - [`planner`]: the search for a plan (pseudo goals, RRT, verification) and its result;
+//! - [`closed`]: the closed loop: a plan run on a world that is not the model, observed,
+//!   the model corrected, replanned from the observed state;
 //! - [`app`]: what the command line (and any other front end) builds on plans: the
 //!   benchmark, held-out robustness, reports, figures, publishing and rendering.
 //!

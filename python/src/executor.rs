@@ -13,8 +13,13 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 
 /// The keywords of `Scene.executor(...)` besides `Scene.plan`'s.
-pub(crate) const EXECUTOR_KEYS: [&str; 5] =
-    ["rate_hz", "latency_s", "noise_sigma", "deviation_m", "max_replans"];
+pub(crate) const EXECUTOR_KEYS: [&str; 5] = [
+    "rate_hz",
+    "latency_s",
+    "noise_sigma",
+    "deviation_m",
+    "max_replans",
+];
 
 /// An executor of either dimension.
 enum AnyExecutor {

@@ -108,7 +108,10 @@ fn plan_error(e: PlanError) -> PyErr {
 }
 
 /// `value` as a new Python object (through its JSON, as the CLI writes it).
-pub(crate) fn to_py<'py>(py: Python<'py>, value: &impl serde::Serialize) -> PyResult<Bound<'py, PyAny>> {
+pub(crate) fn to_py<'py>(
+    py: Python<'py>,
+    value: &impl serde::Serialize,
+) -> PyResult<Bound<'py, PyAny>> {
     let text = serde_json::to_string(value)
         .map_err(|e| PyValueError::new_err(format!("cannot serialize the report: {e}")))?;
     py.import("json")?.call_method1("loads", (text,))

@@ -173,11 +173,7 @@ impl<const D: usize> Executor<D> {
     }
 
     /// Runs `first`, a plan made on `nominal` from its start, instead of planning it.
-    pub fn with_plan(
-        nominal: &Scene<D>,
-        cfg: ExecConfig,
-        first: Plan<D>,
-    ) -> mujoco::Result<Self> {
+    pub fn with_plan(nominal: &Scene<D>, cfg: ExecConfig, first: Plan<D>) -> mujoco::Result<Self> {
         let mut kin = Data::new(&nominal.model)?;
         nominal.start_initial(&mut kin)?;
         let (tip0, base0) = (nominal.tip(&kin), nominal.actuation.measure(&kin));

@@ -1,6 +1,6 @@
 //! The code's shape, held as tests: no import circle between the files of `src/`, every
 //! layer using only the layers below it (`mujoco` < `world` < `sim` < `robust` < `planner`
-//! < `app` < the CLI), no function over 100 lines, loops nested at most 3 deep.
+//! < `closed` < `app` < the CLI), no function over 100 lines, loops nested at most 3 deep.
 //!
 //! The imports are read as text (`use` items and inline `crate::` / `super::` paths), with
 //! a module's `pub use` re-exports followed to the file that defines the name, so that a
@@ -11,7 +11,9 @@ use std::fs;
 use std::path::{Path, PathBuf};
 
 /// The layers, lowest first.
-const LAYERS: [&str; 6] = ["mujoco", "world", "sim", "robust", "planner", "app"];
+const LAYERS: [&str; 7] = [
+    "mujoco", "world", "sim", "robust", "planner", "closed", "app",
+];
 const MAX_FN_LINES: usize = 100;
 const MAX_LOOP_DEPTH: usize = 3;
 
