@@ -108,6 +108,16 @@ impl Axis {
         }
     }
 
+    /// How far `hint` (the tip's stray, world x, y, z) moves this axis's aim.
+    fn hint(self, hint: [f64; 3]) -> f64 {
+        match self {
+            Axis::ShiftZ => hint[2],
+            Axis::ShiftX => hint[0],
+            Axis::ShiftY => hint[1],
+            Axis::Friction | Axis::Mass => 0.0,
+        }
+    }
+
     /// Its range, in the units of [`Axis::get`].
     fn range(self, r: &Uncertainty) -> [f64; 2] {
         let s = r.obstacle_mm * 1e-3;
@@ -123,12 +133,17 @@ impl Axis {
 /// commands sent at t being `ctrl_at(t)`), found by coordinate search from `current`: the
 /// obstacle shift (z, then x, then y in space), friction and mass, each over a coarse grid
 /// of its range with the others held, then once more on a fine grid around the best.
+/// Within an axis the values nearest its aim go first, `threads` at a time, and the search
+/// stops at the first candidate as good as [`FitParams::good_m`]: a shift's aim is the best
+/// so far moved by `hint`, how far the observed tip strayed from the prediction (world x,
+/// y, z), since a part resting on a moved obstacle moved with it.
 pub fn fit<const D: usize>(
     nominal: &Scene<D>,
     current: &Perturbation,
     window: &[Seen<D>],
     ctrl_at: &(dyn Fn(f64) -> Vec<f64> + Sync),
     params: &FitParams,
+    hint: [f64; 3],
     threads: usize,
 ) -> mujoco::Result<Fit> {
     let segments = split(window, params.segment_s);
@@ -148,26 +163,26 @@ pub fn fit<const D: usize>(
         axes.push(Axis::ShiftY);
     }
     axes.extend([Axis::Friction, Axis::Mass]);
-    let current_rms_m = rms(current)?;
-    let (mut best, mut best_rms) = (*current, current_rms_m);
-    let mut sims = 1;
+    let threads = threads.max(1);
+    let (mut best, mut best_rms) = (*current, f64::INFINITY);
+    let mut current_rms_m = f64::NAN;
+    let mut sims = 0;
     let n = params.grid.max(2);
-    for fine in [false, true] {
+    'search: for fine in [false, true] {
         for &axis in &axes {
-            if best_rms <= params.good_m {
-                break;
-            }
             let [lo, hi] = axis.range(&params.ranges);
             let step = (hi - lo) / (n - 1) as f64;
-            let values: Vec<f64> = if fine {
-                let at = axis.get(&best);
+            let at = axis.get(&best);
+            let mut values: Vec<f64> = if fine {
                 (0..n)
                     .map(|i| at - step + 2.0 * step * i as f64 / (n - 1) as f64)
                     .collect()
             } else {
                 (0..n).map(|i| lo + step * i as f64).collect()
             };
-            let candidates: Vec<Perturbation> = values
+            let aim = at + axis.hint(hint);
+            values.sort_by(|a, b| (a - aim).abs().total_cmp(&(b - aim).abs()));
+            let mut candidates: Vec<Perturbation> = values
                 .iter()
                 .map(|&v| {
                     let mut p = best;
@@ -175,12 +190,24 @@ pub fn fit<const D: usize>(
                     p
                 })
                 .collect();
-            let errors = crate::sim::pool::map(candidates.len(), threads, |i| rms(&candidates[i]));
-            sims += candidates.len();
-            for (p, e) in candidates.iter().zip(errors) {
-                let e = e?;
-                if score(p, e) < score(&best, best_rms) {
-                    (best, best_rms) = (*p, e);
+            if sims == 0 {
+                // The current estimate goes in the first batch, for its own RMS.
+                candidates.insert(0, *current);
+            }
+            for batch in candidates.chunks(threads) {
+                let errors = crate::sim::pool::map(batch.len(), threads, |i| rms(&batch[i]));
+                for (p, e) in batch.iter().zip(errors) {
+                    let e = e?;
+                    if sims == 0 {
+                        current_rms_m = e;
+                    }
+                    sims += 1;
+                    if score(p, e) < score(&best, best_rms) {
+                        (best, best_rms) = (*p, e);
+                    }
+                }
+                if best_rms <= params.good_m {
+                    break 'search;
                 }
             }
         }

@@ -261,6 +261,10 @@ impl<const D: usize> Executor<D> {
         let seen = self.see(obs)?;
         let (tip, base) = self.leg_at(obs.t).predict(obs.t, self.dt);
         let deviation = dist(&seen.tip, &tip).max(dist(&seen.base, &base));
+        let stray = crate::world::geometry::lift(
+            std::array::from_fn::<f64, D, _>(|i| seen.tip[i] - tip[i]),
+            0.0,
+        );
         self.seen.push(seen);
         let still = (3.0 * self.cfg.noise_sigma).max(crate::world::rest::Rest::default().speed);
         if obs.qvel.iter().all(|v| v.abs() <= still) {
@@ -279,7 +283,7 @@ impl<const D: usize> Executor<D> {
             && self.replans.len() < self.cfg.max_replans
             && self.kept.len() < 4 * self.cfg.max_replans
         {
-            self.react(obs, deviation)?;
+            self.react(obs, deviation, stray)?;
         }
         let ended = obs.t >= self.end_s() && !self.legs.last().is_some_and(|l| l.from > obs.t);
         let rested = self
@@ -320,7 +324,7 @@ impl<const D: usize> Executor<D> {
 
     /// Corrects the model from the window; keeps the plan if, continued from `obs` on the
     /// corrected model, it still lands; otherwise replans.
-    fn react(&mut self, obs: &Observation, deviation: f64) -> mujoco::Result<()> {
+    fn react(&mut self, obs: &Observation, deviation: f64, stray: [f64; 3]) -> mujoco::Result<()> {
         let wall = Instant::now();
         // From a second before the first deviation, at most the window's length back.
         let first = *self.evidence_from.get_or_insert(obs.t - 1.0);
@@ -337,6 +341,7 @@ impl<const D: usize> Executor<D> {
                 good_m: self.cfg.fit.good_m.max(3.0 * self.cfg.noise_sigma),
                 ..self.cfg.fit
             },
+            stray,
             self.cfg.plan.threads,
         )?;
         let fit_s = wall.elapsed().as_secs_f64();
@@ -396,6 +401,12 @@ impl<const D: usize> Executor<D> {
         let (tip0, base0) = (m.tip(&data), m.actuation.measure(&data));
         let mut rows = Vec::with_capacity(rest_of.len());
         let mut watch = crate::world::rest::Rest::default().watch(self.dt);
+        // Once the commands are done, the tip come to a stop away from the goal decides it.
+        let mut stopped = crate::sim::decisive::Decisive {
+            far_tolerances: KEEP_WITHIN,
+            ..Default::default()
+        }
+        .watch(self.dt, m.tolerance_m);
         let settle = (2.0 * m.limits.max_settle_s / self.dt).ceil() as usize;
         let mut rested = false;
         for (i, u) in rest_of
@@ -415,8 +426,13 @@ impl<const D: usize> Executor<D> {
                 tip: m.tip(&data),
                 base: m.actuation.measure(&data),
             });
-            if rested && i >= rest_of.len() {
+            let after = (i + 1).saturating_sub(rest_of.len());
+            if after > 0 && rested {
                 break;
+            }
+            let tip = rows.last().map_or(tip0, |r| r.tip);
+            if after > 0 && stopped.due(after) && stopped.update(&tip, dist(&tip, &m.goal_tip)) {
+                return Ok(None);
             }
             if m.contacts.touch(&data).is_some() {
                 return Ok(None);
@@ -503,11 +519,9 @@ impl<const D: usize> Executor<D> {
             time_limit_s: self.cfg.plan.time_limit_s.min(self.cfg.replan_limit_s),
             ..self.cfg.plan.clone()
         };
-        // The latency is charged: an arm's replan does not polish (that costs it up to two
-        // more whole-plan simulations of its many bodies; a direct drive's is cheap).
-        if self.nominal.actuation.is_arm() {
-            cfg.real_state.polish = false;
-        }
+        // The latency is charged: a replan does not polish its landing (up to two more
+        // whole-plan simulations: the UR5's replans took twice as long with it).
+        cfg.real_state.polish = false;
         match planner::plan(&scene, &cfg) {
             Ok(p) if p.success => (Some(p), None),
             Ok(p) => (
