@@ -78,12 +78,14 @@ pub fn execute_plan<const D: usize>(
     let mut k = 0usize;
     loop {
         let t = plant.time_s();
-        if k.is_multiple_of(every) {
+        // Done, the executor holds its last command; the world is judged once it rests
+        // by its own rule (an observation every 20 ms can look calm between swings).
+        if ex.done() && plant.at_rest() {
+            break;
+        }
+        if k.is_multiple_of(every) && !ex.done() {
             let obs = plant.observe();
             ex.step(&obs)?;
-            if ex.done() {
-                break;
-            }
         }
         if t > ex.end_s() + settle {
             break;
