@@ -14,7 +14,6 @@ use anyhow::Context;
 use rand::SeedableRng;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
-use std::time::Instant;
 
 /// The files of `--out`'s set besides the plan set's.
 pub const EXECUTION_FILE: &str = "execution.json";
@@ -55,8 +54,9 @@ pub struct ExecuteArgs {
     /// Gaussian noise (sigma) on every observed qpos and qvel.
     #[arg(long, value_name = "SIGMA", default_value = "0", value_parser = crate::app::args::non_negative, allow_negative_numbers = true)]
     noise: f64,
-    /// Replan when the observed tip or X_a strays from the plan's prediction by more
-    /// than this, m (default: half the tolerance).
+    /// React when the observed tip or X_a strays from the plan's prediction by more than
+    /// this, m: correct the model, then keep the plan if it still lands on the corrected
+    /// model, or replan (default: half the tolerance).
     #[arg(long, value_name = "M", value_parser = crate::app::args::positive, allow_negative_numbers = true)]
     deviation: Option<f64>,
     /// Replans at most.
@@ -135,9 +135,7 @@ fn execute_on<const D: usize>(
         noise_sigma: a.noise,
         deviation_m: a.deviation.unwrap_or(0.5 * scene.tolerance_m),
     };
-    let started = Instant::now();
     let run = closed::execute(scene, &world, cfg, a.common.seed)?;
-    let _ = started;
     let json = serde_json::to_string_pretty(&ExecutionJson::new(&settings, &run))
         .expect("execution JSON serializes");
     let mut text = if a.common.json {
