@@ -7,7 +7,8 @@
 //! parameters rarely puts one candidate right in all of them. Ties (worlds the
 //! observations cannot tell apart) go to the candidate nearest the current estimate: the
 //! smallest correction that explains what was seen.
-use crate::mujoco::{self, Data, Model};
+use super::plant::data_at;
+use crate::mujoco::{self, Model};
 use crate::robust::{perturbed_model, Perturbation, Uncertainty};
 use crate::world::geometry::Point;
 use crate::world::scene::Scene;
@@ -263,11 +264,7 @@ fn sse<const D: usize>(
     let Some(first) = segment.first() else {
         return Ok(0.0);
     };
-    let mut data = Data::new(model)?;
-    data.reset()?;
-    data.qpos_mut().copy_from_slice(&first.qpos);
-    data.qvel_mut().copy_from_slice(&first.qvel);
-    data.forward()?;
+    let mut data = data_at(model, &first.qpos, &first.qvel)?;
     let dt = model.timestep_s();
     let mut sum = 0.0;
     let mut t = first.t;

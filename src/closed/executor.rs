@@ -4,12 +4,12 @@
 //! (the latency: the old commands play on meanwhile), plans from there on the corrected
 //! model, and switches to the new plan at that time. It never sees the world itself.
 use super::estimate::{self, FitParams, Seen};
-use super::plant::Observation;
+use super::plant::{data_at, Observation};
 use crate::mujoco::{self, Data};
 use crate::planner::{self, Plan, PlanConfig, PlanError};
 use crate::robust::{perturbed_scene, Perturbation};
 use crate::sim::Row;
-use crate::world::geometry::Point;
+use crate::world::geometry::{dist, Point};
 use crate::world::scene::{Scene, StartState};
 use std::time::Instant;
 
@@ -260,7 +260,7 @@ impl<const D: usize> Executor<D> {
         }
         let seen = self.see(obs)?;
         let (tip, base) = self.leg_at(obs.t).predict(obs.t, self.dt);
-        let deviation = dist(&seen.tip, &tip).max(dist(&seen.base, &base));
+        let deviation = dist(seen.tip, tip).max(dist(seen.base, base));
         let stray = crate::world::geometry::lift(
             std::array::from_fn::<f64, D, _>(|i| seen.tip[i] - tip[i]),
             0.0,
@@ -393,11 +393,7 @@ impl<const D: usize> Executor<D> {
         let Some(last) = leg.rows.last().map(|r| r.ctrl.clone()) else {
             return Ok(None);
         };
-        let mut data = Data::new(&m.model)?;
-        data.reset()?;
-        data.qpos_mut().copy_from_slice(&obs.qpos);
-        data.qvel_mut().copy_from_slice(&obs.qvel);
-        data.forward()?;
+        let mut data = data_at(&m.model, &obs.qpos, &obs.qvel)?;
         let (tip0, base0) = (m.tip(&data), m.actuation.measure(&data));
         let mut rows = Vec::with_capacity(rest_of.len());
         let mut watch = crate::world::rest::Rest::default().watch(self.dt);
@@ -431,7 +427,7 @@ impl<const D: usize> Executor<D> {
                 break;
             }
             let tip = rows.last().map_or(tip0, |r| r.tip);
-            if after > 0 && stopped.due(after) && stopped.update(&tip, dist(&tip, &m.goal_tip)) {
+            if after > 0 && stopped.due(after) && stopped.update(&tip, dist(tip, m.goal_tip)) {
                 return Ok(None);
             }
             if m.contacts.touch(&data).is_some() {
@@ -439,7 +435,7 @@ impl<const D: usize> Executor<D> {
             }
         }
         let end = rows.last().map_or(tip0, |r| r.tip);
-        let lands = rested && dist(&end, &m.goal_tip) <= KEEP_WITHIN * m.tolerance_m;
+        let lands = rested && dist(end, m.goal_tip) <= KEEP_WITHIN * m.tolerance_m;
         Ok(lands.then_some(Leg {
             rows,
             t0: obs.t,
@@ -488,11 +484,7 @@ impl<const D: usize> Executor<D> {
 
     /// The corrected model's state `lag` steps after `obs`, under the commands in force.
     fn predict_state(&self, obs: &Observation, lag: usize) -> mujoco::Result<StartState> {
-        let mut data = Data::new(&self.model.model)?;
-        data.reset()?;
-        data.qpos_mut().copy_from_slice(&obs.qpos);
-        data.qvel_mut().copy_from_slice(&obs.qvel);
-        data.forward()?;
+        let mut data = data_at(&self.model.model, &obs.qpos, &obs.qvel)?;
         for k in 0..lag {
             let ctrl = self.command(obs.t + k as f64 * self.dt);
             data.ctrl_mut().copy_from_slice(&ctrl);
@@ -542,12 +534,4 @@ fn leg_at<const D: usize>(legs: &[Leg<D>], t: f64, dt: f64) -> &Leg<D> {
         .rev()
         .find(|l| l.from <= t + 0.5 * dt)
         .unwrap_or(&legs[0])
-}
-
-fn dist<const D: usize>(a: &Point<D>, b: &Point<D>) -> f64 {
-    a.iter()
-        .zip(b)
-        .map(|(x, y)| (x - y).powi(2))
-        .sum::<f64>()
-        .sqrt()
 }

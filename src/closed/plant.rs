@@ -2,9 +2,9 @@
 //! executor gets qpos and qvel (with the sensor's noise), never the world's model, its
 //! obstacles or its goal. Only the judge, [`Plant::finish`], reads those, once the run is
 //! over.
-use crate::mujoco::{self, Data};
+use crate::mujoco::{self, Data, Model};
 use crate::sim::Row;
-use crate::world::geometry::ser;
+use crate::world::geometry::{dist, ser};
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::scene::Scene;
 use rand::SeedableRng;
@@ -20,6 +20,21 @@ pub struct Observation {
     pub qpos: Vec<f64>,
     /// Generalized velocities (the model's nv).
     pub qvel: Vec<f64>,
+}
+
+/// A Data of `model` in the state (`qpos`, `qvel`), forwarded: where every simulation of
+/// the closed loop starts from an observation.
+pub(crate) fn data_at<'m>(
+    model: &'m Model,
+    qpos: &[f64],
+    qvel: &[f64],
+) -> mujoco::Result<Data<'m>> {
+    let mut data = Data::new(model)?;
+    data.reset()?;
+    data.qpos_mut().copy_from_slice(qpos);
+    data.qvel_mut().copy_from_slice(qvel);
+    data.forward()?;
+    Ok(data)
 }
 
 /// The world, stepped with commands and observed; nothing else of it is visible. Its
@@ -156,20 +171,13 @@ impl<'w, const D: usize> Plant<'w, D> {
         let w = self.world;
         let tip = w.tip(&self.data);
         let base = w.actuation.measure::<D>(&self.data);
-        let dist = |a: &[f64; D], b: &[f64; D]| {
-            a.iter()
-                .zip(b)
-                .map(|(x, y)| (x - y).powi(2))
-                .sum::<f64>()
-                .sqrt()
-        };
-        let tip_error_m = dist(&tip, &w.goal_tip);
+        let tip_error_m = dist(tip, w.goal_tip);
         WorldResult {
             success: tip_error_m <= w.tolerance_m && self.at_rest && self.robot_touch.is_none(),
             goal_tip: w.goal_tip,
             final_tip: tip,
             tip_error_m,
-            base_error_m: dist(&base, &w.goal_base),
+            base_error_m: dist(base, w.goal_base),
             at_rest: self.at_rest,
             robot_contact_n: self.robot_contact_n,
             robot_touch: self.robot_touch,
