@@ -181,10 +181,13 @@ def robustness(
     robust: int = 0,
     threads: Optional[int] = None,
     time_limit: float = 60.0,
+    closed_loop: bool = False,
+    latency: Optional[float] = None,
     **options: Any,
 ) -> List[Dict[str, Any]]:
     """The CLI's `robustness` (the GIL released): a list equal to its robustness.json (per
-    scene, nominal then robust). Keywords: its flags and the scene overrides."""
+    scene, nominal then robust). Keywords: its flags and the scene overrides;
+    `closed_loop=True` runs each plan in closed loop in each held-out world too."""
 
 def bench_report(
     scene: str,

@@ -50,6 +50,12 @@ struct RobustnessFlags {
     /// Seeds per scene.
     #[arg(long, value_parser = contact_rrt::app::args::runs, default_value = "20", allow_negative_numbers = true)]
     seeds: usize,
+    /// Also run every verified plan in closed loop in each held-out world.
+    #[arg(long)]
+    closed_loop: bool,
+    /// With closed_loop: the latency charged per replan, s (default: measured).
+    #[arg(long, requires = "closed_loop", value_parser = contact_rrt::app::args::non_negative, allow_negative_numbers = true)]
+    latency: Option<f64>,
 }
 
 /// The keywords of `bench(...)`.
@@ -64,7 +70,7 @@ fn bench_keys() -> Vec<&'static str> {
 fn robustness_keys() -> Vec<&'static str> {
     let mut k: Vec<&str> = SCENE_KEYS.to_vec();
     k.extend(PLAN_KEYS.iter().filter(|k| **k != "method"));
-    k.push("seeds");
+    k.extend(["seeds", "closed_loop", "latency"]);
     k
 }
 
@@ -193,7 +199,11 @@ pub fn run_robustness<'py>(
                 cfg.cancel = Some(cancel);
                 cfg.robust = a.common.robust_config(s, k);
                 contact_rrt::sim::pool::prepare(cfg.threads);
-                heldout::run(s, &cfg, &seeds, k, None, || {})
+                let closed = a.closed_loop.then(|| contact_rrt::closed::ExecConfig {
+                    latency_s: a.latency,
+                    ..contact_rrt::closed::ExecConfig::new(cfg.clone())
+                });
+                heldout::run(s, &cfg, &seeds, k, closed.as_ref(), || {})
             })?);
         }
         Ok::<_, PlanError>(all)

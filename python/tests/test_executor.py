@@ -84,3 +84,12 @@ def test_an_observation_that_does_not_fit_is_a_scene_error():
 def test_bad_executor_settings_are_scene_errors(kw, message):
     with pytest.raises(contact_rrt.SceneError, match=message):
         contact_rrt.Scene(PENDULUM).executor(**kw)
+
+
+def test_robustness_runs_the_held_out_grid_in_closed_loop_too():
+    [nominal, robust] = contact_rrt.robustness(
+        PENDULUM, seeds=1, threads=2, closed_loop=True, latency=0.02
+    )
+    for r in (nominal, robust):
+        assert r["closed_pairs_within"] == r["pairs"]
+        assert r["closed_motion_ratio"] <= 1.2
