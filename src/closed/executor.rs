@@ -5,140 +5,21 @@
 //! model, and switches to the new plan at that time. It never sees the world itself.
 use super::estimate::{self, FitParams, Seen};
 use super::plant::{data_at, Observation};
+use super::settings::{ExecConfig, ExecError, Replan};
+use super::timeline::{leg_at, Leg};
 use crate::mujoco::{self, Data};
 use crate::planner::{self, Plan, PlanConfig, PlanError};
 use crate::robust::{perturbed_scene, Perturbation};
 use crate::sim::Row;
-use crate::world::geometry::{dist, Point};
+use crate::world::geometry::dist;
 use crate::world::scene::{Scene, StartState};
 use std::time::Instant;
-
-/// How the executor runs.
-#[derive(Debug, Clone)]
-pub struct ExecConfig {
-    /// Every plan's configuration (replans get seeds of their own from its seed).
-    pub plan: PlanConfig,
-    /// Observations per second the loop gives (for the rest rule and the cooldown).
-    pub rate_hz: f64,
-    /// The latency charged per replan, s; `None`: its measured wall-clock time.
-    pub latency_s: Option<f64>,
-    /// Replan when the observed tip or X_a strays from the prediction by more than this,
-    /// m; `None`: half the scene's tolerance.
-    pub deviation_m: Option<f64>,
-    /// The observation noise the loop expects (sigma), for the rest rule.
-    pub noise_sigma: f64,
-    /// The model correction.
-    pub fit: FitParams,
-    /// Observations, at most this far back, the correction fits, s.
-    pub window_s: f64,
-    /// Replans at most.
-    pub max_replans: usize,
-    /// Wall-clock limit of one replan, s (the first plan has the plan's own).
-    pub replan_limit_s: f64,
-}
-
-impl ExecConfig {
-    /// The defaults around `plan`.
-    pub fn new(plan: PlanConfig) -> ExecConfig {
-        ExecConfig {
-            plan,
-            rate_hz: 50.0,
-            latency_s: None,
-            deviation_m: None,
-            noise_sigma: 0.0,
-            fit: FitParams::default(),
-            window_s: 3.0,
-            max_replans: 8,
-            replan_limit_s: 5.0,
-        }
-    }
-}
-
-/// One replan, for `execution.json` and Python's `ex.replans`.
-#[derive(Debug, Clone, serde::Serialize)]
-pub struct Replan {
-    /// The observation that set it off, s of world time.
-    pub t_s: f64,
-    /// Why.
-    pub reason: String,
-    /// How far the observation was from the prediction, m.
-    pub deviation_m: f64,
-    /// The latency charged, s: the new plan takes over at `t_s` plus this.
-    pub latency_s: f64,
-    /// Its measured wall-clock time, s.
-    pub wall_s: f64,
-    /// The model correction in force from it on.
-    pub correction: Perturbation,
-    /// The same, in words.
-    pub correction_label: String,
-    /// The correction's RMS distance from the observations, m, and the previous
-    /// estimate's.
-    pub fit_rms_m: f64,
-    /// The previous estimate's RMS distance, m.
-    pub previous_rms_m: f64,
-    /// Candidate worlds the correction simulated.
-    pub fit_sims: usize,
-    /// Wall-clock time of the correction, s (the rest of `wall_s` is the plan's).
-    pub fit_s: f64,
-    /// The plan was kept, not replaced: continued from the observed state on the corrected
-    /// model, it still lands (its forecast is the new prediction).
-    pub kept: bool,
-    /// Whether a plan was found (if not, the old one plays on).
-    pub planned: bool,
-    /// Why not, if not.
-    pub failure: Option<String>,
-    /// The new plan's steps.
-    pub steps: usize,
-}
 
 /// A plan is kept when its forecast on the corrected model puts the tip within this
 /// fraction of the tolerance: close enough to land, with a margin for the forecast's own
 /// error (at half the tolerance, shelves 1 cm off were replanned for nothing, and those
 /// replans cost 1.5-3x the motion).
 const KEEP_WITHIN: f64 = 0.8;
-
-/// What stops a step of the executor.
-#[derive(Debug, thiserror::Error)]
-pub enum ExecError {
-    /// The observation does not fit the model.
-    #[error("{0}")]
-    BadObservation(String),
-    /// MuJoCo failed.
-    #[error(transparent)]
-    Mujoco(#[from] mujoco::Error),
-}
-
-/// One plan of the timeline: its rows start at `t0`; it takes over at `from`.
-#[derive(Debug, Clone)]
-struct Leg<const D: usize> {
-    rows: Vec<Row<D>>,
-    t0: f64,
-    from: f64,
-    tip0: Point<D>,
-    base0: Point<D>,
-}
-
-impl<const D: usize> Leg<D> {
-    /// The row of time t (the one whose step starts at t), clamped to the plan's end.
-    fn row(&self, t: f64, dt: f64) -> &Row<D> {
-        let k = ((t - self.t0) / dt).round().max(0.0) as usize;
-        &self.rows[k.min(self.rows.len() - 1)]
-    }
-
-    /// Predicted tip and X_a at t (after the steps up to t).
-    fn predict(&self, t: f64, dt: f64) -> (Point<D>, Point<D>) {
-        let k = ((t - self.t0) / dt).round();
-        if k < 1.0 {
-            return (self.tip0, self.base0);
-        }
-        let r = &self.rows[(k as usize - 1).min(self.rows.len() - 1)];
-        (r.tip, r.base)
-    }
-
-    fn end_s(&self, dt: f64) -> f64 {
-        self.t0 + self.rows.len() as f64 * dt
-    }
-}
 
 /// The closed loop's controller.
 pub struct Executor<const D: usize> {
@@ -526,12 +407,4 @@ impl<const D: usize> Executor<D> {
             Err(e) => (None, Some(e.to_string())),
         }
     }
-}
-
-/// The leg of `legs` in force at t (the first before any took over).
-fn leg_at<const D: usize>(legs: &[Leg<D>], t: f64, dt: f64) -> &Leg<D> {
-    legs.iter()
-        .rev()
-        .find(|l| l.from <= t + 0.5 * dt)
-        .unwrap_or(&legs[0])
 }

@@ -7,7 +7,10 @@ pub mod estimate;
 mod executor;
 mod plant;
 mod run;
+mod settings;
+mod timeline;
 
-pub use executor::{ExecConfig, ExecError, Executor, Replan};
+pub use executor::Executor;
 pub use plant::{Observation, Plant, WorldResult};
 pub use run::{execute, execute_plan, open_loop, Execution, RunError};
+pub use settings::{ExecConfig, ExecError, Replan};

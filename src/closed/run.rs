@@ -1,7 +1,8 @@
 //! A closed-loop run against a simulated world, and the open-loop run of the first plan
 //! in the same world, for comparison.
-use super::executor::{ExecConfig, ExecError, Executor, Replan};
+use super::executor::Executor;
 use super::plant::{Plant, WorldResult};
+use super::settings::{ExecConfig, ExecError, Replan};
 use crate::planner::{Plan, PlanError};
 use crate::robust::Perturbation;
 use crate::world::scene::Scene;
