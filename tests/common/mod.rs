@@ -101,3 +101,14 @@ pub fn replayed_tip(model: &Path, dir: &Path) -> [f64; 3] {
         .unwrap();
     d.site_xpos(site)
 }
+
+/// Asserts that a command's output `o` is bad input as the CLI reports it: exit 2, one
+/// line on stderr containing `want`, and `out` (its --out) not created; `label` names the
+/// case in failures.
+pub fn assert_bad_input(o: &std::process::Output, want: &str, out: &Path, label: &str) {
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{label}: {err}");
+    assert_eq!(err.trim().lines().count(), 1, "{label}: {err}");
+    assert!(err.contains(want), "{label}: {err}");
+    assert!(!out.exists(), "{label} wrote {}", out.display());
+}

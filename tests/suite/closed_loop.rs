@@ -4,7 +4,7 @@
 //! friction raised; success is judged in the world alone.
 use crate::common;
 use assert_cmd::Command;
-use common::{cfg, floats, pendulum, plan_json, replayed_tip, repo};
+use common::{assert_bad_input, cfg, floats, pendulum, plan_json, replayed_tip, repo};
 use contact_rrt::closed::{self, ExecConfig, Executor, Observation, Plant};
 use contact_rrt::planner::Method;
 use contact_rrt::world::scene::{Overrides, Scene};
@@ -239,11 +239,7 @@ fn bad_execute_inputs_are_one_line_exit_2_and_nothing_written() {
             .arg(&out)
             .output()
             .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.trim_end().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(want), "{args:?}: {err}");
-        assert!(!out.exists(), "{args:?} wrote {}", out.display());
+        assert_bad_input(&o, want, &out, &format!("{args:?}"));
     }
 }
 

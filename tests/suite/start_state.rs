@@ -3,7 +3,9 @@
 //! moving and X_a inside C; a bad state is one line on stderr and exit 2, nothing written.
 use crate::common;
 use assert_cmd::Command;
-use common::{cfg, floats, pendulum, pendulum_variant, plan_json, replayed_tip, repo};
+use common::{
+    assert_bad_input, cfg, floats, pendulum, pendulum_variant, plan_json, replayed_tip, repo,
+};
 use contact_rrt::planner::{plan, Method};
 use contact_rrt::world::scene::StartState;
 use std::path::{Path, PathBuf};
@@ -259,11 +261,7 @@ fn bad_start_states_are_one_line_exit_2_and_nothing_written() {
             .arg(&out_dir)
             .output()
             .unwrap();
-        let err = String::from_utf8_lossy(&o.stderr);
-        assert_eq!(o.status.code(), Some(2), "{args:?}: {err}");
-        assert_eq!(err.trim().lines().count(), 1, "{args:?}: {err}");
-        assert!(err.contains(expected), "{args:?}: {err}");
-        assert!(!out_dir.exists(), "{args:?} wrote {}", out_dir.display());
+        assert_bad_input(&o, expected, &out_dir, &format!("{args:?}"));
     }
     // A start state is an input: never written over, even with --force.
     let f = earlier.join("plan.json");
