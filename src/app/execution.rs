@@ -108,6 +108,7 @@ pub fn world_plan<const D: usize>(world: &Scene<D>, run: &Execution<D>) -> Optio
             settle_s: f64::NAN,
             dwell_steps: 0,
             phases: RolloutPhases::default(),
+            off_path_m: 0.0,
         }),
         trajectory: c.rows.clone(),
         flown: Flown::default(),

@@ -245,7 +245,7 @@ pub fn simplify<const D: usize>(
 }
 
 /// From each waypoint, straight to the farthest later one it sees.
-fn reduce<const D: usize>(
+pub(super) fn reduce<const D: usize>(
     path: Vec<Point<D>>,
     free: &impl Fn(Point<D>, Point<D>) -> bool,
 ) -> Vec<Point<D>> {

@@ -18,10 +18,11 @@
 //! on eight suite scenes; of those arriving from the opposite side (cos < -0.5), 4 of 706
 //! did. So before anything is learned, every other uniform slot also keeps the most
 //! trailing of [`TRAIL_DRAWS`] draws: most first batches then hold such a candidate.
-use crate::sim::{Candidate, Outcome, Status};
-use crate::world::geometry::{dist, norm, sub, Point};
+use super::rrt::{self, RrtParams};
+use crate::sim::{Candidate, Deadline, Outcome, Status};
+use crate::world::geometry::{dist, norm, sub, Aabb, Point};
 use crate::world::region::{Keepout, Region};
-use rand::Rng;
+use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
 
 /// Sampler parameters.
@@ -40,7 +41,9 @@ pub struct SamplerParams {
     pub elite_fraction: f64,
     /// Use the cross-entropy refinement (false: the paper's uniform resampling). Default true.
     pub refine: bool,
-    /// Batches of straight contact phases only, before via points join. Default 4.
+    /// Batches of straight contact phases only, before via points join. Default 4. They
+    /// join after the first batch if no straight phase landed within
+    /// [`STRAIGHT_HOPELESS`] tolerances of the goal tip.
     pub straight_batches: usize,
     /// Most via points per contact phase (0 ..= 2). Default 2.
     pub max_via: usize,
@@ -73,6 +76,30 @@ pub const TRAIL_DRAWS: usize = 4;
 /// ([`Sampler::widen`]).
 pub const MAX_VIA: usize = 4;
 
+/// Draws of a corridor's end w before giving up on it ([`Sampler::corridor_via`]).
+const CORRIDOR_END_DRAWS: usize = 400;
+
+/// Ends w found, of which the one the part trails best from is kept.
+const CORRIDOR_ENDS: usize = 8;
+
+/// Straight draws judged by [`Sampler::straight_untrailing`].
+pub const UNTRAILING_PROBES: usize = 16;
+
+/// A straight contact phase whose tip ends farther than this many tolerances off says
+/// the goal needs via points: they join after the first batch (the cubby's straight
+/// phases all end with the lean mirrored, 0.73 m off).
+pub const STRAIGHT_HOPELESS: f64 = 5.0;
+
+/// The corridor's RRT: short, as its via points are only a draw.
+fn corridor_rrt() -> RrtParams {
+    RrtParams {
+        step_m: 0.1,
+        goal_bias: 0.2,
+        max_iterations: 1000,
+        shortcut_attempts: 0,
+    }
+}
+
 /// Mean and standard deviation of (p, speed, via_1, ...), each point's D coordinates.
 type Gaussian = (Vec<f64>, Vec<f64>);
 
@@ -86,6 +113,14 @@ pub struct Sampler<const D: usize = 2> {
     batches: usize,
     /// Unit vector from the actuated goal towards the goal tip: where the part should lie.
     trail: Option<Point<D>>,
+    /// The least tip error of a straight contact phase rolled out so far, m.
+    straight_best_m: f64,
+    /// [`Sampler::straight_untrailing`], judged before the first batch.
+    straight_untrailing: bool,
+    /// [`STRAIGHT_HOPELESS`] tolerances, m (set by [`Sampler::update`]): a kind of
+    /// candidate whose best came no nearer is not refined (its Gaussian would centre on
+    /// misses), but drawn afresh.
+    hopeless_m: f64,
     /// Where the motion starts and the speed limit: with it, uniform candidates are
     /// ordered by the motion they would make, the shortest first ([`Sampler::with_motion`]).
     motion: Option<(Point<D>, f64)>,
@@ -110,6 +145,9 @@ impl<const D: usize> Sampler<D> {
             goal,
             gaussians: Default::default(),
             batches: 0,
+            straight_best_m: f64::INFINITY,
+            straight_untrailing: false,
+            hopeless_m: f64::INFINITY,
             trail: None,
             motion: None,
         }
@@ -164,8 +202,13 @@ impl<const D: usize> Sampler<D> {
     /// where the part should lie, so the part trails into place; 0 without
     /// [`Sampler::with_trail`].
     pub fn trail_score(&self, c: &Candidate<D>) -> f64 {
+        self.trail_from(*c.via.last().unwrap_or(&c.p))
+    }
+
+    /// [`Sampler::trail_score`] of a last leg from `w`.
+    fn trail_from(&self, w: Point<D>) -> f64 {
         let Some(t) = self.trail else { return 0.0 };
-        let from = sub(*c.via.last().unwrap_or(&c.p), self.goal);
+        let from = sub(w, self.goal);
         let n = norm(from);
         if n < 1e-12 {
             return 0.0;
@@ -208,6 +251,46 @@ impl<const D: usize> Sampler<D> {
         via
     }
 
+    /// Via points through the corridor the part can pass hanging ([`Keepout::Part`]), the
+    /// part's free space inside C rather than the bounds at large: an end w in C with the
+    /// part clear of the obstacles and a carrier-free leg on to g, reached from p straight
+    /// or by a short RRT inside the corridor, its path reduced. None if no such w was
+    /// drawn or reached, or its path needs more than [`MAX_VIA`] points.
+    fn corridor_via<R: Rng>(
+        &self,
+        region: &Region<D>,
+        p: Point<D>,
+        rng: &mut R,
+    ) -> Option<Vec<Point<D>>> {
+        let free = |a: Point<D>, b: Point<D>| region.segment_free(a, b, Keepout::Part);
+        // Within two reaches of g, where the part is laid in place from.
+        let r = 2.0 * region.reach_m;
+        let near = Aabb {
+            min: std::array::from_fn(|k| (self.goal[k] - r).max(region.bounds.min[k])),
+            max: std::array::from_fn(|k| (self.goal[k] + r).min(region.bounds.max[k])),
+        };
+        let w = (0..CORRIDOR_END_DRAWS)
+            .map(|_| near.sample(rng))
+            .filter(|&w| {
+                region.in_contact_region(w)
+                    && free(w, w)
+                    && region.segment_free(w, self.goal, Keepout::Obstacles)
+            })
+            .take(CORRIDOR_ENDS)
+            .max_by(|&a, &b| self.trail_from(a).total_cmp(&self.trail_from(b)))?;
+        if free(p, w) {
+            return Some(vec![w]);
+        }
+        // The tree grows in the box round p and the ends' box, not the whole workspace.
+        let grow = Aabb {
+            min: std::array::from_fn(|k| near.min[k].min(p[k])),
+            max: std::array::from_fn(|k| near.max[k].max(p[k])),
+        };
+        let path = rrt::plan(p, w, &grow, &free, &corridor_rrt(), rng, Deadline::NONE).ok()?;
+        let points = rrt::reduce(path.waypoints, &free);
+        (points.len() - 1 <= MAX_VIA).then(|| points[1..].to_vec())
+    }
+
     fn uniform<R: Rng>(
         &self,
         region: &Region<D>,
@@ -215,8 +298,29 @@ impl<const D: usize> Sampler<D> {
         rng: &mut R,
     ) -> Option<Candidate<D>> {
         let [lo, hi] = self.params.speed_range_mps;
+        // Half the via candidates follow the part's corridor, half are drawn blind (a
+        // corridor of the rest posture misses a part that swings or drapes through).
+        let mut corridor = n_via > 0 && !region.part.is_empty() && rng.gen_bool(0.5);
         for _ in 0..10_000 {
             let p = region.bounds.sample(rng);
+            if corridor {
+                if !self.admissible(region, p, &[]) {
+                    continue;
+                }
+                // One try; on a miss the slot is drawn blind.
+                corridor = false;
+                match self.corridor_via(region, p, rng) {
+                    Some(via) if self.admissible(region, p, &via) => {
+                        return Some(Candidate {
+                            p,
+                            via,
+                            g: self.goal,
+                            speed_mps: rng.gen_range(lo..=hi),
+                        });
+                    }
+                    _ => continue,
+                }
+            }
             let via = if n_via > 0 {
                 let v = self.uniform_via(region, p, n_via, rng);
                 if v.len() != n_via
@@ -276,17 +380,43 @@ impl<const D: usize> Sampler<D> {
     /// How many via points slot `i` of the next batch has.
     fn via_count(&self, i: usize) -> usize {
         let most = self.params.max_via.min(MAX_VIA);
-        if self.batches < self.params.straight_batches || most == 0 {
+        let hopeless = self.straight_hopeless();
+        let early = hopeless || self.straight_untrailing;
+        if (self.batches < self.params.straight_batches && !early) || most == 0 {
             return 0;
         }
-        // Half straight, a quarter with one via point, a quarter with two; with more
-        // allowed (a widened draw), the last quarter takes 2.. of them in turn.
+        // Half straight (a quarter if no straight phase came near), a quarter with one via
+        // point (half), a quarter with two; with more allowed (a widened draw), the last
+        // quarter takes 2.. of them in turn.
         match i % 4 {
-            0 | 1 => 0,
-            2 => 1,
+            0 => 0,
+            1 if !hopeless => 0,
+            1 | 2 => 1,
             _ if most <= 2 => most,
             _ => 2 + (i / 4) % (most - 1),
         }
+    }
+
+    /// True once a batch was rolled out and no straight contact phase came within
+    /// [`STRAIGHT_HOPELESS`] tolerances of the goal tip.
+    fn straight_hopeless(&self) -> bool {
+        self.batches >= 1 && self.straight_best_m > self.hopeless_m
+    }
+
+    /// Whether no straight contact phase that can be drawn trails the part into place
+    /// ([`TRAILING`]; the trailing ones are those that land): judged on
+    /// [`UNTRAILING_PROBES`] uniform draws of a fixed stream (the scene's, not the
+    /// seed's). Via points then join from the first batch (the cubby, whose opening faces
+    /// the wrong way).
+    fn straight_untrailing(&self, region: &Region<D>) -> bool {
+        if self.trail.is_none() {
+            return false;
+        }
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(UNTRAILING_PROBES as u64);
+        let drawn: Vec<Candidate<D>> = (0..UNTRAILING_PROBES)
+            .filter_map(|_| self.uniform(region, 0, &mut rng))
+            .collect();
+        !drawn.is_empty() && drawn.iter().all(|c| self.trail_score(c) < TRAILING)
     }
 
     /// Widens the draw, for a search that found nothing in its batches so far and has
@@ -310,6 +440,9 @@ impl<const D: usize> Sampler<D> {
         region: &Region<D>,
         rng: &mut R,
     ) -> Option<Vec<Candidate<D>>> {
+        if self.batches == 0 {
+            self.straight_untrailing = self.straight_untrailing(region);
+        }
         let explore = self.params.batch_size / 4;
         let trail_first =
             self.params.trail_first && (self.trail.is_some() || self.motion.is_some());
@@ -372,6 +505,12 @@ impl<const D: usize> Sampler<D> {
         tolerance_m: f64,
         funnel: bool,
     ) {
+        for (c, o) in batch.iter().zip(outcomes) {
+            if c.via.is_empty() {
+                self.straight_best_m = self.straight_best_m.min(o.tip_error_m);
+            }
+        }
+        self.hopeless_m = STRAIGHT_HOPELESS * tolerance_m;
         if !self.params.refine || batch.is_empty() {
             return;
         }
@@ -387,7 +526,13 @@ impl<const D: usize> Sampler<D> {
             } else {
                 o.tip_error_m
             };
-            tip + o.base_error_m + unsettled
+            // A contact phase that knocked the carrier off its path struck the part.
+            let struck = if o.off_path_m > tolerance_m {
+                tolerance_m
+            } else {
+                0.0
+            };
+            tip + o.base_error_m + unsettled + struck
         };
         for n_via in 0..=MAX_VIA {
             let mut order: Vec<usize> = (0..batch.len())
@@ -411,7 +556,9 @@ impl<const D: usize> Sampler<D> {
                     v
                 })
                 .collect();
-            if elite.is_empty() {
+            // No candidate of this kind came near: its Gaussian would centre on misses.
+            let near = outcomes[order[0]].tip_error_m <= self.hopeless_m || tolerance_m <= 0.0;
+            if elite.is_empty() || !near {
                 continue;
             }
             let dim = elite[0].len();
@@ -503,6 +650,7 @@ mod tests {
             reach_m: 0.05,
             carrier: Vec::new(),
             reachable: None,
+            part: Vec::new(),
         }
     }
 

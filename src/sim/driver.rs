@@ -9,7 +9,7 @@ use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use super::tape::Tape;
 use crate::mujoco::{self, Data};
 use crate::world::damping::{ActiveDamping, SwingDamper};
-use crate::world::geometry::{de, dist, ser, Point};
+use crate::world::geometry::{de, dist, dist_point_segment, ser, Point};
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::scene::{Scene, Touch};
 use crate::world::schedule::Schedule;
@@ -57,6 +57,10 @@ pub struct Sim<'a, 'm, const D: usize> {
     decided: Option<String>,
     /// The last recorded row still needs its state's poses (see [`Sim::step`]).
     pending: bool,
+    /// The commanded polyline X_a is watched against ([`Sim::watch_path`]).
+    path: Option<Vec<Point<D>>>,
+    /// The farthest X_a has been from `path`, m.
+    off_path_m: f64,
 }
 
 impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
@@ -99,7 +103,15 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             worst_touch: None,
             decided: None,
             pending: false,
+            path: None,
+            off_path_m: 0.0,
         }
+    }
+
+    /// From now on, measures how far X_a strays from the polyline `path` (reported in
+    /// the outcome's `off_path_m`): a rollout's screen for a part struck into place.
+    pub fn watch_path(&mut self, path: Vec<Point<D>>) {
+        self.path = Some(path);
     }
 
     /// Records every step from now on (as the whole-plan simulation does).
@@ -138,6 +150,14 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             return Err(e.into());
         }
         self.steps += 1;
+        if let Some(path) = &self.path {
+            let x: Point<D> = self.scene.actuation.measure(self.data);
+            let d = path
+                .windows(2)
+                .map(|w| dist_point_segment(x, w[0], w[1]))
+                .fold(f64::INFINITY, f64::min);
+            self.off_path_m = self.off_path_m.max(d);
+        }
         if let Some(t) = self.tape {
             t.push(self.data.ctrl());
         }
@@ -547,6 +567,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
             settle_s: f64::NAN,
             dwell_steps: 0,
             phases: RolloutPhases::settle_only(self.steps),
+            off_path_m: self.off_path_m,
         }
     }
 

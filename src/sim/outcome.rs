@@ -104,6 +104,11 @@ pub struct Outcome<const D: usize = 2> {
     /// Steps by phase (a run stopped early counts its steps in the phase it stopped in;
     /// whole-plan runs count everything as settle).
     pub phases: RolloutPhases,
+    /// The farthest X_a left the contact phase's commanded polyline, m, from the start
+    /// of the motion on (0 where not watched: [`crate::sim::Sim::watch_path`]). A part
+    /// struck into the obstacle knocks the carrier off its path.
+    #[serde(default)]
+    pub off_path_m: f64,
 }
 
 impl<const D: usize> Outcome<D> {
@@ -124,6 +129,7 @@ impl<const D: usize> Outcome<D> {
             settle_s: f64::NAN,
             dwell_steps: 0,
             phases: RolloutPhases::settle_only(steps),
+            off_path_m: 0.0,
         }
     }
 
@@ -165,6 +171,7 @@ impl<const D: usize> Outcome<D> {
             settle_s,
             dwell_steps: 0,
             phases: RolloutPhases::default(),
+            off_path_m: 0.0,
         }
     }
 }

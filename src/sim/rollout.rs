@@ -162,6 +162,7 @@ fn run_candidate<'a, const D: usize>(
         }
         dwell = sim.steps;
         dwell_end = Some(sim.steps);
+        sim.watch_path(c.polyline());
         sim.follow(law)?;
         motion_end = Some(sim.steps);
         arrival = sim.tip_error_now()?;

@@ -12,6 +12,10 @@ pub enum Keepout {
     /// The obstacles, kept off the carrier's own geoms only (the baseline, which ignores
     /// the part, and the contact phase, which enters C on purpose).
     Obstacles,
+    /// The obstacles, kept off the carrier and off the part hanging in its rest posture
+    /// ([`Region::part`]): the corridor inside C that the part can pass through (the
+    /// contact phase's via points).
+    Part,
 }
 
 /// The actuated space of one scene.
@@ -28,6 +32,9 @@ pub struct Region<const D: usize = 2> {
     pub carrier: Vec<Ball>,
     /// Where the actuation can reach (None: everywhere in bounds).
     pub reachable: Option<Grid<D>>,
+    /// The part in its rest posture as balls around the X_a point (empty: unknown, and
+    /// [`Keepout::Part`] is then [`Keepout::Obstacles`]).
+    pub part: Vec<Ball>,
 }
 
 impl<const D: usize> Region<D> {
@@ -44,6 +51,11 @@ impl<const D: usize> Region<D> {
                 b
             }
             Keepout::Obstacles => self.carrier.clone(),
+            Keepout::Part => {
+                let mut b = self.carrier.clone();
+                b.extend(self.part.iter().copied());
+                b
+            }
         }
     }
 
@@ -101,10 +113,14 @@ impl<const D: usize> Region<D> {
     /// True if no ball of the keep-out set, swept along ab, meets an obstacle (exact:
     /// segment-to-solid distances).
     fn clear(&self, a: Point<D>, b: Point<D>, k: Keepout) -> bool {
-        self.balls(k).iter().all(|ball| {
-            self.obstacles
-                .iter()
-                .all(|o| o.distance_segment(a, b, ball.offset) > ball.radius)
+        let balls = self.balls(k);
+        // Many balls (the part's): one ball round them all clears an obstacle far away.
+        let bound = (balls.len() > 4).then(|| enclosing(&balls));
+        self.obstacles.iter().all(|o| {
+            bound.is_some_and(|e| o.distance_segment(a, b, e.offset) > e.radius)
+                || balls
+                    .iter()
+                    .all(|ball| o.distance_segment(a, b, ball.offset) > ball.radius)
         })
     }
 
@@ -122,4 +138,18 @@ impl<const D: usize> Region<D> {
     pub fn path_free(&self, points: &[Point<D>], k: Keepout) -> bool {
         points.windows(2).all(|w| self.segment_free(w[0], w[1], k))
     }
+}
+
+/// A ball enclosing `balls` (about their centroid; not the least one).
+fn enclosing(balls: &[Ball]) -> Ball {
+    let n = balls.len() as f64;
+    let c: [f64; 3] = std::array::from_fn(|k| balls.iter().map(|b| b.offset[k]).sum::<f64>() / n);
+    let radius = balls
+        .iter()
+        .map(|b| {
+            let d = (0..3).map(|k| (b.offset[k] - c[k]).powi(2)).sum::<f64>();
+            d.sqrt() + b.radius
+        })
+        .fold(0.0, f64::max);
+    Ball { offset: c, radius }
 }

@@ -17,6 +17,7 @@ mod careless_user;
 mod cli_errors;
 mod closed_loop;
 mod collision_rules;
+mod corridor;
 mod decisive;
 mod executable;
 mod flown;

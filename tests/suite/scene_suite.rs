@@ -109,10 +109,6 @@ fn the_cubby_needs_a_via_point_and_gets_one() {
         check_plan(&scene, "cubby", &p);
         let c = p.candidate.unwrap();
         assert!(!c.via.is_empty(), "seed {seed}: a straight contact phase");
-        assert!(
-            p.stats.batches > 4,
-            "via points only join after the straight batches"
-        );
     }
 }
 

@@ -72,7 +72,10 @@ fn every_tree_and_path_edge_in_three_dimensions_stays_outside_c() {
     for seed in 0..6 {
         let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
         assert!(p.success, "seed {seed}: {:?}", p.failure);
-        let path = &p.waypoints[..p.waypoints.len() - 1]; // the last leg p -> g enters C
+        // The contact phase, from p through its via points to g, enters C.
+        let c = p.candidate.as_ref().unwrap();
+        let path = &p.waypoints[..p.waypoints.len() - 1 - c.via.len()];
+        assert_eq!(path.last(), Some(&c.p), "seed {seed}");
         let edges: Vec<_> = p
             .tree
             .edges()

@@ -7,7 +7,7 @@
 //!   orientation held, reached by damped least-squares IK on the site's Jacobian (computed
 //!   on the arm's own chain of bodies, [`chain`]), the joint targets going to joint
 //!   position actuators (the UR5).
-use crate::mujoco::{self, Data, JointType, Model, ObjType};
+use crate::mujoco::{self, Data, GeomType, JointType, Model, ObjType};
 use crate::world::geometry::{lift, project, Aabb, Ball, Grid, Point};
 
 pub mod chain;
@@ -399,6 +399,39 @@ impl Actuation {
         (reach, discs)
     }
 
+    /// The part's colliding geoms in `data`'s pose (its rest posture, hanging) as balls
+    /// around X_a: a capsule or cylinder as balls along its axis, a box or ellipsoid along
+    /// its longest axis, anything else as its bounding sphere. The balls, spaced at most
+    /// their radius apart, cover the geom: a leg swept with them keeps the hanging part
+    /// off the obstacles (the contact phase's corridor, `Keepout::Part`).
+    pub fn part_balls(&self, model: &Model, data: &Data) -> Vec<Ball> {
+        let origin = self.anchor(data);
+        let mut balls = Vec::new();
+        for g in 0..model.ngeom() {
+            let (contype, conaffinity) = model.geom_contact_bits(g);
+            if !self.in_part(model, model.geom_body(g)) || (contype | conaffinity) == 0 {
+                continue;
+            }
+            let (half, radius, axis) = geom_axis(model, data, g);
+            let c = data.geom_xpos(g);
+            // A ball of radius r spaced s apart covers the radius sqrt(r^2 - s^2/4):
+            // spaced r apart, inflated by 1/cos(30°) to cover r.
+            let n = (2.0 * half / radius).ceil().max(0.0) as usize;
+            for i in 0..=n {
+                let s = if n == 0 {
+                    0.0
+                } else {
+                    -half + 2.0 * half * i as f64 / n as f64
+                };
+                balls.push(Ball {
+                    offset: std::array::from_fn(|k| c[k] + s * axis[k] - origin[k]),
+                    radius: radius * 1.155,
+                });
+            }
+        }
+        balls
+    }
+
     /// True if `body` is below the carrier in the tree.
     fn below_carrier(&self, model: &Model, mut body: usize) -> bool {
         while body != 0 {
@@ -422,6 +455,28 @@ impl Actuation {
     /// joints of its own.
     pub fn in_part(&self, model: &Model, body: usize) -> bool {
         self.below_carrier(model, body) && !self.rigid_with_carrier(model, body)
+    }
+}
+
+/// Geom `g`'s half length along its long axis, the radius around that axis, and the axis
+/// in the world (see [`Actuation::part_balls`]).
+fn geom_axis(model: &Model, data: &Data, g: usize) -> (f64, f64, [f64; 3]) {
+    let size = model.geom_size(g);
+    let m = data.geom_xmat(g);
+    // Local axis k in the world: column k of the row-major rotation.
+    let column = |k: usize| [m[k], m[3 + k], m[6 + k]];
+    match model.geom_type(g) {
+        GeomType::Capsule | GeomType::Cylinder => (size[1], size[0], column(2)),
+        GeomType::Box | GeomType::Ellipsoid => {
+            let k = (0..3).fold(0, |best, j| if size[j] > size[best] { j } else { best });
+            let across = (0..3)
+                .filter(|&j| j != k)
+                .map(|j| size[j] * size[j])
+                .sum::<f64>();
+            (size[k], across.sqrt(), column(k))
+        }
+        GeomType::Sphere => (0.0, size[0], [0.0, 0.0, 1.0]),
+        _ => (0.0, model.geom_rbound(g), [0.0, 0.0, 1.0]),
     }
 }
 

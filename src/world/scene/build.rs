@@ -63,6 +63,7 @@ impl<const D: usize> Scene<D> {
             reach_m: 0.0,
             carrier,
             reachable,
+            part: Vec::new(),
         };
         st.check_start_free(&actuation, &region)?;
 
@@ -74,6 +75,7 @@ impl<const D: usize> Scene<D> {
         actuation.set_rest_posture(&initial_qpos);
         actuation.place(&mut data, start).map_err(|e| st.mj(e))?;
         region.reach_m = st.part_reach(&data, &actuation)?;
+        region.part = actuation.part_balls(&model, &data);
         drop(data);
 
         let nv = model.nv();

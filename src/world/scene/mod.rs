@@ -418,6 +418,7 @@ impl<const D: usize> Scene<D> {
                     let q = data.qpos().to_vec();
                     self.actuation.set_rest_posture(&q);
                     self.region.reach_m = reach;
+                    self.region.part = self.actuation.part_balls(model, &data);
                     self.escape = Some(e);
                     return Ok(());
                 }
