@@ -80,8 +80,11 @@ pub const VARIANTS: [Variant; 6] = [
 /// polished ([`RealState::polish`]).
 pub const POLISH_ABOVE: f64 = 0.1;
 
-/// The moves of the end tried, as fractions of the tip's error (against it).
-pub const POLISH_GAINS: [f64; 4] = [1.0, 0.6, 1.6, 2.4];
+/// The moves of the end tried, as fractions of the tip's error (against it), at most half
+/// the tolerance: one round of a 2-thread pool. Of [1.0, 0.6, 1.6, 2.4] (two rounds), 1.6
+/// laid the tip closest on 20 of 20 pendulum seeds (capped at half the tolerance, as 2.4)
+/// and 6 of 10 UR5 seeds, 1.0 on the rest.
+pub const POLISH_GAINS: [f64; 2] = [1.6, 1.0];
 
 /// The least gain, as a fraction of the tip's error, for which a polished end is kept.
 pub const POLISH_GAIN_MIN: f64 = 0.1;
