@@ -142,21 +142,20 @@ impl RealState {
             && Flown::measure(waypoints, &v.rows, v.phases, v.effort.clone()).max_deviation_m <= tol
     }
 
-    /// `c`'s contact phase tried again from the state `v` reached at p (`variants`, a
-    /// prefix of [`VARIANTS`], over the pool, up to the first accepted): that
-    /// simulation, with the candidate as flown.
+    /// `c`'s contact phase tried again from the state `v` reached at p ([`VARIANTS`],
+    /// over the pool, up to the first accepted): that simulation, with the candidate as
+    /// flown.
     fn refine<const D: usize>(
         &self,
         scene: &Scene<D>,
         c: &Candidate<D>,
         v: &Verified<D>,
         waypoints: &[Point<D>],
-        variants: &[Variant],
         deadline: Deadline,
     ) -> Option<(Verified<D>, Wait)> {
         let at = v.at_p.as_ref()?;
         let tol = scene.tolerance_m;
-        let runs: Vec<(Candidate<D>, Variant)> = variants
+        let runs: Vec<(Candidate<D>, Variant)> = VARIANTS
             .iter()
             .map(|&variant| (c.clone(), variant))
             .collect();
@@ -182,11 +181,11 @@ impl RealState {
         });
         let (i, mut r) = runs.into_iter().nth(pick)?;
         r.refined = Some(Candidate {
-            speed_mps: c.speed_mps * variants[i].speed_factor,
+            speed_mps: c.speed_mps * VARIANTS[i].speed_factor,
             ..c.clone()
         });
         r.retries = tried;
-        Some((r, variants[i].wait))
+        Some((r, VARIANTS[i].wait))
     }
 
     /// The whole-plan simulation from its state at p `at`, gone on as each of `runs`
@@ -329,22 +328,13 @@ impl<const D: usize> Policy<D> for RealState {
             self.last_gentle = true;
             return Ok(Ok(polished(self, c, Wait::None, v)));
         }
-        // A plan on its path that presses harder than gentle tries one round of the pool's
-        // variants for a gentler one (a cubby's part must press hard: all six cost six
-        // whole contact phases); a miss tries them all.
-        let on_path = self.accepts(&v, &waypoints, tol, false);
-        let variants = if on_path {
-            &VARIANTS[..self.threads.clamp(1, VARIANTS.len())]
-        } else {
-            &VARIANTS[..]
-        };
-        let refined = self.refine(scene, c, &v, &waypoints, variants, deadline);
+        let refined = self.refine(scene, c, &v, &waypoints, deadline);
         // A plan on its path but pressing harder than gentle is kept over its refinements
         // only when none of them is gentle.
         let gentle_refined = refined
             .as_ref()
             .is_some_and(|(r, _)| self.accepts(r, &waypoints, tol, true));
-        if !gentle_refined && on_path {
+        if !gentle_refined && self.accepts(&v, &waypoints, tol, false) {
             self.last_gentle = true;
             return Ok(Ok(v));
         }

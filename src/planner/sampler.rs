@@ -20,7 +20,7 @@
 //! trailing of [`TRAIL_DRAWS`] draws: most first batches then hold such a candidate.
 use super::rrt::{self, RrtParams};
 use crate::sim::{Candidate, Deadline, Outcome, Status};
-use crate::world::geometry::{dist, norm, sub, Aabb, Point};
+use crate::world::geometry::{dist, norm, sub, Aabb, Grid, Point};
 use crate::world::region::{Keepout, Region};
 use rand::{Rng, SeedableRng};
 use rand_distr::{Distribution, StandardNormal};
@@ -82,7 +82,18 @@ const CORRIDOR_END_DRAWS: usize = 400;
 /// Ends w found, of which the one the part trails best from is kept.
 const CORRIDOR_ENDS: usize = 8;
 
-/// Straight draws judged by [`Sampler::straight_untrailing`].
+/// What the straight contact phases of a scene can do ([`Sampler::probe_straight`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Straight {
+    /// Some trail the part into place: they go first, via points join later.
+    Trailing,
+    /// None does: via points join from the first batch.
+    Untrailing,
+    /// None can be drawn (the leg p -> g is blocked from every p): only via points.
+    None,
+}
+
+/// Straight draws judged by [`Sampler::probe_straight`].
 pub const UNTRAILING_PROBES: usize = 16;
 
 /// A straight contact phase whose tip ends farther than this many tolerances off says
@@ -115,8 +126,10 @@ pub struct Sampler<const D: usize = 2> {
     trail: Option<Point<D>>,
     /// The least tip error of a straight contact phase rolled out so far, m.
     straight_best_m: f64,
-    /// [`Sampler::straight_untrailing`], judged before the first batch.
-    straight_untrailing: bool,
+    /// [`Sampler::probe_straight`], judged before the first batch.
+    straight: Straight,
+    /// Where a path from the start outside C reaches ([`Sampler::avoid_pockets`]).
+    reached: Option<Grid<D>>,
     /// [`STRAIGHT_HOPELESS`] tolerances, m (set by [`Sampler::update`]): a kind of
     /// candidate whose best came no nearer is not refined (its Gaussian would centre on
     /// misses), but drawn afresh.
@@ -146,7 +159,8 @@ impl<const D: usize> Sampler<D> {
             gaussians: Default::default(),
             batches: 0,
             straight_best_m: f64::INFINITY,
-            straight_untrailing: false,
+            straight: Straight::Trailing,
+            reached: None,
             hopeless_m: f64::INFINITY,
             trail: None,
             motion: None,
@@ -219,9 +233,7 @@ impl<const D: usize> Sampler<D> {
     /// True if p is in the band just outside C and the contact phase through `via` keeps
     /// the carrier off the obstacles (the part may enter C; the robot may not).
     fn admissible(&self, region: &Region<D>, p: Point<D>, via: &[Point<D>]) -> bool {
-        let d = region.obstacle_distance(p);
-        if !(region.in_bounds(p) && d > region.reach_m && d <= region.reach_m + self.params.band_m)
-        {
+        if !self.in_band(region, p) {
             return false;
         }
         let mut path = vec![p];
@@ -230,7 +242,36 @@ impl<const D: usize> Sampler<D> {
         region.path_free(&path, Keepout::Obstacles)
     }
 
-    /// Via points drawn uniformly in the bounds, each closer to g than the point before.
+    /// True if p is in the band just outside C, and not in a pocket the path from the
+    /// start cannot enter ([`Sampler::avoid_pockets`]).
+    fn in_band(&self, region: &Region<D>, p: Point<D>) -> bool {
+        let d = region.obstacle_distance(p);
+        region.in_bounds(p)
+            && d > region.reach_m
+            && d <= region.reach_m + self.params.band_m
+            && self
+                .reached
+                .as_ref()
+                .is_none_or(|g| !region.in_pocket(g, p))
+    }
+
+    /// From now on, draws no p in a pocket outside C that no path from `from` enters
+    /// ([`Region::reached_outside_c`]): told when an RRT to a pseudo goal found no path
+    /// (where a drawn p lies beyond C from the start, each such RRT runs to its cap).
+    pub fn avoid_pockets(&mut self, region: &Region<D>, from: Point<D>) {
+        if self.reached.is_none() {
+            self.reached = Some(region.reached_outside_c(from));
+        }
+    }
+
+    /// How much farther from g than the point before a via point may lie: half the
+    /// part's reach (a rope carried over a bar to the far side of the goal first).
+    fn via_slack(region: &Region<D>) -> f64 {
+        0.5 * region.reach_m
+    }
+
+    /// Via points drawn uniformly in the bounds, each no farther from g than the point
+    /// before, give or take [`Sampler::via_slack`].
     fn uniform_via<R: Rng>(
         &self,
         region: &Region<D>,
@@ -243,7 +284,7 @@ impl<const D: usize> Sampler<D> {
         for _ in 0..n {
             let w = region.bounds.sample(rng);
             via.push(w);
-            if dist(w, self.goal) > dist(from, self.goal) {
+            if dist(w, self.goal) > dist(from, self.goal) + Self::via_slack(region) {
                 break; // rejected below: the list is then short
             }
             from = w;
@@ -301,10 +342,12 @@ impl<const D: usize> Sampler<D> {
         // Half the via candidates follow the part's corridor, half are drawn blind (a
         // corridor of the rest posture misses a part that swings or drapes through).
         let mut corridor = n_via > 0 && !region.part.is_empty() && rng.gen_bool(0.5);
+
         for _ in 0..10_000 {
             let p = region.bounds.sample(rng);
             if corridor {
-                if !self.admissible(region, p, &[]) {
+                // The straight leg p -> g may be blocked: the corridor goes round.
+                if !self.in_band(region, p) {
                     continue;
                 }
                 // One try; on a miss the slot is drawn blind.
@@ -323,8 +366,9 @@ impl<const D: usize> Sampler<D> {
             }
             let via = if n_via > 0 {
                 let v = self.uniform_via(region, p, n_via, rng);
+                let last = *v.last().expect("n_via > 0");
                 if v.len() != n_via
-                    || dist(*v.last().expect("n_via > 0"), self.goal) > dist(p, self.goal)
+                    || dist(last, self.goal) > dist(p, self.goal) + Self::via_slack(region)
                 {
                     continue;
                 }
@@ -381,9 +425,13 @@ impl<const D: usize> Sampler<D> {
     fn via_count(&self, i: usize) -> usize {
         let most = self.params.max_via.min(MAX_VIA);
         let hopeless = self.straight_hopeless();
-        let early = hopeless || self.straight_untrailing;
+        let early = hopeless || self.straight != Straight::Trailing;
         if (self.batches < self.params.straight_batches && !early) || most == 0 {
             return 0;
+        }
+        if self.straight == Straight::None {
+            // No straight phase can be drawn: every slot goes round.
+            return 1 + i % most;
         }
         // Half straight (a quarter if no straight phase came near), a quarter with one via
         // point (half), a quarter with two; with more allowed (a widened draw), the last
@@ -403,20 +451,24 @@ impl<const D: usize> Sampler<D> {
         self.batches >= 1 && self.straight_best_m > self.hopeless_m
     }
 
-    /// Whether no straight contact phase that can be drawn trails the part into place
-    /// ([`TRAILING`]; the trailing ones are those that land): judged on
-    /// [`UNTRAILING_PROBES`] uniform draws of a fixed stream (the scene's, not the
-    /// seed's). Via points then join from the first batch (the cubby, whose opening faces
-    /// the wrong way).
-    fn straight_untrailing(&self, region: &Region<D>) -> bool {
-        if self.trail.is_none() {
-            return false;
-        }
+    /// What straight contact phases can be drawn: whether none trails the part into place
+    /// ([`TRAILING`]; the trailing ones are those that land), or none can be drawn at all
+    /// (the leg p -> g blocked from every p, as under a deep lip): judged on up to
+    /// [`UNTRAILING_PROBES`] uniform draws of a fixed stream (the scene's, not the seed's).
+    /// Via points then join from the first batch (the cubby, whose opening faces the wrong
+    /// way).
+    fn probe_straight(&self, region: &Region<D>) -> Straight {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(UNTRAILING_PROBES as u64);
-        let drawn: Vec<Candidate<D>> = (0..UNTRAILING_PROBES)
-            .filter_map(|_| self.uniform(region, 0, &mut rng))
-            .collect();
-        !drawn.is_empty() && drawn.iter().all(|c| self.trail_score(c) < TRAILING)
+        for _ in 0..UNTRAILING_PROBES {
+            match self.uniform(region, 0, &mut rng) {
+                None => return Straight::None,
+                Some(c) if self.trail.is_none() || self.trail_score(&c) >= TRAILING => {
+                    return Straight::Trailing
+                }
+                Some(_) => {}
+            }
+        }
+        Straight::Untrailing
     }
 
     /// Widens the draw, for a search that found nothing in its batches so far and has
@@ -441,7 +493,7 @@ impl<const D: usize> Sampler<D> {
         rng: &mut R,
     ) -> Option<Vec<Candidate<D>>> {
         if self.batches == 0 {
-            self.straight_untrailing = self.straight_untrailing(region);
+            self.straight = self.probe_straight(region);
         }
         let explore = self.params.batch_size / 4;
         let trail_first =
@@ -462,7 +514,12 @@ impl<const D: usize> Sampler<D> {
                     _ => {
                         // Before anything is learned, every other uniform slot keeps the
                         // best trailing of a few draws, so the first batch holds some.
-                        let tries = if trail_first && self.gaussians[n_via].is_none() && i % 2 == 1
+                        // Straight slots only: a via draw costs more, and a corridor's end
+                        // is already the best trailing of several.
+                        let tries = if trail_first
+                            && n_via == 0
+                            && self.gaussians[n_via].is_none()
+                            && i % 2 == 1
                         {
                             TRAIL_DRAWS
                         } else {
@@ -723,9 +780,11 @@ mod tests {
             assert!(via.iter().all(|&v| region.bounds.contains(v)));
             let mut chain = vec![p];
             chain.extend(&via);
+            // Half the reach farther is allowed (the open region's reach is 0.05 m).
+            let slack = 0.5 * region.reach_m;
             let closer: Vec<bool> = chain
                 .windows(2)
-                .map(|w| dist(w[1], GOAL) <= dist(w[0], GOAL))
+                .map(|w| dist(w[1], GOAL) <= dist(w[0], GOAL) + slack)
                 .collect();
             if via.len() == 2 && closer[1] {
                 full += 1;

@@ -138,6 +138,79 @@ impl<const D: usize> Region<D> {
     pub fn path_free(&self, points: &[Point<D>], k: Keepout) -> bool {
         points.windows(2).all(|w| self.segment_free(w[0], w[1], k))
     }
+
+    /// The cells of a grid over the bounds (at most [`MAX_FLOOD_CELLS`] of them) reached
+    /// from `from` outside C: a flood fill over the cells' centres, neighbour to neighbour
+    /// along the axes, each step a free segment ([`Keepout::ContactRegion`]). A point
+    /// outside C whose cell's centre is outside C too but was not reached lies in a pocket
+    /// that no path from `from` outside C enters ([`Region::in_pocket`]).
+    pub fn reached_outside_c(&self, from: Point<D>) -> Grid<D> {
+        let b = &self.bounds;
+        let volume: f64 = (0..D).map(|k| b.max[k] - b.min[k]).product();
+        let cell = (volume / MAX_FLOOD_CELLS as f64)
+            .powf(1.0 / D as f64)
+            .max(0.05);
+        let mut grid = Grid::covering(b, cell);
+        let free = |a, c| self.segment_free(a, c, Keepout::ContactRegion);
+        let mut queue = std::collections::VecDeque::new();
+        // The first step goes from `from` itself to its cell's centre or a neighbour's.
+        let start = cell_of(&grid, from);
+        for c in std::iter::once(start).chain(neighbours(&grid, start)) {
+            let k = grid.index(c);
+            if !grid.ok[k] && free(from, grid.center(c)) {
+                grid.ok[k] = true;
+                queue.push_back(c);
+            }
+        }
+        while let Some(c) = queue.pop_front() {
+            for n in neighbours(&grid, c) {
+                let k = grid.index(n);
+                if !grid.ok[k] && free(grid.center(c), grid.center(n)) {
+                    grid.ok[k] = true;
+                    queue.push_back(n);
+                }
+            }
+        }
+        grid
+    }
+
+    /// True if p lies in a pocket outside C that `reached` (of
+    /// [`Region::reached_outside_c`]) shows no path enters: its cell was not reached though
+    /// the cell's centre is outside C (a cell on C's edge is given the benefit of the doubt).
+    pub fn in_pocket(&self, reached: &Grid<D>, p: Point<D>) -> bool {
+        let c = cell_of(reached, p);
+        let centre = reached.center(c);
+        !reached.ok[reached.index(c)] && self.segment_free(centre, centre, Keepout::ContactRegion)
+    }
+}
+
+/// The most cells of [`Region::reached_outside_c`]'s grid.
+pub const MAX_FLOOD_CELLS: usize = 20_000;
+
+/// The cell of `grid` holding p, clamped into the grid.
+fn cell_of<const D: usize>(grid: &Grid<D>, p: Point<D>) -> [usize; D] {
+    std::array::from_fn(|i| {
+        let c = ((p[i] - grid.min[i]) / grid.cell_m).floor().max(0.0) as usize;
+        c.min(grid.n[i] - 1)
+    })
+}
+
+/// The cells next to `c` along each axis, inside the grid.
+fn neighbours<const D: usize>(grid: &Grid<D>, c: [usize; D]) -> Vec<[usize; D]> {
+    let mut out = Vec::with_capacity(2 * D);
+    for i in 0..D {
+        if c[i] > 0 {
+            let mut n = c;
+            n[i] -= 1;
+            out.push(n);
+        }
+        if c[i] + 1 < grid.n[i] {
+            let mut n = c;
+            n[i] += 1;
+            out.push(n);
+        }
+    }
+    out
 }
 
 /// A ball enclosing `balls` (about their centroid; not the least one).

@@ -118,19 +118,22 @@ fn the_cubby_plans_within_its_first_batches_through_the_corridor() {
     }
 }
 
+/// The hard scenes planned in the test suite: all but `rope_over_bar_tight.xml`, which
+/// takes 5-17 s a plan (benched in docs/benchmarks.md, "The hard scenes").
+const HARD: [&str; 6] = [
+    "cabinet_lip",
+    "cabinet_lip_deep",
+    "chain_beam_3d",
+    "chain_beam_3d_stops",
+    "rope_over_bar",
+    "rope_over_bar_low",
+];
+
 #[test]
 fn every_hard_scene_plans_and_lands() {
-    let dir = repo("tests/scenes/hard");
-    let mut names: Vec<_> = std::fs::read_dir(&dir)
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "xml"))
-        .collect();
-    names.sort();
-    assert!(names.len() >= 4, "{names:?}");
-    for path in names {
+    for name in HARD {
+        let path = repo(&format!("tests/scenes/hard/{name}.xml"));
         let any = AnyScene::load(&path, &Overrides::default()).unwrap();
-        let name = path.file_name().unwrap().to_string_lossy().to_string();
         with_scene!(&any, scene => {
             let p = plan(scene, &common::cfg(Method::Underactuated, 0, 2)).unwrap();
             assert!(p.success, "{name}: {:?}", p.failure);
@@ -138,5 +141,50 @@ fn every_hard_scene_plans_and_lands() {
             assert!(o.tip_error_m <= scene.tolerance_m, "{name}: {o:?}");
             assert_eq!(p.max_robot_contact_n(), 0.0, "{name}: the robot touched");
         });
+    }
+}
+
+#[test]
+fn under_a_deep_lip_no_straight_phase_exists_and_via_points_go_round() {
+    let scene = Scene::load(
+        repo("tests/scenes/hard/cabinet_lip_deep.xml"),
+        &Overrides::default(),
+    )
+    .unwrap();
+    let p = plan(&scene, &common::cfg(Method::Underactuated, 0, 2)).unwrap();
+    assert!(p.success, "{:?}", p.failure);
+    let c = p.candidate.as_ref().unwrap();
+    // From any p in the band the leg straight to g runs the carrier into the lip.
+    assert!(
+        !scene
+            .region
+            .segment_free(c.p, scene.goal_base, Keepout::Obstacles),
+        "{c:?}"
+    );
+    assert!(c.via.len() >= 2, "{c:?}");
+}
+
+#[test]
+fn a_pocket_outside_c_that_no_path_enters_is_found() {
+    // Under the tight ceiling the part's reach closes C over the bar: the space beyond
+    // the table outside C is a pocket the start's side cannot reach.
+    let scene = Scene::load(
+        repo("tests/scenes/hard/rope_over_bar_tight.xml"),
+        &Overrides::default(),
+    )
+    .unwrap();
+    let r = &scene.region;
+    let reached = r.reached_outside_c(scene.start);
+    let beyond = [1.45, 1.45];
+    assert!(!r.in_contact_region(beyond));
+    assert!(r.in_pocket(&reached, beyond));
+    let near = [-0.7, 1.0];
+    assert!(!r.in_contact_region(near));
+    assert!(!r.in_pocket(&reached, near));
+    // On the default pendulum every point outside C is reached.
+    let pendulum = common::pendulum();
+    let reached = pendulum.region.reached_outside_c(pendulum.start);
+    for q in [[1.2, 1.2], [-0.5, 1.5], [1.4, 0.7]] {
+        assert!(!pendulum.region.in_pocket(&reached, q), "{q:?}");
     }
 }
