@@ -6,6 +6,7 @@
 //! "x,y,z" in a 3-D one.
 //!
 //! `cargo run --release --example probe_motion -- SCENE "x0,z0;x1,z1;..." [SPEED_MPS]`
+//! (or `"x0,y0,z0;..."` in 3-D)
 use contact_rrt::mujoco::Data;
 use contact_rrt::sim::Deadline;
 use contact_rrt::sim::Sim;
@@ -16,7 +17,10 @@ use contact_rrt::world::scene::{AnyScene, Overrides, Scene};
 fn main() -> Result<(), String> {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let [scene, path, rest @ ..] = args.as_slice() else {
-        return Err("usage: probe_motion SCENE \"x0,z0;x1,z1;...\" [SPEED_MPS]".into());
+        return Err(
+            "usage: probe_motion SCENE \"x0,z0;x1,z1;...\" (or \"x0,y0,z0;...\") [SPEED_MPS]"
+                .into(),
+        );
     };
     let speed: f64 = match rest.first() {
         Some(s) => s

@@ -3,7 +3,7 @@
 use super::verify::VerifyPhases;
 use crate::sim::effort::{ActuatorEffort, Effort};
 use crate::sim::Row;
-use crate::world::geometry::{de, dist, dist_point_segment, ser, Point};
+use crate::world::geometry::{de, dist, dist_point_polyline, ser, Point};
 
 /// The flown motion's measures (all zero / empty before any verification).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -65,14 +65,7 @@ impl<const D: usize> Flown<D> {
             part_obstacle_peak_at_s: effort.part_obstacle_peak_at_s,
             ..Flown::default()
         };
-        let off = |p: Point<D>| match waypoints {
-            [] => 0.0,
-            [only] => dist(p, *only),
-            _ => waypoints
-                .windows(2)
-                .map(|w| dist_point_segment(p, w[0], w[1]))
-                .fold(f64::INFINITY, f64::min),
-        };
+        let off = |p: Point<D>| dist_point_polyline(p, waypoints);
         for (k, r) in rows.iter().enumerate() {
             let d = if dwell.contains(&k) { 0.0 } else { off(r.base) };
             if d > f.max_deviation_m {

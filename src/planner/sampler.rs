@@ -7,6 +7,10 @@
 //! next batch from it, so far fewer rollouts are needed than with uniform resampling. The
 //! straight contact phase is tried alone first; after `straight_batches` batches without a
 //! plan, every batch also holds one- and two-via candidates, each kind refined on its own.
+//! Via points join from the first batch where no straight phase can trail the part in (or
+//! none can be drawn), and after it where none came within [`STRAIGHT_HOPELESS`]
+//! tolerances. Half the via candidates follow the part's corridor ([`Keepout::Part`]): the
+//! free space it can pass through hanging, not the bounds at large.
 //!
 //! A batch is rolled out in order and stops at its first accepted candidate, so the order
 //! matters. Candidates drawn from a refined Gaussian go first (they carry what was learned);
@@ -96,6 +100,9 @@ enum Straight {
 /// Straight draws judged by [`Sampler::probe_straight`].
 pub const UNTRAILING_PROBES: usize = 16;
 
+/// The seed of [`Sampler::probe_straight`]'s stream: the scene's judgement, not a plan's.
+const PROBE_SEED: u64 = 16;
+
 /// A straight contact phase whose tip ends farther than this many tolerances off says
 /// the goal needs via points: they join after the first batch (the cubby's straight
 /// phases all end with the lean mirrored, 0.73 m off).
@@ -126,10 +133,15 @@ pub struct Sampler<const D: usize = 2> {
     trail: Option<Point<D>>,
     /// The least tip error of a straight contact phase rolled out so far, m.
     straight_best_m: f64,
-    /// [`Sampler::probe_straight`], judged before the first batch.
+    /// [`Sampler::probe_straight`], judged before the first batch and after a widening.
     straight: Straight,
-    /// Where a path from the start outside C reaches ([`Sampler::avoid_pockets`]).
+    /// Whether `straight` was judged for the draw as it is.
+    probed: bool,
+    /// Where a path from the start outside C reaches, once a failed RRT to a p in one of
+    /// its pockets showed it of use ([`Sampler::avoid_pockets`]).
     reached: Option<Grid<D>>,
+    /// That map, computed at the first failed RRT.
+    flood: Option<Grid<D>>,
     /// [`STRAIGHT_HOPELESS`] tolerances, m (set by [`Sampler::update`]): a kind of
     /// candidate whose best came no nearer is not refined (its Gaussian would centre on
     /// misses), but drawn afresh.
@@ -160,7 +172,9 @@ impl<const D: usize> Sampler<D> {
             batches: 0,
             straight_best_m: f64::INFINITY,
             straight: Straight::Trailing,
+            probed: false,
             reached: None,
+            flood: None,
             hopeless_m: f64::INFINITY,
             trail: None,
             motion: None,
@@ -258,9 +272,15 @@ impl<const D: usize> Sampler<D> {
     /// From now on, draws no p in a pocket outside C that no path from `from` enters
     /// ([`Region::reached_outside_c`]): told when an RRT to a pseudo goal found no path
     /// (where a drawn p lies beyond C from the start, each such RRT runs to its cap).
-    pub fn avoid_pockets(&mut self, region: &Region<D>, from: Point<D>) {
-        if self.reached.is_none() {
-            self.reached = Some(region.reached_outside_c(from));
+    pub fn avoid_pockets(&mut self, region: &Region<D>, from: Point<D>, failed: Point<D>) {
+        let grid = self
+            .flood
+            .get_or_insert_with(|| region.reached_outside_c(from));
+        // Only a failure the map explains turns it on: a p of a pocket it did not reach,
+        // with somewhere reached (a start on C's edge reaches no cell's centre).
+        if self.reached.is_none() && grid.ok.iter().any(|&ok| ok) && region.in_pocket(grid, failed)
+        {
+            self.reached = Some(grid.clone());
         }
     }
 
@@ -425,7 +445,7 @@ impl<const D: usize> Sampler<D> {
     fn via_count(&self, i: usize) -> usize {
         let most = self.params.max_via.min(MAX_VIA);
         let hopeless = self.straight_hopeless();
-        let early = hopeless || self.straight != Straight::Trailing;
+        let early = self.straight != Straight::Trailing;
         if (self.batches < self.params.straight_batches && !early) || most == 0 {
             return 0;
         }
@@ -448,7 +468,7 @@ impl<const D: usize> Sampler<D> {
     /// True once a batch was rolled out and no straight contact phase came within
     /// [`STRAIGHT_HOPELESS`] tolerances of the goal tip.
     fn straight_hopeless(&self) -> bool {
-        self.batches >= 1 && self.straight_best_m > self.hopeless_m
+        self.straight_best_m.is_finite() && self.straight_best_m > self.hopeless_m
     }
 
     /// What straight contact phases can be drawn: whether none trails the part into place
@@ -458,7 +478,7 @@ impl<const D: usize> Sampler<D> {
     /// Via points then join from the first batch (the cubby, whose opening faces the wrong
     /// way).
     fn probe_straight(&self, region: &Region<D>) -> Straight {
-        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(UNTRAILING_PROBES as u64);
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(PROBE_SEED);
         for _ in 0..UNTRAILING_PROBES {
             match self.uniform(region, 0, &mut rng) {
                 None => return Straight::None,
@@ -482,6 +502,7 @@ impl<const D: usize> Sampler<D> {
         p.max_via = (p.max_via + 1).min(MAX_VIA);
         p.straight_batches = self.batches;
         self.gaussians = Default::default();
+        self.probed = false;
     }
 
     /// The next batch. `None` if the band just outside C holds no admissible point (C
@@ -492,8 +513,10 @@ impl<const D: usize> Sampler<D> {
         region: &Region<D>,
         rng: &mut R,
     ) -> Option<Vec<Candidate<D>>> {
-        if self.batches == 0 {
+        if !self.probed {
+            // Before the first batch, and again once the draw widened.
             self.straight = self.probe_straight(region);
+            self.probed = true;
         }
         let explore = self.params.batch_size / 4;
         let trail_first =
@@ -563,8 +586,14 @@ impl<const D: usize> Sampler<D> {
         funnel: bool,
     ) {
         for (c, o) in batch.iter().zip(outcomes) {
+            // A straight phase rolled out; one that never ended counts as far.
             if c.via.is_empty() {
-                self.straight_best_m = self.straight_best_m.min(o.tip_error_m);
+                let e = if o.tip_error_m.is_finite() {
+                    o.tip_error_m
+                } else {
+                    f64::MAX
+                };
+                self.straight_best_m = self.straight_best_m.min(e);
             }
         }
         self.hopeless_m = STRAIGHT_HOPELESS * tolerance_m;
@@ -614,7 +643,10 @@ impl<const D: usize> Sampler<D> {
                 })
                 .collect();
             // No candidate of this kind came near: its Gaussian would centre on misses.
-            let near = outcomes[order[0]].tip_error_m <= self.hopeless_m || tolerance_m <= 0.0;
+            let near = tolerance_m <= 0.0
+                || order
+                    .iter()
+                    .any(|&i| outcomes[i].tip_error_m <= self.hopeless_m);
             if elite.is_empty() || !near {
                 continue;
             }

@@ -400,9 +400,11 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 self.problem = Problem::RrtFailed(e.to_string());
                 // A p no path reaches is a miss to learn from, and its pocket is drawn no
                 // more.
-                outcome.tip_error_m = f64::INFINITY;
-                let from = self.scene.escape.unwrap_or(self.scene.start);
-                self.sampler.avoid_pockets(&self.scene.region, from);
+                if let rrt::RrtError::Exhausted { .. } = e {
+                    outcome.tip_error_m = f64::INFINITY;
+                    let from = self.scene.escape.unwrap_or(self.scene.start);
+                    self.sampler.avoid_pockets(&self.scene.region, from, c.p);
+                }
                 return Ok(false);
             }
         };

@@ -9,7 +9,7 @@ use super::outcome::{Outcome, RolloutPhases, Status, Stop};
 use super::tape::Tape;
 use crate::mujoco::{self, Data};
 use crate::world::damping::{ActiveDamping, SwingDamper};
-use crate::world::geometry::{de, dist, dist_point_segment, ser, Point};
+use crate::world::geometry::{de, dist, dist_point_polyline, ser, Point};
 use crate::world::rest::{Rest, RestWatch};
 use crate::world::scene::{Scene, Touch};
 use crate::world::schedule::Schedule;
@@ -152,11 +152,7 @@ impl<'a, 'm, const D: usize> Sim<'a, 'm, D> {
         self.steps += 1;
         if let Some(path) = &self.path {
             let x: Point<D> = self.scene.actuation.measure(self.data);
-            let d = path
-                .windows(2)
-                .map(|w| dist_point_segment(x, w[0], w[1]))
-                .fold(f64::INFINITY, f64::min);
-            self.off_path_m = self.off_path_m.max(d);
+            self.off_path_m = self.off_path_m.max(dist_point_polyline(x, path));
         }
         if let Some(t) = self.tape {
             t.push(self.data.ctrl());

@@ -151,6 +151,18 @@ impl<const D: usize> Aabb<D> {
     }
 }
 
+/// Distance from p to the polyline `points` (to its one point if it has one; 0 if none).
+pub fn dist_point_polyline<const D: usize>(p: Point<D>, points: &[Point<D>]) -> f64 {
+    match points {
+        [] => 0.0,
+        [only] => dist(p, *only),
+        _ => points
+            .windows(2)
+            .map(|w| dist_point_segment(p, w[0], w[1]))
+            .fold(f64::INFINITY, f64::min),
+    }
+}
+
 /// Distance from point p to segment ab.
 pub fn dist_point_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> f64 {
     let ab = sub(b, a);

@@ -19,7 +19,7 @@ fn the_pendulum_at_rest_is_covered_by_its_balls_and_nothing_else() {
     let scene = common::pendulum();
     let balls = &scene.region.part;
     assert!(!balls.is_empty());
-    // The rod hangs from X_a to 0.48 m below it, 0.02 m thick: the rod's cross-section
+    // The rod hangs from X_a to 0.48 m below it, of radius 0.02 m: the rod's cross-section
     // at every point of its axis lies inside a ball, and no ball reaches past its ends.
     for k in 0..=48 {
         let z = -0.01 * k as f64;
@@ -90,6 +90,7 @@ fn a_rollout_that_strikes_the_part_is_seen_off_its_path() {
         speed_mps: 0.52,
     };
     let o = run(&struck, &mut data);
+    assert!(o.tip_error_m < tol, "{o:?}");
     assert!(
         o.off_path_m > tol,
         "the struck part strayed only {} m",
@@ -161,7 +162,7 @@ fn under_a_deep_lip_no_straight_phase_exists_and_via_points_go_round() {
             .segment_free(c.p, scene.goal_base, Keepout::Obstacles),
         "{c:?}"
     );
-    assert!(c.via.len() >= 2, "{c:?}");
+    assert!(!c.via.is_empty(), "{c:?}");
 }
 
 #[test]
@@ -185,6 +186,7 @@ fn a_pocket_outside_c_that_no_path_enters_is_found() {
     let pendulum = common::pendulum();
     let reached = pendulum.region.reached_outside_c(pendulum.start);
     for q in [[1.2, 1.2], [-0.5, 1.5], [1.4, 0.7]] {
+        assert!(!pendulum.region.in_contact_region(q), "{q:?}");
         assert!(!pendulum.region.in_pocket(&reached, q), "{q:?}");
     }
 }

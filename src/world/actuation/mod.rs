@@ -413,10 +413,20 @@ impl Actuation {
                 continue;
             }
             let (half, radius, axis) = geom_axis(model, data, g);
+            let (half, radius) = if radius > 0.0 {
+                (half, radius)
+            } else {
+                (0.0, model.geom_rbound(g))
+            };
             let c = data.geom_xpos(g);
             // A ball of radius r spaced s apart covers the radius sqrt(r^2 - s^2/4):
-            // spaced r apart, inflated by 1/cos(30°) to cover r.
-            let n = (2.0 * half / radius).ceil().max(0.0) as usize;
+            // spaced r apart, inflated by 1/cos(30°) to cover r; a long thin geom gets at
+            // most MAX_BALLS_PER_GEOM, spaced wider and inflated to cover it.
+            let n = (2.0 * half / radius)
+                .ceil()
+                .clamp(0.0, MAX_BALLS_PER_GEOM as f64) as usize;
+            let spacing = if n == 0 { 0.0 } else { 2.0 * half / n as f64 };
+            let radius = radius.max(spacing);
             for i in 0..=n {
                 let s = if n == 0 {
                     0.0
@@ -457,6 +467,9 @@ impl Actuation {
         self.below_carrier(model, body) && !self.rigid_with_carrier(model, body)
     }
 }
+
+/// The most balls [`Actuation::part_balls`] gives one geom.
+pub const MAX_BALLS_PER_GEOM: usize = 32;
 
 /// Geom `g`'s half length along its long axis, the radius around that axis, and the axis
 /// in the world (see [`Actuation::part_balls`]).
