@@ -141,10 +141,14 @@ class Scene:
         robust: int = 0,
         threads: Optional[int] = None,
         time_limit: float = 60.0,
+        closed_loop: bool = False,
+        latency: Optional[float] = None,
         **options: Any,
     ) -> List[Dict[str, Any]]:
         """One seed of `robustness` (the GIL released): the reports (nominal, robust K;
-        `robust=0`: 4 members) of that seed alone. Keywords: those of `plan` but `method`."""
+        `robust=0`: 4 members) of that seed alone; with `closed_loop=True` also in closed
+        loop in each cell (`latency` s per replan, else measured). Keywords: those of `plan`
+        but `method`."""
 
 _Scenes = Union[_Path, Sequence[_Path]]
 _Method = Literal[
@@ -212,6 +216,8 @@ def sweep(
     methods: Union[str, Sequence[str]] = "both",
     robust: int = 0,
     cells: bool = False,
+    closed_loop: bool = False,
+    latency: Optional[float] = None,
     seed: int = 0,
     address: Optional[str] = None,
     **options: Any,

@@ -9,6 +9,7 @@ process loaded once: a worker keeps the scenes it loaded for the tasks after.
 """
 
 import json
+import math
 import os
 
 from ._contact_rrt import (
@@ -54,6 +55,23 @@ def _robustness_task(path, overrides, seed, options):
     return modes, os.getpid(), loads
 
 
+def _check_closed(cells, closed_loop, latency):
+    """sweep()'s closed-loop keywords, checked before Ray starts, as the CLI checks
+    `--closed-loop` and `--latency`."""
+    if not isinstance(closed_loop, bool):
+        raise TypeError(f"sweep(): closed_loop must be True or False, not {closed_loop!r}")
+    if closed_loop and not cells:
+        raise ValueError("sweep(closed_loop=True) runs the held-out grid: it needs cells=True")
+    if latency is None:
+        return
+    if not closed_loop:
+        raise ValueError("sweep(): latency needs closed_loop=True")
+    if isinstance(latency, bool) or not isinstance(latency, (int, float)):
+        raise TypeError(f"sweep(): latency must be a number of seconds, not {latency!r}")
+    if not math.isfinite(latency) or latency < 0:
+        raise ValueError(f"sweep(): latency must be a finite number >= 0, not {latency!r}")
+
+
 def _import_ray():
     try:
         import ray
@@ -81,6 +99,8 @@ def sweep(
     methods="both",
     robust=0,
     cells=False,
+    closed_loop=False,
+    latency=None,
     seed=0,
     address=None,
     **options,
@@ -95,7 +115,9 @@ def sweep(
     "underactuated", "baseline", a peer ("cem-pinned", ...), a group ("mpc",
     "kinodynamic", "peers", "all") or a list (bench only). `robust`: `--robust K` (for
     robustness, 0 means 4 members, as the CLI). `cells`: replay every verified plan on the
-    held-out grid of cells (the robustness job) instead of the bench. `address`: the Ray
+    held-out grid of cells (the robustness job) instead of the bench; with
+    `closed_loop=True` (and `latency=S`, else measured), also in closed loop in each cell,
+    as `robustness(closed_loop=True)`. `address`: the Ray
     cluster to join (`ray.init(address=...)`); without it, and with Ray not started yet,
     a local Ray is started (and shut down at the end). Other keywords: the options of
     `bench(...)` (scene overrides and planning flags, but `threads`: tasks use one).
@@ -103,11 +125,16 @@ def sweep(
     """
     if "threads" in options:
         raise TypeError("sweep() plans with one thread per task: it takes no 'threads'")
+    _check_closed(cells, closed_loop, latency)
     # Every argument checked as bench(...) checks it, before Ray starts.
     seed_list = check_run(scenes, seeds, seed=seed, robust=robust, **options)
     ray = _import_ray()
     overrides = {k: options.pop(k) for k in _SCENE_KEYS if k in options}
     plan_options = dict(options, robust=robust)
+    if closed_loop:
+        plan_options["closed_loop"] = True
+        if latency is not None:
+            plan_options["latency"] = latency
     method_list = _methods(methods)
     if cells and method_list != ["underactuated"] and methods not in (None, "both"):
         raise ValueError("sweep(cells=True) plans with the underactuated method only")

@@ -439,7 +439,8 @@ impl Scene {
     /// One seed of `robustness` on this scene (the GIL released): `seed` planned
     /// nominally and with an ensemble (`robust`, 0: 4 members), each verified plan
     /// replayed on the held-out grid; the two reports (nominal, robust) of that seed
-    /// alone, as a list of dicts. Keywords: those of `plan` but `method`.
+    /// alone, as a list of dicts. Keywords: those of `plan` but `method`, and
+    /// `closed_loop=True` (`latency=S`) to run each plan in closed loop in each cell too.
     #[pyo3(signature = (**options))]
     fn robustness_seed<'py>(
         &self,

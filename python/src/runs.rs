@@ -58,6 +58,36 @@ struct RobustnessFlags {
     latency: Option<f64>,
 }
 
+/// The keywords of `Scene.robustness_seed(...)`: `plan`'s but `method`, and the
+/// closed loop's, as the CLI's `robustness` flags.
+#[derive(clap::Parser, Clone)]
+#[command(name = "contact-rrt")]
+struct SeedFlags {
+    /// The scene file.
+    scene: PathBuf,
+    /// The options the planning commands share.
+    #[command(flatten)]
+    common: Common,
+    /// Also run every verified plan in closed loop in each held-out world.
+    #[arg(long)]
+    closed_loop: bool,
+    /// With closed_loop: the latency charged per replan, s (default: measured).
+    #[arg(long, requires = "closed_loop", value_parser = contact_rrt::app::args::non_negative, allow_negative_numbers = true)]
+    latency: Option<f64>,
+}
+
+/// The closed loop of a robustness run's flags: `--closed-loop [--latency S]`.
+fn closed_config(
+    closed_loop: bool,
+    latency: Option<f64>,
+    cfg: &PlanConfig,
+) -> Option<contact_rrt::closed::ExecConfig> {
+    closed_loop.then(|| contact_rrt::closed::ExecConfig {
+        latency_s: latency,
+        ..contact_rrt::closed::ExecConfig::new(cfg.clone())
+    })
+}
+
 /// The keywords of `bench(...)`.
 fn bench_keys() -> Vec<&'static str> {
     let mut k: Vec<&str> = SCENE_KEYS.to_vec();
@@ -199,10 +229,7 @@ pub fn run_robustness<'py>(
                 cfg.cancel = Some(cancel);
                 cfg.robust = a.common.robust_config(s, k);
                 contact_rrt::sim::pool::prepare(cfg.threads);
-                let closed = a.closed_loop.then(|| contact_rrt::closed::ExecConfig {
-                    latency_s: a.latency,
-                    ..contact_rrt::closed::ExecConfig::new(cfg.clone())
-                });
+                let closed = closed_config(a.closed_loop, a.latency, &cfg);
                 heldout::run(s, &cfg, &seeds, k, closed.as_ref(), || {})
             })?);
         }
@@ -332,12 +359,18 @@ impl Scene {
         py: Python<'py>,
         options: Option<&Bound<'py, PyDict>>,
     ) -> PyResult<Bound<'py, PyAny>> {
-        let keys: Vec<&str> = PLAN_KEYS
+        let mut keys: Vec<&str> = PLAN_KEYS
             .iter()
             .copied()
             .filter(|k| *k != "method")
             .collect();
-        let f = parse_flags(&self.path, options, &keys, "Scene.robustness_seed()")?;
+        keys.extend(["closed_loop", "latency"]);
+        let f: SeedFlags = parse_args(
+            std::slice::from_ref(&self.path),
+            options,
+            &keys,
+            "Scene.robustness_seed()",
+        )?;
         let k = robustness_members(f.common.robust);
         let scene = &*self.inner;
         let reports = interrupt::run(py, |cancel| {
@@ -346,7 +379,8 @@ impl Scene {
                 cfg.cancel = Some(cancel);
                 cfg.robust = f.common.robust_config(s, k);
                 contact_rrt::sim::pool::prepare(cfg.threads);
-                heldout::run(s, &cfg, &[f.common.seed], k, None, || {})
+                let closed = closed_config(f.closed_loop, f.latency, &cfg);
+                heldout::run(s, &cfg, &[f.common.seed], k, closed.as_ref(), || {})
             })
         })?
         .map_err(plan_error)?;

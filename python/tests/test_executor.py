@@ -93,3 +93,39 @@ def test_robustness_runs_the_held_out_grid_in_closed_loop_too():
     for r in (nominal, robust):
         assert r["closed_pairs_within"] == r["pairs"]
         assert r["closed_motion_ratio"] <= 1.2
+
+
+def test_one_seed_at_a_time_in_closed_loop_merges_to_the_whole_run():
+    """`Scene.robustness_seed(closed_loop=True)`, the task of `sweep(cells=True,
+    closed_loop=True)`: one seed's reports carry the closed-loop columns, and the seeds
+    merged by `robustness_report` equal the run over both."""
+    whole = contact_rrt.robustness(PENDULUM, seeds=2, threads=2, closed_loop=True, latency=0.02)
+    scene = contact_rrt.Scene(PENDULUM)
+    parts = [
+        scene.robustness_seed(seed=s, threads=1, closed_loop=True, latency=0.02) for s in (1, 0)
+    ]
+    for modes in parts:
+        assert all(m["closed_pairs_within"] is not None for m in modes)
+    merged = [contact_rrt.robustness_report(PENDULUM, [p[mode] for p in parts]) for mode in (0, 1)]
+    for m, w in zip(merged, whole):
+        for key in ("pairs", "pairs_within", "closed_pairs_within", "closed_motion_ratio"):
+            assert m[key] == w[key], key
+    # Without it, no closed-loop columns; a latency alone is refused as the CLI refuses it.
+    assert "closed_pairs_within" not in scene.robustness_seed(seed=0, threads=1)[0]
+    with pytest.raises(contact_rrt.SceneError, match="closed"):
+        scene.robustness_seed(seed=0, latency=0.02)
+
+
+@pytest.mark.parametrize(
+    "kw, error",
+    [
+        (dict(closed_loop=True), ValueError),
+        (dict(cells=True, closed_loop="yes"), TypeError),
+        (dict(cells=True, latency=0.1), ValueError),
+        (dict(cells=True, closed_loop=True, latency=-1.0), ValueError),
+        (dict(cells=True, closed_loop=True, latency="soon"), TypeError),
+    ],
+)
+def test_sweep_checks_its_closed_loop_keywords_before_ray(kw, error):
+    with pytest.raises(error):
+        contact_rrt.sweep(PENDULUM, 1, **kw)
