@@ -287,7 +287,7 @@ impl<const D: usize> Policy<D> for RealState {
     }
 
     fn admits(&self, o: &Outcome<D>) -> bool {
-        o.off_path_m <= self.tolerance_m
+        !o.struck(self.tolerance_m)
     }
 
     fn rank_key(&self, _scene: &Scene<D>, o: &Outcome<D>) -> f64 {

@@ -613,7 +613,7 @@ impl<const D: usize> Sampler<D> {
                 o.tip_error_m
             };
             // A contact phase that knocked the carrier off its path struck the part.
-            let struck = if o.off_path_m > tolerance_m {
+            let struck = if o.struck(tolerance_m) {
                 tolerance_m
             } else {
                 0.0

@@ -81,7 +81,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
             params.speed_range_mps = cfg.real_state.speed_fraction.map(|f| f * v);
             sampler = Sampler::new(params, scene.goal_base)
                 .with_trail(scene.goal_tip)
-                .with_motion(scene.escape.unwrap_or(scene.start), v);
+                .with_motion(scene.outside_c_start(), v);
         }
         Search {
             scene,
@@ -315,7 +315,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         let region = &self.scene.region;
         let free = |a, b| region.segment_free(a, b, Keepout::ContactRegion);
         let path = rrt::plan(
-            self.scene.escape.unwrap_or(self.scene.start),
+            self.scene.outside_c_start(),
             p,
             &region.bounds,
             &free,
@@ -402,7 +402,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
                 // more.
                 if let rrt::RrtError::Exhausted { .. } = e {
                     outcome.tip_error_m = f64::INFINITY;
-                    let from = self.scene.escape.unwrap_or(self.scene.start);
+                    let from = self.scene.outside_c_start();
                     self.sampler.avoid_pockets(&self.scene.region, from, c.p);
                 }
                 return Ok(false);

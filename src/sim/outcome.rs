@@ -112,6 +112,12 @@ pub struct Outcome<const D: usize = 2> {
 }
 
 impl<const D: usize> Outcome<D> {
+    /// True if X_a strayed farther than `tolerance_m` from its contact phase's path: the
+    /// part was struck into place, not laid there ([`Outcome::off_path_m`]).
+    pub fn struck(&self, tolerance_m: f64) -> bool {
+        self.off_path_m > tolerance_m
+    }
+
     /// A run that stopped early: no final state to measure.
     pub fn stopped(stop: Stop, steps: usize) -> Outcome<D> {
         Outcome {

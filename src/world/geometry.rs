@@ -236,6 +236,32 @@ impl<const D: usize> Grid<D> {
         std::array::from_fn(|i| self.min[i] + (cell[i] as f64 + 0.5) * self.cell_m)
     }
 
+    /// The cell holding p, clamped into the grid.
+    pub fn cell_clamped(&self, p: Point<D>) -> [usize; D] {
+        std::array::from_fn(|i| {
+            let c = ((p[i] - self.min[i]) / self.cell_m).floor().max(0.0) as usize;
+            c.min(self.n[i] - 1)
+        })
+    }
+
+    /// The cells next to `c` along each axis, inside the grid.
+    pub fn neighbours(&self, c: [usize; D]) -> Vec<[usize; D]> {
+        let mut out = Vec::with_capacity(2 * D);
+        for i in 0..D {
+            if c[i] > 0 {
+                let mut n = c;
+                n[i] -= 1;
+                out.push(n);
+            }
+            if c[i] + 1 < self.n[i] {
+                let mut n = c;
+                n[i] += 1;
+                out.push(n);
+            }
+        }
+        out
+    }
+
     /// True if the cell holding p is reachable (false outside the grid).
     pub fn reachable(&self, p: Point<D>) -> bool {
         let mut cell = [0; D];

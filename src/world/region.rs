@@ -154,8 +154,8 @@ impl<const D: usize> Region<D> {
         let free = |a, c| self.segment_free(a, c, Keepout::ContactRegion);
         let mut queue = std::collections::VecDeque::new();
         // The first step goes from `from` itself to its cell's centre or a neighbour's.
-        let start = cell_of(&grid, from);
-        for c in std::iter::once(start).chain(neighbours(&grid, start)) {
+        let start = grid.cell_clamped(from);
+        for c in std::iter::once(start).chain(grid.neighbours(start)) {
             let k = grid.index(c);
             if !grid.ok[k] && free(from, grid.center(c)) {
                 grid.ok[k] = true;
@@ -163,7 +163,7 @@ impl<const D: usize> Region<D> {
             }
         }
         while let Some(c) = queue.pop_front() {
-            for n in neighbours(&grid, c) {
+            for n in grid.neighbours(c) {
                 let k = grid.index(n);
                 if !grid.ok[k] && free(grid.center(c), grid.center(n)) {
                     grid.ok[k] = true;
@@ -178,7 +178,7 @@ impl<const D: usize> Region<D> {
     /// [`Region::reached_outside_c`]) shows no path enters: its cell was not reached though
     /// the cell's centre is outside C (a cell on C's edge is given the benefit of the doubt).
     pub fn in_pocket(&self, reached: &Grid<D>, p: Point<D>) -> bool {
-        let c = cell_of(reached, p);
+        let c = reached.cell_clamped(p);
         let centre = reached.center(c);
         !reached.ok[reached.index(c)] && self.segment_free(centre, centre, Keepout::ContactRegion)
     }
@@ -186,32 +186,6 @@ impl<const D: usize> Region<D> {
 
 /// The most cells of [`Region::reached_outside_c`]'s grid.
 pub const MAX_FLOOD_CELLS: usize = 20_000;
-
-/// The cell of `grid` holding p, clamped into the grid.
-fn cell_of<const D: usize>(grid: &Grid<D>, p: Point<D>) -> [usize; D] {
-    std::array::from_fn(|i| {
-        let c = ((p[i] - grid.min[i]) / grid.cell_m).floor().max(0.0) as usize;
-        c.min(grid.n[i] - 1)
-    })
-}
-
-/// The cells next to `c` along each axis, inside the grid.
-fn neighbours<const D: usize>(grid: &Grid<D>, c: [usize; D]) -> Vec<[usize; D]> {
-    let mut out = Vec::with_capacity(2 * D);
-    for i in 0..D {
-        if c[i] > 0 {
-            let mut n = c;
-            n[i] -= 1;
-            out.push(n);
-        }
-        if c[i] + 1 < grid.n[i] {
-            let mut n = c;
-            n[i] += 1;
-            out.push(n);
-        }
-    }
-    out
-}
 
 /// A ball enclosing `balls` (about their centroid; not the least one).
 fn enclosing(balls: &[Ball]) -> Ball {

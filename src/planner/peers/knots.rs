@@ -74,7 +74,7 @@ impl<'s, const D: usize> Knots<'s, D> {
     /// The first point of every peer's path: the start, or the point outside C it moves
     /// to first (the whole-plan simulation does the same).
     pub fn first_point(&self) -> Point<D> {
-        self.scene.escape.unwrap_or(self.scene.start)
+        self.scene.outside_c_start()
     }
 
     /// The state at the path's first point, simulated as [`verify`] simulates it (the

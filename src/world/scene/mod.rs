@@ -324,6 +324,11 @@ impl Scene<2> {
 }
 
 impl<const D: usize> Scene<D> {
+    /// Where paths outside C start: the start, or the point outside C it first moves to.
+    pub fn outside_c_start(&self) -> Point<D> {
+        self.escape.unwrap_or(self.start)
+    }
+
     /// The part's weight, N: its bodies' masses times gravity.
     pub fn part_weight_n(&self) -> f64 {
         let m = &self.model;

@@ -46,7 +46,7 @@ impl<const D: usize> Scene<D> {
     /// The swing after a quick move of `STEP_M` along coordinate `axis` (towards the
     /// side with room), or None if none shows.
     fn swing_along(&self, data: &mut Data, axis: usize) -> mujoco::Result<Option<Mode>> {
-        let from = self.escape.unwrap_or(self.start);
+        let from = self.outside_c_start();
         let to = [1.0, -1.0].into_iter().find_map(|sign| {
             let mut p: Point<D> = from;
             p[axis] += sign * STEP_M;
