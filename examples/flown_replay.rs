@@ -2,7 +2,9 @@
 //! controls from plan.json's initial_qpos on the scene in this build's MuJoCo and prints,
 //! per DIR, the steps at an actuator's force limit, the largest force / limit, and the
 //! largest distance of X_a off the plan's waypoints, measured as `plan.json`'s `flown`
-//! is (so plans of builds without that field can be compared with it).
+//! is (so plans of builds without that field can be compared with it). A plan whose way
+//! to p turned its corners blended is measured against the waypoints' corners here, so it
+//! reads up to a few centimetres off there.
 //!
 //! `cargo run --release --example flown_replay -- DIR...`
 use contact_rrt::mujoco::Data;
@@ -76,5 +78,5 @@ fn fly<const D: usize>(scene: &Scene<D>, json: &serde_json::Value, dir: &Path) -
         });
     }
     // No phases: every row counts (an arm's wait at p holds p; no damping moves it).
-    Flown::measure(&waypoints, &rows, VerifyPhases::default(), effort)
+    Flown::measure(&waypoints, None, &rows, VerifyPhases::default(), effort)
 }

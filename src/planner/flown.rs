@@ -49,10 +49,12 @@ impl<const D: usize> Default for Flown<D> {
 }
 
 impl<const D: usize> Flown<D> {
-    /// Measures `rows` against the commanded `waypoints`, with the run's `effort`;
+    /// Measures `rows` against the commanded `waypoints` (the way to p against
+    /// `path_curve` instead, if its corners were blended), with the run's `effort`;
     /// `phases` split the rows.
     pub fn measure(
         waypoints: &[Point<D>],
+        path_curve: Option<&[Point<D>]>,
         rows: &[Row<D>],
         phases: VerifyPhases,
         effort: Effort,
@@ -65,9 +67,16 @@ impl<const D: usize> Flown<D> {
             part_obstacle_peak_at_s: effort.part_obstacle_peak_at_s,
             ..Flown::default()
         };
-        let off = |p: Point<D>| dist_point_polyline(p, waypoints);
+        let off = |k: usize, p: Point<D>| match path_curve {
+            Some(curve) if k < phases.path => dist_point_polyline(p, curve),
+            _ => dist_point_polyline(p, waypoints),
+        };
         for (k, r) in rows.iter().enumerate() {
-            let d = if dwell.contains(&k) { 0.0 } else { off(r.base) };
+            let d = if dwell.contains(&k) {
+                0.0
+            } else {
+                off(k, r.base)
+            };
             if d > f.max_deviation_m {
                 (f.max_deviation_m, f.max_deviation_at_s, f.max_deviation_x_a) = (d, r.t, r.base);
             }
@@ -121,7 +130,7 @@ mod tests {
             contact,
             settle: 0,
         };
-        let f = Flown::measure(&path, &rows, phases(2, 0, 2), Effort::default());
+        let f = Flown::measure(&path, None, &rows, phases(2, 0, 2), Effort::default());
         assert!(
             (f.max_deviation_m - 0.1).abs() < 1e-12,
             "{}",
@@ -134,7 +143,7 @@ mod tests {
         let in_contact = dist([0.9, 0.5], [1.0, 0.6]) / 0.1;
         assert!((f.contact_peak_speed_mps - fastest).abs() < 1e-9);
         // With row 2 in the wait at p, its distance does not count.
-        let later = Flown::measure(&path, &rows, phases(2, 1, 1), Effort::default());
+        let later = Flown::measure(&path, None, &rows, phases(2, 1, 1), Effort::default());
         assert!((later.contact_peak_speed_mps - in_contact).abs() < 1e-9);
         assert!(
             (later.max_deviation_m - 0.03).abs() < 1e-12,

@@ -307,7 +307,13 @@ impl<const D: usize> Plan<D> {
         self.waypoints = waypoints;
         self.tree = tree;
         self.initial_qpos = v.initial_qpos;
-        self.flown = Flown::measure(&self.waypoints, &v.rows, v.phases, v.effort);
+        self.flown = Flown::measure(
+            &self.waypoints,
+            v.path_curve.as_deref(),
+            &v.rows,
+            v.phases,
+            v.effort,
+        );
         self.trajectory = v.rows;
         self.final_part = v.final_part;
         self.outcome = Some(v.outcome);

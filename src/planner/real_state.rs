@@ -113,9 +113,11 @@ impl RealState {
             .copied()
             .filter(|m| m.zeta < params.shape_below_zeta)
             .collect();
+        let shaper = Shaper::zv_all(&light);
         RealState {
             approach: Approach {
-                shaper: Shaper::zv_all(&light),
+                blend: shaper.is_none(),
+                shaper,
                 wait_at_p: false,
             },
             threads,
@@ -139,7 +141,15 @@ impl RealState {
         let landed = v.outcome.within(tol, tol) && v.outcome.robot_contact_n == 0.0;
         landed
             && (!gentle || v.effort.part_obstacle_peak_n <= self.gentle_n)
-            && Flown::measure(waypoints, &v.rows, v.phases, v.effort.clone()).max_deviation_m <= tol
+            && Flown::measure(
+                waypoints,
+                v.path_curve.as_deref(),
+                &v.rows,
+                v.phases,
+                v.effort.clone(),
+            )
+            .max_deviation_m
+                <= tol
     }
 
     /// `c`'s contact phase tried again from the state `v` reached at p ([`VARIANTS`],
@@ -423,5 +433,6 @@ fn from_p<const D: usize>(
     });
     let mut v = into_verified(scene, sim, settled, initial_qpos);
     v.split_at([Some(at.path_end), dwell_end, contact_end]);
+    v.path_curve = at.path_curve.clone();
     v
 }

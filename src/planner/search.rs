@@ -326,7 +326,7 @@ impl<'s, 'c, const D: usize, P: Policy<D>> Search<'s, 'c, D, P> {
         if self.policy.approach().wait_at_p {
             return path;
         }
-        // Short and of few legs: every leg starts and ends at rest.
+        // Short and of few legs: every corner costs a stop or a blend.
         path.map(|p| RrtPath {
             waypoints: rrt::simplify(p.waypoints, &free),
             ..p

@@ -49,6 +49,9 @@ pub struct Approach {
     /// Wait at p until the part is at rest (the paper's rule), or start the contact phase
     /// on arrival, from the state the simulation is in.
     pub wait_at_p: bool,
+    /// Blend the corners of an unshaped path to p ([`Scene::blended_law`]) instead of
+    /// stopping at each.
+    pub blend: bool,
 }
 
 impl Approach {
@@ -57,6 +60,7 @@ impl Approach {
         Approach {
             shaper: Shaper::none(),
             wait_at_p: true,
+            blend: false,
         }
     }
 }
@@ -72,6 +76,8 @@ pub struct AtP<const D: usize> {
     pub sim: Suspended<D>,
     /// Steps at the end of the path.
     pub path_end: usize,
+    /// [`Verified::path_curve`].
+    pub path_curve: Option<Vec<Point<D>>>,
 }
 
 /// A simulated plan.
@@ -100,6 +106,9 @@ pub struct Verified<const D: usize = 2> {
     /// For a plan whose end was moved to land the tip closer ([`super::real_state`]'s
     /// polish): the tip the unmoved plan reached, which the rollout predicted.
     pub unpolished_tip: Option<Point<D>>,
+    /// The curve X_a was commanded along to p, where it is not the waypoints' polyline
+    /// (corners blended, [`Approach::blend`]): what its flight there is measured against.
+    pub path_curve: Option<Vec<Point<D>>>,
 }
 
 impl<const D: usize> Verified<D> {
@@ -163,6 +172,8 @@ pub struct Prefix<'m, const D: usize> {
     ends: [Option<usize>; 2],
     /// The state at p, if it did not wait there.
     at_p: Option<AtP<D>>,
+    /// [`Verified::path_curve`].
+    path_curve: Option<Vec<Point<D>>>,
 }
 
 /// Runs [`verify`]'s simulation up to the contact phase; `cancel`, polled as the
@@ -193,7 +204,9 @@ pub fn prefix_approach<'m, const D: usize>(
     let initial_qpos = sim.data.qpos().to_vec();
     let mut ends = [None; 2];
     let mut at_p = None;
-    let so_far = to_path_end_shaped(scene, &mut sim, path, &approach.shaper).and_then(|_| {
+    let mut path_curve = None;
+    let so_far = to_path_end_by(scene, &mut sim, path, approach).and_then(|curve| {
+        path_curve = curve;
         ends[0] = Some(sim.steps);
         match c {
             Some(c) if approach.wait_at_p => {
@@ -204,6 +217,7 @@ pub fn prefix_approach<'m, const D: usize>(
                     state: sim.data.state(),
                     sim: sim.snapshot(),
                     path_end: sim.steps,
+                    path_curve: path_curve.clone(),
                 })
             }
             None => {}
@@ -219,6 +233,7 @@ pub fn prefix_approach<'m, const D: usize>(
         so_far,
         ends,
         at_p,
+        path_curve,
     })
 }
 
@@ -288,6 +303,7 @@ fn complete_polling<const D: usize>(
         so_far,
         ends,
         at_p,
+        path_curve,
     } = prefix;
     let _span = tracing::info_span!("verify: contact phase and settle").entered();
     let mut sim = Sim::resume(scene, &mut data, sim, deadline);
@@ -303,6 +319,7 @@ fn complete_polling<const D: usize>(
     let mut v = into_verified(scene, sim, settled, initial_qpos);
     v.split_at([ends[0], ends[1], contact_end]);
     v.at_p = at_p;
+    v.path_curve = path_curve;
     v
 }
 
@@ -348,6 +365,7 @@ pub(super) fn into_verified<const D: usize>(
         refined: None,
         retries: (0, 0),
         unpolished_tip: None,
+        path_curve: None,
     }
 }
 
@@ -357,17 +375,20 @@ pub(super) fn to_path_end<const D: usize>(
     sim: &mut Sim<'_, '_, D>,
     path: &[Point<D>],
 ) -> Result<(), Stop> {
-    to_path_end_shaped(scene, sim, path, &Shaper::none())
+    to_path_end_by(scene, sim, path, &Approach::rest()).map(|_| ())
 }
 
-/// [`to_path_end`], each leg of the path convolved with `shaper` on its own (so the
-/// command stays on the path; the move out of C is not shaped).
-pub(super) fn to_path_end_shaped<const D: usize>(
+/// [`to_path_end`] as `approach` flies the path: each leg convolved with its shaper on
+/// its own (so the command stays on the path; the move out of C is not shaped), or,
+/// unshaped, its corners blended if it says so. Where it cut a corner, the curve
+/// commanded (the move out of C first): [`Verified::path_curve`].
+pub(super) fn to_path_end_by<const D: usize>(
     scene: &Scene<D>,
     sim: &mut Sim<'_, '_, D>,
     path: &[Point<D>],
-    shaper: &Shaper,
-) -> Result<(), Stop> {
+    approach: &Approach,
+) -> Result<Option<Vec<Point<D>>>, Stop> {
+    let shaper = &approach.shaper;
     let law = |points: Vec<Point<D>>| {
         scene.law(
             points,
@@ -384,10 +405,21 @@ pub(super) fn to_path_end_shaped<const D: usize>(
             "the point outside C the start moves to",
         )?;
     }
+    if shaper.is_none() && approach.blend {
+        let law = scene.blended_law(path.to_vec())?;
+        sim.follow(&law)?;
+        if !law.cuts_corners() {
+            return Ok(None);
+        }
+        let mut curve: Vec<Point<D>> = scene.escape.map(|_| scene.start).into_iter().collect();
+        curve.extend(law.curve(crate::world::scene::blend::CHORDS));
+        return Ok(Some(curve));
+    }
     let law = law(path.to_vec())?;
     if shaper.is_none() {
-        sim.follow(&law)
+        sim.follow(&law)?;
     } else {
-        sim.follow(&law.shaped_per_leg(shaper.clone()))
+        sim.follow(&law.shaped_per_leg(shaper.clone()))?;
     }
+    Ok(None)
 }

@@ -54,6 +54,16 @@ pub fn sub<const D: usize>(a: Point<D>, b: Point<D>) -> Point<D> {
     std::array::from_fn(|i| a[i] - b[i])
 }
 
+/// The unit vector from `a` towards `b` (zero if they coincide).
+pub fn unit<const D: usize>(a: Point<D>, b: Point<D>) -> Point<D> {
+    let d = sub(b, a);
+    let n = norm(d);
+    if n == 0.0 {
+        return [0.0; D];
+    }
+    d.map(|x| x / n)
+}
+
 /// `a x b`.
 pub fn cross(a: Point<3>, b: Point<3>) -> Point<3> {
     [

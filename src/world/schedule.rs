@@ -4,11 +4,14 @@
 //! Stopping at every corner is what keeps the commanded reference within the speed and
 //! acceleration limits at every step: a profile along the total arc length turns the
 //! velocity's direction instantly at a corner (an unbounded acceleration). RRT paths are
-//! shortcut to a few legs, so the stops cost little.
-use crate::world::geometry::{dist, lerp, Point};
+//! shortcut to a few legs, so the stops cost little. Where a corner may be cut, the next
+//! leg may start while the one before slows down ([`Schedule::blended`]): both ramp gentler
+//! there, so that their sum keeps the limits, and X_a turns at speed.
+use crate::world::geometry::{dist, lerp, unit, Point};
 use crate::world::shaping::Shaper;
 
-/// One leg: a straight motion from rest to rest.
+/// One leg: a straight motion from rest to rest, speeding up at `a_in` and slowing down at
+/// `a_out` (the same but where a corner is blended, [`Schedule::blended`]).
 #[derive(Debug, Clone)]
 struct Leg<const D: usize> {
     from: Point<D>,
@@ -16,7 +19,8 @@ struct Leg<const D: usize> {
     length: f64,
     /// Peak speed (v_max, or lower for a leg too short to reach it: a triangle).
     v_peak: f64,
-    a_max: f64,
+    a_in: f64,
+    a_out: f64,
     /// Start time of the leg.
     t0: f64,
     duration: f64,
@@ -71,25 +75,62 @@ impl<const D: usize> Leg<D> {
             to,
             length: p.length,
             v_peak: p.v_peak,
-            a_max,
+            a_in: a_max,
+            a_out: a_max,
             t0,
             duration: p.duration,
         }
     }
 
+    /// A leg whose ramps differ: up at `a_in`, down at `a_out`.
+    fn ramped(from: Point<D>, to: Point<D>, v_max: f64, [a_in, a_out]: [f64; 2]) -> Leg<D> {
+        if a_in == a_out {
+            return Leg::new(from, to, v_max, a_in, 0.0);
+        }
+        let length = dist(from, to);
+        // The triangle's peak: v²/2a_in + v²/2a_out = length.
+        let v_peak = v_max.min((2.0 * length * a_in * a_out / (a_in + a_out)).sqrt());
+        let duration = if length == 0.0 {
+            0.0
+        } else {
+            length / v_peak + 0.5 * v_peak / a_in + 0.5 * v_peak / a_out
+        };
+        Leg {
+            from,
+            to,
+            length,
+            v_peak,
+            a_in,
+            a_out,
+            t0: 0.0,
+            duration,
+        }
+    }
+
+    /// Duration of the ramp down at the end, s.
+    fn ramp_out_s(&self) -> f64 {
+        self.v_peak / self.a_out
+    }
+
     /// Arc length reached at local time t.
     fn s_at(&self, t: f64) -> f64 {
-        let (v, a) = (self.v_peak, self.a_max);
+        let v = self.v_peak;
         let t = t.clamp(0.0, self.duration);
-        let t_acc = v / a;
+        let t_acc = v / self.a_in;
         if t < t_acc {
-            0.5 * a * t * t
-        } else if t <= self.duration - t_acc {
+            0.5 * self.a_in * t * t
+        } else if t <= self.duration - v / self.a_out {
             0.5 * v * t_acc + v * (t - t_acc)
         } else {
             let r = self.duration - t;
-            self.length - 0.5 * a * r * r
+            self.length - 0.5 * self.a_out * r * r
         }
+    }
+
+    /// The point reached at global time t.
+    fn at(&self, t: f64) -> Point<D> {
+        let s = self.s_at(t - self.t0);
+        lerp(self.from, self.to, (s / self.length).clamp(0.0, 1.0))
     }
 }
 
@@ -105,6 +146,8 @@ pub struct Schedule<const D: usize = 2> {
     shaper: Shaper,
     /// Each leg shaped on its own (so the command stays on the polyline), or the whole.
     per_leg: bool,
+    /// Whether a leg may start before the one before it ends ([`Schedule::blended`]).
+    overlapping: bool,
 }
 
 impl<const D: usize> Schedule<D> {
@@ -137,7 +180,107 @@ impl<const D: usize> Schedule<D> {
             duration_s: t,
             shaper: Shaper::none(),
             per_leg: false,
+            overlapping: false,
         }
+    }
+
+    /// Follows `points` at `v_max` and `a_max` with its corners blended: at corner i (the
+    /// end of leg i) the next leg starts `fractions[i]` of a ramp before the leg ends (0:
+    /// a stop there, as [`Schedule::new`]). Across a blended corner both legs ramp at
+    /// `a_max / |d_i+1 - d_i|` (at most `a_max`), so that the command, their sum, keeps
+    /// within both limits while it turns; the corner is cut by up to
+    /// `fraction² v² |d_i+1 - d_i|² / 8 a` (5 cm at 0.8 m/s and 3 m/s² round a right angle).
+    /// A whole blend saves a ramp of `a_max` at every corner; a part blend of a turn
+    /// sharper than 60° may ramp slower than it saves.
+    pub fn blended(points: Vec<Point<D>>, v_max: f64, a_max: f64, fractions: &[f64]) -> Self {
+        assert!(v_max > 0.0 && a_max > 0.0);
+        let mut pts = points.clone();
+        pts.dedup_by(|a, b| dist(*a, *b) == 0.0);
+        assert!(!pts.is_empty(), "a schedule needs a point");
+        let n = pts.len() - 1;
+        assert!(
+            fractions.len() >= n.saturating_sub(1),
+            "one fraction per corner"
+        );
+        let f = |i: usize| fractions[i].clamp(0.0, 1.0);
+        // Corner i's ramp acceleration, if blended.
+        let corner_a: Vec<f64> = (0..n.saturating_sub(1))
+            .map(|i| {
+                let turn = dist(unit(pts[i], pts[i + 1]), unit(pts[i + 1], pts[i + 2]));
+                a_max.min(a_max / turn.max(1e-12))
+            })
+            .collect();
+        let mut legs: Vec<Leg<D>> = Vec::with_capacity(n);
+        let mut t = 0.0;
+        for i in 0..n {
+            let a_in = if i > 0 && f(i - 1) > 0.0 {
+                corner_a[i - 1]
+            } else {
+                a_max
+            };
+            let a_out = if i + 1 < n && f(i) > 0.0 {
+                corner_a[i]
+            } else {
+                a_max
+            };
+            let mut leg = Leg::ramped(pts[i], pts[i + 1], v_max, [a_in, a_out]);
+            if let Some(prev) = legs.last() {
+                // Both ramps at the corner's acceleration: the overlap stays within the
+                // shorter, so that at most two legs move at once and their speeds sum to
+                // at most the slower's peak.
+                let ramp_in = leg.v_peak / leg.a_in;
+                t -= f(i - 1) * prev.ramp_out_s().min(ramp_in);
+            }
+            leg.t0 = t;
+            t += leg.duration;
+            legs.push(leg);
+        }
+        Schedule {
+            legs,
+            start: points[0],
+            end: *points.last().expect("not empty"),
+            duration_s: t,
+            shaper: Shaper::none(),
+            per_leg: false,
+            overlapping: true,
+        }
+    }
+
+    /// The times, s, between which corner i (the end of leg i) is blended: the next leg
+    /// already moves and this one still does (an empty span at a stop).
+    pub fn corner_span(&self, i: usize) -> (f64, f64) {
+        let (a, b) = (&self.legs[i], &self.legs[i + 1]);
+        (b.t0, (a.t0 + a.duration).max(b.t0))
+    }
+
+    /// The curve the command follows, as a polyline: the points, or with blended corners
+    /// each blend in `chords` chords.
+    pub fn curve(&self, chords: usize) -> Vec<Point<D>> {
+        let mut c = vec![self.start];
+        for i in 0..self.corners() {
+            let (t0, t1) = self.corner_span(i);
+            if t1 > t0 {
+                let at = |k: usize| self.unshaped_at(t0 + (t1 - t0) * k as f64 / chords as f64);
+                c.extend((0..=chords).map(at));
+            } else {
+                c.push(self.legs[i].to);
+            }
+        }
+        c.push(self.end);
+        c
+    }
+
+    /// Whether some corner is blended: the command then leaves the polyline there.
+    pub fn cuts_corners(&self) -> bool {
+        (0..self.corners()).any(|i| {
+            let (t0, t1) = self.corner_span(i);
+            t1 > t0
+        })
+    }
+
+    /// The corners of the path (its legs less one).
+    pub fn corners(&self) -> usize {
+        self.legs.len().saturating_sub(1)
     }
 
     /// The motion convolved with `shaper` as a whole: it ends `shaper.length_s()` later,
@@ -154,6 +297,7 @@ impl<const D: usize> Schedule<D> {
     /// Each leg convolved with `shaper` on its own: the command stays on the polyline (a
     /// mean of points of one straight leg), and every leg ends `shaper.length_s()` later.
     pub fn shaped_per_leg(mut self, shaper: Shaper) -> Schedule<D> {
+        assert!(!self.overlapping, "legs shaped on their own do not overlap");
         self.duration_s = self.unshaped_s() + self.legs.len() as f64 * shaper.length_s();
         self.shaper = shaper;
         self.per_leg = true;
@@ -234,9 +378,17 @@ impl<const D: usize> Schedule<D> {
             .legs
             .partition_point(|l| l.t0 + l.duration <= t)
             .min(self.legs.len() - 1);
-        let leg = &self.legs[i];
-        let s = leg.s_at(t - leg.t0);
-        lerp(leg.from, leg.to, (s / leg.length).clamp(0.0, 1.0))
+        let mut p = self.legs[i].at(t);
+        if self.overlapping {
+            // The next legs already under way add their own displacement.
+            for leg in self.legs[i + 1..].iter().take_while(|l| t > l.t0) {
+                let q = leg.at(t);
+                for k in 0..D {
+                    p[k] += q[k] - leg.from[k];
+                }
+            }
+        }
+        p
     }
 }
 
@@ -332,5 +484,77 @@ mod tests {
         let (v, a) = sampled_limits(&s, 0.005);
         assert!(v <= 0.6 + 1e-9, "speed {v}");
         assert!(a <= 2.0 * (1.0 + 1e-6), "accel {a}");
+    }
+
+    #[test]
+    fn blended_corners_keep_both_limits_and_save_a_ramp_each() {
+        let pts = vec![
+            [0.0, 0.0],
+            [1.0, 0.3],
+            [0.2, 0.35],
+            [0.21, 0.36],
+            [1.5, -0.4],
+        ];
+        for (v_max, a_max) in [(0.8, 3.0), (0.3, 0.5), (2.0, 10.0)] {
+            let stops = Schedule::new(pts.clone(), v_max, a_max);
+            // No blend at all is the schedule that stops at every corner, bit for bit.
+            let none = Schedule::blended(pts.clone(), v_max, a_max, &[0.0; 3]);
+            assert_eq!(none.duration_s(), stops.duration_s());
+            for k in 0..100 {
+                let t = stops.duration_s() * k as f64 / 99.0;
+                assert_eq!(none.at(t), stops.at(t));
+            }
+            for f in [1.0, 0.5, 0.25] {
+                let s = Schedule::blended(pts.clone(), v_max, a_max, &[f; 3]);
+                let (v, a) = sampled_limits(&s, 0.002);
+                assert!(
+                    v <= v_max * (1.0 + 1e-6),
+                    "speed {v} > {v_max} at blend {f}"
+                );
+                assert!(
+                    a <= a_max * (1.0 + 1e-3),
+                    "accel {a} > {a_max} at blend {f}"
+                );
+                // A partial blend of a sharp turn ramps slower than it saves.
+                assert!(f < 1.0 || s.duration_s() < stops.duration_s(), "blend {f}");
+                assert_eq!(s.at(s.duration_s()), [1.5, -0.4]);
+                assert_eq!(s.at(0.0), [0.0, 0.0]);
+            }
+        }
+    }
+
+    #[test]
+    fn a_blended_right_angle_cuts_the_corner_by_the_bound_and_follows_its_curve() {
+        let pts = vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]];
+        let (v, a) = (0.8, 3.0);
+        let stops = Schedule::new(pts.clone(), v, a);
+        for f in [1.0, 0.5] {
+            let s = Schedule::blended(pts.clone(), v, a, &[f]);
+            // Both ramps at a / sqrt(2), the overlap one ramp of theirs: the corner is
+            // passed without slowing, a whole ramp of `stops` saved.
+            let ramp = v / (a / 2f64.sqrt());
+            let saved = stops.duration_s() - s.duration_s();
+            let expected = v / a - (1.0 - f) * ramp;
+            assert!(
+                (saved - expected).abs() < 1e-9,
+                "saved {saved}, expected {expected}"
+            );
+            let (t0, t1) = s.corner_span(0);
+            assert!((t1 - t0 - f * ramp).abs() < 1e-9);
+            let bound = f * f * v * v * 2.0 / (8.0 * a);
+            let curve = s.curve(16);
+            let n = (s.duration_s() / 0.001) as usize;
+            let mut cut = 0.0f64;
+            for k in 0..=n {
+                let p = s.at(k as f64 * 0.001);
+                cut = cut.max(crate::world::geometry::dist_point_polyline(p, &pts));
+                let off = crate::world::geometry::dist_point_polyline(p, &curve);
+                assert!(off < 5e-4, "{off} off the curve at {p:?}");
+            }
+            assert!(
+                cut > 0.5 * bound && cut <= bound + 1e-9,
+                "cut {cut}, bound {bound}"
+            );
+        }
     }
 }

@@ -152,7 +152,7 @@ fn a_new_set_removes_the_files_of_the_previous_one() {
             .filter(|n| n.starts_with("frame_"))
             .count()
     };
-    let many = frame_count("8");
+    let many = frame_count("12");
     let few = frame_count("1");
     assert!(few < many / 4, "{few} frames after {many}");
     assert_eq!(

@@ -122,3 +122,48 @@ fn a_polished_end_lays_the_tip_closer_within_the_base_tolerance() {
         "mean tip error {polished} against {plain} (sums)"
     );
 }
+
+#[test]
+fn the_way_to_p_turns_its_corners_at_speed_outside_c_and_is_measured_on_its_curve() {
+    use contact_rrt::world::region::Keepout;
+    let scene = common::pendulum();
+    let (v, a) = (scene.limits.max_speed_mps, scene.limits.max_accel_mps2);
+    let dt = scene.model.timestep_s();
+    let mut saved_s = 0.0;
+    for seed in 0..4 {
+        let p = plan(&scene, &cfg(Method::Underactuated, seed, 2)).unwrap();
+        assert!(p.success, "seed {seed}: {:?}", p.failure);
+        let c = p.candidate.as_ref().unwrap();
+        let end = p.waypoints.iter().position(|w| *w == c.p).unwrap();
+        let path = p.waypoints[..=end].to_vec();
+        let blended = scene.blended_law(path.clone()).unwrap();
+        let stops = scene.law(path.clone(), v, a).unwrap();
+        // The whole-plan simulation flew the blended law to p.
+        let steps = p.stats.last_verify_phases.path;
+        assert_eq!(
+            steps,
+            (blended.duration_s() / dt).ceil() as usize,
+            "seed {seed}"
+        );
+        // Its command never entered C, corners cut and all.
+        let n = (blended.duration_s() / dt).ceil() as usize;
+        for k in 1..=n {
+            let (q0, q1) = (blended.at((k - 1) as f64 * dt), blended.at(k as f64 * dt));
+            assert!(
+                scene.region.segment_free(q0, q1, Keepout::ContactRegion),
+                "seed {seed}: the command enters C at {:.3} s",
+                k as f64 * dt
+            );
+        }
+        // Measured on the curve it was commanded along, X_a stays within millimetres;
+        // against the waypoints' corners it would be centimetres off.
+        assert!(
+            p.flown.max_deviation_m < 0.005,
+            "seed {seed}: {}",
+            p.flown.max_deviation_m
+        );
+        saved_s += stops.duration_s() - blended.duration_s();
+    }
+    // Every RRT path of these seeds has a corner; a whole blend saves a ramp (0.27 s).
+    assert!(saved_s > 4.0 * 0.2, "saved {saved_s} s over 4 seeds");
+}

@@ -15,6 +15,7 @@ use crate::world::tip::Tip;
 use crate::world::uncertainty::Uncertainty;
 use std::path::{Path, PathBuf};
 
+pub mod blend;
 mod build;
 pub mod limits;
 mod modes;
