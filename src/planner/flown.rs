@@ -3,7 +3,11 @@
 use super::verify::VerifyPhases;
 use crate::sim::effort::{ActuatorEffort, Effort};
 use crate::sim::Row;
-use crate::world::geometry::{de, dist, dist_point_polyline, ser, Point};
+use crate::world::geometry::{de, dist, dist_point_curve, dist_point_polyline, ser, Point};
+
+/// Chords of a blended way's curve each row is measured on, from the last row's nearest
+/// on: a step of X_a at the speed limit is shorter than a chord.
+const CURSOR_CHORDS: usize = 8;
 
 /// The flown motion's measures (all zero / empty before any verification).
 #[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -67,8 +71,22 @@ impl<const D: usize> Flown<D> {
             part_obstacle_peak_at_s: effort.part_obstacle_peak_at_s,
             ..Flown::default()
         };
-        let off = |k: usize, p: Point<D>| match path_curve {
-            Some(curve) if k < phases.path => dist_point_polyline(p, curve),
+        // X_a goes along the curve: each row is measured on the chords from the last
+        // row's nearest on (a dense curve measured whole would cost more than the flight).
+        let mut cursor: usize = 0;
+        let mut off = |k: usize, p: Point<D>| match path_curve {
+            Some(curve) if k < phases.path && curve.len() > 1 => {
+                let last = curve.len() - 1;
+                let near = cursor.saturating_sub(1)..(cursor + CURSOR_CHORDS).min(last);
+                let (i, d) = near
+                    .map(|i| (i, dist_point_curve(p, &curve[i..i + 2])))
+                    .fold(
+                        (cursor, f64::INFINITY),
+                        |a, b| if b.1 < a.1 { b } else { a },
+                    );
+                cursor = i;
+                d
+            }
             _ => dist_point_polyline(p, waypoints),
         };
         for (k, r) in rows.iter().enumerate() {

@@ -173,6 +173,32 @@ pub fn dist_point_polyline<const D: usize>(p: Point<D>, points: &[Point<D>]) -> 
     }
 }
 
+/// [`dist_point_polyline`] for a dense polyline (a sampled curve): squared distances
+/// compared, one root taken, so that a curve of many chords costs little per point.
+pub fn dist_point_curve<const D: usize>(p: Point<D>, points: &[Point<D>]) -> f64 {
+    let sq = |a: Point<D>, b: Point<D>| {
+        let ab = sub(b, a);
+        let len2: f64 = ab.iter().map(|x| x * x).sum();
+        let t = if len2 == 0.0 {
+            0.0
+        } else {
+            ((0..D).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
+        };
+        (0..D)
+            .map(|i| (p[i] - a[i] - t * ab[i]).powi(2))
+            .sum::<f64>()
+    };
+    match points {
+        [] => 0.0,
+        [only] => dist(p, *only),
+        _ => points
+            .windows(2)
+            .map(|w| sq(w[0], w[1]))
+            .fold(f64::INFINITY, f64::min)
+            .sqrt(),
+    }
+}
+
 /// Distance from point p to segment ab.
 pub fn dist_point_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> f64 {
     let ab = sub(b, a);
@@ -295,6 +321,24 @@ impl<const D: usize> Grid<D> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_curve_distance_is_the_polyline_distance() {
+        let curve: Vec<Point<3>> = (0..40)
+            .map(|k| {
+                let t = k as f64 * 0.1;
+                [t.cos(), t.sin(), 0.1 * t]
+            })
+            .collect();
+        for k in 0..200 {
+            let t = k as f64 * 0.023;
+            let p = [1.3 * t.sin(), 0.7 * t.cos(), 0.3 * t - 0.5];
+            let (a, b) = (dist_point_curve(p, &curve), dist_point_polyline(p, &curve));
+            assert!((a - b).abs() < 1e-12, "{a} against {b} at {p:?}");
+        }
+        assert_eq!(dist_point_curve([1.0, 2.0], &[[1.0, 1.0]]), 1.0);
+        assert_eq!(dist_point_curve([1.0, 2.0], &[]), 0.0);
+    }
 
     #[test]
     fn segments_clip_boxes_in_two_and_three_dimensions() {
