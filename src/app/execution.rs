@@ -144,11 +144,16 @@ pub fn summary<const D: usize>(s: &Settings, run: &Execution<D>) -> String {
     );
     for r in &run.replans {
         t += &format!(
-            "    at {:.2} s: {}; correction {}; latency {:.0} ms{}\n",
+            "    at {:.2} s: {}; correction {}; latency {:.0} ms{}{}\n",
             r.t_s,
             r.reason,
             r.correction_label,
             r.latency_s * 1e3,
+            if r.hanging_end {
+                "; to the hanging end (none at the goal base)"
+            } else {
+                ""
+            },
             match &r.failure {
                 None => String::new(),
                 Some(f) => format!("; kept the old plan ({f})"),

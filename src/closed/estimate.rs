@@ -213,6 +213,20 @@ pub fn fit<const D: usize>(
             }
         }
     }
+    // A shift the search picked up before friction (an axis it fits later) may explain
+    // the observations no better than none: dropped, if nearly as good without it.
+    for axis in axes.iter().copied().filter(|a| a.hint([1.0; 3]) != 0.0) {
+        if axis.get(&best) == 0.0 {
+            continue;
+        }
+        let mut p = best;
+        axis.set(&mut p, 0.0);
+        let e = rms(&p)?;
+        sims += 1;
+        if e <= best_rms * DROP_SHIFT_WITHIN {
+            (best, best_rms) = (p, e);
+        }
+    }
     Ok(Fit {
         best,
         rms_m: best_rms,
@@ -220,6 +234,11 @@ pub fn fit<const D: usize>(
         sims,
     })
 }
+
+/// A fitted obstacle shift is dropped when the fit without it is at most this much worse
+/// (RMS ratio): on the UR5 with friction x10, shifts of 60-80 mm along x came with the
+/// friction and explained nothing more.
+const DROP_SHIFT_WITHIN: f64 = 1.1;
 
 /// `seen` cut into stretches of at most `len_s`, each starting where the last ended.
 fn split<const D: usize>(seen: &[Seen<D>], len_s: f64) -> Vec<Vec<Seen<D>>> {

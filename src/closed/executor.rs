@@ -3,6 +3,12 @@
 //! model to what it observed, predicts where the world will be once the replan is ready
 //! (the latency: the old commands play on meanwhile), plans from there on the corrected
 //! model, and switches to the new plan at that time. It never sees the world itself.
+//!
+//! The world's success is the tip's alone. Where no plan on the corrected model ends with
+//! X_a at the scene's goal base, the replans end with X_a above the goal tip by the part's
+//! hanging offset instead (the part hung straight onto the goal): a strip on a shelf it
+//! sticks to (or, with MuJoCo's pyramidal cones at friction x10, sinks into) cannot be
+//! laid bent at the goal base, and can be lowered onto the goal.
 use super::estimate::{self, FitParams, Seen};
 use super::plant::{data_at, Observation};
 use super::settings::{ExecConfig, ExecError, Replan};
@@ -11,7 +17,7 @@ use crate::mujoco::{self, Data};
 use crate::planner::{self, Plan, PlanConfig, PlanError};
 use crate::robust::{perturbed_scene, Perturbation};
 use crate::sim::Row;
-use crate::world::geometry::dist;
+use crate::world::geometry::{dist, Point};
 use crate::world::scene::{Scene, StartState};
 use std::time::Instant;
 
@@ -20,6 +26,11 @@ use std::time::Instant;
 /// error (at half the tolerance, shelves 1 cm off were replanned for nothing, and those
 /// replans cost 1.5-3x the motion).
 const KEEP_WITHIN: f64 = 0.8;
+
+/// The share of a replan's time limit the first plan to the goal base may take before the
+/// hanging end is tried: the UR5's replans that find one take 0.1-0.3 s, and the world
+/// plays on under the old commands while the replan runs.
+const BASE_END_SHARE: f64 = 0.3;
 
 /// The closed loop's controller.
 pub struct Executor<const D: usize> {
@@ -44,6 +55,11 @@ pub struct Executor<const D: usize> {
     latency_guess_s: f64,
     done: bool,
     first: Plan<D>,
+    /// X_a less the tip with the part hanging at rest: above the (corrected) goal tip by
+    /// this is the replans' end once none ends at the goal base.
+    hang_offset: Point<D>,
+    /// A replan found no plan ending at the goal base on the corrected model.
+    base_end_failed: bool,
 }
 
 impl<const D: usize> Executor<D> {
@@ -85,6 +101,8 @@ impl<const D: usize> Executor<D> {
             latency_guess_s: cfg.latency_s.unwrap_or(0.0),
             done: false,
             first,
+            hang_offset: std::array::from_fn(|k| base0[k] - tip0[k]),
+            base_end_failed: false,
             cfg,
         })
     }
@@ -249,6 +267,7 @@ impl<const D: usize> Executor<D> {
             planned: false,
             failure: None,
             steps: 0,
+            hanging_end: false,
         };
         if let Some(leg) = self.forecast(obs)? {
             self.legs.push(leg);
@@ -338,7 +357,7 @@ impl<const D: usize> Executor<D> {
         let lag = (latency / self.dt).ceil() as usize;
         let start = self.predict_state(obs, lag)?;
         let at = obs.t + lag as f64 * self.dt;
-        let (plan, failure) = self.plan_from(&start, n + 1);
+        let (plan, failure) = self.plan_ends(&start, n + 1, &mut event);
         let wall_s = wall.elapsed().as_secs_f64();
         let charged = self.cfg.latency_s.unwrap_or(wall_s);
         self.latency_guess_s = self.latency_guess_s.max(wall_s);
@@ -377,19 +396,53 @@ impl<const D: usize> Executor<D> {
         })
     }
 
-    /// A plan on the corrected model from `start`, with the `n`th replan's seed; or why not.
-    fn plan_from(&self, start: &StartState, n: u64) -> (Option<Plan<D>>, Option<String>) {
+    /// A plan on the corrected model from `start` ending at the goal base, or once none
+    /// does, at the hanging end (said in `event`); or why not.
+    fn plan_ends(
+        &mut self,
+        start: &StartState,
+        n: u64,
+        event: &mut Replan,
+    ) -> (Option<Plan<D>>, Option<String>) {
+        if !self.base_end_failed {
+            let limit = BASE_END_SHARE * self.cfg.replan_limit_s;
+            let (plan, failure) = self.plan_from(start, n, None, limit);
+            if plan.is_some() || !failure.as_deref().is_some_and(|f| f.starts_with("no plan")) {
+                return (plan, failure);
+            }
+            self.base_end_failed = true;
+        }
+        let end: Point<D> = std::array::from_fn(|k| self.model.goal_tip[k] + self.hang_offset[k]);
+        if !self.model.region.in_bounds(end) || self.model.region.in_obstacle(end) {
+            return (None, Some("no plan ends at the goal base, and the hanging end is out of bounds or in an obstacle".into()));
+        }
+        event.hanging_end = true;
+        self.plan_from(start, n, Some(end), self.cfg.replan_limit_s)
+    }
+
+    /// A plan on the corrected model from `start` (ending at `end`, if given, instead of
+    /// the goal base) within `limit_s`, with the `n`th replan's seed; or why not.
+    fn plan_from(
+        &self,
+        start: &StartState,
+        n: u64,
+        end: Option<Point<D>>,
+        limit_s: f64,
+    ) -> (Option<Plan<D>>, Option<String>) {
         let mut scene = match self.model.try_clone() {
             Ok(s) => s,
             Err(e) => return (None, Some(e.to_string())),
         };
+        if let Some(end) = end {
+            scene.goal_base = end;
+        }
         if let Err(e) = scene.set_start_state(start) {
             return (None, Some(format!("the predicted state: {e}")));
         }
         let mut cfg = PlanConfig {
             seed: self.cfg.plan.seed.wrapping_add(n.wrapping_mul(0x9e37_79b9)),
             deadline: None,
-            time_limit_s: self.cfg.plan.time_limit_s.min(self.cfg.replan_limit_s),
+            time_limit_s: self.cfg.plan.time_limit_s.min(limit_s),
             ..self.cfg.plan.clone()
         };
         // The latency is charged: a replan does not polish its landing (up to two more

@@ -81,6 +81,10 @@ pub struct Replan {
     pub failure: Option<String>,
     /// The new plan's steps.
     pub steps: usize,
+    /// The replan ended with X_a above the goal tip, the part hanging onto it, since no
+    /// plan on the corrected model ended at the goal base.
+    #[serde(default)]
+    pub hanging_end: bool,
 }
 
 /// What stops a step of the executor.

@@ -138,6 +138,35 @@ fn an_arm_lands_the_strip_on_a_shelf_6_cm_lower() {
 }
 
 #[test]
+fn an_arm_lowers_the_strip_onto_a_shelf_it_sinks_into_at_friction_x10() {
+    let scene: Scene =
+        Scene::load(repo("models/ur5_paper_shelf.xml"), &Overrides::default()).unwrap();
+    let w = world(&scene, "models/worlds/ur5_friction10.xml");
+    let cfg = ExecConfig {
+        latency_s: Some(0.1),
+        ..ExecConfig::new(cfg(Method::Underactuated, 1, 2))
+    };
+    let run = closed::execute(&scene, &w, cfg, 0).unwrap();
+    let (c, o) = (run.closed.unwrap(), run.open.unwrap());
+    assert!(!o.success, "open loop landed");
+    assert!(
+        c.success,
+        "closed loop missed by {:.1} mm",
+        c.tip_error_m * 1e3
+    );
+    // No plan on the corrected model ends at the goal base: the strip was hung onto it.
+    assert!(run.replans.iter().any(|r| r.hanging_end && r.planned));
+    // The friction explains what was seen, with no shift of the shelf beside it.
+    assert!(run.estimate.friction > 5.0, "{:?}", run.estimate);
+    assert_eq!(
+        run.estimate.obstacle_shift_m,
+        [0.0, 0.0],
+        "{:?}",
+        run.estimate
+    );
+}
+
+#[test]
 fn execute_writes_a_plan_set_in_the_worlds_terms_that_replays_on_the_world() {
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
