@@ -177,16 +177,8 @@ pub fn dist_point_polyline<const D: usize>(p: Point<D>, points: &[Point<D>]) -> 
 /// compared, one root taken, so that a curve of many chords costs little per point.
 pub fn dist_point_curve<const D: usize>(p: Point<D>, points: &[Point<D>]) -> f64 {
     let sq = |a: Point<D>, b: Point<D>| {
-        let ab = sub(b, a);
-        let len2: f64 = ab.iter().map(|x| x * x).sum();
-        let t = if len2 == 0.0 {
-            0.0
-        } else {
-            ((0..D).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
-        };
-        (0..D)
-            .map(|i| (p[i] - a[i] - t * ab[i]).powi(2))
-            .sum::<f64>()
+        let q = lerp(a, b, nearest_on_segment(p, a, b));
+        (0..D).map(|i| (p[i] - q[i]).powi(2)).sum::<f64>()
     };
     match points {
         [] => 0.0,
@@ -201,14 +193,18 @@ pub fn dist_point_curve<const D: usize>(p: Point<D>, points: &[Point<D>]) -> f64
 
 /// Distance from point p to segment ab.
 pub fn dist_point_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> f64 {
+    dist(p, lerp(a, b, nearest_on_segment(p, a, b)))
+}
+
+/// Where on segment ab (0 at a, 1 at b) the point nearest p lies.
+fn nearest_on_segment<const D: usize>(p: Point<D>, a: Point<D>, b: Point<D>) -> f64 {
     let ab = sub(b, a);
     let len2: f64 = ab.iter().map(|x| x * x).sum();
-    let t = if len2 == 0.0 {
+    if len2 == 0.0 {
         0.0
     } else {
         ((0..D).map(|i| (p[i] - a[i]) * ab[i]).sum::<f64>() / len2).clamp(0.0, 1.0)
-    };
-    dist(p, lerp(a, b, t))
+    }
 }
 
 /// A ball of the actuated body, at a fixed 3-D offset from the X_a point (the body keeps

@@ -173,14 +173,19 @@ impl<const D: usize> Schedule<D> {
                 legs.push(leg);
             }
         }
+        Schedule::of_legs(legs, &points, t, false)
+    }
+
+    /// The unshaped schedule of `legs` along `points`, `duration_s` long.
+    fn of_legs(legs: Vec<Leg<D>>, points: &[Point<D>], duration_s: f64, overlapping: bool) -> Self {
         Schedule {
             legs,
             start: points[0],
             end: *points.last().expect("not empty"),
-            duration_s: t,
+            duration_s,
             shaper: Shaper::none(),
             per_leg: false,
-            overlapping: false,
+            overlapping,
         }
     }
 
@@ -235,15 +240,7 @@ impl<const D: usize> Schedule<D> {
             t += leg.duration;
             legs.push(leg);
         }
-        Schedule {
-            legs,
-            start: points[0],
-            end: *points.last().expect("not empty"),
-            duration_s: t,
-            shaper: Shaper::none(),
-            per_leg: false,
-            overlapping: true,
-        }
+        Schedule::of_legs(legs, &points, t, true)
     }
 
     /// The times, s, between which corner i (the end of leg i) is blended: the next leg
