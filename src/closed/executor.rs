@@ -27,10 +27,11 @@ use std::time::Instant;
 /// replans cost 1.5-3x the motion).
 const KEEP_WITHIN: f64 = 0.8;
 
-/// The share of a replan's time limit the first plan to the goal base may take before the
-/// hanging end is tried: the UR5's replans that find one take 0.1-0.3 s, and the world
-/// plays on under the old commands while the replan runs.
-const BASE_END_SHARE: f64 = 0.3;
+/// The rollouts a replan to the goal base may take before the hanging end is tried: the
+/// replans that find one take 1-3 on the moved shelves, and the world plays on under the
+/// old commands while the replan runs (a cap of rollouts, unlike one of time, is the same
+/// on any machine).
+const BASE_END_ROLLOUTS: usize = 24;
 
 /// The closed loop's controller.
 pub struct Executor<const D: usize> {
@@ -405,8 +406,7 @@ impl<const D: usize> Executor<D> {
         event: &mut Replan,
     ) -> (Option<Plan<D>>, Option<String>) {
         if !self.base_end_failed {
-            let limit = BASE_END_SHARE * self.cfg.replan_limit_s;
-            let (plan, failure) = self.plan_from(start, n, None, limit);
+            let (plan, failure) = self.plan_from(start, n, None, Some(BASE_END_ROLLOUTS));
             if plan.is_some() || !failure.as_deref().is_some_and(|f| f.starts_with("no plan")) {
                 return (plan, failure);
             }
@@ -417,17 +417,18 @@ impl<const D: usize> Executor<D> {
             return (None, Some("no plan ends at the goal base, and the hanging end is out of bounds or in an obstacle".into()));
         }
         event.hanging_end = true;
-        self.plan_from(start, n, Some(end), self.cfg.replan_limit_s)
+        self.plan_from(start, n, Some(end), None)
     }
 
     /// A plan on the corrected model from `start` (ending at `end`, if given, instead of
-    /// the goal base) within `limit_s`, with the `n`th replan's seed; or why not.
+    /// the goal base), with at most `max_rollouts` if given, and the `n`th replan's seed;
+    /// or why not.
     fn plan_from(
         &self,
         start: &StartState,
         n: u64,
         end: Option<Point<D>>,
-        limit_s: f64,
+        max_rollouts: Option<usize>,
     ) -> (Option<Plan<D>>, Option<String>) {
         let mut scene = match self.model.try_clone() {
             Ok(s) => s,
@@ -442,7 +443,8 @@ impl<const D: usize> Executor<D> {
         let mut cfg = PlanConfig {
             seed: self.cfg.plan.seed.wrapping_add(n.wrapping_mul(0x9e37_79b9)),
             deadline: None,
-            time_limit_s: self.cfg.plan.time_limit_s.min(limit_s),
+            time_limit_s: self.cfg.plan.time_limit_s.min(self.cfg.replan_limit_s),
+            max_rollouts: max_rollouts.or(self.cfg.plan.max_rollouts),
             ..self.cfg.plan.clone()
         };
         // The latency is charged: a replan does not polish its landing (up to two more
