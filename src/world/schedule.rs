@@ -412,6 +412,17 @@ mod tests {
         (v, a)
     }
 
+    /// A zig-zag with a sharp reversal and a leg too short to cruise.
+    fn zigzag() -> Vec<Point<2>> {
+        vec![
+            [0.0, 0.0],
+            [1.0, 0.3],
+            [0.2, 0.35],
+            [0.21, 0.36],
+            [1.5, -0.4],
+        ]
+    }
+
     #[test]
     fn starts_and_ends_on_the_path_ends_and_respects_the_speed_limit() {
         let s = Schedule::new(vec![[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]], 0.5, 2.0);
@@ -425,14 +436,7 @@ mod tests {
 
     #[test]
     fn the_sampled_reference_keeps_both_limits_through_corners() {
-        // A zig-zag with a sharp reversal and a leg too short to cruise.
-        let pts = vec![
-            [0.0, 0.0],
-            [1.0, 0.3],
-            [0.2, 0.35],
-            [0.21, 0.36],
-            [1.5, -0.4],
-        ];
+        let pts = zigzag();
         for (v_max, a_max) in [(0.8, 3.0), (0.3, 0.5), (2.0, 10.0)] {
             let s = Schedule::new(pts.clone(), v_max, a_max);
             let (v, a) = sampled_limits(&s, 0.005);
@@ -485,13 +489,7 @@ mod tests {
 
     #[test]
     fn blended_corners_keep_both_limits_and_save_a_ramp_each() {
-        let pts = vec![
-            [0.0, 0.0],
-            [1.0, 0.3],
-            [0.2, 0.35],
-            [0.21, 0.36],
-            [1.5, -0.4],
-        ];
+        let pts = zigzag();
         for (v_max, a_max) in [(0.8, 3.0), (0.3, 0.5), (2.0, 10.0)] {
             let stops = Schedule::new(pts.clone(), v_max, a_max);
             // No blend at all is the schedule that stops at every corner, bit for bit.
