@@ -406,18 +406,21 @@ impl<const D: usize> Executor<D> {
         event: &mut Replan,
     ) -> (Option<Plan<D>>, Option<String>) {
         if !self.base_end_failed {
-            let (plan, failure) = self.plan_from(start, n, None, Some(BASE_END_ROLLOUTS));
-            if plan.is_some() || !failure.as_deref().is_some_and(|f| f.starts_with("no plan")) {
-                return (plan, failure);
+            match self.plan_from(start, n, None, Some(BASE_END_ROLLOUTS)) {
+                Ok(p) => return (Some(p), None),
+                Err(Unplanned::Error(e)) => return (None, Some(e)),
+                Err(Unplanned::NoPlan(_)) => self.base_end_failed = true,
             }
-            self.base_end_failed = true;
         }
         let end: Point<D> = std::array::from_fn(|k| self.model.goal_tip[k] + self.hang_offset[k]);
         if !self.model.region.in_bounds(end) || self.model.region.in_obstacle(end) {
             return (None, Some("no plan ends at the goal base, and the hanging end is out of bounds or in an obstacle".into()));
         }
         event.hanging_end = true;
-        self.plan_from(start, n, Some(end), None)
+        match self.plan_from(start, n, Some(end), None) {
+            Ok(p) => (Some(p), None),
+            Err(Unplanned::NoPlan(e) | Unplanned::Error(e)) => (None, Some(e)),
+        }
     }
 
     /// A plan on the corrected model from `start` (ending at `end`, if given, instead of
@@ -429,17 +432,17 @@ impl<const D: usize> Executor<D> {
         n: u64,
         end: Option<Point<D>>,
         max_rollouts: Option<usize>,
-    ) -> (Option<Plan<D>>, Option<String>) {
-        let mut scene = match self.model.try_clone() {
-            Ok(s) => s,
-            Err(e) => return (None, Some(e.to_string())),
-        };
+    ) -> Result<Plan<D>, Unplanned> {
+        let mut scene = self
+            .model
+            .try_clone()
+            .map_err(|e| Unplanned::Error(e.to_string()))?;
         if let Some(end) = end {
             scene.goal_base = end;
         }
-        if let Err(e) = scene.set_start_state(start) {
-            return (None, Some(format!("the predicted state: {e}")));
-        }
+        scene
+            .set_start_state(start)
+            .map_err(|e| Unplanned::Error(format!("the predicted state: {e}")))?;
         let mut cfg = PlanConfig {
             seed: self.cfg.plan.seed.wrapping_add(n.wrapping_mul(0x9e37_79b9)),
             deadline: None,
@@ -451,15 +454,20 @@ impl<const D: usize> Executor<D> {
         // whole-plan simulations: the UR5's replans took twice as long with it).
         cfg.real_state.polish = false;
         match planner::plan(&scene, &cfg) {
-            Ok(p) if p.success => (Some(p), None),
-            Ok(p) => (
-                None,
-                Some(
-                    p.failure
-                        .map_or_else(|| "no plan".into(), |f| format!("no plan: {f}")),
-                ),
-            ),
-            Err(e) => (None, Some(e.to_string())),
+            Ok(p) if p.success => Ok(p),
+            Ok(p) => Err(Unplanned::NoPlan(
+                p.failure
+                    .map_or_else(|| "no plan".into(), |f| format!("no plan: {f}")),
+            )),
+            Err(e) => Err(Unplanned::Error(e.to_string())),
         }
     }
+}
+
+/// Why a replan has no plan, in words.
+enum Unplanned {
+    /// The planner searched and found none.
+    NoPlan(String),
+    /// It could not search (the model, the predicted state).
+    Error(String),
 }
